@@ -1,0 +1,50 @@
+cmake_minimum_required(VERSION 3.16)
+project(hdmc VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo)
+endif()
+
+option(HDMC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(HDMC_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
+option(HDMC_BUILD_VIEWER "Build hdmc-view (needs GLFW, OpenGL, Dear ImGui)" ON)
+option(HDMC_BUILD_TESTS "Build the doctest suite" ON)
+
+# The decoder's reconstruction must not depend on how the compiler fuses multiply-adds.
+add_compile_options(-ffp-contract=off -Wall -Wextra)
+if(HDMC_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Threads REQUIRED)
+
+# libhdmc: the codec; depends on nothing graphical.
+add_library(hdmc STATIC
+  lib/bitstream.cpp
+  lib/rangecoder.cpp
+  lib/golomb.cpp
+  lib/quantizer.cpp
+  lib/dct.cpp
+  lib/predict.cpp
+  lib/framecodec.cpp
+  lib/connectivity.cpp
+  lib/stream.cpp
+  lib/metrics.cpp
+  lib/sample.cpp)
+target_include_directories(hdmc PUBLIC lib)
+
+add_subdirectory(gltf_ext)
+if(HDMC_BUILD_VIEWER)
+  add_subdirectory(viewer)
+endif()
+if(HDMC_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(HDMC_FUZZ)
+  add_subdirectory(tools/fuzz)
+endif()

@@ -1,0 +1,43 @@
+// Every bitstream constant of the HDMC format, in one place. These values are written into
+// streams: never renumber or reuse them; add new ones at the end with a new format version.
+// docs/FORMAT.md is the normative description; keep it in step with this file.
+#pragma once
+
+#include <cstdint>
+
+namespace hdmc::format {
+
+constexpr uint8_t kMagic[4] = {'H', 'D', 'M', 'C'};
+constexpr uint8_t kVersion1 = 1;
+
+// Stream header: fixed size, little-endian, CRC-32 over the bytes before the CRC.
+constexpr uint32_t kHeaderBytes = 40;
+
+// Header flag bits (byte 7).
+constexpr uint8_t kFlagFirstOrderPredictor = 1u << 0;
+constexpr uint8_t kFlagKFromValues = 1u << 1;
+constexpr uint8_t kFlagBipredDistance = 1u << 2;
+constexpr uint8_t kFlagSeparateRemainderModel = 1u << 3;
+constexpr uint8_t kFlagsKnown = 0x0f;
+
+// Values of hdmc_mode, hdmc_structure and hdmc_frame_type (mirrored in hdmc.h).
+constexpr uint8_t kModePaper = 0;
+constexpr uint8_t kStructureIpp = 0, kStructureIbp = 1, kStructureLtr = 2, kStructureHmocc = 3;
+constexpr uint8_t kFrameI = 0, kFrameP = 1, kFrameB = 2, kFrameLtr = 3, kFrameStr = 4;
+
+// Frame payload, byte 0.
+constexpr uint8_t kPayloadNonzero = 1u << 0; // the paper's first bit: some index is non-zero
+constexpr uint8_t kPayloadRaw = 1u << 1;     // indices stored as zigzag varints (see FORMAT.md)
+constexpr unsigned kPayloadKShift = 2;       // I frames: Golomb-Rice k in bits 2..7
+
+// Golomb-Rice binarisation.
+constexpr uint32_t kMaxGolombK = 62;
+// A quotient of kUnaryEscape or more is sent as kUnaryEscape ones followed by the excess in
+// Exp-Golomb order 0; this bounds the symbols per index for absurd inputs only.
+constexpr uint32_t kUnaryEscape = 64;
+
+// Adaptive frequency model (paper section 2.4).
+constexpr uint32_t kSymbol0 = 0, kSymbol1 = 1, kSymbolEof = 2;
+constexpr uint32_t kRescaleLimit = 0xffff; // a count reaching 2^16-1 halves the 0/1 counts
+
+} // namespace hdmc::format

@@ -1,0 +1,304 @@
+/*
+ * libhdmc - hybrid compression of dynamic 3D meshes
+ *
+ * Implements the codec of C.-H. Kwak and I. V. Bajic, "Hybrid compression of dynamic 3D mesh
+ * data" (HDMC): temporal prediction (IPP, IBP, LTR/STR), axis reordering, an orthonormal 1D DCT
+ * over the whole residual vector, an unrestricted midtread quantizer, and adaptive Golomb-Rice
+ * binarisation followed by an adaptive range coder over {0, 1, EOF}.
+ *
+ * A dynamic mesh is F frames of V vertex positions sharing one triangle connectivity.
+ * Positions are frame-major: positions[(frame * V + vertex) * 3 + axis].
+ *
+ * Conventions (after meshoptimizer): C linkage; the caller owns every buffer; destination
+ * first, then its size, then inputs. Functions that take untrusted bytes (every decoder entry
+ * point) are safe on hostile input: they never read or write out of bounds and return a
+ * distinct negative hdmc_result on bad data. Misuse by the caller (null pointers where a
+ * buffer is required, impossible counts) is caught by assert.
+ *
+ * The bitstream is specified in docs/FORMAT.md.
+ */
+#ifndef HDMC_H
+#define HDMC_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Newest bitstream version this library writes by default and the newest it reads. */
+#define HDMC_FORMAT_VERSION 1
+
+/* ------------------------------------------------------------------------------------------ */
+/* Results                                                                                    */
+
+/* Every function that can fail returns one of these; data problems are negative and distinct. */
+typedef enum hdmc_result {
+    HDMC_OK = 0,
+    HDMC_ERROR_INVALID_ARGUMENT = -1,  /* options or counts out of their documented range */
+    HDMC_ERROR_BUFFER_TOO_SMALL = -2,  /* destination cannot hold the result */
+    HDMC_ERROR_OUT_OF_MEMORY = -3,     /* an internal allocation failed */
+    HDMC_ERROR_BAD_MAGIC = -4,         /* input does not start with the HDMC magic */
+    HDMC_ERROR_UNSUPPORTED_VERSION = -5, /* stream version newer than this library */
+    HDMC_ERROR_TRUNCATED = -6,         /* input ends inside a header, block or packet */
+    HDMC_ERROR_CORRUPT = -7,           /* a field holds an impossible value */
+    HDMC_ERROR_CHECKSUM = -8,          /* a header, block or packet fails its CRC-32 */
+    HDMC_ERROR_TRAILING_DATA = -9,     /* bytes follow the last packet */
+    HDMC_ERROR_LIMIT = -10,            /* counts exceed the format limits (see HDMC_MAX_*) */
+    HDMC_ERROR_FRAME_RANGE = -11,      /* a frame index is not in [0, frame_count) */
+    HDMC_ERROR_MISSING_REFERENCE = -12 /* a packet refers to a frame that cannot be decoded */
+} hdmc_result;
+
+/* Returns a static one-line English description of a hdmc_result (never NULL). */
+const char* hdmc_result_message(int result);
+
+/* Format limits; streams beyond them are rejected with HDMC_ERROR_LIMIT. */
+#define HDMC_MAX_VERTICES (1u << 24)
+#define HDMC_MAX_FRAMES (1u << 24)
+#define HDMC_MAX_TRIANGLES (1u << 26)
+
+/* ------------------------------------------------------------------------------------------ */
+/* Options                                                                                    */
+
+/* Prediction structure (paper section 2.5). Values are written into the stream: never renumber. */
+typedef enum hdmc_structure {
+    HDMC_STRUCTURE_IPP = 0,  /* I, then P frames predicted from the previous reconstruction */
+    HDMC_STRUCTURE_IBP = 1,  /* I/P anchors with b_frames B frames between them */
+    HDMC_STRUCTURE_LTR = 2,  /* LTR frames every ltr_period frames from the previous LTR, STR between */
+    HDMC_STRUCTURE_HMOCC = 3 /* the MoCap codec: all LTR, entropy statistics carried across frames */
+} hdmc_structure;
+
+/* Coding mode. Values are written into the stream: never renumber. */
+typedef enum hdmc_mode {
+    HDMC_MODE_PAPER = 0 /* exactly the paper's tools */
+} hdmc_mode;
+
+/* Temporal predictor of P/STR frames. */
+typedef enum hdmc_predictor {
+    HDMC_PREDICTOR_ZERO_ORDER = 0, /* prediction = reconstruction of the reference (the paper) */
+    HDMC_PREDICTOR_FIRST_ORDER = 1 /* 2*ref - ref's own reference, when both exist */
+} hdmc_predictor;
+
+/* What avg() in eq. (2) averages. */
+typedef enum hdmc_k_source {
+    HDMC_K_FROM_INDICES = 0, /* mean |q| of the reference: a divisor in index units */
+    HDMC_K_FROM_VALUES = 1   /* mean |q|*step of the reference: eq. (2) read literally */
+} hdmc_k_source;
+
+/* How a B frame combines its two references. */
+typedef enum hdmc_bipred {
+    HDMC_BIPRED_AVERAGE = 0, /* (past + future) / 2 */
+    HDMC_BIPRED_DISTANCE = 1 /* linear interpolation weighted by temporal distance */
+} hdmc_bipred;
+
+/* Called by long operations; done counts frames coded so far. Return non-zero to keep going. */
+typedef int (*hdmc_progress_fn)(void* user, size_t done, size_t total);
+
+typedef struct hdmc_encode_options {
+    double step;                 /* quantizer step size (Delta), > 0, in position units */
+    hdmc_structure structure;    /* prediction structure */
+    hdmc_mode mode;              /* coding mode */
+    uint32_t b_frames;           /* IBP: consecutive B frames between anchors, >= 1 */
+    uint32_t ltr_period;         /* LTR: distance between LTR frames, >= 1 (1 = all LTR) */
+    hdmc_predictor predictor;    /* P/STR predictor */
+    hdmc_k_source k_source;      /* eq. (2) reading */
+    hdmc_bipred bipred;          /* B-frame combination */
+    int separate_remainder_model; /* non-zero: Golomb remainder bits get their own 0/1 model */
+    hdmc_progress_fn progress;   /* optional, may be NULL */
+    void* progress_user;         /* passed to progress */
+} hdmc_encode_options;
+
+/* Fills options with the defaults: step 0.001, IPP, paper mode, b_frames 1, ltr_period 8,
+ * zero-order predictor, k from indices, average bi-prediction, shared model. */
+void hdmc_encode_options_default(hdmc_encode_options* options);
+
+/* ------------------------------------------------------------------------------------------ */
+/* Encoding                                                                                   */
+
+/* Frame types. Values are written into the stream: never renumber. */
+typedef enum hdmc_frame_type {
+    HDMC_FRAME_I = 0,   /* intra: no reference */
+    HDMC_FRAME_P = 1,   /* one reference (IPP, IBP anchors) */
+    HDMC_FRAME_B = 2,   /* two references, never itself a reference */
+    HDMC_FRAME_LTR = 3, /* long-term reference: predicted from the previous LTR (or the I frame) */
+    HDMC_FRAME_STR = 4  /* short-term reference: predicted from the previous frame */
+} hdmc_frame_type;
+
+/* Per-frame facts, reported by the encoder and by the decoder. */
+typedef struct hdmc_frame_info {
+    uint32_t index;          /* display index of the frame */
+    uint32_t coding_order;   /* position of its packet in the stream */
+    hdmc_frame_type type;    /* frame type */
+    uint32_t reference_count; /* 0, 1 or 2 */
+    uint32_t references[2];  /* display indices of the references */
+    uint32_t payload_bytes;  /* bytes of the packet payload (excluding the packet header) */
+    uint32_t golomb_k;       /* Golomb-Rice parameter used for the frame */
+    uint32_t nonzero_count;  /* number of non-zero quantization indices */
+    uint64_t symbol_count;   /* binary symbols (EOF included) through the range coder */
+} hdmc_frame_info;
+
+/* Returns an upper bound on the size of a stream hdmc_encode can produce for these counts. */
+size_t hdmc_encode_bound(size_t vertex_count, size_t frame_count, size_t triangle_count);
+
+/* Encodes a dynamic mesh into one HDMC stream.
+ * Returns HDMC_OK and sets *written, or a negative hdmc_result (nothing useful is written then).
+ * destination: receives the stream; needs hdmc_encode_bound() bytes to be sure to suffice
+ * destination_size: bytes available at destination
+ * written: receives the stream size
+ * positions: frame_count * vertex_count * 3 floats, frame-major; every value must be finite
+ * vertex_count, frame_count: both >= 1 and within HDMC_MAX_*
+ * indices: triangle_count * 3 vertex indices, each < vertex_count (may be NULL if triangle_count is 0)
+ * options: coding options (see hdmc_encode_options_default)
+ * reconstruction: optional (NULL), receives frame_count * vertex_count * 3 floats: exactly what a
+ *   decoder will output, from the encoder's closed loop
+ * frames: optional (NULL), receives frame_count entries indexed by display index
+ * Errors: HDMC_ERROR_INVALID_ARGUMENT (bad options, non-finite input, index out of range),
+ * HDMC_ERROR_LIMIT, HDMC_ERROR_BUFFER_TOO_SMALL, HDMC_ERROR_OUT_OF_MEMORY, and
+ * HDMC_ERROR_INVALID_ARGUMENT when the progress callback asked to stop. */
+hdmc_result hdmc_encode(unsigned char* destination, size_t destination_size, size_t* written,
+                        const float* positions, size_t vertex_count, size_t frame_count,
+                        const uint32_t* indices, size_t triangle_count,
+                        const hdmc_encode_options* options, float* reconstruction,
+                        hdmc_frame_info* frames);
+
+/* ------------------------------------------------------------------------------------------ */
+/* Decoding                                                                                   */
+
+typedef struct hdmc_stream_info {
+    uint32_t version;        /* bitstream version */
+    hdmc_mode mode;          /* coding mode */
+    hdmc_structure structure; /* prediction structure */
+    uint32_t vertex_count;   /* V */
+    uint32_t frame_count;    /* F */
+    uint32_t triangle_count; /* T */
+    double step;             /* quantizer step size */
+    uint32_t b_frames;       /* IBP parameter */
+    uint32_t ltr_period;     /* LTR parameter */
+    hdmc_predictor predictor; /* predictor */
+    hdmc_k_source k_source;  /* eq. (2) reading */
+    hdmc_bipred bipred;      /* B-frame combination */
+    int separate_remainder_model; /* remainder model flag */
+    size_t header_bytes;     /* bytes of the stream header */
+    size_t connectivity_bytes; /* bytes of the connectivity block, its header included */
+    size_t total_bytes;      /* bytes of the whole stream */
+} hdmc_stream_info;
+
+/* Reads and checks the stream header and the packet framing (lengths, checksums, references)
+ * without decoding any frame.
+ * Returns HDMC_OK, or HDMC_ERROR_BAD_MAGIC, _UNSUPPORTED_VERSION, _TRUNCATED, _CORRUPT,
+ * _CHECKSUM, _TRAILING_DATA, _LIMIT.
+ * info: receives the header fields
+ * data, size: the stream */
+hdmc_result hdmc_read_info(hdmc_stream_info* info, const unsigned char* data, size_t size);
+
+/* Decodes the triangle connectivity.
+ * Returns HDMC_OK, or a negative hdmc_result as hdmc_read_info, or HDMC_ERROR_BUFFER_TOO_SMALL.
+ * indices: receives triangle_count * 3 vertex indices
+ * index_count: capacity of indices, in indices (not triangles) */
+hdmc_result hdmc_decode_connectivity(uint32_t* indices, size_t index_count,
+                                     const unsigned char* data, size_t size);
+
+/* Decodes every frame into positions (frame_count * vertex_count * 3 floats, frame-major).
+ * Returns HDMC_OK or a negative hdmc_result; on error the content of positions is unspecified.
+ * position_count: capacity of positions, in floats */
+hdmc_result hdmc_decode(float* positions, size_t position_count, const unsigned char* data,
+                        size_t size);
+
+/* Streaming decoder: holds only the reconstructions that later frames still reference, so
+ * its memory is O(V) for every structure; frames can be requested in any order. */
+typedef struct hdmc_decoder hdmc_decoder;
+
+/* Creates a decoder over data, which must outlive it (it is not copied).
+ * Returns HDMC_OK and sets *decoder, or a negative hdmc_result as hdmc_read_info. */
+hdmc_result hdmc_decoder_create(hdmc_decoder** decoder, const unsigned char* data, size_t size);
+
+/* Destroys a decoder; NULL is allowed. */
+void hdmc_decoder_destroy(hdmc_decoder* decoder);
+
+/* Returns the stream header of a decoder. */
+const hdmc_stream_info* hdmc_decoder_info(const hdmc_decoder* decoder);
+
+/* Fills *info for the frame with display index frame (its payload_bytes, type, references;
+ * golomb_k, nonzero_count and symbol_count are filled once that frame has been decoded, 0 before).
+ * Returns HDMC_OK or HDMC_ERROR_FRAME_RANGE. */
+hdmc_result hdmc_decoder_frame_info(const hdmc_decoder* decoder, uint32_t frame,
+                                    hdmc_frame_info* info);
+
+/* Decodes the frame with display index frame into positions (vertex_count * 3 floats).
+ * Consecutive frames reuse the decoder's references; any other frame is reached by decoding
+ * only its reference chain (from the nearest I/LTR frame that is still held, or the start).
+ * Returns HDMC_OK, HDMC_ERROR_FRAME_RANGE, HDMC_ERROR_BUFFER_TOO_SMALL, or a data error
+ * (HDMC_ERROR_CORRUPT, HDMC_ERROR_MISSING_REFERENCE, HDMC_ERROR_OUT_OF_MEMORY).
+ * position_count: capacity of positions, in floats */
+hdmc_result hdmc_decoder_decode_frame(hdmc_decoder* decoder, uint32_t frame, float* positions,
+                                      size_t position_count);
+
+/* ------------------------------------------------------------------------------------------ */
+/* Metrics                                                                                    */
+
+typedef struct hdmc_error_metrics {
+    double rms;       /* sqrt(mean over frames and vertices of the squared Euclidean vertex error) */
+    double rms_coordinate; /* sqrt(mean over frames, vertices and axes of the squared error) = rms/sqrt(3) */
+    double max_error; /* largest Euclidean vertex error */
+    double kg;        /* Karni-Gotsman: 100 * ||A - A~|| / ||A - E(A)||, E(A) = per-frame centroid */
+    double bounding_box_diagonal; /* diagonal of the original's bounding box over all frames */
+    double psnr;      /* 20 * log10(bounding_box_diagonal / rms); +inf when rms is 0 */
+} hdmc_error_metrics;
+
+/* Measures the error of decoded against original (both frame_count * vertex_count * 3 floats).
+ * Returns HDMC_OK or HDMC_ERROR_INVALID_ARGUMENT (zero counts). */
+hdmc_result hdmc_measure_error(hdmc_error_metrics* metrics, const float* original,
+                               const float* decoded, size_t vertex_count, size_t frame_count);
+
+/* Returns bits per vertex per frame of a stream of the given size. */
+double hdmc_bits_per_vertex_frame(size_t bytes, size_t vertex_count, size_t frame_count);
+
+/* Interpolation used by the Bjontegaard measurements. */
+typedef enum hdmc_bd_method {
+    HDMC_BD_PCHIP = 0, /* piecewise cubic Hermite interpolation (JCT-VC CTC sheet) */
+    HDMC_BD_CUBIC = 1  /* least-squares cubic polynomial fit (VCEG-M33) */
+} hdmc_bd_method;
+
+/* Bjontegaard delta rate of curve b relative to curve a, in percent (negative: b is smaller
+ * at equal quality). Rates must be > 0; quality is any metric monotone in rate (PSNR, or RMS);
+ * points may come in any order. The integral runs over the overlap of the quality ranges.
+ * Returns HDMC_OK, or HDMC_ERROR_INVALID_ARGUMENT (fewer than 2 points, 4 for CUBIC, a rate
+ * <= 0, duplicate quality values, or no overlap).
+ * result: receives the delta rate in percent */
+hdmc_result hdmc_bd_rate(double* result, const double* rate_a, const double* quality_a,
+                         size_t count_a, const double* rate_b, const double* quality_b,
+                         size_t count_b, hdmc_bd_method method);
+
+/* Bjontegaard delta quality of curve b relative to curve a (mean difference of quality over
+ * the overlap of log-rate ranges; with RMS as quality, negative means b has lower RMS).
+ * Returns and errors as hdmc_bd_rate. */
+hdmc_result hdmc_bd_quality(double* result, const double* rate_a, const double* quality_a,
+                            size_t count_a, const double* rate_b, const double* quality_b,
+                            size_t count_b, hdmc_bd_method method);
+
+/* ------------------------------------------------------------------------------------------ */
+/* Built-in sample                                                                            */
+
+/* A dynamic mesh the library makes itself, for demos and tests: a closed tube of rings x
+ * segments vertices plus two cap centres that twists and waves over time. Positions depend
+ * only on the arguments (no randomness). */
+
+/* Returns the vertex count of the sample: rings * segments + 2. */
+size_t hdmc_sample_vertex_count(uint32_t rings, uint32_t segments);
+
+/* Returns the triangle count of the sample: 2 * rings * segments. */
+size_t hdmc_sample_triangle_count(uint32_t rings, uint32_t segments);
+
+/* Generates the sample.
+ * positions: receives frame_count * hdmc_sample_vertex_count() * 3 floats, frame-major
+ * indices: receives hdmc_sample_triangle_count() * 3 indices
+ * rings: >= 2; segments: >= 3; frame_count: >= 1 */
+void hdmc_generate_sample(float* positions, uint32_t* indices, uint32_t rings, uint32_t segments,
+                          uint32_t frame_count);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* HDMC_H */

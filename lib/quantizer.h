@@ -1,0 +1,20 @@
+// Unrestricted midtread quantizer (paper section 2.3, eq. 1): q = sgn(x) * floor(|x| / step + 0.5),
+// x^ = q * step. Every real x has an index, so there is no overload distortion; the only limit is
+// the index type, |q| < 2^62, far beyond any sensible step.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+namespace hdmc {
+
+constexpr double kMaxQuantizationIndex = 4611686018427387904.0; // 2^62
+
+// Quantizes count values; returns false (leaving q partly written) when some |x| / step
+// reaches 2^62 or x is not finite.
+bool quantize(int64_t* q, const double* x, size_t count, double step);
+
+// x^ = q * step.
+void dequantize(double* x, const int64_t* q, size_t count, double step);
+
+} // namespace hdmc

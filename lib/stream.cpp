@@ -1,0 +1,640 @@
+// The stream container: header, connectivity block and per-frame packets (docs/FORMAT.md),
+// the closed-loop encoder over whole sequences, and the streaming decoder.
+//
+// Encoder and decoder reconstruct a frame with the same function (reconstruct_frame), which is
+// what makes the encoder's reconstruction and the decoder's output bit-identical.
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <cstring>
+#include <memory>
+#include <new>
+#include <vector>
+
+#include "bitstream.h"
+#include "connectivity.h"
+#include "dct.h"
+#include "format.h"
+#include "framecodec.h"
+#include "golomb.h"
+#include "hdmc.h"
+#include "predict.h"
+#include "quantizer.h"
+#include "reorder.h"
+
+namespace hdmc {
+namespace {
+
+// Packet type byte: frame type in the low nibble, reference count in bits 4..5.
+constexpr uint8_t kPacketTypeMask = 0x0f;
+constexpr unsigned kPacketRefShift = 4;
+constexpr size_t kMaxPacketHeader = 1 + 5 + 2 * 5 + 5; // type, index, references, length
+constexpr size_t kMaxVarint64 = 10;
+
+bool structure_valid(int s) { return s >= HDMC_STRUCTURE_IPP && s <= HDMC_STRUCTURE_HMOCC; }
+
+uint8_t header_flags(hdmc_predictor predictor, hdmc_k_source k_source, hdmc_bipred bipred,
+                     int separate_remainder) {
+    uint8_t f = 0;
+    if (predictor == HDMC_PREDICTOR_FIRST_ORDER) f |= format::kFlagFirstOrderPredictor;
+    if (k_source == HDMC_K_FROM_VALUES) f |= format::kFlagKFromValues;
+    if (bipred == HDMC_BIPRED_DISTANCE) f |= format::kFlagBipredDistance;
+    if (separate_remainder) f |= format::kFlagSeparateRemainderModel;
+    return f;
+}
+
+// HMOCC keeps the MoCap codec's statistics: carried across frames, never rescaled.
+bool carries_models(hdmc_structure s) { return s == HDMC_STRUCTURE_HMOCC; }
+
+// The working buffers of one frame's transform and reconstruction.
+struct FrameWork {
+    DctPlan dct;
+    std::vector<double> a, b; // scratch
+    std::vector<int64_t> q;
+    explicit FrameWork(size_t n) : dct(n), a(n), b(n), q(n) {}
+};
+
+// recon = prediction + IDCT(q * step): the one reconstruction shared by encoder and decoder.
+void reconstruct_frame(FrameWork& w, const double* prediction, double step, double* recon) {
+    size_t n = w.q.size();
+    dequantize(w.a.data(), w.q.data(), n, step);
+    w.dct.inverse(w.b.data(), w.a.data());
+    for (size_t i = 0; i < n; ++i) recon[i] = prediction[i] + w.b[i];
+}
+
+uint64_t sum_abs(const int64_t* q, size_t n) {
+    uint64_t s = 0;
+    for (size_t i = 0; i < n; ++i) s += q[i] < 0 ? uint64_t(0) - uint64_t(q[i]) : uint64_t(q[i]);
+    return s;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Parsing
+
+struct PacketEntry {
+    uint32_t index;
+    hdmc_frame_type type;
+    uint32_t reference_count;
+    uint32_t references[2];
+    size_t payload_offset;
+    uint32_t payload_size;
+};
+
+struct ParsedStream {
+    hdmc_stream_info info{};
+    size_t connectivity_offset = 0; // of the connectivity payload
+    size_t connectivity_size = 0;
+    std::vector<PacketEntry> packets;    // coding order
+    std::vector<uint32_t> coding_order;  // display index -> packet position
+};
+
+hdmc_result parse_header(hdmc_stream_info* info, ByteReader& r, const uint8_t* data) {
+    if (r.remaining() < 4) return HDMC_ERROR_TRUNCATED;
+    if (std::memcmp(data, format::kMagic, 4) != 0) return HDMC_ERROR_BAD_MAGIC;
+    r.skip(4);
+    if (r.remaining() < 1) return HDMC_ERROR_TRUNCATED;
+    uint32_t version = r.u8();
+    if (version == 0) return HDMC_ERROR_CORRUPT;
+    if (version > HDMC_FORMAT_VERSION) return HDMC_ERROR_UNSUPPORTED_VERSION;
+    if (r.remaining() < format::kHeaderBytes - 5) return HDMC_ERROR_TRUNCATED;
+    uint32_t mode = r.u8(), structure = r.u8(), flags = r.u8();
+    info->version = version;
+    info->vertex_count = r.u32();
+    info->frame_count = r.u32();
+    info->triangle_count = r.u32();
+    info->step = r.f64();
+    info->b_frames = r.u32();
+    info->ltr_period = r.u32();
+    uint32_t crc = r.u32();
+    if (crc != crc32(data, format::kHeaderBytes - 4)) return HDMC_ERROR_CHECKSUM;
+    if (mode != format::kModePaper || !structure_valid(int(structure)) ||
+        (flags & ~format::kFlagsKnown))
+        return HDMC_ERROR_CORRUPT;
+    if (!(info->step > 0) || !std::isfinite(info->step)) return HDMC_ERROR_CORRUPT;
+    if (info->vertex_count == 0 || info->frame_count == 0) return HDMC_ERROR_CORRUPT;
+    if (info->vertex_count > HDMC_MAX_VERTICES || info->frame_count > HDMC_MAX_FRAMES ||
+        info->triangle_count > HDMC_MAX_TRIANGLES)
+        return HDMC_ERROR_LIMIT;
+    info->mode = hdmc_mode(mode);
+    info->structure = hdmc_structure(structure);
+    info->predictor = (flags & format::kFlagFirstOrderPredictor) ? HDMC_PREDICTOR_FIRST_ORDER
+                                                                 : HDMC_PREDICTOR_ZERO_ORDER;
+    info->k_source = (flags & format::kFlagKFromValues) ? HDMC_K_FROM_VALUES : HDMC_K_FROM_INDICES;
+    info->bipred = (flags & format::kFlagBipredDistance) ? HDMC_BIPRED_DISTANCE : HDMC_BIPRED_AVERAGE;
+    info->separate_remainder_model = (flags & format::kFlagSeparateRemainderModel) ? 1 : 0;
+    info->header_bytes = format::kHeaderBytes;
+    return HDMC_OK;
+}
+
+// A varint field that must fit 32 bits; distinguishes running out of bytes from bad values.
+hdmc_result read_u32_varint(ByteReader& r, uint32_t* v) {
+    uint64_t x = r.varint();
+    if (r.failed()) return HDMC_ERROR_TRUNCATED;
+    if (r.overlong() || x > 0xffffffffu) return HDMC_ERROR_CORRUPT;
+    *v = uint32_t(x);
+    return HDMC_OK;
+}
+
+hdmc_result parse_stream(ParsedStream& s, const uint8_t* data, size_t size) {
+    if (!data && size) return HDMC_ERROR_INVALID_ARGUMENT;
+    ByteReader r(data, size);
+    hdmc_result res = parse_header(&s.info, r, data);
+    if (res != HDMC_OK) return res;
+    hdmc_stream_info& info = s.info;
+
+    uint32_t connectivity_size;
+    if ((res = read_u32_varint(r, &connectivity_size)) != HDMC_OK) return res;
+    s.connectivity_offset = r.position();
+    const uint8_t* connectivity = r.skip(connectivity_size);
+    if (!connectivity || r.remaining() < 4) return HDMC_ERROR_TRUNCATED;
+    if (r.u32() != crc32(connectivity, connectivity_size)) return HDMC_ERROR_CHECKSUM;
+    s.connectivity_size = connectivity_size;
+    info.connectivity_bytes = r.position() - format::kHeaderBytes;
+
+    // Every packet costs at least 6 bytes; refusing impossible frame counts early keeps a
+    // hostile header from making us allocate for 2^24 frames on a 50-byte input.
+    if (info.frame_count > r.remaining() / 6) return HDMC_ERROR_TRUNCATED;
+    s.packets.resize(info.frame_count);
+    s.coding_order.assign(info.frame_count, UINT32_MAX);
+    for (uint32_t p = 0; p < info.frame_count; ++p) {
+        size_t start = r.position();
+        if (r.remaining() < 1) return HDMC_ERROR_TRUNCATED;
+        uint32_t type_byte = r.u8();
+        PacketEntry& e = s.packets[p];
+        uint32_t type = type_byte & kPacketTypeMask;
+        e.reference_count = type_byte >> kPacketRefShift;
+        if (type > format::kFrameStr || e.reference_count > 2) return HDMC_ERROR_CORRUPT;
+        e.type = hdmc_frame_type(type);
+        bool counts_ok = type == format::kFrameI   ? e.reference_count == 0
+                         : type == format::kFrameB ? e.reference_count == 2
+                                                   : e.reference_count >= 1;
+        if (!counts_ok) return HDMC_ERROR_CORRUPT;
+        if ((res = read_u32_varint(r, &e.index)) != HDMC_OK) return res;
+        for (uint32_t i = 0; i < e.reference_count; ++i)
+            if ((res = read_u32_varint(r, &e.references[i])) != HDMC_OK) return res;
+        for (uint32_t i = e.reference_count; i < 2; ++i) e.references[i] = 0;
+        uint32_t payload_size;
+        if ((res = read_u32_varint(r, &payload_size)) != HDMC_OK) return res;
+        e.payload_offset = r.position();
+        e.payload_size = payload_size;
+        if (!r.skip(payload_size) || r.remaining() < 4) return HDMC_ERROR_TRUNCATED;
+        if (r.u32() != crc32(data + start, e.payload_offset + payload_size - start))
+            return HDMC_ERROR_CHECKSUM;
+        if (e.index >= info.frame_count || s.coding_order[e.index] != UINT32_MAX)
+            return HDMC_ERROR_CORRUPT;
+        for (uint32_t i = 0; i < e.reference_count; ++i) {
+            uint32_t ref = e.references[i];
+            // References must be decoded before their users, so they precede them here.
+            if (ref >= info.frame_count || s.coding_order[ref] == UINT32_MAX)
+                return HDMC_ERROR_MISSING_REFERENCE;
+        }
+        if (e.reference_count == 2 && e.references[0] == e.references[1]) return HDMC_ERROR_CORRUPT;
+        s.coding_order[e.index] = p;
+    }
+    if (r.remaining()) return HDMC_ERROR_TRAILING_DATA;
+    info.total_bytes = size;
+    return HDMC_OK;
+}
+
+} // namespace
+} // namespace hdmc
+
+using namespace hdmc;
+
+// -------------------------------------------------------------------------------------------------
+// Results and options
+
+extern "C" const char* hdmc_result_message(int result) {
+    switch (result) {
+    case HDMC_OK: return "success";
+    case HDMC_ERROR_INVALID_ARGUMENT: return "invalid argument";
+    case HDMC_ERROR_BUFFER_TOO_SMALL: return "destination buffer too small";
+    case HDMC_ERROR_OUT_OF_MEMORY: return "out of memory";
+    case HDMC_ERROR_BAD_MAGIC: return "not an HDMC stream (bad magic)";
+    case HDMC_ERROR_UNSUPPORTED_VERSION: return "HDMC stream version not supported by this decoder";
+    case HDMC_ERROR_TRUNCATED: return "HDMC stream is truncated";
+    case HDMC_ERROR_CORRUPT: return "HDMC stream is corrupt (impossible field value)";
+    case HDMC_ERROR_CHECKSUM: return "HDMC stream checksum mismatch";
+    case HDMC_ERROR_TRAILING_DATA: return "unexpected bytes after the last HDMC packet";
+    case HDMC_ERROR_LIMIT: return "counts exceed the HDMC format limits";
+    case HDMC_ERROR_FRAME_RANGE: return "frame index out of range";
+    case HDMC_ERROR_MISSING_REFERENCE: return "HDMC packet refers to a frame not decoded before it";
+    default: return "unknown error";
+    }
+}
+
+extern "C" void hdmc_encode_options_default(hdmc_encode_options* o) {
+    assert(o);
+    std::memset(o, 0, sizeof(*o));
+    o->step = 0.001;
+    o->structure = HDMC_STRUCTURE_IPP;
+    o->mode = HDMC_MODE_PAPER;
+    o->b_frames = 1;
+    o->ltr_period = 8;
+    o->predictor = HDMC_PREDICTOR_ZERO_ORDER;
+    o->k_source = HDMC_K_FROM_INDICES;
+    o->bipred = HDMC_BIPRED_AVERAGE;
+}
+
+// -------------------------------------------------------------------------------------------------
+// Encoder
+
+extern "C" size_t hdmc_encode_bound(size_t vertex_count, size_t frame_count,
+                                    size_t triangle_count) {
+    size_t n = vertex_count * 3;
+    size_t payload = 1 + kMaxVarint64 * n; // the raw fallback is never exceeded
+    return format::kHeaderBytes + 5 + connectivity_bound(triangle_count * 3) + 4 +
+           frame_count * (kMaxPacketHeader + payload + 4);
+}
+
+extern "C" hdmc_result hdmc_encode(unsigned char* destination, size_t destination_size,
+                                   size_t* written, const float* positions, size_t vertex_count,
+                                   size_t frame_count, const uint32_t* indices,
+                                   size_t triangle_count, const hdmc_encode_options* options,
+                                   float* reconstruction, hdmc_frame_info* frames) {
+    assert(written && positions && options);
+    assert(indices || triangle_count == 0);
+    *written = 0;
+    const hdmc_encode_options& o = *options;
+    if (vertex_count == 0 || frame_count == 0) return HDMC_ERROR_INVALID_ARGUMENT;
+    if (vertex_count > HDMC_MAX_VERTICES || frame_count > HDMC_MAX_FRAMES ||
+        triangle_count > HDMC_MAX_TRIANGLES)
+        return HDMC_ERROR_LIMIT;
+    if (!(o.step > 0) || !std::isfinite(o.step) || !structure_valid(o.structure) ||
+        o.mode != HDMC_MODE_PAPER || o.b_frames < 1 || o.b_frames > 0xffff || o.ltr_period < 1 ||
+        o.ltr_period > 0xffff || (o.predictor != HDMC_PREDICTOR_ZERO_ORDER &&
+                                  o.predictor != HDMC_PREDICTOR_FIRST_ORDER) ||
+        (o.k_source != HDMC_K_FROM_INDICES && o.k_source != HDMC_K_FROM_VALUES) ||
+        (o.bipred != HDMC_BIPRED_AVERAGE && o.bipred != HDMC_BIPRED_DISTANCE))
+        return HDMC_ERROR_INVALID_ARGUMENT;
+    for (size_t i = 0; i < triangle_count * 3; ++i)
+        if (indices[i] >= vertex_count) return HDMC_ERROR_INVALID_ARGUMENT;
+    for (size_t i = 0; i < vertex_count * frame_count * 3; ++i)
+        if (!std::isfinite(positions[i])) return HDMC_ERROR_INVALID_ARGUMENT;
+
+    try {
+        const size_t n = vertex_count * 3;
+        std::vector<uint8_t> out;
+        ByteWriter w(out);
+        out.insert(out.end(), format::kMagic, format::kMagic + 4);
+        w.u8(format::kVersion1);
+        w.u8(uint8_t(o.mode));
+        w.u8(uint8_t(o.structure));
+        w.u8(header_flags(o.predictor, o.k_source, o.bipred, o.separate_remainder_model));
+        w.u32(uint32_t(vertex_count));
+        w.u32(uint32_t(frame_count));
+        w.u32(uint32_t(triangle_count));
+        w.f64(o.step);
+        w.u32(o.b_frames);
+        w.u32(o.ltr_period);
+        w.u32(crc32(out.data(), out.size()));
+
+        std::vector<uint8_t> connectivity;
+        encode_connectivity(connectivity, indices, triangle_count * 3);
+        w.varint(connectivity.size());
+        w.bytes(connectivity.data(), connectivity.size());
+        w.u32(crc32(connectivity.data(), connectivity.size()));
+
+        std::vector<FramePlan> plan = plan_frames(o.structure, uint32_t(frame_count), o.b_frames,
+                                                  o.ltr_period, o.predictor);
+        // The encoder holds every reconstruction: its input is O(F*V) already, and it keeps
+        // the closed loop simple. The decoder is the one that must stream.
+        std::vector<double> recon(frame_count * n);
+        std::vector<uint64_t> frame_sum(frame_count, 0);
+        FrameWork work(n);
+        std::vector<double> input(n), prediction(n);
+        EntropyModels models(!carries_models(o.structure));
+        std::vector<uint8_t> payload;
+
+        for (size_t p = 0; p < plan.size(); ++p) {
+            const FramePlan& f = plan[p];
+            reorder_axes(input.data(), positions + size_t(f.index) * n, vertex_count);
+            const double* refs[2] = {nullptr, nullptr};
+            for (uint32_t i = 0; i < f.reference_count; ++i)
+                refs[i] = recon.data() + size_t(f.references[i]) * n;
+            predict_frame(prediction.data(), n, f.index, f.type, f.reference_count, f.references,
+                          refs, o.bipred);
+            for (size_t i = 0; i < n; ++i) work.a[i] = input[i] - prediction[i];
+            work.dct.forward(work.b.data(), work.a.data());
+            if (!quantize(work.q.data(), work.b.data(), n, o.step)) return HDMC_ERROR_LIMIT;
+
+            FrameCoding coding{};
+            coding.write_k = f.type == HDMC_FRAME_I;
+            coding.separate_remainder = o.separate_remainder_model != 0;
+            uint64_t own_sum = sum_abs(work.q.data(), n);
+            coding.k = golomb_k(coding.write_k ? own_sum : frame_sum[f.references[0]], n, o.step,
+                                o.k_source);
+            if (!carries_models(o.structure)) models.reset();
+            payload.clear();
+            FrameCounts counts = encode_frame_payload(payload, work.q.data(), n, coding, models);
+
+            double* r = recon.data() + size_t(f.index) * n;
+            reconstruct_frame(work, prediction.data(), o.step, r);
+            frame_sum[f.index] = own_sum;
+
+            size_t start = out.size();
+            w.u8(uint8_t(f.type) | uint8_t(f.reference_count << kPacketRefShift));
+            w.varint(f.index);
+            for (uint32_t i = 0; i < f.reference_count; ++i) w.varint(f.references[i]);
+            w.varint(payload.size());
+            w.bytes(payload.data(), payload.size());
+            w.u32(crc32(out.data() + start, out.size() - start));
+
+            if (frames) {
+                hdmc_frame_info& fi = frames[f.index];
+                fi.index = f.index;
+                fi.coding_order = uint32_t(p);
+                fi.type = f.type;
+                fi.reference_count = f.reference_count;
+                fi.references[0] = f.references[0];
+                fi.references[1] = f.references[1];
+                fi.payload_bytes = uint32_t(payload.size());
+                fi.golomb_k = coding.k;
+                fi.nonzero_count = counts.nonzero;
+                fi.symbol_count = counts.symbols;
+            }
+            if (o.progress && !o.progress(o.progress_user, p + 1, plan.size()))
+                return HDMC_ERROR_INVALID_ARGUMENT;
+        }
+
+        if (out.size() > destination_size) return HDMC_ERROR_BUFFER_TOO_SMALL;
+        assert(destination);
+        std::memcpy(destination, out.data(), out.size());
+        *written = out.size();
+        if (reconstruction)
+            for (size_t f = 0; f < frame_count; ++f)
+                restore_axes(reconstruction + f * n, recon.data() + f * n, vertex_count);
+        return HDMC_OK;
+    } catch (const std::bad_alloc&) {
+        return HDMC_ERROR_OUT_OF_MEMORY;
+    }
+}
+
+// -------------------------------------------------------------------------------------------------
+// Decoder
+
+extern "C" hdmc_result hdmc_read_info(hdmc_stream_info* info, const unsigned char* data,
+                                      size_t size) {
+    assert(info);
+    try {
+        ParsedStream s;
+        hdmc_result res = parse_stream(s, data, size);
+        if (res == HDMC_OK) *info = s.info;
+        return res;
+    } catch (const std::bad_alloc&) {
+        return HDMC_ERROR_OUT_OF_MEMORY;
+    }
+}
+
+extern "C" hdmc_result hdmc_decode_connectivity(uint32_t* indices, size_t index_count,
+                                                const unsigned char* data, size_t size) {
+    try {
+        ParsedStream s;
+        hdmc_result res = parse_stream(s, data, size);
+        if (res != HDMC_OK) return res;
+        size_t needed = size_t(s.info.triangle_count) * 3;
+        if (index_count < needed) return HDMC_ERROR_BUFFER_TOO_SMALL;
+        assert(indices || needed == 0);
+        return decode_connectivity(indices, needed, s.info.vertex_count,
+                                   data + s.connectivity_offset, s.connectivity_size);
+    } catch (const std::bad_alloc&) {
+        return HDMC_ERROR_OUT_OF_MEMORY;
+    }
+}
+
+struct hdmc_decoder {
+    const uint8_t* data;
+    ParsedStream stream;
+    std::unique_ptr<FrameWork> work;
+    std::vector<double> prediction;
+    std::vector<uint32_t> last_use;  // per frame: last packet position that references it
+    std::vector<uint64_t> frame_sum; // per frame: sum |q|, valid once decoded
+    std::vector<uint32_t> frame_k;
+    std::vector<FrameCounts> frame_counts;
+    struct Held {
+        uint32_t frame;
+        std::vector<double> recon;
+    };
+    std::vector<Held> held; // reconstructions that may still be needed
+    std::vector<std::vector<double>> spare;
+    EntropyModels models{true};
+    uint32_t models_next = 0; // HMOCC: packet position the carried models are ready for
+    uint32_t last_requested = UINT32_MAX;
+
+    Held* find(uint32_t frame) {
+        for (Held& h : held)
+            if (h.frame == frame) return &h;
+        return nullptr;
+    }
+};
+
+namespace {
+
+// Decodes packet p's indices into d.work->q, with models ready for it.
+hdmc_result decode_indices(hdmc_decoder& d, uint32_t p) {
+    const PacketEntry& e = d.stream.packets[p];
+    const hdmc_stream_info& info = d.stream.info;
+    size_t n = size_t(info.vertex_count) * 3;
+    FrameCoding coding{};
+    coding.write_k = e.type == HDMC_FRAME_I;
+    coding.separate_remainder = info.separate_remainder_model != 0;
+    coding.k = coding.write_k ? 0
+                              : golomb_k(d.frame_sum[e.references[0]], n, info.step, info.k_source);
+    if (!carries_models(info.structure)) d.models.reset();
+    uint32_t k = coding.k;
+    FrameCounts counts;
+    hdmc_result res = decode_frame_payload(d.work->q.data(), n, d.data + e.payload_offset,
+                                           e.payload_size, coding, d.models, &k, &counts);
+    if (res != HDMC_OK) return res;
+    d.frame_sum[e.index] = sum_abs(d.work->q.data(), n);
+    d.frame_k[e.index] = k;
+    d.frame_counts[e.index] = counts;
+    return HDMC_OK;
+}
+
+// HMOCC's models depend on every earlier packet: replay their entropy decoding when a seek
+// breaks the sequence. Every reference's sum is known because references precede users.
+hdmc_result prepare_models(hdmc_decoder& d, uint32_t p) {
+    if (!carries_models(d.stream.info.structure) || d.models_next == p) return HDMC_OK;
+    d.models = EntropyModels(false);
+    for (uint32_t j = 0; j < p; ++j) {
+        hdmc_result res = decode_indices(d, j);
+        if (res != HDMC_OK) return res;
+    }
+    d.models_next = p;
+    return HDMC_OK;
+}
+
+hdmc_result decode_packet(hdmc_decoder& d, uint32_t p, std::vector<double>& recon) {
+    const PacketEntry& e = d.stream.packets[p];
+    const hdmc_stream_info& info = d.stream.info;
+    size_t n = size_t(info.vertex_count) * 3;
+    const double* refs[2] = {nullptr, nullptr};
+    for (uint32_t i = 0; i < e.reference_count; ++i) {
+        hdmc_decoder::Held* h = d.find(e.references[i]);
+        if (!h) return HDMC_ERROR_MISSING_REFERENCE;
+        refs[i] = h->recon.data();
+    }
+    hdmc_result res = prepare_models(d, p);
+    if (res != HDMC_OK) return res;
+    if ((res = decode_indices(d, p)) != HDMC_OK) return res;
+    d.models_next = p + 1;
+    predict_frame(d.prediction.data(), n, e.index, e.type, e.reference_count, e.references, refs,
+                  info.bipred);
+    recon.resize(n);
+    reconstruct_frame(*d.work, d.prediction.data(), info.step, recon.data());
+    return HDMC_OK;
+}
+
+} // namespace
+
+extern "C" hdmc_result hdmc_decoder_create(hdmc_decoder** decoder, const unsigned char* data,
+                                           size_t size) {
+    assert(decoder);
+    *decoder = nullptr;
+    try {
+        std::unique_ptr<hdmc_decoder> d(new hdmc_decoder());
+        hdmc_result res = parse_stream(d->stream, data, size);
+        if (res != HDMC_OK) return res;
+        d->data = data;
+        const hdmc_stream_info& info = d->stream.info;
+        size_t n = size_t(info.vertex_count) * 3;
+        d->work.reset(new FrameWork(n));
+        d->prediction.resize(n);
+        d->frame_sum.assign(info.frame_count, 0);
+        d->frame_k.assign(info.frame_count, 0);
+        d->frame_counts.assign(info.frame_count, FrameCounts());
+        d->last_use.assign(info.frame_count, 0);
+        for (uint32_t p = 0; p < info.frame_count; ++p) {
+            const PacketEntry& e = d->stream.packets[p];
+            for (uint32_t i = 0; i < e.reference_count; ++i)
+                d->last_use[e.references[i]] = std::max(d->last_use[e.references[i]], p);
+        }
+        if (carries_models(info.structure)) d->models = EntropyModels(false);
+        *decoder = d.release();
+        return HDMC_OK;
+    } catch (const std::bad_alloc&) {
+        return HDMC_ERROR_OUT_OF_MEMORY;
+    }
+}
+
+extern "C" void hdmc_decoder_destroy(hdmc_decoder* decoder) { delete decoder; }
+
+extern "C" const hdmc_stream_info* hdmc_decoder_info(const hdmc_decoder* decoder) {
+    assert(decoder);
+    return &decoder->stream.info;
+}
+
+extern "C" hdmc_result hdmc_decoder_frame_info(const hdmc_decoder* decoder, uint32_t frame,
+                                               hdmc_frame_info* info) {
+    assert(decoder && info);
+    if (frame >= decoder->stream.info.frame_count) return HDMC_ERROR_FRAME_RANGE;
+    uint32_t p = decoder->stream.coding_order[frame];
+    const PacketEntry& e = decoder->stream.packets[p];
+    info->index = frame;
+    info->coding_order = p;
+    info->type = e.type;
+    info->reference_count = e.reference_count;
+    info->references[0] = e.references[0];
+    info->references[1] = e.references[1];
+    info->payload_bytes = e.payload_size;
+    info->golomb_k = decoder->frame_k[frame];
+    info->nonzero_count = decoder->frame_counts[frame].nonzero;
+    info->symbol_count = decoder->frame_counts[frame].symbols;
+    return HDMC_OK;
+}
+
+extern "C" hdmc_result hdmc_decoder_decode_frame(hdmc_decoder* decoder, uint32_t frame,
+                                                 float* positions, size_t position_count) {
+    assert(decoder);
+    hdmc_decoder& d = *decoder;
+    const hdmc_stream_info& info = d.stream.info;
+    if (frame >= info.frame_count) return HDMC_ERROR_FRAME_RANGE;
+    if (position_count < size_t(info.vertex_count) * 3) return HDMC_ERROR_BUFFER_TOO_SMALL;
+    assert(positions);
+    try {
+        if (!d.find(frame)) {
+            // The packets to decode: frame's reference closure, stopping at held frames.
+            std::vector<uint32_t> todo, stack{frame};
+            std::vector<uint8_t> queued(info.frame_count, 0);
+            queued[frame] = 1;
+            while (!stack.empty()) {
+                uint32_t f = stack.back();
+                stack.pop_back();
+                uint32_t p = d.stream.coding_order[f];
+                todo.push_back(p);
+                const PacketEntry& e = d.stream.packets[p];
+                for (uint32_t i = 0; i < e.reference_count; ++i) {
+                    uint32_t r = e.references[i];
+                    if (!queued[r] && !d.find(r)) {
+                        queued[r] = 1;
+                        stack.push_back(r);
+                    }
+                }
+            }
+            std::sort(todo.begin(), todo.end());
+            for (uint32_t p : todo) {
+                std::vector<double> recon;
+                if (!d.spare.empty()) {
+                    recon.swap(d.spare.back());
+                    d.spare.pop_back();
+                }
+                hdmc_result res = decode_packet(d, p, recon);
+                if (res != HDMC_OK) {
+                    d.spare.push_back(std::move(recon));
+                    return res;
+                }
+                d.held.push_back({d.stream.packets[p].index, std::move(recon)});
+            }
+        }
+        restore_axes(positions, d.find(frame)->recon.data(), info.vertex_count);
+
+        // Keep what later packets reference, the frame just returned, and frames decoded ahead
+        // of display order (IBP anchors) until they are shown.
+        uint32_t now = d.stream.coding_order[frame];
+        d.last_requested = frame;
+        for (size_t i = 0; i < d.held.size();) {
+            uint32_t f = d.held[i].frame;
+            bool keep = f == frame || d.last_use[f] > now || f > frame;
+            if (keep) {
+                ++i;
+            } else {
+                d.spare.push_back(std::move(d.held[i].recon));
+                d.held.erase(d.held.begin() + i);
+            }
+        }
+        // Frames decoded ahead are bounded by the structure, but a caller going backwards
+        // could pile them up: cap what is held.
+        while (d.held.size() > 8) {
+            auto victim = std::max_element(d.held.begin(), d.held.end(),
+                                           [](const hdmc_decoder::Held& a,
+                                              const hdmc_decoder::Held& b) {
+                                               return a.frame < b.frame;
+                                           });
+            d.spare.push_back(std::move(victim->recon));
+            d.held.erase(victim);
+        }
+        if (d.spare.size() > 2) d.spare.resize(2);
+        return HDMC_OK;
+    } catch (const std::bad_alloc&) {
+        return HDMC_ERROR_OUT_OF_MEMORY;
+    }
+}
+
+extern "C" hdmc_result hdmc_decode(float* positions, size_t position_count,
+                                   const unsigned char* data, size_t size) {
+    hdmc_decoder* d = nullptr;
+    hdmc_result res = hdmc_decoder_create(&d, data, size);
+    if (res != HDMC_OK) return res;
+    const hdmc_stream_info& info = d->stream.info;
+    size_t n = size_t(info.vertex_count) * 3;
+    if (position_count < n * info.frame_count) res = HDMC_ERROR_BUFFER_TOO_SMALL;
+    // Coding order visits each packet once with every reference still held.
+    for (uint32_t p = 0; res == HDMC_OK && p < info.frame_count; ++p) {
+        uint32_t f = d->stream.packets[p].index;
+        res = hdmc_decoder_decode_frame(d, f, positions + size_t(f) * n, position_count - size_t(f) * n);
+    }
+    hdmc_decoder_destroy(d);
+    return res;
+}

@@ -1,0 +1,69 @@
+// Helpers shared by the test files.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "bitstream.h"
+#include "format.h"
+#include "hdmc.h"
+
+inline void make_sample(std::vector<float>& pos, std::vector<uint32_t>& idx, uint32_t rings,
+                        uint32_t segments, uint32_t frames) {
+    pos.assign(hdmc_sample_vertex_count(rings, segments) * 3 * frames, 0.0f);
+    idx.assign(hdmc_sample_triangle_count(rings, segments) * 3, 0);
+    hdmc_generate_sample(pos.data(), idx.data(), rings, segments, frames);
+}
+
+inline hdmc_result encode(std::vector<uint8_t>& stream, const std::vector<float>& pos,
+                          const std::vector<uint32_t>& idx, size_t vertex_count, size_t frames,
+                          const hdmc_encode_options& o, float* recon, hdmc_frame_info* info) {
+    stream.resize(hdmc_encode_bound(vertex_count, frames, idx.size() / 3));
+    size_t written = 0;
+    hdmc_result r = hdmc_encode(stream.data(), stream.size(), &written, pos.data(), vertex_count,
+                                frames, idx.data(), idx.size() / 3, &o, recon, info);
+    stream.resize(written);
+    return r;
+}
+
+// 26 vertices, 12 frames: small enough to try every truncation.
+inline std::vector<uint8_t> small_stream(const hdmc_encode_options& o) {
+    std::vector<float> pos;
+    std::vector<uint32_t> idx;
+    make_sample(pos, idx, 4, 6, 12);
+    std::vector<uint8_t> s;
+    encode(s, pos, idx, pos.size() / 3 / 12, 12, o, nullptr, nullptr);
+    return s;
+}
+
+// Recomputes every CRC of a stream (as far as its framing still parses), so that tests can
+// reach the payload decoders with damaged data. An independent walk of docs/FORMAT.md.
+inline void refresh_checksums(std::vector<uint8_t>& s) {
+    using namespace hdmc;
+    if (s.size() < format::kHeaderBytes) return;
+    uint32_t crc = crc32(s.data(), format::kHeaderBytes - 4);
+    for (int i = 0; i < 4; ++i) s[format::kHeaderBytes - 4 + i] = uint8_t(crc >> (8 * i));
+    uint32_t frames = uint32_t(s[12]) | uint32_t(s[13]) << 8 | uint32_t(s[14]) << 16 |
+                      uint32_t(s[15]) << 24;
+    ByteReader r(s.data() + format::kHeaderBytes, s.size() - format::kHeaderBytes);
+    auto put_crc = [&](size_t from, size_t to) {
+        if (to + 4 > s.size()) return false;
+        uint32_t c = crc32(s.data() + from, to - from);
+        for (int i = 0; i < 4; ++i) s[to + i] = uint8_t(c >> (8 * i));
+        return true;
+    };
+    uint64_t size = r.varint();
+    size_t from = format::kHeaderBytes + r.position();
+    if (r.failed() || !r.skip(size_t(size)) || !put_crc(from, from + size_t(size))) return;
+    r.u32();
+    for (uint32_t p = 0; p < frames; ++p) {
+        size_t start = format::kHeaderBytes + r.position();
+        uint32_t type = r.u8();
+        r.varint();
+        for (uint32_t i = 0; i < (type >> 4); ++i) r.varint();
+        uint64_t len = r.varint();
+        if (r.failed() || len > r.remaining() || !r.skip(size_t(len))) return;
+        if (!put_crc(start, format::kHeaderBytes + r.position())) return;
+        r.u32();
+    }
+}
