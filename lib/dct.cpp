@@ -22,8 +22,9 @@
 //
 // Determinism: every output is a fixed sequence of IEEE double operations that depends only on
 // N (no threads, no FMA contraction, no data-dependent control flow, no uninitialised reads).
-// The two-lane vector type below performs exactly the operations of the scalar fallback, so
-// the result does not depend on which one the compiler supports.
+// The two-lane vector type below performs exactly the operations of the scalar fallback, and
+// the twiddles avoid CPU-dispatched libm code, so GCC and Clang at -O0..-O3, with or without
+// -march=native, produce bit-identical results.
 #include "dct.h"
 
 #include <cmath>
@@ -86,16 +87,39 @@ HDMC_INLINE Cpx mul(Cpx a, const Tw& w) { return a * w.r + swap_parts(a) * w.i; 
 Tw prepare(Cpx w) { return {Cpx{w[0], w[0]}, Cpx{-w[1], w[1]}}; }
 // conj(a * w) in the same form: r = {x, -x}, i = {-y, -y}.
 Tw prepare_conj_product(Cpx w) { return {Cpx{w[0], -w[0]}, Cpx{-w[1], -w[1]}}; }
-// Products of plan-time constants only; not on any hot path.
-Cpx cmul(Cpx a, Cpx b) {
-    return Cpx{a[0] * b[0] - a[1] * b[1], a[0] * b[1] + a[1] * b[0]};
+// Products of plan-time constants. Written through the prepared form on purpose: GCC's SLP
+// complex-multiply pattern turns the textbook formula into fmaddsub under -mfma even with
+// -ffp-contract=off, which would make the tables depend on the target flags.
+Cpx cmul(Cpx a, Cpx b) { return mul(a, prepare(b)); }
+
+// exp(-2 pi i t / n), correctly rounded in all but rare cases. The angle is reduced exactly, in
+// integers, to [0, pi/4] plus a multiple of pi/4 applied by exact reflections, so the rounding of
+// 2 pi t / n never grows with t. cos/sin are taken in long double and rounded once: glibc
+// implements those in plain extended-precision arithmetic, whereas double sin/cos dispatch to
+// FMA or non-FMA variants by CPU, so this keeps the tables, and hence every output bit, the same
+// on every x86-64 machine running the binary.
+Cpx unit_root(uint64_t t, uint64_t n) {
+    const long double half_pi = 1.570796326794896619231321691639751442L;
+    t %= n;
+    const uint64_t quadrant = 4 * t / n;       // exp(-i q pi/2) = (-i)^q
+    const uint64_t rem = 4 * t - quadrant * n; // angle within the quadrant: (pi/2) rem / n
+    const bool upper = 2 * rem > n;
+    const uint64_t num = upper ? n - rem : rem;
+    const long double a = half_pi * static_cast<long double>(num) / static_cast<long double>(n);
+    double c = static_cast<double>(std::cos(a)), s = static_cast<double>(std::sin(a));
+    if (upper) std::swap(c, s); // cos(pi/2 - a) = sin a
+    // (c - i s) * (-i)^q
+    switch (quadrant) {
+    case 0: return Cpx{c, -s};
+    case 1: return Cpx{-s, -c};
+    case 2: return Cpx{-c, s};
+    default: return Cpx{s, c};
+    }
 }
 
-// r[t] = exp(-2 pi i t / n) for t < count <= n. Only angles up to pi/4 are evaluated (up to pi/2
-// or pi when n has fewer factors of two); the others follow by exact reflections. Evaluation is
-// in long double and rounded once, so every root is accurate to about half an ulp.
+// r[t] = exp(-2 pi i t / n) for t < count <= n; entries that are exact reflections of earlier
+// ones are copied rather than re-evaluated.
 std::vector<Cpx> root_table(uint64_t n, size_t count) {
-    const long double pi = 3.141592653589793238462643383279502884L;
     std::vector<Cpx> r(count);
     for (size_t t = 0; t < count; ++t) {
         if (2 * t > n) {
@@ -107,8 +131,7 @@ std::vector<Cpx> root_table(uint64_t n, size_t count) {
             const Cpx u = r[n / 4 - t];
             r[t] = Cpx{-u[1], -u[0]};
         } else {
-            const long double a = 2.0L * pi * static_cast<long double>(t) / static_cast<long double>(n);
-            r[t] = Cpx{static_cast<double>(std::cos(a)), static_cast<double>(-std::sin(a))};
+            r[t] = unit_root(t, n);
         }
     }
     return r;
@@ -149,6 +172,7 @@ uint64_t pow_mod(uint64_t b, uint64_t e, uint64_t m) {
     return r;
 }
 
+// Products stay below 2^64 for p < 2^32, far beyond any length whose buffers fit in memory.
 uint64_t primitive_root(uint64_t p) {
     const std::vector<size_t> f = prime_factors(static_cast<size_t>(p - 1));
     for (uint64_t g = 2;; ++g) {
@@ -196,7 +220,8 @@ struct CostModel {
                 per_point += stage_cost(f);
             }
         }
-        per_point += double(twos / 2) * small_radix_cost(4) + double(twos % 2) * small_radix_cost(2);
+        per_point += double(twos / 2) * small_radix_cost(4);
+        per_point += double(twos % 2) * small_radix_cost(2);
         return fft_memo[n] = per_point * double(n);
     }
 
@@ -237,7 +262,7 @@ private:
         size_t radix = 0;
         size_t m = 0;                      // sub-length after this stage
         size_t s = 0;                      // stride = number of interleaved sequences
-        std::vector<Tw> tw;                // tw[p*(radix-1) + k-1] = w_{radix*m}^{p*k}
+        std::vector<Tw> tw;                // tw[(p-1)*(radix-1) + k-1] = w_{radix*m}^{p*k}
         std::unique_ptr<RaderStage> rader; // set for primes > 7
     };
     std::vector<Stage> stages_;
@@ -273,22 +298,23 @@ std::unique_ptr<RaderStage> make_rader(size_t p, size_t batch, CostModel& cm) {
     }
     // X[g^-q] - x[0] = sum_r x[g^r] w^(g^(r-q)): a cyclic convolution with w^(g^-t). The padded
     // form places the negative lags at the top of the longer period.
-    const std::vector<Cpx> roots = root_table(p, p);
-    std::vector<Cpx> seq(len, Cpx{0.0, 0.0});
-    for (size_t t = 0; t < n; ++t) seq[t] = roots[rs->scatter[t]];
-    if (len != n) {
-        for (size_t t = 1; t < n; ++t) seq[len - t] = seq[n - t];
-    }
-    std::vector<Cpx> tmp(len);
-    Fft once(len, 1, cm);
-    const Cpx* spec = once.run(seq.data(), tmp.data());
-    rs->kernel.resize(len);
-    const double scale = 1.0 / double(len);
-    for (size_t k = 0; k < len; ++k) rs->kernel[k] = prepare_conj_product(spec[k] * splat(scale));
     rs->conv.reset(new Fft(len, batch, cm));
     rs->buf1.assign(len * batch, Cpx{0.0, 0.0});
     rs->buf2.assign(len * batch, Cpx{0.0, 0.0});
     rs->dc.assign(batch, Cpx{0.0, 0.0});
+    // The kernel spectrum comes from the stage's own batched plan, with the sequence in column 0
+    // and the other columns zero, so no second plan of the same length is built.
+    Cpx* seq = rs->buf1.data();
+    for (size_t t = 0; t < n; ++t) seq[t * batch] = unit_root(rs->scatter[t], p);
+    if (len != n) {
+        for (size_t t = 1; t < n; ++t) seq[(len - t) * batch] = seq[(n - t) * batch];
+    }
+    const Cpx* spec = rs->conv->run(rs->buf1.data(), rs->buf2.data());
+    rs->kernel.resize(len);
+    const double scale = 1.0 / double(len);
+    for (size_t k = 0; k < len; ++k) {
+        rs->kernel[k] = prepare_conj_product(spec[k * batch] * splat(scale));
+    }
     return rs;
 }
 
@@ -305,18 +331,19 @@ Fft::Fft(size_t n, size_t batch, CostModel& cm) {
         if (x != 2) radices.push_back(x);
     }
 
-    const std::vector<Cpx> roots = root_table(n, n);
+    // A single stage has m == 1 and needs no twiddles (for a large prime n that saves a table).
+    const std::vector<Cpx> roots = radices.size() > 1 ? root_table(n, n) : std::vector<Cpx>();
     size_t s = batch, len = n;
     for (size_t r : radices) {
         Stage st;
         st.radix = r;
         st.m = len / r;
         st.s = s;
-        st.tw.resize((r - 1) * st.m);
+        st.tw.resize((r - 1) * (st.m - 1));
         const size_t step = n / len; // w_len^t = w_n^(t * n/len)
-        for (size_t p = 0; p < st.m; ++p) {
+        for (size_t p = 1; p < st.m; ++p) {
             for (size_t k = 1; k < r; ++k) {
-                st.tw[p * (r - 1) + k - 1] = prepare(roots[(p * k % len) * step]);
+                st.tw[(p - 1) * (r - 1) + k - 1] = prepare(roots[(p * k % len) * step]);
             }
         }
         if (r > 7) st.rader = make_rader(r, s, cm);
@@ -416,7 +443,7 @@ void radix_pass(const Cpx* __restrict x, Cpx* __restrict y, size_t m, size_t s, 
     for (size_t p = 0; p < m; ++p) {
         const Cpx* xp = x + s * p;
         Cpx* yp = y + s * R * p;
-        const Tw* w = tw + p * (R - 1); // w[k-1] belongs to output k
+        const Tw* w = p ? tw + (p - 1) * (R - 1) : nullptr; // w[k-1] belongs to output k
         for (size_t q = 0; q < s; ++q) {
             Cpx a[R], b[R];
 #pragma GCC unroll 8
@@ -473,7 +500,7 @@ void rader_pass(RaderStage& rs, const Cpx* __restrict x, Cpx* __restrict y, size
             if (p == 0) {
                 for (size_t q = 0; q < s; ++q) dst[q] = xp[q] + conj(src[q]);
             } else {
-                const Tw w = tw[p * (P - 1) + k - 1];
+                const Tw w = tw[(p - 1) * (P - 1) + k - 1];
                 for (size_t q = 0; q < s; ++q) dst[q] = mul(xp[q] + conj(src[q]), w);
             }
         }
@@ -510,10 +537,10 @@ struct DctPlan::Impl {
     size_t half = 0; // N/2 for even N (packed real FFT), 0 for odd N (full complex FFT)
     std::unique_ptr<Fft> fft;
     std::vector<Cpx> a, b;
-    // Even N, k in [1, N/2): forward Y = Z[k] f1[k] + conj(Z[M-k]) f2[k],
-    //                        inverse conj(Z[k]) = P g1[k] + Q g2[k] (P, Q built from input).
-    // Odd N: forward Y = V[k] f1[k] for k in [1, (N+1)/2); inverse conj(V'[k]) = P g1[k].
-    std::vector<Tw> f1, f2, g1, g2;
+    // Even N, k in [1, N/2): forward Y = Z[k] t1[k] + conj(Z[M-k]) t2[k],
+    //                        inverse conj(Z[k]) = P t1[k] + Q t3[k] (P, Q built from input).
+    // Odd N, k in [1, N):    forward Y = 2 V[k] t1[k], inverse conj(V'[k]) = P t1[k].
+    std::vector<Tw> t1, t2, t3;
 };
 
 DctPlan::DctPlan(size_t length) : impl_(new Impl) {
@@ -522,8 +549,8 @@ DctPlan::DctPlan(size_t length) : impl_(new Impl) {
     d.n = n;
     if (n < 2) return;
     CostModel cm;
-    const double s2 = std::sqrt(2.0 / double(n));
-    const double inv2n = 1.0 / std::sqrt(2.0 * double(n));
+    const uint64_t n4 = 4 * uint64_t(n);
+    const double inv2n = 1.0 / std::sqrt(2.0 * double(n)); // = s(k)/2 for k > 0
     const Cpx one = {1.0, 0.0};
     if (n % 2 == 0) {
         const size_t M = n / 2;
@@ -531,39 +558,28 @@ DctPlan::DctPlan(size_t length) : impl_(new Impl) {
         d.fft.reset(new Fft(M, 1, cm));
         d.a.assign(M, Cpx{0.0, 0.0});
         d.b.assign(M, Cpx{0.0, 0.0});
-        d.f1.resize(M);
-        d.f2.resize(M);
-        d.g1.resize(M);
-        d.g2.resize(M);
-        // r4[t] = exp(-2 pi i t/(4N)): W^k = r4[k], w^k = exp(-2 pi i k/N) = r4[4k].
-        const std::vector<Cpx> r4 = root_table(4 * uint64_t(n), 2 * n);
+        d.t1.resize(M);
+        d.t2.resize(M);
+        d.t3.resize(M);
+        std::vector<Cpx> W(M); // W^k / sqrt(2N); W^(M-k) comes from the same table
+        for (size_t k = 1; k < M; ++k) W[k] = unit_root(k, n4) * splat(inv2n);
         for (size_t k = 1; k < M; ++k) {
-            // V[k] = E + w^k O with E = (Zk + Zc)/2, O = -i (Zk - Zc)/2, Zc = conj(Z[M-k]), so
-            // s W^k V[k] = Zk s W^k (1 - i w^k)/2 + Zc s W^k (1 + i w^k)/2.
-            const Cpx Wk = r4[k], iwk = times_i(r4[4 * k]);
-            const Cpx sW = Wk * splat(0.5 * s2);
-            d.f1[k] = prepare(cmul(sW, one - iwk));
-            d.f2[k] = prepare(cmul(sW, one + iwk));
-            // Inverse: V'[k] = a_k (c[k] - i c[N-k]) with a_k = W^-k / sqrt(2N), and
-            // Z[k] = V'[k] (1 + i w^-k) + conj(V'[M-k]) (1 - i w^-k). The factors are
-            // conjugated because the inverse FFT runs as conj(FFT(conj Z)).
-            const Cpx ak = conj(Wk) * splat(inv2n);
-            const Cpx aMk = conj(r4[M - k]) * splat(inv2n);
-            const Cpx iwmk = times_i(conj(r4[4 * k]));
-            d.g1[k] = prepare(conj(cmul(ak, one + iwmk)));
-            d.g2[k] = prepare(conj(cmul(conj(aMk), one - iwmk)));
+            // Forward: V[k] = E + w^k O, E = (Zk + Zc)/2, O = -i (Zk - Zc)/2, Zc = conj(Z[M-k]),
+            // w = exp(-2 pi i/N); so s W^k V[k] = Zk s/2 W^k (1 - i w^k) + Zc s/2 W^k (1 + i w^k).
+            // Inverse: V'[k] = W^-k/sqrt(2N) (c[k] - i c[N-k]) and Z[k] = V'[k] (1 + i w^-k) +
+            // conj(V'[M-k]) (1 - i w^-k); conjugated because the inverse FFT runs as
+            // conj(FFT(conj Z)), its first factor is exactly the forward one.
+            const Cpx iwk = times_i(unit_root(k, n));
+            d.t1[k] = prepare(cmul(W[k], one - iwk));
+            d.t2[k] = prepare(cmul(W[k], one + iwk));
+            d.t3[k] = prepare(cmul(conj(W[M - k]), one + iwk));
         }
     } else {
         d.fft.reset(new Fft(n, 1, cm));
         d.a.assign(n, Cpx{0.0, 0.0});
         d.b.assign(n, Cpx{0.0, 0.0});
-        d.f1.resize((n + 1) / 2);
-        d.g1.resize(n);
-        const std::vector<Cpx> r4 = root_table(4 * uint64_t(n), n);
-        for (size_t k = 1; k < n; ++k) {
-            if (k < (n + 1) / 2) d.f1[k] = prepare(r4[k] * splat(s2));
-            d.g1[k] = prepare(r4[k] * splat(inv2n));
-        }
+        d.t1.resize(n);
+        for (size_t k = 1; k < n; ++k) d.t1[k] = prepare(unit_root(k, n4) * splat(inv2n));
     }
 }
 
@@ -592,7 +608,7 @@ void DctPlan::forward(double* out, const double* in) {
         out[0] = (Z[0][0] + Z[0][1]) * r;
         out[M] = (Z[0][0] - Z[0][1]) * r;
         for (size_t k = 1; k < M; ++k) {
-            const Cpx y = mul(Z[k], d.f1[k]) + mul(conj(Z[M - k]), d.f2[k]);
+            const Cpx y = mul(Z[k], d.t1[k]) + mul(conj(Z[M - k]), d.t2[k]);
             out[k] = y[0];
             out[n - k] = -y[1];
         }
@@ -603,9 +619,9 @@ void DctPlan::forward(double* out, const double* in) {
         const Cpx* V = d.fft->run(a, d.b.data());
         out[0] = V[0][0] * r;
         for (size_t k = 1; k < h; ++k) {
-            const Cpx y = mul(V[k], d.f1[k]);
-            out[k] = y[0];
-            out[n - k] = -y[1];
+            const Cpx y = mul(V[k], d.t1[k]);
+            out[k] = 2.0 * y[0];
+            out[n - k] = -2.0 * y[1];
         }
     }
 }
@@ -626,7 +642,7 @@ void DctPlan::inverse(double* out, const double* in) {
         for (size_t k = 1; k < M; ++k) {
             const Cpx P = {in[k], in[n - k]};      // conj(c[k] - i c[N-k])
             const Cpx Q = {in[M - k], -in[M + k]}; // c[M-k] - i c[M+k]
-            a[k] = mul(P, d.g1[k]) + mul(Q, d.g2[k]);
+            a[k] = mul(P, d.t1[k]) + mul(Q, d.t3[k]);
         }
         const Cpx* z = d.fft->run(a, d.b.data());
         // v[2m] + i v[2m+1] = conj(z[m]); undo the Makhoul reordering as in forward().
@@ -644,7 +660,7 @@ void DctPlan::inverse(double* out, const double* in) {
         }
     } else {
         a[0] = Cpx{in[0] * r, 0.0};
-        for (size_t k = 1; k < n; ++k) a[k] = mul(Cpx{in[k], in[n - k]}, d.g1[k]);
+        for (size_t k = 1; k < n; ++k) a[k] = mul(Cpx{in[k], in[n - k]}, d.t1[k]);
         const Cpx* v = d.fft->run(a, d.b.data());
         // The spectrum is Hermitian, so the transform is real up to rounding; Re is the answer.
         const size_t h = (n + 1) / 2;
@@ -655,15 +671,15 @@ void DctPlan::inverse(double* out, const double* in) {
 
 // ------------------------------------------------------------------------------------------
 // Direct transforms. The cosine argument pi (2n+1) k / (2N) is reduced exactly, in integers, to
-// an index into one table of 4N cosines, so the reference stays accurate for any N.
+// an index into one table of 4N cosines, and sums are accumulated in long double, so the
+// reference is markedly more accurate than the fast path it is used to check.
 
 namespace {
-std::vector<double> cos_table(size_t n) {
+std::vector<long double> cos_table(size_t n) {
     const long double pi = 3.141592653589793238462643383279502884L;
-    std::vector<double> t(4 * n);
+    std::vector<long double> t(4 * n);
     for (size_t j = 0; j < 4 * n; ++j) {
-        t[j] = static_cast<double>(
-            std::cos(pi * static_cast<long double>(j) / (2.0L * static_cast<long double>(n))));
+        t[j] = std::cos(pi * static_cast<long double>(j) / (2.0L * static_cast<long double>(n)));
     }
     return t;
 }
@@ -672,38 +688,38 @@ std::vector<double> cos_table(size_t n) {
 void dct_forward_reference(double* out, const double* in, size_t length) {
     const size_t n = length;
     if (n == 0) return;
-    const std::vector<double> c = cos_table(n);
+    const std::vector<long double> c = cos_table(n);
     const size_t period = 4 * n;
-    const double s0 = std::sqrt(1.0 / double(n)), s1 = std::sqrt(2.0 / double(n));
+    const long double s0 = std::sqrt(1.0L / n), s1 = std::sqrt(2.0L / n);
     for (size_t k = 0; k < n; ++k) {
         const size_t step = (2 * k) % period;
         size_t idx = k % period; // (2*0 + 1) * k
-        double acc = 0.0;
+        long double acc = 0.0L;
         for (size_t i = 0; i < n; ++i) {
             acc += in[i] * c[idx];
             idx += step;
             if (idx >= period) idx -= period;
         }
-        out[k] = acc * (k == 0 ? s0 : s1);
+        out[k] = static_cast<double>(acc * (k == 0 ? s0 : s1));
     }
 }
 
 void dct_inverse_reference(double* out, const double* in, size_t length) {
     const size_t n = length;
     if (n == 0) return;
-    const std::vector<double> c = cos_table(n);
+    const std::vector<long double> c = cos_table(n);
     const size_t period = 4 * n;
-    const double s0 = std::sqrt(1.0 / double(n)), s1 = std::sqrt(2.0 / double(n));
+    const long double s0 = std::sqrt(1.0L / n), s1 = std::sqrt(2.0L / n);
     for (size_t i = 0; i < n; ++i) {
         const size_t step = (2 * i + 1) % period;
         size_t idx = 0;
-        double acc = 0.0;
+        long double acc = 0.0L;
         for (size_t k = 0; k < n; ++k) {
             acc += (k == 0 ? s0 : s1) * in[k] * c[idx];
             idx += step;
             if (idx >= period) idx -= period;
         }
-        out[i] = acc;
+        out[i] = static_cast<double>(acc);
     }
 }
 

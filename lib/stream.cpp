@@ -499,9 +499,6 @@ extern "C" hdmc_result hdmc_decoder_create(hdmc_decoder** decoder, const unsigne
         if (res != HDMC_OK) return res;
         d->data = data;
         const hdmc_stream_info& info = d->stream.info;
-        size_t n = size_t(info.vertex_count) * 3;
-        d->work.reset(new FrameWork(n));
-        d->prediction.resize(n);
         d->frame_sum.assign(info.frame_count, 0);
         d->frame_k.assign(info.frame_count, 0);
         d->frame_counts.assign(info.frame_count, FrameCounts());
@@ -554,6 +551,13 @@ extern "C" hdmc_result hdmc_decoder_decode_frame(hdmc_decoder* decoder, uint32_t
     if (position_count < size_t(info.vertex_count) * 3) return HDMC_ERROR_BUFFER_TOO_SMALL;
     assert(positions);
     try {
+        // O(V) buffers are made on first use: a hostile header alone (a huge vertex count in
+        // 40 bytes) costs nothing until the caller commits an output buffer of that size.
+        if (!d.work) {
+            size_t n = size_t(info.vertex_count) * 3;
+            d.work.reset(new FrameWork(n));
+            d.prediction.resize(n);
+        }
         if (!d.find(frame)) {
             // The packets to decode: frame's reference closure, stopping at held frames.
             std::vector<uint32_t> todo, stack{frame};
@@ -629,7 +633,7 @@ extern "C" hdmc_result hdmc_decode(float* positions, size_t position_count,
     if (res != HDMC_OK) return res;
     const hdmc_stream_info& info = d->stream.info;
     size_t n = size_t(info.vertex_count) * 3;
-    if (position_count < n * info.frame_count) res = HDMC_ERROR_BUFFER_TOO_SMALL;
+    if (position_count / n < info.frame_count) res = HDMC_ERROR_BUFFER_TOO_SMALL;
     // Coding order visits each packet once with every reference still held.
     for (uint32_t p = 0; res == HDMC_OK && p < info.frame_count; ++p) {
         uint32_t f = d->stream.packets[p].index;

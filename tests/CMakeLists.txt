@@ -6,3 +6,4 @@ target_compile_definitions(hdmc_tests PRIVATE
   HDMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   HDMC_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
 add_test(NAME unit COMMAND hdmc_tests)
+target_link_libraries(hdmc_tests PRIVATE hdmc_gltf)

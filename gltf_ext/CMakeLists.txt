@@ -1,0 +1,22 @@
+find_package(nlohmann_json REQUIRED)
+
+# Plumbing shared by the CLI and its tests.
+add_library(hdmc_cli_common STATIC cli/cli.cpp)
+target_include_directories(hdmc_cli_common PUBLIC cli)
+target_link_libraries(hdmc_cli_common PUBLIC hdmc nlohmann_json::nlohmann_json)
+
+add_executable(hdmc_tool
+  cli/main.cpp
+  cli/cmd_stream.cpp
+  cli/cmd_rd.cpp
+  cli/cmd_gltf.cpp)
+set_target_properties(hdmc_tool PROPERTIES OUTPUT_NAME hdmc RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+target_link_libraries(hdmc_tool PRIVATE hdmc_cli_common Threads::Threads)
+
+# hdmc_gltf: EXT_hdmc_morph_compression (tinygltf + libdraco); no UI code.
+find_package(TinyGLTF REQUIRED)
+find_package(draco REQUIRED)
+add_library(hdmc_gltf STATIC gltf_codec.cpp draco_io.cpp draco_compare.cpp)
+target_include_directories(hdmc_gltf PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(hdmc_gltf PUBLIC hdmc nlohmann_json::nlohmann_json PRIVATE TinyGLTF::TinyGLTF draco::draco)
+target_link_libraries(hdmc_tool PRIVATE hdmc_gltf)

@@ -1,0 +1,112 @@
+// Shared plumbing of the hdmc command-line tool: argument parsing, errors, progress, atomic
+// file output, and the OBJ-sequence reader/writer.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "hdmc.h"
+
+namespace hdmc::cli {
+
+using json = nlohmann::ordered_json;
+
+// A data or usage problem: main prints "hdmc: error: <what>" and exits with `code`.
+struct Error : std::runtime_error {
+    int code;
+    explicit Error(const std::string& what, int exit_code = 1)
+        : std::runtime_error(what), code(exit_code) {}
+};
+
+struct OptionSpec {
+    const char* name;  // without the leading "--"
+    const char* value; // placeholder of its value, or nullptr for a flag
+    const char* help;
+};
+
+struct CommandSpec {
+    const char* name;
+    const char* usage;       // e.g. "FRAMES_DIR OUT.hdmc [options]"
+    const char* description; // one paragraph
+    std::vector<OptionSpec> options; // --help and --json are implied
+    size_t min_positional, max_positional;
+};
+
+struct Args {
+    std::vector<std::string> positional;
+    std::map<std::string, std::string> values; // options with a value
+    std::map<std::string, bool> flags;
+    bool json = false;
+
+    bool has(const std::string& name) const { return values.count(name) || flags.count(name); }
+    std::string get(const std::string& name, const std::string& fallback) const;
+    double number(const std::string& name, double fallback) const; // checks the syntax
+    uint32_t count(const std::string& name, uint32_t fallback, uint32_t min, uint32_t max) const;
+};
+
+// Parses argv (after the command name). Returns false when --help was given (usage printed).
+// Throws Error (exit code 2) on unknown options, missing values or positional-count mismatch.
+bool parse_args(const CommandSpec& spec, int argc, char** argv, Args& args);
+void print_usage(const CommandSpec& spec);
+
+// Writes through a temporary file in the same folder and renames it into place, so a reader
+// never sees a half-written file. Throws Error.
+void write_file_atomic(const std::string& path, const void* data, size_t size);
+std::vector<uint8_t> read_file(const std::string& path); // throws Error
+
+// Progress on stderr ("label 12/400"), redrawn at most every 100 ms; silent when quiet.
+class Progress {
+public:
+    Progress(const char* label, size_t total, bool quiet = false);
+    ~Progress();
+    void update(size_t done);
+    void finish();
+    static int callback(void* self, size_t done, size_t total); // for hdmc_progress_fn
+
+private:
+    const char* label_;
+    size_t total_;
+    bool quiet_, finished_ = false;
+    double last_ = -1;
+};
+
+double now_seconds();
+
+// A dynamic mesh in memory: frame-major positions and one triangle list.
+struct Sequence {
+    size_t vertex_count = 0, frame_count = 0;
+    std::vector<float> positions;
+    std::vector<uint32_t> indices;
+    std::vector<std::string> files; // source files, when read from a folder
+};
+
+// Reads a folder of OBJ files (one per frame, natural sort order: 2.obj before 10.obj).
+// Faces with more than three vertices are split into fans. Throws Error naming the file.
+Sequence read_obj_sequence(const std::string& dir, bool quiet = false);
+// Writes 1.obj ... F.obj into dir (created if missing), each atomically.
+void write_obj_sequence(const std::string& dir, const Sequence& s, bool quiet = false);
+bool natural_less(const std::string& a, const std::string& b);
+bool is_directory(const std::string& path);
+std::string extension_lower(const std::string& path); // ".glb"
+
+// Quantities every command reports.
+double bounding_box_diagonal(const Sequence& s);
+// Uncompressed size the ratio refers to: float32 positions of every frame + uint32 indices.
+size_t raw_bytes(const Sequence& s);
+
+// Option parsing shared by commands that encode.
+extern const std::vector<OptionSpec> kEncodeOptions;
+hdmc_encode_options encode_options_from(const Args& args, double default_step);
+const char* structure_name(hdmc_structure s);
+const char* frame_type_name(hdmc_frame_type t);
+hdmc_structure parse_structure(const std::string& name);
+
+// Decodes a whole stream (throws Error with the library's message).
+Sequence decode_stream(const std::vector<uint8_t>& stream);
+
+} // namespace hdmc::cli

@@ -1,0 +1,280 @@
+// Commands on raw .hdmc streams and OBJ sequences: sample, encode, decode, info, eval.
+
+#include <cmath>
+#include <cstdio>
+
+#include "cli.h"
+#include "commands.h"
+
+namespace hdmc::cli {
+
+namespace {
+
+bool is_gltf(const std::string& path) {
+    std::string e = extension_lower(path);
+    return e == ".glb" || e == ".gltf";
+}
+
+// Reads an OBJ folder, or decodes an .hdmc stream.
+Sequence load_sequence(const std::string& path, bool quiet, size_t* stream_bytes = nullptr) {
+    if (is_directory(path)) return read_obj_sequence(path, quiet);
+    std::vector<uint8_t> stream = read_file(path);
+    if (stream_bytes) *stream_bytes = stream.size();
+    return decode_stream(stream);
+}
+
+json metrics_json(const hdmc_error_metrics& m) {
+    return json{{"rms", m.rms},
+                {"rms_coordinate", m.rms_coordinate},
+                {"max_error", m.max_error},
+                {"kg", m.kg},
+                {"psnr", std::isfinite(m.psnr) ? json(m.psnr) : json(nullptr)},
+                {"bbox_diagonal", m.bounding_box_diagonal}};
+}
+
+hdmc_error_metrics measure(const Sequence& a, const Sequence& b) {
+    if (a.vertex_count != b.vertex_count || a.frame_count != b.frame_count)
+        throw Error("sequences differ in size: " + std::to_string(a.frame_count) + "x" +
+                    std::to_string(a.vertex_count) + " vs " + std::to_string(b.frame_count) + "x" +
+                    std::to_string(b.vertex_count) + " (frames x vertices)");
+    hdmc_error_metrics m;
+    hdmc_result r = hdmc_measure_error(&m, a.positions.data(), b.positions.data(), a.vertex_count,
+                                       a.frame_count);
+    if (r != HDMC_OK) throw Error(hdmc_result_message(r));
+    return m;
+}
+
+} // namespace
+
+// ------------------------------------------------------------------------------------------------
+
+int cmd_sample(int argc, char** argv) {
+    CommandSpec spec{"sample",
+                     "OUT_DIR [--frames N] [--rings N] [--segments N]",
+                     "Writes the built-in sample, a closed tube that twists and waves, as an OBJ "
+                     "sequence 1.obj ... N.obj in OUT_DIR (created if missing).",
+                     {{"frames", "N", "number of frames (default 120)"},
+                      {"rings", "N", "rings of vertices along the tube (default 48)"},
+                      {"segments", "N", "vertices around each ring (default 64)"}},
+                     1,
+                     1};
+    Args args;
+    if (!parse_args(spec, argc, argv, args)) return 0;
+    uint32_t frames = args.count("frames", 120, 1, 100000);
+    uint32_t rings = args.count("rings", 48, 2, 4096);
+    uint32_t segments = args.count("segments", 64, 3, 4096);
+    Sequence s;
+    s.vertex_count = hdmc_sample_vertex_count(rings, segments);
+    s.frame_count = frames;
+    s.positions.resize(s.vertex_count * 3 * frames);
+    s.indices.resize(hdmc_sample_triangle_count(rings, segments) * 3);
+    hdmc_generate_sample(s.positions.data(), s.indices.data(), rings, segments, frames);
+    write_obj_sequence(args.positional[0], s, args.json);
+    if (args.json) {
+        std::printf("%s\n", json{{"out", args.positional[0]},
+                                 {"frames", frames},
+                                 {"vertices", s.vertex_count},
+                                 {"triangles", s.indices.size() / 3}}
+                                .dump(2)
+                                .c_str());
+    } else {
+        std::printf("wrote %u frames of %zu vertices, %zu triangles to %s\n", frames,
+                    s.vertex_count, s.indices.size() / 3, args.positional[0].c_str());
+    }
+    return 0;
+}
+
+int cmd_encode(int argc, char** argv) {
+    if (argc >= 1 && is_gltf(argv[0])) return cmd_encode_gltf(argc, argv);
+    CommandSpec spec{"encode", "FRAMES_DIR OUT.hdmc [options]   (or IN.glb OUT.glb, see below)",
+                     "Compresses a folder of OBJ frames (natural order, constant faces) into one "
+                     "HDMC stream. With a .glb/.gltf input it compresses the file's morph targets "
+                     "(EXT_hdmc_morph_compression) instead.",
+                     kEncodeOptions, 2, 2};
+    Args args;
+    if (!parse_args(spec, argc, argv, args)) return 0;
+    Sequence s = read_obj_sequence(args.positional[0], args.json);
+    double diagonal = bounding_box_diagonal(s);
+    hdmc_encode_options o = encode_options_from(args, diagonal > 0 ? diagonal / 1000 : 1e-3);
+
+    std::vector<uint8_t> stream(hdmc_encode_bound(s.vertex_count, s.frame_count, s.indices.size() / 3));
+    std::vector<float> recon(s.positions.size());
+    Progress progress("encoding", s.frame_count, args.json);
+    o.progress = &Progress::callback;
+    o.progress_user = &progress;
+    size_t written = 0;
+    double t0 = now_seconds();
+    hdmc_result r = hdmc_encode(stream.data(), stream.size(), &written, s.positions.data(),
+                                s.vertex_count, s.frame_count, s.indices.data(),
+                                s.indices.size() / 3, &o, recon.data(), nullptr);
+    double seconds = now_seconds() - t0;
+    progress.finish();
+    if (r != HDMC_OK) throw Error(hdmc_result_message(r));
+    write_file_atomic(args.positional[1], stream.data(), written);
+
+    // The encoder's reconstruction is exactly what a decoder outputs (tested), so the
+    // reported error is that of the written file.
+    hdmc_error_metrics m;
+    hdmc_measure_error(&m, s.positions.data(), recon.data(), s.vertex_count, s.frame_count);
+    size_t raw = raw_bytes(s);
+    double bpvf = hdmc_bits_per_vertex_frame(written, s.vertex_count, s.frame_count);
+    if (args.json) {
+        json j{{"input", args.positional[0]},
+               {"output", args.positional[1]},
+               {"frames", s.frame_count},
+               {"vertices", s.vertex_count},
+               {"triangles", s.indices.size() / 3},
+               {"structure", structure_name(o.structure)},
+               {"step", o.step},
+               {"raw_bytes", raw},
+               {"bytes", written},
+               {"ratio", double(raw) / double(written)},
+               {"bpvf", bpvf},
+               {"encode_seconds", seconds}};
+        j.update(metrics_json(m));
+        std::printf("%s\n", j.dump(2).c_str());
+    } else {
+        std::printf("%s: %zu frames x %zu vertices, %s, step %.6g: %zu -> %zu bytes (%.1f:1), "
+                    "%.3f bpvf, RMS %.6g, KG %.4f\n",
+                    args.positional[1].c_str(), s.frame_count, s.vertex_count,
+                    structure_name(o.structure), o.step, raw, written, double(raw) / double(written),
+                    bpvf, m.rms, m.kg);
+    }
+    return 0;
+}
+
+int cmd_decode(int argc, char** argv) {
+    if (argc >= 1 && is_gltf(argv[0])) return cmd_decode_gltf(argc, argv);
+    CommandSpec spec{"decode", "IN.hdmc OUT_DIR   (or IN.glb OUT.glb)",
+                     "Decompresses an HDMC stream into OBJ frames 1.obj ... F.obj in the original "
+                     "vertex order. Nothing is written unless the whole stream decodes. With a "
+                     ".glb/.gltf input it writes a plain glTF with float morph targets.",
+                     {}, 2, 2};
+    Args args;
+    if (!parse_args(spec, argc, argv, args)) return 0;
+    std::vector<uint8_t> stream = read_file(args.positional[0]);
+    double t0 = now_seconds();
+    Sequence s = decode_stream(stream);
+    double seconds = now_seconds() - t0;
+    write_obj_sequence(args.positional[1], s, args.json);
+    if (args.json) {
+        std::printf("%s\n", json{{"input", args.positional[0]},
+                                 {"output", args.positional[1]},
+                                 {"frames", s.frame_count},
+                                 {"vertices", s.vertex_count},
+                                 {"decode_seconds", seconds}}
+                                .dump(2)
+                                .c_str());
+    } else {
+        std::printf("%s: %zu frames x %zu vertices decoded in %.3f s into %s\n",
+                    args.positional[0].c_str(), s.frame_count, s.vertex_count, seconds,
+                    args.positional[1].c_str());
+    }
+    return 0;
+}
+
+int cmd_info(int argc, char** argv) {
+    if (argc >= 1 && is_gltf(argv[0])) return cmd_info_gltf(argc, argv);
+    CommandSpec spec{"info", "FILE.hdmc [--json]   (or FILE.glb)",
+                     "Describes a stream: header fields, block sizes, and per frame its type, "
+                     "references and packet payload bytes. Checks every checksum.",
+                     {}, 1, 1};
+    Args args;
+    if (!parse_args(spec, argc, argv, args)) return 0;
+    std::vector<uint8_t> stream = read_file(args.positional[0]);
+    hdmc_decoder* d = nullptr;
+    hdmc_result r = hdmc_decoder_create(&d, stream.data(), stream.size());
+    if (r != HDMC_OK) throw Error(args.positional[0] + ": " + hdmc_result_message(r));
+    const hdmc_stream_info info = *hdmc_decoder_info(d);
+    json frames = json::array();
+    for (uint32_t f = 0; f < info.frame_count; ++f) {
+        hdmc_frame_info fi;
+        hdmc_decoder_frame_info(d, f, &fi);
+        json refs = json::array();
+        for (uint32_t i = 0; i < fi.reference_count; ++i) refs.push_back(fi.references[i]);
+        frames.push_back(json{{"index", f},
+                              {"coding_order", fi.coding_order},
+                              {"type", frame_type_name(fi.type)},
+                              {"refs", refs},
+                              {"bytes", fi.payload_bytes}});
+    }
+    hdmc_decoder_destroy(d);
+    json j{{"file", args.positional[0]},
+           {"version", info.version},
+           {"mode", "paper"},
+           {"vertices", info.vertex_count},
+           {"frames", info.frame_count},
+           {"triangles", info.triangle_count},
+           {"step", info.step},
+           {"structure", structure_name(info.structure)},
+           {"b_frames", info.b_frames},
+           {"ltr_period", info.ltr_period},
+           {"predictor", info.predictor == HDMC_PREDICTOR_FIRST_ORDER ? "first" : "zero"},
+           {"k_source", info.k_source == HDMC_K_FROM_VALUES ? "values" : "indices"},
+           {"bipred", info.bipred == HDMC_BIPRED_DISTANCE ? "distance" : "average"},
+           {"separate_remainder_model", info.separate_remainder_model != 0},
+           {"total_bytes", info.total_bytes},
+           {"header_bytes", info.header_bytes},
+           {"connectivity_bytes", info.connectivity_bytes},
+           {"bpvf", hdmc_bits_per_vertex_frame(info.total_bytes, info.vertex_count, info.frame_count)},
+           {"frames_detail", frames}};
+    if (args.json) {
+        std::printf("%s\n", j.dump(2).c_str());
+        return 0;
+    }
+    std::printf("%s: HDMC v%u, %s, %u frames x %u vertices, %u triangles, step %.6g\n",
+                args.positional[0].c_str(), info.version, structure_name(info.structure),
+                info.frame_count, info.vertex_count, info.triangle_count, info.step);
+    std::printf("  %zu bytes: header %zu, connectivity %zu, frames %zu (%.3f bpvf)\n",
+                info.total_bytes, info.header_bytes, info.connectivity_bytes,
+                info.total_bytes - info.header_bytes - info.connectivity_bytes,
+                hdmc_bits_per_vertex_frame(info.total_bytes, info.vertex_count, info.frame_count));
+    std::printf("  frame  type  refs       bytes\n");
+    for (const json& f : frames) {
+        std::string refs;
+        for (const json& r : f["refs"]) refs += (refs.empty() ? "" : ",") + std::to_string(int(r));
+        std::printf("  %5d  %-4s  %-9s  %6d\n", int(f["index"]), std::string(f["type"]).c_str(),
+                    refs.c_str(), int(f["bytes"]));
+    }
+    return 0;
+}
+
+int cmd_eval(int argc, char** argv) {
+    CommandSpec spec{"eval", "ORIGINAL DECODED [--bytes N]",
+                     "Measures the error of DECODED against ORIGINAL. Each is a folder of OBJ "
+                     "frames or an .hdmc stream (decoded first). RMS is the square root of the mean "
+                     "over frames and vertices of the squared Euclidean vertex error; "
+                     "rms_coordinate is the same per coordinate (RMS / sqrt 3); KG is the "
+                     "Karni-Gotsman error; bpvf counts the .hdmc file (or --bytes).",
+                     {{"bytes", "N", "compressed size for bpvf when DECODED is not a stream"}},
+                     2, 2};
+    Args args;
+    if (!parse_args(spec, argc, argv, args)) return 0;
+    Sequence a = load_sequence(args.positional[0], true);
+    size_t bytes = 0;
+    Sequence b = load_sequence(args.positional[1], true, &bytes);
+    if (args.has("bytes")) bytes = args.count("bytes", 0, 1, 0xffffffffu);
+    hdmc_error_metrics m = measure(a, b);
+    json j{{"original", args.positional[0]},
+           {"decoded", args.positional[1]},
+           {"frames", a.frame_count},
+           {"vertices", a.vertex_count}};
+    j.update(metrics_json(m));
+    double bpvf = bytes ? hdmc_bits_per_vertex_frame(bytes, a.vertex_count, a.frame_count) : NAN;
+    j["bytes"] = bytes ? json(bytes) : json(nullptr);
+    j["bpvf"] = bytes ? json(bpvf) : json(nullptr);
+    if (bytes) j["ratio"] = double(raw_bytes(a)) / double(bytes);
+    if (args.json) {
+        std::printf("%s\n", j.dump(2).c_str());
+    } else {
+        std::printf("RMS %.6g  (per coordinate %.6g)  max %.6g  KG %.4f  PSNR %.2f dB", m.rms,
+                    m.rms_coordinate, m.max_error, m.kg, m.psnr);
+        if (bytes)
+            std::printf("  %zu bytes  %.3f bpvf  ratio %.1f:1", bytes, bpvf,
+                        double(raw_bytes(a)) / double(bytes));
+        std::printf("\n");
+    }
+    return 0;
+}
+
+} // namespace hdmc::cli

@@ -1,0 +1,63 @@
+// hdmc: the command-line tool of libhdmc.
+
+#include <cstdio>
+#include <cstring>
+#include <exception>
+
+#include "cli.h"
+#include "commands.h"
+
+using namespace hdmc::cli;
+
+namespace {
+
+struct Command {
+    const char* name;
+    int (*run)(int, char**);
+    const char* summary;
+};
+
+const Command kCommands[] = {
+    {"sample", cmd_sample, "write the built-in sample (a twisting, waving tube) as OBJ frames"},
+    {"encode", cmd_encode, "compress an OBJ sequence into an .hdmc stream"},
+    {"decode", cmd_decode, "decompress an .hdmc stream into OBJ frames"},
+    {"info", cmd_info, "describe an .hdmc stream"},
+    {"eval", cmd_eval, "measure RMS, max, KG and bpvf of a decoded sequence"},
+    {"rd", cmd_rd, "rate-distortion curves and BD table of several structures"},
+    {"bench", cmd_bench, "encode/decode throughput and decoder memory"},
+    {"convert", cmd_convert, "turn an OBJ sequence into a mesh-cache glTF (morph targets, compressed)"},
+    {"compare-iframe", cmd_compare_iframe, "I-frame bytes and RMS: HDMC intra coding vs Draco"},
+};
+
+void print_help() {
+    std::printf("usage: hdmc COMMAND [options]   (hdmc COMMAND --help for details)\n\n"
+                "HDMC: hybrid compression of dynamic 3D meshes (Kwak & Bajic).\n\ncommands:\n");
+    for (const Command& c : kCommands) std::printf("  %-10s %s\n", c.name, c.summary);
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h") ||
+        !std::strcmp(argv[1], "help")) {
+        print_help();
+        return argc < 2 ? 2 : 0;
+    }
+    for (const Command& c : kCommands) {
+        if (std::strcmp(argv[1], c.name) != 0) continue;
+        try {
+            return c.run(argc - 2, argv + 2);
+        } catch (const Error& e) {
+            std::fprintf(stderr, "hdmc %s: error: %s\n", c.name, e.what());
+            return e.code;
+        } catch (const std::bad_alloc&) {
+            std::fprintf(stderr, "hdmc %s: error: out of memory\n", c.name);
+            return 1;
+        } catch (const std::exception& e) {
+            std::fprintf(stderr, "hdmc %s: error: %s\n", c.name, e.what());
+            return 1;
+        }
+    }
+    std::fprintf(stderr, "hdmc: error: unknown command '%s' (see hdmc --help)\n", argv[1]);
+    return 2;
+}

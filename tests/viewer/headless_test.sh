@@ -1,0 +1,82 @@
+#!/bin/sh
+# Headless test of hdmc-view: renders the built-in sample with --screenshot and checks the
+# images with hdmc-png-compare (built beside hdmc-view).
+#
+#   tests/viewer/headless_test.sh [BUILD_DIR]     (default: build)
+#
+# Without a display it re-runs itself under xvfb-run (Mesa's software OpenGL is enough).
+# Checks: two different frames give non-blank images that differ; the heat map changes when
+# the step changes (same colour scale); the full UI renders; an input that cannot be opened and
+# a frame out of range exit 1 with a message on stderr and write no file.
+set -eu
+
+BUILD=${1:-build}
+VIEW=$BUILD/hdmc-view
+CMP=$BUILD/hdmc-png-compare
+for tool in "$VIEW" "$CMP"; do
+    if [ ! -x "$tool" ]; then
+        echo "headless_test: $tool not found (build the hdmc-view target first)" >&2
+        exit 1
+    fi
+done
+
+if [ -z "${DISPLAY:-}" ]; then
+    if [ -n "${HDMC_VIEW_TEST_XVFB:-}" ]; then
+        echo "headless_test: xvfb-run gave no DISPLAY" >&2
+        exit 1
+    fi
+    if ! command -v xvfb-run >/dev/null 2>&1; then
+        echo "headless_test: no DISPLAY and no xvfb-run (apt install xvfb xauth libgl1-mesa-dri)" >&2
+        exit 1
+    fi
+    HDMC_VIEW_TEST_XVFB=1 exec xvfb-run -a -s "-screen 0 1280x1024x24" "$0" "$@"
+fi
+
+OUT=$(mktemp -d)
+trap 'rm -rf "$OUT"' EXIT INT TERM
+failures=0
+check() { # description, command...
+    what=$1
+    shift
+    if "$@"; then
+        echo "ok: $what"
+    else
+        echo "FAILED: $what" >&2
+        failures=$((failures + 1))
+    fi
+}
+shot() { "$VIEW" --sample --size 640x480 "$@"; }
+expect_error() { # stderr pattern, arguments...
+    pattern=$1
+    shift
+    set +e
+    "$VIEW" "$@" --screenshot "$OUT/never.png" 2>"$OUT/stderr.txt"
+    code=$?
+    set -e
+    [ "$code" -eq 1 ] && grep -q "$pattern" "$OUT/stderr.txt" && [ ! -e "$OUT/never.png" ]
+}
+
+check "render frame 0" shot --no-ui --frame 0 --screenshot "$OUT/frame0.png"
+check "render frame 40" shot --no-ui --frame 40 --screenshot "$OUT/frame40.png"
+check "frames 0 and 40 are not blank and differ" "$CMP" "$OUT/frame0.png" "$OUT/frame40.png"
+
+check "heat map at step 0.001" shot --no-ui --frame 40 --heatmap --heat-scale 0.01 --step 0.001 \
+    --screenshot "$OUT/heat_fine.png"
+check "heat map at step 0.01" shot --no-ui --frame 40 --heatmap --heat-scale 0.01 --step 0.01 \
+    --screenshot "$OUT/heat_coarse.png"
+check "the heat map changes with the step" "$CMP" "$OUT/heat_fine.png" "$OUT/heat_coarse.png"
+
+check "full UI, wireframe, side by side" shot --frame 5 --wireframe --view side-by-side \
+    --screenshot "$OUT/ui.png"
+check "the UI image is not blank" "$CMP" "$OUT/ui.png"
+
+check "a missing input exits 1 with a message" expect_error "no such file" "$OUT/missing"
+mkdir "$OUT/empty"
+check "a folder without OBJ files exits 1 with a message" expect_error "no .obj files" "$OUT/empty"
+check "a frame out of range exits 1 with a message" expect_error "frames 0\.\.119" --sample --frame 120
+
+if [ "$failures" -ne 0 ]; then
+    echo "headless_test: $failures check(s) failed" >&2
+    exit 1
+fi
+echo "headless_test: all checks passed"
