@@ -15,6 +15,11 @@ option(HDMC_BUILD_TESTS "Build the doctest suite" ON)
 
 # The decoder's reconstruction must not depend on how the compiler fuses multiply-adds.
 add_compile_options(-ffp-contract=off -Wall -Wextra)
+if(HDMC_FUZZ)
+  # Coverage instrumentation for everything; the fuzzer's main is linked into the target only.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 if(HDMC_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
@@ -47,4 +52,10 @@ if(HDMC_BUILD_TESTS)
 endif()
 if(HDMC_FUZZ)
   add_subdirectory(tools/fuzz)
+endif()
+
+if(HDMC_BUILD_TESTS)
+  # Every file hdmc writes must pass the Khronos glTF-Validator (tools/gltf-validator, npm ci).
+  add_test(NAME gltf_roundtrip
+           COMMAND ${PROJECT_SOURCE_DIR}/tests/gltf/roundtrip.sh $<TARGET_FILE:hdmc_tool>)
 endif()

@@ -83,7 +83,7 @@ typedef enum hdmc_predictor {
 /* What avg() in eq. (2) averages. */
 typedef enum hdmc_k_source {
     HDMC_K_FROM_INDICES = 0, /* mean |q| of the reference: a divisor in index units */
-    HDMC_K_FROM_VALUES = 1   /* mean |q|*step of the reference: eq. (2) read literally */
+    HDMC_K_FROM_VALUES = 1   /* mean |q|*step of the reference: eq. (2) read literally (default) */
 } hdmc_k_source;
 
 /* How a B frame combines its two references. */
@@ -110,7 +110,7 @@ typedef struct hdmc_encode_options {
 } hdmc_encode_options;
 
 /* Fills options with the defaults: step 0.001, IPP, paper mode, b_frames 1, ltr_period 8,
- * zero-order predictor, k from indices, average bi-prediction, shared model. */
+ * zero-order predictor, k from values (eq. 2 literally), average bi-prediction, shared model. */
 void hdmc_encode_options_default(hdmc_encode_options* options);
 
 /* ------------------------------------------------------------------------------------------ */

@@ -233,7 +233,7 @@ extern "C" void hdmc_encode_options_default(hdmc_encode_options* o) {
     o->b_frames = 1;
     o->ltr_period = 8;
     o->predictor = HDMC_PREDICTOR_ZERO_ORDER;
-    o->k_source = HDMC_K_FROM_INDICES;
+    o->k_source = HDMC_K_FROM_VALUES;
     o->bipred = HDMC_BIPRED_AVERAGE;
 }
 

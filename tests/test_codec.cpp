@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <random>
@@ -200,7 +201,7 @@ struct Config {
     hdmc_structure structure;
     uint32_t b_frames = 1, ltr_period = 4;
     hdmc_predictor predictor = HDMC_PREDICTOR_ZERO_ORDER;
-    hdmc_k_source k_source = HDMC_K_FROM_INDICES;
+    hdmc_k_source k_source = HDMC_K_FROM_VALUES;
     hdmc_bipred bipred = HDMC_BIPRED_AVERAGE;
     int separate = 0;
 };
@@ -215,8 +216,8 @@ std::vector<Config> all_configs() {
     Config fo{"ipp-first-order", HDMC_STRUCTURE_IPP};
     fo.predictor = HDMC_PREDICTOR_FIRST_ORDER;
     c.push_back(fo);
-    Config lit{"ipp-k-values", HDMC_STRUCTURE_IPP};
-    lit.k_source = HDMC_K_FROM_VALUES;
+    Config lit{"ipp-k-indices", HDMC_STRUCTURE_IPP};
+    lit.k_source = HDMC_K_FROM_INDICES;
     c.push_back(lit);
     Config dist{"ibp2-distance", HDMC_STRUCTURE_IBP, 2};
     dist.bipred = HDMC_BIPRED_DISTANCE;
@@ -436,4 +437,29 @@ TEST_CASE("decoder survives 10000 random corruptions, checksums repaired or not"
     }
     CHECK(rejected > 5000);
     MESSAGE("corrupted streams accepted: " << accepted << ", rejected: " << rejected);
+}
+
+// Golden streams freeze format version 1: the encoder must reproduce them byte for byte, and
+// they must keep decoding. Regenerate (only on a deliberate format change, with a new version)
+// with HDMC_UPDATE_GOLDEN=1.
+TEST_CASE("encoder reproduces the version-1 golden streams") {
+    for (const Config& c : all_configs()) {
+        CAPTURE(c.name);
+        std::vector<uint8_t> stream = small_stream(options_for(c, 0.01));
+        std::string path = std::string(HDMC_SOURCE_DIR) + "/tests/golden/v1-" + c.name + ".hdmc";
+        if (std::getenv("HDMC_UPDATE_GOLDEN")) {
+            std::ofstream(path, std::ios::binary)
+                .write(reinterpret_cast<const char*>(stream.data()), std::streamsize(stream.size()));
+        }
+        std::ifstream in(path, std::ios::binary);
+        REQUIRE_MESSAGE(in.good(), "missing golden stream " << path);
+        std::vector<uint8_t> golden((std::istreambuf_iterator<char>(in)),
+                                    std::istreambuf_iterator<char>());
+        CHECK(golden == stream);
+        hdmc_stream_info info;
+        REQUIRE(hdmc_read_info(&info, golden.data(), golden.size()) == HDMC_OK);
+        CHECK(info.version == 1);
+        std::vector<float> out(size_t(info.vertex_count) * 3 * info.frame_count);
+        CHECK(hdmc_decode(out.data(), out.size(), golden.data(), golden.size()) == HDMC_OK);
+    }
 }

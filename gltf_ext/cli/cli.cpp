@@ -302,9 +302,17 @@ Sequence read_obj_sequence(const std::string& dir, bool quiet) {
     return s;
 }
 
+void make_directories(const std::string& dir) {
+    for (size_t i = 1; i <= dir.size(); ++i) {
+        if (i < dir.size() && dir[i] != '/') continue;
+        std::string prefix = dir.substr(0, i);
+        if (!is_directory(prefix) && mkdir(prefix.c_str(), 0777) != 0 && errno != EEXIST)
+            throw Error(prefix + ": cannot create folder: " + std::strerror(errno));
+    }
+}
+
 void write_obj_sequence(const std::string& dir, const Sequence& s, bool quiet) {
-    if (!is_directory(dir) && mkdir(dir.c_str(), 0777) != 0)
-        throw Error(dir + ": cannot create folder: " + std::strerror(errno));
+    make_directories(dir);
     Progress progress("writing", s.frame_count, quiet);
     std::string text;
     char buf[96];
@@ -350,7 +358,7 @@ const std::vector<OptionSpec> kEncodeOptions = {
     {"ltr-period", "N", "ltr: distance between LTR frames (default 8)"},
     {"mode", "NAME", "coding mode: paper (default; the only one so far)"},
     {"predictor", "NAME", "P/STR predictor: zero (default, the paper's) or first"},
-    {"k-source", "NAME", "eq. (2) average over: indices (default) or values (literal)"},
+    {"k-source", "NAME", "eq. (2) average over: values (default, literal) or indices"},
     {"bipred", "NAME", "B-frame prediction: average (default) or distance"},
     {"separate-remainder", nullptr, "code Golomb remainder bits with their own 0/1 model"},
 };
@@ -398,7 +406,7 @@ hdmc_encode_options encode_options_from(const Args& args, double default_step) {
     if (pred == "zero") o.predictor = HDMC_PREDICTOR_ZERO_ORDER;
     else if (pred == "first") o.predictor = HDMC_PREDICTOR_FIRST_ORDER;
     else throw Error("unknown predictor '" + pred + "' (zero, first)", 2);
-    std::string ks = args.get("k-source", "indices");
+    std::string ks = args.get("k-source", "values");
     if (ks == "indices") o.k_source = HDMC_K_FROM_INDICES;
     else if (ks == "values") o.k_source = HDMC_K_FROM_VALUES;
     else throw Error("unknown k-source '" + ks + "' (indices, values)", 2);

@@ -92,6 +92,7 @@ Sequence read_obj_sequence(const std::string& dir, bool quiet = false);
 void write_obj_sequence(const std::string& dir, const Sequence& s, bool quiet = false);
 bool natural_less(const std::string& a, const std::string& b);
 bool is_directory(const std::string& path);
+void make_directories(const std::string& dir); // mkdir -p; throws Error
 std::string extension_lower(const std::string& path); // ".glb"
 
 // Quantities every command reports.

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -26,6 +27,26 @@ std::vector<std::string> split(const std::string& s, char sep) {
     while (std::getline(ss, item, sep))
         if (!item.empty()) out.push_back(item);
     return out;
+}
+
+// A curve is a structure name with optional '+' modifiers, e.g. "ibp+b3+distance" or
+// "ipp+values": b<N>, ltr<N>, first (predictor), values/indices (k source), distance (bipred),
+// separate (remainder model). They override the command's own options for that curve.
+void apply_variant(Args& a, const std::string& variant) {
+    std::vector<std::string> parts = split(variant, '+');
+    if (parts.empty()) throw Error("empty structure name", 2);
+    a.values["structure"] = parts[0];
+    for (size_t i = 1; i < parts.size(); ++i) {
+        const std::string& m = parts[i];
+        if (m.size() > 1 && m[0] == 'b' && std::isdigit((unsigned char)m[1])) a.values["b"] = m.substr(1);
+        else if (m.size() > 3 && m.compare(0, 3, "ltr") == 0) a.values["ltr-period"] = m.substr(3);
+        else if (m == "first") a.values["predictor"] = "first";
+        else if (m == "values") a.values["k-source"] = "values";
+        else if (m == "indices") a.values["k-source"] = "indices";
+        else if (m == "distance") a.values["bipred"] = "distance";
+        else if (m == "separate") a.flags["separate-remainder"] = true;
+        else throw Error("unknown modifier '" + m + "' in '" + variant + "'", 2);
+    }
 }
 
 struct RdPoint {
@@ -108,7 +129,8 @@ std::string rd_svg(const std::string& title, const std::vector<Series>& series) 
 int cmd_rd(int argc, char** argv) {
     std::vector<OptionSpec> options = {
         {"steps", "A,B,...", "quantizer steps (required)"},
-        {"structures", "S,...", "structures to compare (default ipp,ibp,hmocc)"},
+        {"structures", "S,...", "curves (default ipp,ibp,hmocc); modifiers: ibp+b3, ltr+ltr16, "
+                                "ipp+first, ipp+indices, ibp+distance, ipp+separate"},
         {"anchor", "S", "structure the BD table is relative to (default hmocc, else the first)"},
         {"out", "DIR", "write rd.csv, bd.md and rd.svg into DIR"},
         {"title", "TEXT", "plot title (default: the folder name)"},
@@ -133,7 +155,11 @@ int cmd_rd(int argc, char** argv) {
         steps.push_back(v);
     }
     std::vector<std::string> structures = split(args.get("structures", "ipp,ibp,hmocc"), ',');
-    for (const std::string& s : structures) parse_structure(s);
+    for (const std::string& s : structures) {
+        Args probe = args;
+        apply_variant(probe, s);
+        encode_options_from(probe, 1.0);
+    }
     std::string anchor = args.get("anchor", std::find(structures.begin(), structures.end(),
                                                       "hmocc") != structures.end()
                                                 ? "hmocc"
@@ -158,7 +184,7 @@ int cmd_rd(int argc, char** argv) {
         for (size_t i; (i = next++) < points.size();) {
             RdPoint& p = points[i];
             Args a = args;
-            a.values["structure"] = p.structure;
+            apply_variant(a, p.structure);
             hdmc_encode_options o;
             try {
                 o = encode_options_from(a, p.step);
@@ -226,10 +252,10 @@ int cmd_rd(int argc, char** argv) {
                                       s.x.data(), s.y.data(), s.x.size(), HDMC_BD_PCHIP);
         hdmc_result r2 = hdmc_bd_quality(&rms, base.x.data(), base.y.data(), base.x.size(),
                                          s.x.data(), s.y.data(), s.x.size(), HDMC_BD_PCHIP);
-        char line[160];
-        std::snprintf(line, sizeof line, "| %s | %s | %s |\n", s.name.c_str(),
-                      r2 == HDMC_OK ? std::to_string(rms).c_str() : "n/a",
-                      r1 == HDMC_OK ? std::to_string(rate).c_str() : "n/a");
+        char line[160], a[32] = "n/a", b[32] = "n/a";
+        if (r2 == HDMC_OK) std::snprintf(a, sizeof a, "%.4g", rms);
+        if (r1 == HDMC_OK) std::snprintf(b, sizeof b, "%.2f", rate);
+        std::snprintf(line, sizeof line, "| %s | %s | %s |\n", s.name.c_str(), a, b);
         md << line;
         jbd[s.name] = json{{"bd_rms", r2 == HDMC_OK ? json(rms) : json(nullptr)},
                            {"bd_rate_percent", r1 == HDMC_OK ? json(rate) : json(nullptr)}};
@@ -243,8 +269,7 @@ int cmd_rd(int argc, char** argv) {
     }
     if (args.has("out")) {
         std::string out = args.get("out", "");
-        if (!is_directory(out) && system(("mkdir -p '" + out + "'").c_str()) != 0)
-            throw Error(out + ": cannot create folder");
+        make_directories(out);
         std::string c = csv.str(), m = md.str(), svg = rd_svg(title, series);
         write_file_atomic(out + "/rd.csv", c.data(), c.size());
         write_file_atomic(out + "/bd.md", m.data(), m.size());

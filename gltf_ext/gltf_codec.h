@@ -1,0 +1,163 @@
+// hdmc_gltf: EXT_hdmc_morph_compression for glTF 2.0 (gltf_ext/EXT_hdmc_morph_compression/README.md).
+//
+// The glTF layer of hdmc: reads .glb/.gltf files (tinygltf), compresses the POSITION morph
+// targets of every triangle primitive into one HDMC stream per primitive, decodes them back,
+// converts OBJ sequences into mesh-cache glTF files, and compares the I frame with Draco.
+// libhdmc (hdmc.h) never sees JSON; this layer never draws anything.
+//
+// Conventions
+// - Every function that reads a file treats it as untrusted: a problem throws gltf::Error whose
+//   message names the object ("meshes[2].primitives[0].targets[5]: accessor 17 out of range").
+// - Functions that produce a file return its bytes; the caller writes them (atomically) so a
+//   failed run leaves no output behind.
+// - Positions are float, frame-major, vertex-major: data[(frame * V + vertex) * 3 + axis].
+//   Morph targets are deltas (glTF's convention): position of target t = base + targets[t].
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "hdmc.h"
+
+namespace hdmc::gltf {
+
+// The extension's name, as it appears in extensionsUsed and on primitives.
+extern const char* const kExtensionName;
+
+// A problem with the input or the request. what() is one line naming the file and the object.
+struct Error : std::runtime_error {
+    using std::runtime_error::runtime_error;
+};
+
+// ------------------------------------------------------------------------------------------------
+// Reading (the viewer's entry point)
+
+// One mesh primitive that has morph targets.
+struct MorphPrimitive {
+    int mesh = -1, primitive = -1; // indices into the document's meshes / primitives
+    std::string where;             // "meshes[2].primitives[0]", for messages
+    std::string mesh_name;
+    size_t vertex_count = 0;
+    size_t target_count = 0;
+    std::vector<float> base;     // vertex_count * 3: POSITION (dequantized / Draco-decoded)
+    std::vector<float> targets;  // target_count * vertex_count * 3 POSITION deltas; targets that
+                                 // have no POSITION accessor read as zeros
+    std::vector<uint32_t> indices; // triangle list; 0, 1, 2 ... when the primitive has none
+    std::vector<std::string> target_names; // mesh.extras.targetNames when present
+    std::vector<float> weights;  // mesh.weights (default weights), or zeros
+    bool compressed = false;     // the targets came from EXT_hdmc_morph_compression
+    bool draco_base = false;     // the base came from KHR_draco_mesh_compression
+    std::vector<uint8_t> stream; // the HDMC stream, when compressed (for hdmc_decoder_create)
+};
+
+// A `weights` animation channel: keys for one node's mesh.
+struct WeightsTrack {
+    int animation = -1, channel = -1, node = -1, mesh = -1;
+    std::string animation_name;
+    std::string interpolation;  // "LINEAR", "STEP" or "CUBICSPLINE"
+    std::vector<float> times;   // key times in seconds
+    std::vector<float> values;  // times.size() * targets (x3 for CUBICSPLINE: in, value, out)
+};
+
+struct MorphDocument {
+    std::vector<MorphPrimitive> primitives;
+    std::vector<WeightsTrack> tracks;
+};
+
+// Loads a .glb or .gltf (external or data-URI buffers) and returns every primitive with
+// morph targets, with EXT_hdmc_morph_compression targets decoded when decode_targets is true
+// (otherwise `targets` stays empty for compressed primitives and `stream` holds the bytes).
+// Throws Error.
+MorphDocument load_morph_document(const std::string& path, bool decode_targets = true);
+
+// Decodes one EXT_hdmc_morph_compression stream into target deltas.
+// deltas: receives target_count * vertex_count * 3 floats (decoded frame t+1 minus base)
+// base: the primitive's POSITION, vertex_count * 3 floats
+// Throws Error (prefixed with where) when the stream is bad or does not match the counts.
+void decode_morph_stream(std::vector<float>& deltas, const uint8_t* stream, size_t size,
+                         const float* base, size_t vertex_count, size_t target_count,
+                         const std::string& where);
+
+// ------------------------------------------------------------------------------------------------
+// Converting
+
+struct EncodeOptions {
+    hdmc_encode_options codec;  // structure, predictor ... ; codec.step is ignored (see step)
+    double step = 0;            // > 0: quantizer step; 0: per mesh, bounding-box diagonal / 1000
+    bool auto_structure = true; // try ipp, ibp, ltr and hmocc, keep the smallest stream
+    bool draco_base = false;    // store the base with KHR_draco_mesh_compression
+    bool fallback = false;      // keep plain (decoded) target data for loaders without the extension
+    int draco_position_bits = 14, draco_normal_bits = 10, draco_texcoord_bits = 12,
+        draco_generic_bits = 12;
+    bool quiet = true;          // no progress on stderr
+    EncodeOptions();
+};
+
+struct PrimitiveReport {
+    std::string where;
+    size_t vertices = 0, targets = 0;
+    std::string structure;       // "ipp", ...
+    double step = 0;
+    size_t stream_bytes = 0;     // the HDMC bufferView
+    size_t raw_bytes = 0;        // float32 POSITION target data it replaces
+    double rms = 0, max_error = 0; // of decoded targets against the input (target frames only)
+    bool draco_base = false;
+};
+
+struct FileReport {
+    size_t in_bytes = 0, out_bytes = 0;
+    std::vector<PrimitiveReport> primitives;
+    double rms = 0, max_error = 0; // over every compressed target vertex
+    double seconds = 0;
+};
+
+struct Output {
+    std::vector<uint8_t> bytes; // the file to write
+    FileReport report;
+};
+
+// Compresses every primitive with POSITION morph targets; everything else passes through.
+// glb selects the container of the output (.glb, else .gltf with a data-URI buffer).
+Output encode_file(const std::string& in_path, bool glb, const EncodeOptions& options);
+
+// Replaces every EXT_hdmc_morph_compression primitive by plain target accessors.
+Output decode_file(const std::string& in_path, bool glb);
+
+// Describes the morph primitives of a file (compressed or not) without decoding the streams.
+FileReport describe_file(const std::string& path);
+
+// Builds a mesh-cache glTF from a dynamic mesh: base = frame 0, one morph target per later
+// frame, one `weights` animation with one LINEAR key per frame at fps and one-hot weights
+// (sparse output accessor). Compressed when options is non-null. frame_count must be >= 2.
+Output build_mesh_cache(const float* positions, size_t vertex_count, size_t frame_count,
+                        const uint32_t* indices, size_t triangle_count, double fps,
+                        const std::vector<std::string>& target_names, bool glb,
+                        const EncodeOptions* options);
+
+// ------------------------------------------------------------------------------------------------
+// I-frame comparison (draco_compare.cpp)
+
+struct IFrameResult {
+    std::string codec; // "hdmc", "draco-edgebreaker", "draco-sequential"
+    int bits = 0;      // Draco position quantisation bits (0 for hdmc)
+    double step = 0;   // HDMC step (0 for Draco)
+    size_t bytes = 0;  // whole encoded mesh, connectivity included
+    double rms = 0;    // Euclidean vertex RMS against the input
+};
+
+// Codes one mesh (positions + triangles) with HDMC intra coding at each step and with Draco at
+// each quantisation in [min_bits, max_bits], Edgebreaker and sequential. Throws Error.
+std::vector<IFrameResult> compare_iframe(const float* positions, size_t vertex_count,
+                                         const uint32_t* indices, size_t triangle_count,
+                                         const std::vector<double>& steps, int min_bits,
+                                         int max_bits);
+
+// Reads the first frame-like mesh of a glTF file for compare_iframe: the base of the first
+// primitive with morph targets (or the first triangle primitive).
+void load_base_mesh(const std::string& path, std::vector<float>& positions,
+                    std::vector<uint32_t>& indices);
+
+} // namespace hdmc::gltf

@@ -1,0 +1,199 @@
+// hdmc-view: the main loop's work (see app.h).
+
+#include "app.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace hdmc::view {
+
+hdmc_encode_options encode_options(const AppState& state) {
+    hdmc_encode_options o;
+    hdmc_encode_options_default(&o);
+    o.step = state.step;
+    o.structure = state.structure;
+    o.b_frames = uint32_t(std::max(1, state.b_frames));
+    o.ltr_period = uint32_t(std::max(1, state.ltr_period));
+    return o;
+}
+
+double default_step(const Sequence& s) {
+    return s.diagonal / 1000.0; // the `hdmc encode` default
+}
+
+void step_range(const Sequence& s, double& lo, double& hi) {
+    lo = s.diagonal * 1e-5;
+    hi = s.diagonal * 1e-1;
+}
+
+void fit_camera(Camera& camera, const Sequence& s, uint32_t frame) {
+    // The frame on screen, not the whole sequence: a character that walks across the scene
+    // (chickenCrossing) would otherwise be a speck in the middle of its path.
+    float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    const float* p = s.frame(std::min<size_t>(frame, s.frame_count - 1));
+    for (size_t i = 0; i < s.vertex_count * 3; i += 3)
+        for (int a = 0; a < 3; ++a) {
+            lo[a] = std::min(lo[a], p[i + a]);
+            hi[a] = std::max(hi[a], p[i + a]);
+        }
+    double r2 = 0;
+    for (int a = 0; a < 3; ++a) {
+        camera.target[a] = 0.5f * (lo[a] + hi[a]);
+        double half = 0.5 * (hi[a] - lo[a]);
+        r2 += half * half;
+    }
+    camera.radius = float(std::max(std::sqrt(r2), 1e-6));
+    camera.scene_radius = std::max(camera.radius, float(s.diagonal));
+    camera.distance = camera.radius / std::sin(camera.fov_y * 0.5f) * 1.05f;
+}
+
+namespace {
+
+void on_loaded(AppState& state, Workers& workers, Renderer& renderer,
+               std::shared_ptr<const Sequence> seq, bool keep_step) {
+    state.sequence = std::move(seq);
+    state.stream.reset();
+    state.shown = DecodedFrame{};
+    state.shown_valid = false;
+    state.decode_ms_average = 0;
+    workers.decoder.set_stream(nullptr, nullptr);
+    const Sequence& s = *state.sequence;
+    double lo, hi;
+    step_range(s, lo, hi);
+    if (!keep_step || !(state.step >= lo && state.step <= hi)) state.step = default_step(s);
+    state.frame = std::min<uint32_t>(state.frame, uint32_t(s.frame_count - 1));
+    state.frame_clock = 0;
+    state.encode_requested = true;
+    state.heat_fit_pending = true;
+    state.fit_requested = true;
+    renderer.set_topology(s.indices, s.vertex_count);
+    state.original_uploaded = UINT32_MAX;
+}
+
+} // namespace
+
+void app_update(AppState& state, Workers& workers, Renderer& renderer, double dt) {
+    if (!state.load_requested.empty()) {
+        state.source = state.load_requested;
+        state.load_requested.clear();
+        state.error.clear();
+        workers.encoder.load(state.source);
+    }
+
+    JobResult r;
+    while (workers.encoder.poll(r)) {
+        switch (r.kind) {
+        case JobResult::Loaded:
+            on_loaded(state, workers, renderer, r.sequence, state.keep_step_on_load);
+            state.keep_step_on_load = false;
+            break;
+        case JobResult::Encoded:
+            state.stream = r.stream;
+            workers.decoder.set_stream(state.stream, state.sequence);
+            if (state.heat_fit_pending || state.heat_auto) {
+                state.heat_scale = float(std::max(state.stream->metrics.max_error, 1e-12));
+                state.heat_fit_pending = false;
+            }
+            break;
+        case JobResult::Failed:
+            state.error = r.error;
+            break;
+        }
+    }
+    if (state.encode_requested && state.sequence) {
+        state.encode_requested = false;
+        workers.encoder.encode(state.sequence, encode_options(state));
+    }
+    state.job = workers.encoder.status();
+
+    if (state.fit_requested && state.sequence) {
+        fit_camera(state.camera, *state.sequence, state.frame);
+        state.fit_requested = false;
+    }
+    if (!state.sequence) return;
+    const uint32_t frame_count = uint32_t(state.sequence->frame_count);
+
+    // Playback: advance one frame per 1/(fps*speed) s, but never past a frame the decoder has
+    // not delivered yet, so every frame is seen even when decoding is slower than the clock.
+    const bool current_shown = !state.stream || (state.shown_valid &&
+                                                 state.shown.generation == state.stream->generation &&
+                                                 state.shown.frame == state.frame);
+    if (state.playing && frame_count > 1) {
+        state.frame_clock += dt * state.fps * state.speed;
+        if (state.frame_clock >= 1.0 && current_shown) {
+            state.frame_clock = std::min(state.frame_clock - 1.0, 1.0);
+            if (state.frame + 1 < frame_count) {
+                ++state.frame;
+            } else if (state.loop) {
+                state.frame = 0;
+            } else {
+                state.playing = false;
+            }
+        }
+        state.frame_clock = std::min(state.frame_clock, 1.0);
+    } else {
+        state.frame_clock = 0;
+    }
+    state.frame = std::min(state.frame, frame_count - 1);
+
+    if (state.stream) {
+        workers.decoder.request(state.frame, state.playing ? 3 : 0, state.loop);
+        const bool have = state.shown_valid && state.shown.generation == state.stream->generation &&
+                          state.shown.frame == state.frame;
+        DecodedFrame f;
+        if (!have && workers.decoder.take(state.frame, f)) {
+            if (f.result != HDMC_OK) {
+                state.error = "frame " + std::to_string(f.frame) +
+                              " does not decode: " + hdmc_result_message(f.result);
+                state.playing = false;
+            } else {
+                renderer.upload(Renderer::kDecoded, f.positions.data(), f.vertex_error.data());
+                state.decode_ms_average = state.decode_ms_average == 0
+                                              ? f.decode_ms
+                                              : 0.9 * state.decode_ms_average + 0.1 * f.decode_ms;
+            }
+            state.shown = std::move(f);
+            state.shown_valid = true;
+        }
+    }
+    if (state.original_uploaded != state.frame && state.sequence->has_original) {
+        renderer.upload(Renderer::kOriginal, state.sequence->frame(state.frame), nullptr);
+        state.original_uploaded = state.frame;
+    }
+}
+
+void app_draw_scene(const AppState& state, Renderer& renderer, int fb_width, int height,
+                    float scale) {
+    renderer.clear(fb_width, height);
+    if (!state.sequence) return;
+    const int x0 = std::clamp(int(state.scene_left * scale), 0, fb_width / 2);
+    const int width = fb_width - x0;
+    DrawOptions decoded;
+    decoded.shaded = state.shaded;
+    decoded.wireframe = state.wireframe;
+    decoded.heatmap = state.heatmap && state.sequence->has_original;
+    decoded.heat_scale = state.heat_scale;
+    DrawOptions original = decoded;
+    original.heatmap = false; // the original has no error to show
+    // Until the first stream is decoded the original stands in for it.
+    const Renderer::Slot decoded_slot =
+        renderer.has_vertices(Renderer::kDecoded) ? Renderer::kDecoded : Renderer::kOriginal;
+    switch (state.view_mode) {
+    case ViewMode::Decoded:
+        renderer.draw(decoded_slot, x0, 0, width, height, state.camera,
+                      decoded_slot == Renderer::kDecoded ? decoded : original);
+        break;
+    case ViewMode::Original:
+        renderer.draw(Renderer::kOriginal, x0, 0, width, height, state.camera, original);
+        break;
+    case ViewMode::SideBySide: {
+        const int half = width / 2;
+        renderer.draw(Renderer::kOriginal, x0, 0, half, height, state.camera, original);
+        renderer.draw(decoded_slot, x0 + half, 0, width - half, height, state.camera,
+                      decoded_slot == Renderer::kDecoded ? decoded : original);
+        break;
+    }
+    }
+}
+
+} // namespace hdmc::view

@@ -1,0 +1,130 @@
+// hdmc-view: the one struct that holds the viewer's state, and the plain data it is made of.
+//
+// Following the Dear ImGui examples, the UI reads and writes this struct and nothing else; the
+// main loop (main.cpp) turns the requests it leaves here (load this, re-encode at that step)
+// into work for the background threads, and moves their results back in. Nothing here owns a
+// GL object or a thread.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "hdmc.h"
+
+namespace hdmc::view {
+
+// A dynamic mesh as loaded: frame-major positions and one triangle list. Immutable once loaded,
+// shared (read-only) by the UI, the encoder thread and the decoder thread.
+struct Sequence {
+    std::string name; // what the title bar and the readout show
+    size_t vertex_count = 0, frame_count = 0;
+    std::vector<float> positions; // frame_count * vertex_count * 3
+    std::vector<uint32_t> indices;
+    bool has_original = true; // false for EXT_hdmc_morph_compression input (decoded frames only)
+    float bbox_min[3] = {0, 0, 0}, bbox_max[3] = {0, 0, 0}; // over every frame
+    double diagonal = 1.0;
+    size_t raw_bytes = 0; // float32 positions + uint32 indices: what the ratio refers to
+
+    const float* frame(size_t f) const { return positions.data() + f * vertex_count * 3; }
+};
+
+// One HDMC stream of the original with everything measured while it was made. Immutable once
+// published; the decoder thread decodes frames from `bytes` as playback advances.
+struct EncodedStream {
+    uint64_t generation = 0; // increases with every new stream
+    std::vector<unsigned char> bytes;
+    hdmc_encode_options options{};
+    hdmc_stream_info info{};
+    std::vector<hdmc_frame_info> frames;
+    std::vector<float> frame_bits;      // payload bits per frame (plot)
+    std::vector<float> frame_rms;       // RMS vertex error per frame vs the original (plot)
+    std::vector<float> frame_max_error; // max vertex error per frame
+    hdmc_error_metrics metrics{};       // whole sequence
+    double encode_seconds = 0;
+};
+
+// A frame as the decoder thread hands it over.
+struct DecodedFrame {
+    uint64_t generation = 0;
+    uint32_t frame = 0;
+    int result = HDMC_OK;
+    std::vector<float> positions;    // vertex_count * 3
+    std::vector<float> vertex_error; // Euclidean error per vertex vs the original
+    double rms = 0, max_error = 0;   // of this frame
+    double decode_ms = 0;            // time inside hdmc_decoder_decode_frame
+    hdmc_frame_info info{};          // hdmc_decoder_frame_info after decoding
+};
+
+enum class ViewMode { Decoded, Original, SideBySide };
+
+struct Camera {
+    float target[3] = {0, 0, 0};
+    float yaw = 0.6f, pitch = 0.35f; // radians
+    float distance = 3.0f;
+    float fov_y = 0.7f; // radians
+    float radius = 1.0f; // of the fitted frame's bounding sphere: scales pan and zoom
+    float scene_radius = 1.0f; // of the whole sequence's bounding box: sets the clipping planes
+};
+
+// Work the background encoder is doing (written by the main loop from EncoderThread::status).
+struct JobStatus {
+    bool busy = false;
+    std::string label; // "reading", "encoding"
+    size_t done = 0, total = 0;
+};
+
+struct AppState {
+    // Input.
+    std::string source;                    // path, or "--sample"
+    std::shared_ptr<const Sequence> sequence;
+    std::string error;                     // shown in the window until dismissed
+
+    // The stream being played and the frame on screen.
+    std::shared_ptr<const EncodedStream> stream;
+    DecodedFrame shown;  // positions on screen (generation 0: nothing yet)
+    bool shown_valid = false;
+    double decode_ms_average = 0; // running mean of decode_ms while playing
+
+    // Playback.
+    uint32_t frame = 0;       // frame being shown or asked for
+    bool playing = true;
+    bool loop = true;
+    float fps = 30.0f;        // frames of the sequence per second at speed 1
+    float speed = 1.0f;
+    double frame_clock = 0;   // fractional frames accumulated since the last advance
+
+    // Encoding parameters; the UI sets encode_requested when one changes.
+    double step = 0.001;
+    hdmc_structure structure = HDMC_STRUCTURE_IPP;
+    int b_frames = 1;
+    int ltr_period = 8;
+    bool encode_requested = false;
+    JobStatus job;
+
+    // Views.
+    ViewMode view_mode = ViewMode::Decoded;
+    bool shaded = true;
+    bool wireframe = false;
+    bool heatmap = false;
+    bool heat_auto = false;    // scale follows each new stream's largest error
+    bool heat_fit_pending = true; // fit the scale to the first stream of a new sequence
+    float heat_scale = 0.001f; // error shown as the hottest colour
+    bool show_ui = true;       // headless --no-ui hides the panels (the legend stays)
+    Camera camera;
+    bool fit_requested = true;
+    uint32_t original_uploaded = UINT32_MAX; // frame in the renderer's original slot
+
+    // Requests to the main loop.
+    std::string load_requested; // a path or "--sample"; empty when none
+    char open_path[1024] = {0}; // text field of the Open box
+    bool quit_requested = false;
+    bool keep_step_on_load = false; // --step given: the first load keeps it
+
+    // Window.
+    int framebuffer_width = 1280, framebuffer_height = 800;
+    float scene_left = 0; // ImGui x where the 3D view starts (right of the panel)
+};
+
+} // namespace hdmc::view

@@ -1,0 +1,155 @@
+// hdmc-view: glTF input through hdmc_gltf (gltf_ext/gltf_codec.h). Built only when that
+// library is part of the build (see CMakeLists.txt).
+//
+// The viewer needs frames of one vertex set, so it takes one primitive with morph targets and
+// plays what the file itself would play: its `weights` animation, sampled at the key times when
+// every key is one-hot (a mesh cache: each key is a frame) and at 30 fps otherwise (blend
+// shapes). Without an animation the targets are taken as the frames, in order. Each frame is
+// base + sum of weight * target delta. EXT_hdmc_morph_compression targets are decoded first,
+// so for such files the "original" is the file's decoding.
+
+#include <algorithm>
+#include <cmath>
+#include <tuple>
+
+#include "gltf_codec.h"
+#include "input.h"
+
+namespace hdmc::view {
+
+namespace {
+
+constexpr double kSampleFps = 30.0;
+constexpr size_t kMaxFrames = 4000;
+
+// Weights of track at time t (values only for CUBICSPLINE: a linear stand-in for the curve).
+void weights_at(const gltf::WeightsTrack& track, size_t targets, double t, std::vector<float>& w) {
+    w.assign(targets, 0.0f);
+    const size_t keys = track.times.size();
+    const size_t stride = track.interpolation == "CUBICSPLINE" ? 3 : 1;
+    const size_t offset = stride == 3 ? 1 : 0; // in-tangent, value, out-tangent
+    if (keys == 0 || track.values.size() < keys * targets * stride) return;
+    auto key = [&](size_t k, size_t i) { return track.values[(k * stride + offset) * targets + i]; };
+    size_t k = std::upper_bound(track.times.begin(), track.times.end(), float(t)) -
+               track.times.begin();
+    if (k == 0 || k >= keys || track.interpolation == "STEP") {
+        size_t at = k == 0 ? 0 : k - 1;
+        for (size_t i = 0; i < targets; ++i) w[i] = key(at, i);
+        return;
+    }
+    const double t0 = track.times[k - 1], t1 = track.times[k];
+    const float u = t1 > t0 ? float((t - t0) / (t1 - t0)) : 0.0f;
+    for (size_t i = 0; i < targets; ++i) w[i] = key(k - 1, i) + (key(k, i) - key(k - 1, i)) * u;
+}
+
+bool one_hot_keys(const gltf::WeightsTrack& track, size_t targets) {
+    if (track.interpolation == "CUBICSPLINE" || track.values.size() < track.times.size() * targets)
+        return false;
+    for (size_t k = 0; k < track.times.size(); ++k) {
+        int ones = 0;
+        for (size_t i = 0; i < targets; ++i) {
+            float v = track.values[k * targets + i];
+            if (v == 1.0f)
+                ++ones;
+            else if (v != 0.0f)
+                return false;
+        }
+        // A mesh cache has one target per key; only a first key may show the base (none).
+        if (ones > 1 || (ones == 0 && k > 0)) return false;
+    }
+    return true;
+}
+
+} // namespace
+
+std::shared_ptr<Sequence> load_gltf(const std::string& path, const std::string& display_name) {
+    gltf::MorphDocument doc;
+    try {
+        doc = gltf::load_morph_document(path, /*decode_targets=*/true);
+    } catch (const std::exception& e) {
+        throw InputError(e.what());
+    }
+    if (doc.primitives.empty())
+        throw InputError(path + ": no mesh primitive with morph targets (nothing moves)");
+
+    // The primitive to show: one that an animation drives, then the most targets, then the most
+    // vertices. Of its animations, the one that moves the weights most (most non-zero values).
+    auto track_of = [&](const gltf::MorphPrimitive& p) -> const gltf::WeightsTrack* {
+        const gltf::WeightsTrack* found = nullptr;
+        size_t found_score = 0;
+        for (const gltf::WeightsTrack& t : doc.tracks) {
+            if (t.mesh != p.mesh || t.times.empty()) continue;
+            size_t score = 0;
+            for (float x : t.values) score += x != 0.0f;
+            if (!found || score > found_score) found = &t, found_score = score;
+        }
+        return found;
+    };
+    const gltf::MorphPrimitive* best = nullptr;
+    for (const gltf::MorphPrimitive& p : doc.primitives) {
+        if (p.target_count == 0 || p.vertex_count == 0 || p.indices.size() < 3) continue;
+        auto rank = [&](const gltf::MorphPrimitive& q) {
+            return std::make_tuple(track_of(q) != nullptr, q.target_count, q.vertex_count);
+        };
+        if (!best || rank(p) > rank(*best)) best = &p;
+    }
+    if (!best) throw InputError(path + ": no triangle primitive with morph targets");
+    const gltf::MorphPrimitive& p = *best;
+    const gltf::WeightsTrack* track = track_of(p);
+    const size_t v = p.vertex_count, targets = p.target_count;
+    if (p.targets.size() != targets * v * 3 || p.base.size() != v * 3)
+        throw InputError(path + ": " + p.where + ": morph target data does not match its counts");
+
+    std::vector<std::vector<float>> weights; // per frame
+    std::string how;
+    if (track) {
+        const double start = track->times.front(), end = track->times.back();
+        if (one_hot_keys(*track, targets)) {
+            for (float t : track->times) {
+                weights.emplace_back();
+                weights_at(*track, targets, t, weights.back());
+            }
+            how = "mesh cache, one frame per key";
+        } else {
+            size_t n = size_t(std::lround((end - start) * kSampleFps)) + 1;
+            n = std::clamp<size_t>(n, 2, kMaxFrames);
+            for (size_t i = 0; i < n; ++i) {
+                weights.emplace_back();
+                weights_at(*track, targets, start + (end - start) * double(i) / double(n - 1),
+                           weights.back());
+            }
+            how = "weights animation sampled at 30 fps";
+        }
+        if (!track->animation_name.empty()) how += ", animation '" + track->animation_name + "'";
+    } else {
+        for (size_t i = 0; i < targets; ++i) {
+            weights.emplace_back(targets, 0.0f);
+            weights.back()[i] = 1.0f;
+        }
+        how = "no animation: one frame per target";
+    }
+    if (weights.size() > kMaxFrames) weights.resize(kMaxFrames);
+
+    auto s = std::make_shared<Sequence>();
+    s->vertex_count = v;
+    s->frame_count = weights.size();
+    s->indices = p.indices;
+    s->positions.resize(s->frame_count * v * 3);
+    for (size_t f = 0; f < s->frame_count; ++f) {
+        float* out = s->positions.data() + f * v * 3;
+        std::copy(p.base.begin(), p.base.end(), out);
+        for (size_t t = 0; t < targets; ++t) {
+            const float w = weights[f][t];
+            if (w == 0.0f) continue;
+            const float* d = p.targets.data() + t * v * 3;
+            for (size_t k = 0; k < v * 3; ++k) out[k] += w * d[k];
+        }
+    }
+    s->name = display_name + " " + p.where + (p.mesh_name.empty() ? "" : " '" + p.mesh_name + "'") +
+              " (" + how + (p.compressed ? "; EXT_hdmc_morph_compression decoded, re-encoded here"
+                                         : "") +
+              ")";
+    return s;
+}
+
+} // namespace hdmc::view

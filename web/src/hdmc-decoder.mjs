@@ -1,0 +1,265 @@
+// HDMCDecoder: the libhdmc decoder compiled to WebAssembly (web/build.sh), for browsers,
+// workers and Node. No three.js dependency; hdmc-three.mjs adds the GLTFLoader plugin.
+//
+//   import { HDMCDecoder } from './hdmc-decoder.mjs';
+//   await HDMCDecoder.ready;
+//   const targets = HDMCDecoder.decodeMorphTargets(stream, basePositions); // Float32Array[]
+//
+// The wasm file is loaded from next to this module (new URL('hdmc.wasm', import.meta.url)).
+// Every decode entry point validates the stream (magic, version, CRCs, references, counts) and
+// throws an HDMCError on bad data; nothing is returned for a partially decoded stream.
+
+import createHDMCModule from './hdmc.mjs';
+
+const INFO_FIELDS = 16;
+const STRUCTURES = ['ipp', 'ibp', 'ltr', 'hmocc'];
+
+export class HDMCError extends Error {
+	constructor( message, code ) {
+
+		super( message );
+		this.name = 'HDMCError';
+		this.code = code; // the negative hdmc_result, or undefined for a count mismatch
+	}
+}
+
+let wasm = null; // the Emscripten module once ready
+
+async function wasmBytesOrResponse( url ) {
+
+	// Emscripten 3.1.6's own loader uses fetch() even under Node, where fetch() cannot read
+	// file: URLs, so the bytes are read here and handed over through instantiateWasm.
+	if ( url.protocol === 'file:' ) {
+
+		const { readFile } = await import( /* webpackIgnore: true */ 'node:fs/promises' );
+		return readFile( url );
+
+	}
+
+	return fetch( url );
+
+}
+
+async function instantiate( wasmUrl ) {
+
+	const source = await wasmBytesOrResponse( wasmUrl );
+	return createHDMCModule( {
+		instantiateWasm( imports, receive ) {
+
+			const done = ( result ) => receive( result.instance, result.module );
+			if ( typeof Response !== 'undefined' && source instanceof Response ) {
+
+				const response = source;
+				const streaming = typeof WebAssembly.instantiateStreaming === 'function' &&
+					( response.headers.get( 'Content-Type' ) || '' ).startsWith( 'application/wasm' );
+				if ( ! response.ok ) throw new Error( `HDMCDecoder: cannot load ${ wasmUrl } (HTTP ${ response.status })` );
+				( streaming
+					? WebAssembly.instantiateStreaming( response, imports )
+					: response.arrayBuffer().then( ( bytes ) => WebAssembly.instantiate( bytes, imports ) ) ).then( done );
+
+			} else {
+
+				WebAssembly.instantiate( source, imports ).then( done );
+
+			}
+
+			return {}; // exports arrive asynchronously
+
+		},
+		print: () => {},
+		printErr: ( text ) => console.warn( 'HDMCDecoder:', text ),
+	} );
+
+}
+
+function check( result ) {
+
+	if ( result < 0 ) throw new HDMCError( 'HDMC: ' + wasm.UTF8ToString( wasm._hdmc_result_message( result ) ), result );
+	return result;
+
+}
+
+// Copies bytes into the wasm heap; returns the pointer (free with wasm._free).
+function copyIn( bytes ) {
+
+	const view = bytes instanceof Uint8Array ? bytes
+		: ArrayBuffer.isView( bytes ) ? new Uint8Array( bytes.buffer, bytes.byteOffset, bytes.byteLength )
+			: new Uint8Array( bytes );
+	const ptr = wasm._malloc( Math.max( view.byteLength, 1 ) );
+	if ( ! ptr ) throw new HDMCError( 'HDMC: out of memory', - 3 );
+	wasm.HEAPU8.set( view, ptr );
+	return { ptr, size: view.byteLength };
+
+}
+
+function infoFrom( ptr ) {
+
+	const f = new Float64Array( wasm.HEAPU8.buffer, ptr, INFO_FIELDS );
+	return {
+		version: f[ 0 ], mode: f[ 1 ], structure: STRUCTURES[ f[ 2 ] ] || f[ 2 ],
+		vertexCount: f[ 3 ], frameCount: f[ 4 ], triangleCount: f[ 5 ], step: f[ 6 ],
+		bFrames: f[ 7 ], ltrPeriod: f[ 8 ], predictor: f[ 9 ], kSource: f[ 10 ], bipred: f[ 11 ],
+		separateRemainderModel: f[ 12 ] !== 0, headerBytes: f[ 13 ], connectivityBytes: f[ 14 ],
+		totalBytes: f[ 15 ],
+	};
+
+}
+
+function requireReady() {
+
+	if ( ! wasm ) throw new Error( 'HDMCDecoder: not ready; await HDMCDecoder.ready first' );
+
+}
+
+// Runs fn(decoder, info, scratch) over an open streaming decoder; frees everything after.
+function withDecoder( stream, fn ) {
+
+	requireReady();
+	const input = copyIn( stream );
+	let decoder = 0, scratch = 0;
+	try {
+
+		scratch = wasm._malloc( INFO_FIELDS * 8 + 4 );
+		const resultPtr = scratch + INFO_FIELDS * 8;
+		decoder = wasm._hdmc_web_decoder_create( resultPtr, input.ptr, input.size );
+		if ( ! decoder ) check( wasm.HEAP32[ resultPtr >> 2 ] );
+		wasm._hdmc_web_decoder_info( scratch, decoder );
+		return fn( decoder, infoFrom( scratch ) );
+
+	} finally {
+
+		if ( decoder ) wasm._hdmc_decoder_destroy( decoder );
+		if ( scratch ) wasm._free( scratch );
+		wasm._free( input.ptr );
+
+	}
+
+}
+
+// Decodes frames first..last-1 of an open decoder; base (optional) is subtracted in float32.
+function decodeRange( decoder, info, first, last, base ) {
+
+	const n = info.vertexCount * 3;
+	const out = [];
+	const framePtr = wasm._malloc( n * 4 );
+	let basePtr = 0;
+	try {
+
+		if ( ! framePtr ) throw new HDMCError( 'HDMC: out of memory', - 3 );
+		if ( base ) {
+
+			basePtr = wasm._malloc( n * 4 );
+			if ( ! basePtr ) throw new HDMCError( 'HDMC: out of memory', - 3 );
+			wasm.HEAPF32.set( base, basePtr >> 2 );
+
+		}
+
+		for ( let frame = first; frame < last; frame ++ ) {
+
+			check( wasm._hdmc_web_decode_frame( framePtr, n, decoder, frame, basePtr ) );
+			out.push( wasm.HEAPF32.slice( framePtr >> 2, ( framePtr >> 2 ) + n ) );
+
+		}
+
+	} finally {
+
+		if ( basePtr ) wasm._free( basePtr );
+		if ( framePtr ) wasm._free( framePtr );
+
+	}
+
+	return out;
+
+}
+
+export const HDMCDecoder = {
+
+	// Resolves once the wasm module is compiled; every other member needs it.
+	ready: null,
+
+	supported: typeof WebAssembly === 'object',
+
+	// Reads and checks the stream header and packet framing without decoding frames.
+	readInfo( stream ) {
+
+		requireReady();
+		const input = copyIn( stream );
+		const out = wasm._malloc( INFO_FIELDS * 8 );
+		try {
+
+			check( wasm._hdmc_web_read_info( out, input.ptr, input.size ) );
+			return infoFrom( out );
+
+		} finally {
+
+			wasm._free( out );
+			wasm._free( input.ptr );
+
+		}
+
+	},
+
+	// Decodes one EXT_hdmc_morph_compression stream into glTF morph targets: returns
+	// frameCount - 1 Float32Arrays of vertexCount * 3, target i = decoded frame i + 1 - base
+	// (float32), i.e. three.js relative morph targets.
+	// base: the primitive's POSITION (Float32Array or array, vertexCount * 3 values).
+	// targetCount (optional): the primitive's target count; a stream coding another number of
+	// frames, or another vertex count than base, is rejected.
+	decodeMorphTargets( stream, base, targetCount ) {
+
+		return withDecoder( stream, ( decoder, info ) => {
+
+			const vertexCount = base.length / 3;
+			if ( info.vertexCount !== vertexCount || ( targetCount !== undefined && info.frameCount !== targetCount + 1 ) ) {
+
+				throw new HDMCError( `HDMC: the stream has ${ info.frameCount } frames of ${ info.vertexCount } vertices, ` +
+					`expected ${ targetCount === undefined ? 'any number' : targetCount + 1 } of ${ vertexCount }` );
+
+			}
+
+			const base32 = base instanceof Float32Array ? base : Float32Array.from( base );
+			return decodeRange( decoder, info, 1, info.frameCount, base32 );
+
+		} );
+
+	},
+
+	// Decodes a whole stream: { info, frames: Float32Array[frameCount] (absolute positions),
+	// indices: Uint32Array (the stream's own connectivity, empty in glTF files) }.
+	decodeFrames( stream ) {
+
+		const result = withDecoder( stream, ( decoder, info ) => ( { info, frames: decodeRange( decoder, info, 0, info.frameCount, null ) } ) );
+		result.indices = this.decodeConnectivity( stream, result.info.triangleCount );
+		return result;
+
+	},
+
+	decodeConnectivity( stream, triangleCount ) {
+
+		requireReady();
+		if ( triangleCount === undefined ) triangleCount = this.readInfo( stream ).triangleCount;
+		if ( triangleCount === 0 ) return new Uint32Array( 0 );
+		const input = copyIn( stream );
+		const out = wasm._malloc( triangleCount * 12 );
+		try {
+
+			if ( ! out ) throw new HDMCError( 'HDMC: out of memory', - 3 );
+			check( wasm._hdmc_decode_connectivity( out, triangleCount * 3, input.ptr, input.size ) );
+			return wasm.HEAPU32.slice( out >> 2, ( out >> 2 ) + triangleCount * 3 );
+
+		} finally {
+
+			wasm._free( out );
+			wasm._free( input.ptr );
+
+		}
+
+	},
+
+};
+
+HDMCDecoder.ready = instantiate( new URL( 'hdmc.wasm', import.meta.url ) ).then( ( module ) => {
+
+	wasm = module;
+
+} );

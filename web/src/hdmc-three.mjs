@@ -1,0 +1,148 @@
+// three.js support for EXT_hdmc_morph_compression (gltf_ext/EXT_hdmc_morph_compression).
+//
+//   import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
+//   import { HDMCDecoder, GLTFHDMCExtension } from 'hdmc-three/dist/hdmc-three.mjs';
+//   await HDMCDecoder.ready;
+//   const loader = new GLTFLoader();
+//   loader.register( ( parser ) => new GLTFHDMCExtension( parser ) );
+//   const gltf = await loader.loadAsync( 'model.glb' );
+//   // gltf.userData.hdmc = { primitives, streamBytes, decodeMs }
+//
+// After loading, each compressed primitive's geometry.morphAttributes.position holds the decoded
+// targets as three.js relative targets (morphTargetsRelative, as GLTFLoader sets for every
+// glTF file), so animations, weights and skins play exactly as with plain targets.
+//
+// How it hooks GLTFLoader: a loadMesh hook for meshes that have a compressed primitive. It lets
+// GLTFLoader build the mesh as usual (base attributes, Draco, materials, skins; the target
+// accessors, which have no bufferView, come out as zeros), fetches the stream bufferViews
+// through the parser (so EXT_meshopt_compression or other bufferView plugins still apply), and
+// replaces the POSITION targets with the decoded ones before the mesh is handed to any node.
+// Targets without a POSITION accessor are left as GLTFLoader made them. A bad stream rejects
+// the whole load: a partially decoded primitive is never rendered.
+
+import { BufferAttribute } from 'three';
+import { HDMCDecoder, HDMCError } from './hdmc-decoder.mjs';
+
+export { HDMCDecoder, HDMCError };
+
+const EXTENSION_NAME = 'EXT_hdmc_morph_compression';
+const now = () => ( typeof performance !== 'undefined' ? performance.now() : Date.now() );
+
+// The base POSITION as float32 values, the way a loader reads it: dequantised when the
+// attribute is normalized (KHR_mesh_quantization), de-interleaved when interleaved.
+function basePositions( attribute ) {
+
+	if ( ! attribute.isInterleavedBufferAttribute && ! attribute.normalized && attribute.array instanceof Float32Array &&
+		attribute.itemSize === 3 && attribute.array.length === attribute.count * 3 ) return attribute.array;
+	const out = new Float32Array( attribute.count * 3 );
+	for ( let i = 0; i < attribute.count; i ++ ) {
+
+		out[ 3 * i ] = attribute.getX( i );
+		out[ 3 * i + 1 ] = attribute.getY( i );
+		out[ 3 * i + 2 ] = attribute.getZ( i );
+
+	}
+
+	return out;
+
+}
+
+export class GLTFHDMCExtension {
+
+	constructor( parser ) {
+
+		this.parser = parser;
+		this.name = EXTENSION_NAME;
+		this.stats = { primitives: 0, targets: 0, streamBytes: 0, decodeMs: 0 };
+		this._decoded = new WeakSet(); // geometries already given their targets (GLTFLoader shares them)
+
+	}
+
+	loadMesh( meshIndex ) {
+
+		const parser = this.parser;
+		const meshDef = parser.json.meshes[ meshIndex ];
+		const compressed = meshDef.primitives.map( ( p ) => ( p.extensions && p.extensions[ EXTENSION_NAME ] ) || null );
+		if ( ! compressed.some( Boolean ) ) return null; // not ours: GLTFLoader or another plugin loads it
+
+		const streams = compressed.map( ( ext, i ) => {
+
+			if ( ! ext ) return null;
+			if ( ! Number.isInteger( ext.bufferView ) ) {
+
+				return Promise.reject( new Error( `THREE.GLTFHDMCExtension: meshes[${ meshIndex }].primitives[${ i }]: bufferView missing` ) );
+
+			}
+
+			return parser.getDependency( 'bufferView', ext.bufferView );
+
+		} );
+
+		return Promise.all( [ HDMCDecoder.ready, parser.loadMesh( meshIndex ), Promise.all( streams ) ] )
+			.then( ( [ , object, buffers ] ) => {
+
+				const meshes = object.isGroup ? object.children : [ object ];
+				for ( const mesh of meshes ) {
+
+					const association = parser.associations.get( mesh );
+					if ( ! association || association.meshes !== meshIndex || association.primitives === undefined ) continue;
+					const p = association.primitives;
+					if ( compressed[ p ] ) this._decodePrimitive( mesh.geometry, meshDef.primitives[ p ], buffers[ p ], `meshes[${ meshIndex }].primitives[${ p }]` );
+
+				}
+
+				return object;
+
+			} );
+
+	}
+
+	afterRoot( result ) {
+
+		result.userData.hdmc = { ...this.stats };
+
+	}
+
+	_decodePrimitive( geometry, primitiveDef, buffer, where ) {
+
+		if ( this._decoded.has( geometry ) ) return;
+		const targets = primitiveDef.targets || [];
+		if ( primitiveDef.mode !== undefined && primitiveDef.mode !== 4 ) throw new Error( `THREE.GLTFHDMCExtension: ${ where }: mode must be TRIANGLES` );
+		const position = geometry.attributes.position;
+		if ( ! position || targets.length === 0 ) throw new Error( `THREE.GLTFHDMCExtension: ${ where }: needs POSITION and targets` );
+
+		const stream = new Uint8Array( buffer );
+		const start = now();
+		let decoded;
+		try {
+
+			decoded = HDMCDecoder.decodeMorphTargets( stream, basePositions( position ), targets.length );
+
+		} catch ( e ) {
+
+			throw new Error( `THREE.GLTFHDMCExtension: ${ where }: ${ e.message }` );
+
+		}
+
+		this.stats.decodeMs += now() - start;
+		this.stats.primitives += 1;
+		this.stats.streamBytes += stream.byteLength;
+
+		const morph = geometry.morphAttributes.position || [];
+		for ( let t = 0; t < targets.length; t ++ ) {
+
+			if ( targets[ t ].POSITION === undefined ) continue; // coded as the base; GLTFLoader's own entry stays
+			const attribute = new BufferAttribute( decoded[ t ], 3 );
+			if ( morph[ t ] ) attribute.name = morph[ t ].name;
+			morph[ t ] = attribute;
+			this.stats.targets += 1;
+
+		}
+
+		geometry.morphAttributes.position = morph;
+		geometry.morphTargetsRelative = true;
+		this._decoded.add( geometry );
+
+	}
+
+}
