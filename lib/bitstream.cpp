@@ -5,23 +5,35 @@
 namespace hdmc {
 
 namespace {
-struct CrcTable {
-    uint32_t entries[256];
-    CrcTable() {
+// Slicing-by-8 tables: eight bytes per step instead of one; the decoder checks every packet.
+struct CrcTables {
+    uint32_t t[8][256];
+    CrcTables() {
         for (uint32_t i = 0; i < 256; ++i) {
             uint32_t c = i;
             for (int k = 0; k < 8; ++k) c = (c & 1) ? 0xedb88320u ^ (c >> 1) : c >> 1;
-            entries[i] = c;
+            t[0][i] = c;
         }
+        for (uint32_t i = 0; i < 256; ++i)
+            for (int j = 1; j < 8; ++j) t[j][i] = t[0][t[j - 1][i] & 0xff] ^ (t[j - 1][i] >> 8);
     }
 };
-const CrcTable kCrcTable;
+const CrcTables kCrc;
 } // namespace
 
 // CRC-32 as in zlib/PNG (reflected polynomial 0xEDB88320), so any zlib can check a packet.
 uint32_t crc32(const uint8_t* data, size_t size, uint32_t crc) {
     crc = ~crc;
-    for (size_t i = 0; i < size; ++i) crc = kCrcTable.entries[(crc ^ data[i]) & 0xff] ^ (crc >> 8);
+    const auto& t = kCrc.t;
+    for (; size >= 8; size -= 8, data += 8) {
+        uint32_t lo = crc ^ (uint32_t(data[0]) | uint32_t(data[1]) << 8 | uint32_t(data[2]) << 16 |
+                             uint32_t(data[3]) << 24);
+        uint32_t hi = uint32_t(data[4]) | uint32_t(data[5]) << 8 | uint32_t(data[6]) << 16 |
+                      uint32_t(data[7]) << 24;
+        crc = t[7][lo & 0xff] ^ t[6][(lo >> 8) & 0xff] ^ t[5][(lo >> 16) & 0xff] ^ t[4][lo >> 24] ^
+              t[3][hi & 0xff] ^ t[2][(hi >> 8) & 0xff] ^ t[1][(hi >> 16) & 0xff] ^ t[0][hi >> 24];
+    }
+    for (size_t i = 0; i < size; ++i) crc = t[0][(crc ^ data[i]) & 0xff] ^ (crc >> 8);
     return ~crc;
 }
 

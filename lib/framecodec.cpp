@@ -23,8 +23,6 @@ size_t varint_size(uint64_t v) {
     return n;
 }
 
-} // namespace
-
 // Binary symbols of one magnitude: unary (or escape) part, terminating zero, remainder.
 uint64_t golomb_symbols(uint64_t magnitude, uint32_t k) {
     uint64_t n = magnitude >> k;
@@ -33,6 +31,69 @@ uint64_t golomb_symbols(uint64_t magnitude, uint32_t k) {
     uint32_t len = 63 - uint32_t(__builtin_clzll(e));
     return format::kUnaryEscape + 2 * uint64_t(len) + 1 + k;
 }
+
+// The general case: one Golomb-Rice code per index until EOF. Writes mags[0, *decoded) and
+// zeros after; false on a code the encoder cannot produce.
+bool decode_golomb_magnitudes(RangeDecoder& rc, const GolombModels& gm, uint32_t k, uint64_t* mags,
+                              size_t count, size_t* decoded) {
+    size_t i = 0;
+    for (; i < count; ++i) {
+        uint32_t s = rc.decode(*gm.symbols);
+        if (s == format::kSymbolEof) break;
+        uint64_t mag;
+        if (!golomb_decode(rc, gm, s, k, &mag) || mag >= uint64_t(kMaxQuantizationIndex))
+            return false;
+        mags[i] = mag;
+    }
+    if (i == count && rc.decode(*gm.symbols) != format::kSymbolEof) return false;
+    *decoded = i;
+    std::memset(mags + i, 0, (count - i) * sizeof(uint64_t));
+    return true;
+}
+
+// k = 0, the usual case with eq. (2) read literally: every magnitude is plain unary. One loop
+// over symbols with no branch on their values (only on the rare EOF and escape), because the
+// end of each unary code is unpredictable and mispredictions dominated the decoder.
+template <bool Rescale>
+bool decode_unary_magnitudes(RangeDecoder& rc, FrequencyModel& symbols, uint64_t* mags,
+                             size_t count, size_t* decoded) {
+    size_t i = 0;
+    uint64_t n = 0; // ones of the current code so far
+    for (;;) {
+        uint32_t s = rc.decode_as<3, Rescale>(symbols);
+        if (s == format::kSymbolEof) break;
+        if (i == count) return false; // EOF must follow the last index
+        mags[i] = n;                  // final when s is the terminating zero
+        uint64_t one = s;             // 0 or 1 here
+        i += 1 - one;
+        n = (n + 1) & (0 - one);
+        if (__builtin_expect(n == format::kUnaryEscape, 0)) {
+            // Exp-Golomb excess after 64 ones: L ones, a zero, then L bits.
+            uint32_t len = 0;
+            for (;;) {
+                s = rc.decode(symbols);
+                if (s == format::kSymbol0) break;
+                if (s == format::kSymbolEof || ++len > 61) return false;
+            }
+            uint64_t e = 1;
+            for (uint32_t b = 0; b < len; ++b) {
+                s = rc.decode(symbols);
+                if (s == format::kSymbolEof) return false;
+                e = (e << 1) | s;
+            }
+            uint64_t mag = format::kUnaryEscape + e - 1;
+            if (mag >= uint64_t(kMaxQuantizationIndex)) return false;
+            mags[i++] = mag;
+            n = 0;
+        }
+    }
+    if (n != 0) return false; // EOF inside a code
+    *decoded = i;
+    std::memset(mags + i, 0, (count - i) * sizeof(uint64_t));
+    return true;
+}
+
+} // namespace
 
 FrameCounts encode_frame_payload(std::vector<uint8_t>& out, const int64_t* q, size_t count,
                                  const FrameCoding& coding, EntropyModels& models) {
@@ -100,11 +161,11 @@ hdmc_result decode_frame_payload(int64_t* q, size_t count, const uint8_t* payloa
         return HDMC_ERROR_CORRUPT;
     }
     if (k_out) *k_out = k;
-    std::memset(q, 0, count * sizeof(int64_t));
     *counts = FrameCounts();
 
     if (!(flags & format::kPayloadNonzero)) {
         if ((flags & format::kPayloadRaw) || size != 1) return HDMC_ERROR_CORRUPT;
+        std::memset(q, 0, count * sizeof(int64_t));
         return HDMC_OK;
     }
 
@@ -126,29 +187,25 @@ hdmc_result decode_frame_payload(int64_t* q, size_t count, const uint8_t* payloa
     if (r.failed() || r.overlong() || coded_size > r.remaining()) return HDMC_ERROR_CORRUPT;
     const uint8_t* coded = r.skip(size_t(coded_size));
     RangeDecoder rc(coded, size_t(coded_size));
-    GolombModels gm{&models.symbols, coding.separate_remainder ? &models.remainder : nullptr};
-    size_t nonzero = 0, last = 0, eof_at = count;
+    // Local copies, written back at the end, keep the models out of memory in the loop.
+    FrequencyModel symbols = models.symbols, remainder = models.remainder;
+    GolombModels gm{&symbols, coding.separate_remainder ? &remainder : nullptr};
     uint64_t* mags = reinterpret_cast<uint64_t*>(q); // magnitudes first, signs applied below
-    for (size_t i = 0; i < count; ++i) {
-        uint32_t s = rc.decode(models.symbols);
-        if (s == format::kSymbolEof) {
-            eof_at = i;
-            break;
-        }
-        uint64_t mag;
-        if (!golomb_decode(rc, gm, s, k, &mag) || mag >= uint64_t(kMaxQuantizationIndex))
-            return HDMC_ERROR_CORRUPT;
-        mags[i] = mag;
-        counts->symbols += golomb_symbols(mag, k);
-        if (mag) {
-            ++nonzero;
-            last = i + 1;
-        }
+    size_t decoded = 0; // indices before EOF
+    bool ok = k != 0        ? decode_golomb_magnitudes(rc, gm, k, mags, count, &decoded)
+              : symbols.rescale ? decode_unary_magnitudes<true>(rc, symbols, mags, count, &decoded)
+                                : decode_unary_magnitudes<false>(rc, symbols, mags, count, &decoded);
+    if (!ok) return HDMC_ERROR_CORRUPT;
+    models.symbols = symbols;
+    models.remainder = remainder;
+    size_t nonzero = 0;
+    for (size_t i = 0; i < decoded; ++i) {
+        nonzero += mags[i] != 0;
+        counts->symbols += golomb_symbols(mags[i], k);
     }
-    if (eof_at == count && rc.decode(models.symbols) != format::kSymbolEof)
-        return HDMC_ERROR_CORRUPT;
     // The encoder puts EOF right after the last non-zero index; anything else is not ours.
-    if (!nonzero || last != eof_at || !rc.consistent()) return HDMC_ERROR_CORRUPT;
+    if (decoded == 0 || mags[decoded - 1] == 0 || !rc.consistent()) return HDMC_ERROR_CORRUPT;
+    const size_t last = decoded;
 
     size_t sign_bytes = (nonzero + 7) / 8;
     if (r.remaining() != sign_bytes) return HDMC_ERROR_CORRUPT;

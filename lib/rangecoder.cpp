@@ -1,6 +1,19 @@
 #include "rangecoder.h"
 
+#include <vector>
+
 namespace hdmc {
+
+namespace {
+const uint64_t* make_reciprocals() {
+    static std::vector<uint64_t> table(kReciprocalTableSize);
+    table[0] = 0; // unused: totals are >= 2
+    for (uint64_t t = 1; t < kReciprocalTableSize; ++t) table[t] = ~uint64_t(0) / t;
+    return table.data();
+}
+} // namespace
+
+const uint64_t* const kReciprocals = make_reciprocals();
 
 void RangeEncoder::shift_low() {
     // low < 0xff << 48: the top byte can no longer receive a carry; low >= 2^56: a carry came.

@@ -3,7 +3,12 @@
 // A carry-propagating range coder in the style of Schindler/LZMA, widened to a 56-bit range so
 // that totals up to 2^32 keep full precision: the HMOCC baseline never rescales its counts and
 // over a long sequence they pass 2^16 by far. The last symbol of an alphabet takes the rounding
-// excess of the range, so the decoder needs one division per symbol and no search.
+// excess of the range, so the decoder needs no search.
+//
+// The range is split with r = mulhi(range, floor((2^64 - 1) / total)) rather than
+// range / total: the reciprocal depends only on the model, so it comes from a table (totals of
+// rescaled models stay below 2^17) and the division leaves the symbol-to-symbol dependency
+// chain. r <= range / total still holds, which is all the coder needs.
 #pragma once
 
 #include <cstddef>
@@ -12,12 +17,24 @@
 
 namespace hdmc {
 
+constexpr uint64_t kReciprocalTableSize = uint64_t(1) << 18;
+extern const uint64_t* const kReciprocals; // kReciprocals[t] = floor((2^64 - 1) / t), t >= 1
+
+inline uint64_t reciprocal(uint64_t total) {
+    return total < kReciprocalTableSize ? kReciprocals[total] : ~uint64_t(0) / total;
+}
+
+inline uint64_t split_range(uint64_t range, uint64_t total) {
+    return uint64_t((unsigned __int128)range * reciprocal(total) >> 64);
+}
+
 // Symbol counts of one adaptive model. Counts start uniform (all 1) and grow by one per coded
 // symbol; with rescaling (the paper's rule) a count reaching 2^16-1 halves the counts of
 // symbols 0 and 1, rounded down but kept >= 1 so that no symbol becomes uncodable, and leaves
-// the EOF count alone.
+// the EOF count alone. Counts are separate scalars, not an array, so that a model copied into a
+// local variable lives in registers through the hot loop.
 struct FrequencyModel {
-    uint64_t count[3];
+    uint64_t c0, c1, c2; // counts of 0, 1, EOF (c2 = 0 in a binary model)
     uint64_t total;
     uint32_t symbols; // 2 or 3
     bool rescale;
@@ -28,17 +45,22 @@ struct FrequencyModel {
         reset();
     }
     void reset() {
-        count[0] = count[1] = count[2] = 1;
+        c0 = c1 = 1;
+        c2 = symbols == 3 ? 1 : 0;
         total = symbols;
-        if (symbols == 2) count[2] = 0;
     }
-    void update(uint32_t s) {
-        ++count[s];
+    uint64_t count(uint32_t s) const { return s == 0 ? c0 : (s == 1 ? c1 : c2); }
+    void update(uint32_t s) { rescale ? update_as<true>(s) : update_as<false>(s); }
+    // With the rescaling rule fixed at compile time, for the hot loops.
+    template <bool Rescale> void update_as(uint32_t s) {
+        c0 += s == 0;
+        c1 += s == 1;
+        c2 += s == 2;
         ++total;
-        if (rescale && count[s] >= 0xffff) {
-            count[0] = count[0] / 2 ? count[0] / 2 : 1;
-            count[1] = count[1] / 2 ? count[1] / 2 : 1;
-            total = count[0] + count[1] + count[2];
+        if (Rescale && (c0 >= 0xffff || c1 >= 0xffff || c2 >= 0xffff)) {
+            c0 = c0 / 2 ? c0 / 2 : 1;
+            c1 = c1 / 2 ? c1 / 2 : 1;
+            total = c0 + c1 + c2;
         }
     }
 };
@@ -48,10 +70,10 @@ public:
     explicit RangeEncoder(std::vector<uint8_t>& out) : out_(out) {}
 
     void encode(FrequencyModel& m, uint32_t s) {
-        uint64_t r = range_ / m.total;
-        uint64_t cum = s == 0 ? 0 : (s == 1 ? m.count[0] : m.count[0] + m.count[1]);
+        uint64_t r = split_range(range_, m.total);
+        uint64_t cum = s == 0 ? 0 : (s == 1 ? m.c0 : m.c0 + m.c1);
         low_ += r * cum;
-        range_ = s + 1 == m.symbols ? range_ - r * cum : r * m.count[s];
+        range_ = s + 1 == m.symbols ? range_ - r * cum : r * m.count(s);
         while (range_ < kBottom) {
             range_ <<= 8;
             shift_low();
@@ -84,27 +106,29 @@ public:
     }
 
     uint32_t decode(FrequencyModel& m) {
-        uint64_t r = range_ / m.total;
-        uint64_t c0 = r * m.count[0];
-        uint32_t s;
-        uint64_t cum;
-        if (code_ < c0) {
-            s = 0;
-            cum = 0;
-        } else if (m.symbols == 2 || code_ < c0 + r * m.count[1]) {
-            s = 1;
-            cum = c0;
-        } else {
-            s = 2;
-            cum = c0 + r * m.count[1];
-        }
+        if (m.symbols == 3) return m.rescale ? decode_as<3, true>(m) : decode_as<3, false>(m);
+        return m.rescale ? decode_as<2, true>(m) : decode_as<2, false>(m);
+    }
+
+    // decode() with the alphabet size and rescaling fixed at compile time, for the hot loops.
+    template <uint32_t Symbols, bool Rescale> uint32_t decode_as(FrequencyModel& m) {
+        uint64_t r = split_range(range_, m.total);
+        // Branch-free choice: the symbols of a frame are close to random, so a branch on them
+        // would mispredict every few symbols.
+        uint64_t b0 = r * m.c0;
+        uint64_t b1 = b0 + r * m.c1;
+        uint32_t ge0 = code_ >= b0;
+        uint32_t ge1 = Symbols == 3 && code_ >= b1;
+        uint32_t s = ge0 + ge1;
+        uint64_t cum = ge1 ? b1 : (ge0 ? b0 : 0);
+        uint64_t top = s + 1 == Symbols ? range_ : (ge0 ? b1 : b0);
         code_ -= cum;
-        range_ = s + 1 == m.symbols ? range_ - cum : r * m.count[s];
+        range_ = top - cum;
         while (range_ < kBottom) {
             range_ <<= 8;
             code_ = ((code_ << 8) | next_byte()) & kMask;
         }
-        m.update(s);
+        m.update_as<Rescale>(s);
         return s;
     }
 

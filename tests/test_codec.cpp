@@ -23,6 +23,18 @@
 
 using namespace hdmc;
 
+TEST_CASE("packet checksums are zlib's CRC-32") {
+    const char* check = "123456789"; // the standard check input
+    CHECK(crc32(reinterpret_cast<const uint8_t*>(check), 9) == 0xcbf43926u);
+    std::vector<uint8_t> long_input(1000);
+    for (size_t i = 0; i < long_input.size(); ++i) long_input[i] = uint8_t(i * 7 + 3);
+    // Slicing by 8 and byte-at-a-time must agree at every split.
+    uint32_t whole = crc32(long_input.data(), long_input.size());
+    for (size_t split : {1u, 7u, 8u, 9u, 500u})
+        CHECK(crc32(long_input.data() + split, long_input.size() - split,
+                    crc32(long_input.data(), split)) == whole);
+}
+
 TEST_CASE("quantizer follows eq. 1 and never overloads") {
     const double step = 0.25;
     double x[] = {0.0, 0.124, 0.125, 0.126, -0.125, -0.126, 1.0, -3.37};
@@ -77,23 +89,23 @@ TEST_CASE("range coder round-trips three-symbol streams and rescales counts") {
     }
     CHECK(rd.consistent());
     // 0 is the most frequent symbol: its count hit 2^16-1 and was halved; EOF's was not.
-    CHECK(enc_model.count[0] < 0xffff);
-    CHECK(enc_model.count[2] == 1 + 60);
+    CHECK(enc_model.c0 < 0xffff);
+    CHECK(enc_model.c2 == 1 + 60);
 }
 
 TEST_CASE("rescaling halves the 0/1 counts, keeps EOF and never reaches zero") {
     FrequencyModel m(3, true);
     for (int i = 0; i < 0xfffe - 1; ++i) m.update(0);
-    CHECK(m.count[0] == 0xfffe);
+    CHECK(m.c0 == 0xfffe);
     m.update(2);
     m.update(0);
-    CHECK(m.count[0] == 0x7fff);
-    CHECK(m.count[1] == 1); // 1 / 2 would be 0; kept at 1 so 1 stays codable
-    CHECK(m.count[2] == 2);
+    CHECK(m.c0 == 0x7fff);
+    CHECK(m.c1 == 1); // 1 / 2 would be 0; kept at 1 so 1 stays codable
+    CHECK(m.c2 == 2);
     CHECK(m.total == 0x7fff + 1 + 2);
     FrequencyModel never(3, false);
     for (int i = 0; i < 70000; ++i) never.update(1);
-    CHECK(never.count[1] == 70001);
+    CHECK(never.c1 == 70001);
 }
 
 TEST_CASE("golomb k follows eq. 2 exactly") {
