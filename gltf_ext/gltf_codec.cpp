@@ -827,6 +827,7 @@ const char* structure_label(hdmc_structure s) {
     case HDMC_STRUCTURE_IBP: return "ibp";
     case HDMC_STRUCTURE_LTR: return "ltr";
     case HDMC_STRUCTURE_HMOCC: return "hmocc";
+    case HDMC_STRUCTURE_BASE: return "base";
     }
     return "?";
 }
@@ -849,7 +850,8 @@ std::vector<uint8_t> encode_frames(const std::vector<float>& frames, size_t V, s
                                    const std::string& where, const std::string& file) {
     std::vector<hdmc_structure> candidates;
     if (o.auto_structure)
-        candidates = {HDMC_STRUCTURE_IPP, HDMC_STRUCTURE_IBP, HDMC_STRUCTURE_LTR, HDMC_STRUCTURE_HMOCC};
+        candidates = {HDMC_STRUCTURE_IPP, HDMC_STRUCTURE_IBP, HDMC_STRUCTURE_LTR,
+                      HDMC_STRUCTURE_HMOCC, HDMC_STRUCTURE_BASE};
     else
         candidates = {o.codec.structure};
     std::vector<uint8_t> best, stream(hdmc_encode_bound(V, F, 0));

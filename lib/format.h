@@ -23,6 +23,7 @@ constexpr uint8_t kFlagsKnown = 0x0f;
 // Values of hdmc_mode, hdmc_structure and hdmc_frame_type (mirrored in hdmc.h).
 constexpr uint8_t kModePaper = 0;
 constexpr uint8_t kStructureIpp = 0, kStructureIbp = 1, kStructureLtr = 2, kStructureHmocc = 3;
+constexpr uint8_t kStructureBase = 4;
 constexpr uint8_t kFrameI = 0, kFrameP = 1, kFrameB = 2, kFrameLtr = 3, kFrameStr = 4;
 
 // Frame payload, byte 0.

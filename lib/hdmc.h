@@ -66,7 +66,9 @@ typedef enum hdmc_structure {
     HDMC_STRUCTURE_IPP = 0,  /* I, then P frames predicted from the previous reconstruction */
     HDMC_STRUCTURE_IBP = 1,  /* I/P anchors with b_frames B frames between them */
     HDMC_STRUCTURE_LTR = 2,  /* LTR frames every ltr_period frames from the previous LTR, STR between */
-    HDMC_STRUCTURE_HMOCC = 3 /* the MoCap codec: all LTR, entropy statistics carried across frames */
+    HDMC_STRUCTURE_HMOCC = 3, /* the MoCap codec: all LTR, entropy statistics carried across frames */
+    HDMC_STRUCTURE_BASE = 4   /* every frame after the first is a P frame predicted from frame 0
+                                 (blend shapes: each target is a variation of the base) */
 } hdmc_structure;
 
 /* Coding mode. Values are written into the stream: never renumber. */

@@ -43,6 +43,9 @@ std::vector<FramePlan> plan_frames(hdmc_structure structure, uint32_t frame_coun
                 plan.push_back(predicted(n, HDMC_FRAME_STR, n - 1, n >= 2, n - 2, predictor));
         }
         break;
+    case HDMC_STRUCTURE_BASE:
+        for (uint32_t n = 1; n < frame_count; ++n) plan.push_back(make(n, HDMC_FRAME_P, 0, 0, 1));
+        break;
     case HDMC_STRUCTURE_IBP: {
         uint32_t previous = 0, before_previous = 0;
         bool has_before = false;

@@ -23,6 +23,7 @@ struct FramePlan {
 //   before it (references: previous anchor, this anchor).
 // LTR: LTR frames every ltr_period frames (from the previous LTR), STR frames (from n-1).
 // HMOCC: every frame after the first is an LTR frame predicted from n-1.
+// BASE: every frame after the first is a P frame predicted from frame 0 (predictor ignored).
 std::vector<FramePlan> plan_frames(hdmc_structure structure, uint32_t frame_count,
                                    uint32_t b_frames, uint32_t ltr_period,
                                    hdmc_predictor predictor);

@@ -32,7 +32,7 @@ constexpr unsigned kPacketRefShift = 4;
 constexpr size_t kMaxPacketHeader = 1 + 5 + 2 * 5 + 5; // type, index, references, length
 constexpr size_t kMaxVarint64 = 10;
 
-bool structure_valid(int s) { return s >= HDMC_STRUCTURE_IPP && s <= HDMC_STRUCTURE_HMOCC; }
+bool structure_valid(int s) { return s >= HDMC_STRUCTURE_IPP && s <= HDMC_STRUCTURE_BASE; }
 
 uint8_t header_flags(hdmc_predictor predictor, hdmc_k_source k_source, hdmc_bipred bipred,
                      int separate_remainder) {

@@ -225,6 +225,7 @@ std::vector<Config> all_configs() {
     c.push_back({"ibp3", HDMC_STRUCTURE_IBP, 3});
     c.push_back({"ltr4", HDMC_STRUCTURE_LTR, 1, 4});
     c.push_back({"hmocc", HDMC_STRUCTURE_HMOCC});
+    c.push_back({"base", HDMC_STRUCTURE_BASE});
     Config fo{"ipp-first-order", HDMC_STRUCTURE_IPP};
     fo.predictor = HDMC_PREDICTOR_FIRST_ORDER;
     c.push_back(fo);

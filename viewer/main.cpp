@@ -40,7 +40,7 @@ const char* kUsage =
     "options:\n"
     "  --sample              open the built-in sample (a twisting, waving tube)\n"
     "  --step S              quantizer step (default: bounding-box diagonal / 1000)\n"
-    "  --structure NAME      ipp (default), ibp, ltr, hmocc\n"
+    "  --structure NAME      ipp (default), ibp, ltr, hmocc, base\n"
     "  --frame N             frame to show first (0-based)\n"
     "  --heatmap             per-vertex error heat map\n"
     "  --heat-scale E        error shown as the hottest colour (default: the stream's max)\n"
@@ -125,6 +125,7 @@ int parse(int argc, char** argv, Options& o) {
                 else if (s == "ibp") o.structure = HDMC_STRUCTURE_IBP;
                 else if (s == "ltr") o.structure = HDMC_STRUCTURE_LTR;
                 else if (s == "hmocc") o.structure = HDMC_STRUCTURE_HMOCC;
+                else if (s == "base") o.structure = HDMC_STRUCTURE_BASE;
                 else return fail("unknown --structure " + s);
             } else if (a == "--view") {
                 o.view = v;
@@ -215,7 +216,8 @@ int run_bench(const Options& o) {
     std::printf("re-encode (step %.4g, %s, paper mode): %.0f ms (best of 3), %zu bytes, %.3f bpvf\n",
                 state.step, o.structure == HDMC_STRUCTURE_IPP ? "ipp"
                             : o.structure == HDMC_STRUCTURE_IBP ? "ibp"
-                            : o.structure == HDMC_STRUCTURE_LTR ? "ltr" : "hmocc",
+                            : o.structure == HDMC_STRUCTURE_LTR ? "ltr"
+                            : o.structure == HDMC_STRUCTURE_HMOCC ? "hmocc" : "base",
                 best_encode * 1e3, stream->bytes.size(),
                 hdmc_bits_per_vertex_frame(stream->bytes.size(), seq->vertex_count, seq->frame_count));
     std::printf("playback decode: %.3f ms per frame (max %.3f), %.0f frames/s on one core\n", mean,

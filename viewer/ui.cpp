@@ -16,7 +16,7 @@ namespace hdmc::view {
 
 namespace {
 
-const char* kStructureNames[] = {"ipp", "ibp", "ltr", "hmocc"};
+const char* kStructureNames[] = {"ipp", "ibp", "ltr", "hmocc", "base"}; // by hdmc_structure value
 const char* kFrameTypeNames[] = {"I", "P", "B", "LTR", "STR"};
 
 std::string human_bytes(double bytes) {
@@ -192,7 +192,7 @@ void section_readout(AppState& state) {
     row("bits/vertex/frame", "%.3f",
         hdmc_bits_per_vertex_frame(st->bytes.size(), s->vertex_count, s->frame_count));
     row("ratio", "%.1f : 1", double(s->raw_bytes) / double(std::max<size_t>(st->bytes.size(), 1)));
-    row("stream", "%s, step %.3e", kStructureNames[std::min<unsigned>(st->info.structure, 3)],
+    row("stream", "%s, step %.3e", kStructureNames[std::min<unsigned>(st->info.structure, 4)],
         st->info.step);
     ImGui::EndTable();
 }

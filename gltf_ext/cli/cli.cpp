@@ -353,7 +353,7 @@ size_t raw_bytes(const Sequence& s) { return s.positions.size() * 4 + s.indices.
 
 const std::vector<OptionSpec> kEncodeOptions = {
     {"step", "S", "quantizer step size (default: bounding-box diagonal / 1000)"},
-    {"structure", "NAME", "prediction structure: ipp (default), ibp, ltr, hmocc"},
+    {"structure", "NAME", "prediction structure: ipp (default), ibp, ltr, hmocc, base"},
     {"b", "N", "ibp: consecutive B frames (default 1)"},
     {"ltr-period", "N", "ltr: distance between LTR frames (default 8)"},
     {"mode", "NAME", "coding mode: paper (default; the only one so far)"},
@@ -368,7 +368,8 @@ hdmc_structure parse_structure(const std::string& name) {
     if (name == "ibp") return HDMC_STRUCTURE_IBP;
     if (name == "ltr") return HDMC_STRUCTURE_LTR;
     if (name == "hmocc") return HDMC_STRUCTURE_HMOCC;
-    throw Error("unknown structure '" + name + "' (ipp, ibp, ltr, hmocc)", 2);
+    if (name == "base") return HDMC_STRUCTURE_BASE;
+    throw Error("unknown structure '" + name + "' (ipp, ibp, ltr, hmocc, base)", 2);
 }
 
 const char* structure_name(hdmc_structure s) {
@@ -377,6 +378,7 @@ const char* structure_name(hdmc_structure s) {
     case HDMC_STRUCTURE_IBP: return "ibp";
     case HDMC_STRUCTURE_LTR: return "ltr";
     case HDMC_STRUCTURE_HMOCC: return "hmocc";
+    case HDMC_STRUCTURE_BASE: return "base";
     }
     return "?";
 }
