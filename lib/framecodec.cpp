@@ -1,5 +1,6 @@
 #include "framecodec.h"
 
+#include <algorithm>
 #include <cstring>
 
 #include "bitstream.h"
@@ -32,10 +33,16 @@ uint64_t golomb_symbols(uint64_t magnitude, uint32_t k) {
     return format::kUnaryEscape + 2 * uint64_t(len) + 1 + k;
 }
 
-// The general case: one Golomb-Rice code per index until EOF. Writes mags[0, *decoded) and
+// What a magnitude decoder found: indices before EOF, non-zero ones, symbols read.
+struct MagnitudeCounts {
+    size_t decoded = 0, nonzero = 0;
+    uint64_t symbols = 0;
+};
+
+// The general case: one Golomb-Rice code per index until EOF. Writes mags[0, decoded) and
 // zeros after; false on a code the encoder cannot produce.
 bool decode_golomb_magnitudes(RangeDecoder& rc, const GolombModels& gm, uint32_t k, uint64_t* mags,
-                              size_t count, size_t* decoded) {
+                              size_t count, MagnitudeCounts* c) {
     size_t i = 0;
     for (; i < count; ++i) {
         uint32_t s = rc.decode(*gm.symbols);
@@ -44,9 +51,12 @@ bool decode_golomb_magnitudes(RangeDecoder& rc, const GolombModels& gm, uint32_t
         if (!golomb_decode(rc, gm, s, k, &mag) || mag >= uint64_t(kMaxQuantizationIndex))
             return false;
         mags[i] = mag;
+        c->nonzero += mag != 0;
+        c->symbols += golomb_symbols(mag, k);
     }
     if (i == count && rc.decode(*gm.symbols) != format::kSymbolEof) return false;
-    *decoded = i;
+    c->decoded = i;
+    c->symbols += 1; // EOF
     std::memset(mags + i, 0, (count - i) * sizeof(uint64_t));
     return true;
 }
@@ -56,17 +66,19 @@ bool decode_golomb_magnitudes(RangeDecoder& rc, const GolombModels& gm, uint32_t
 // end of each unary code is unpredictable and mispredictions dominated the decoder.
 template <bool Rescale>
 bool decode_unary_magnitudes(RangeDecoder& rc, FrequencyModel& symbols, uint64_t* mags,
-                             size_t count, size_t* decoded) {
-    size_t i = 0;
+                             size_t count, MagnitudeCounts* c) {
+    size_t i = 0, nonzero = 0;
     uint64_t n = 0; // ones of the current code so far
-    for (;;) {
+    uint64_t read = 0;
+    for (;; ++read) {
         uint32_t s = rc.decode_as<3, Rescale>(symbols);
         if (s == format::kSymbolEof) break;
         if (i == count) return false; // EOF must follow the last index
         mags[i] = n;                  // final when s is the terminating zero
-        uint64_t one = s;             // 0 or 1 here
-        i += 1 - one;
-        n = (n + 1) & (0 - one);
+        uint64_t zero = 1 - uint64_t(s); // s is 0 or 1 here
+        i += zero;
+        nonzero += zero & (n != 0);
+        n = (n + 1) & (zero - 1);
         if (__builtin_expect(n == format::kUnaryEscape, 0)) {
             // Exp-Golomb excess after 64 ones: L ones, a zero, then L bits.
             uint32_t len = 0;
@@ -82,13 +94,17 @@ bool decode_unary_magnitudes(RangeDecoder& rc, FrequencyModel& symbols, uint64_t
                 e = (e << 1) | s;
             }
             uint64_t mag = format::kUnaryEscape + e - 1;
-            if (mag >= uint64_t(kMaxQuantizationIndex)) return false;
+            if (mag >= uint64_t(kMaxQuantizationIndex) || i == count) return false;
             mags[i++] = mag;
+            ++nonzero;
+            read += 2 * uint64_t(len) + 1;
             n = 0;
         }
     }
     if (n != 0) return false; // EOF inside a code
-    *decoded = i;
+    c->decoded = i;
+    c->nonzero = nonzero;
+    c->symbols = read + 1; // EOF
     std::memset(mags + i, 0, (count - i) * sizeof(uint64_t));
     return true;
 }
@@ -191,32 +207,33 @@ hdmc_result decode_frame_payload(int64_t* q, size_t count, const uint8_t* payloa
     FrequencyModel symbols = models.symbols, remainder = models.remainder;
     GolombModels gm{&symbols, coding.separate_remainder ? &remainder : nullptr};
     uint64_t* mags = reinterpret_cast<uint64_t*>(q); // magnitudes first, signs applied below
-    size_t decoded = 0; // indices before EOF
-    bool ok = k != 0        ? decode_golomb_magnitudes(rc, gm, k, mags, count, &decoded)
-              : symbols.rescale ? decode_unary_magnitudes<true>(rc, symbols, mags, count, &decoded)
-                                : decode_unary_magnitudes<false>(rc, symbols, mags, count, &decoded);
+    MagnitudeCounts mc;
+    bool ok = k != 0        ? decode_golomb_magnitudes(rc, gm, k, mags, count, &mc)
+              : symbols.rescale ? decode_unary_magnitudes<true>(rc, symbols, mags, count, &mc)
+                                : decode_unary_magnitudes<false>(rc, symbols, mags, count, &mc);
     if (!ok) return HDMC_ERROR_CORRUPT;
     models.symbols = symbols;
     models.remainder = remainder;
-    size_t nonzero = 0;
-    for (size_t i = 0; i < decoded; ++i) {
-        nonzero += mags[i] != 0;
-        counts->symbols += golomb_symbols(mags[i], k);
-    }
+    const size_t last = mc.decoded;
     // The encoder puts EOF right after the last non-zero index; anything else is not ours.
-    if (decoded == 0 || mags[decoded - 1] == 0 || !rc.consistent()) return HDMC_ERROR_CORRUPT;
-    const size_t last = decoded;
+    if (last == 0 || mags[last - 1] == 0 || !rc.consistent()) return HDMC_ERROR_CORRUPT;
 
-    size_t sign_bytes = (nonzero + 7) / 8;
+    size_t sign_bytes = (mc.nonzero + 7) / 8;
     if (r.remaining() != sign_bytes) return HDMC_ERROR_CORRUPT;
-    BitReader signs(r.skip(sign_bytes), sign_bytes);
+    const uint8_t* signs = r.skip(sign_bytes);
+    // Branch-free: whether an index is zero is as unpredictable as the symbols were. A zero
+    // index reads (and ignores) the next sign bit, clamped to the last byte.
+    size_t bit = 0;
     for (size_t i = 0; i < last; ++i) {
-        if (!mags[i]) continue;
-        int64_t m = int64_t(mags[i]);
-        q[i] = signs.bit() ? -m : m;
+        uint64_t m = mags[i];
+        uint64_t nz = m != 0;
+        size_t byte = std::min(bit >> 3, sign_bytes - 1);
+        uint64_t negative = (signs[byte] >> (7 - (bit & 7))) & nz;
+        q[i] = int64_t((m ^ (0 - negative)) + negative);
+        bit += nz;
     }
-    counts->nonzero = uint32_t(nonzero);
-    counts->symbols += 1; // EOF
+    counts->nonzero = uint32_t(mc.nonzero);
+    counts->symbols = mc.symbols;
     return HDMC_OK;
 }
 
