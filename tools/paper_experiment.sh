@@ -16,6 +16,8 @@ for s in chickenCrossing pcow horse-gallop; do
     --out "docs/results/$s" >"$work/$s-paper.json"
   "$hdmc" rd "$work/$s" --steps "$steps" --anchor ipp --json \
     --structures ipp,ipp+indices,ipp+separate,ipp+first,ltr+ltr8,ltr+ltr32 >"$work/$s-ipp.json"
+  "$hdmc" rd "$work/$s" --steps "$steps" --anchor ipp+indices --json \
+    --structures ipp+indices,ipp+indices+separate >"$work/$s-indices.json"
   "$hdmc" rd "$work/$s" --steps "$steps" --anchor ibp --json \
     --structures ibp,ibp+distance,ibp+b2,ibp+b3,ibp+b3+distance >"$work/$s-ibp.json"
 done

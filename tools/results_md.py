@@ -49,7 +49,8 @@ out.append("\n### Open points of the paper, measured (BD file size % at equal RM
 out.append("Relative to the default of each row's anchor (negative: smaller files).\n")
 names = {
     "ipp+indices": "eq. (2) over \\|q\\| (index units) instead of the literal \\|q\\|·Δ",
-    "ipp+separate": "remainder bits in their own 0/1 model",
+    "ipp+separate": "remainder bits in their own 0/1 model (with eq. 2 literal, k is almost always 0: no remainder bits)",
+    "ipp+indices+separate": "remainder bits in their own 0/1 model, with k from \\|q\\| (k > 0)",
     "ipp+first": "first-order predictor (2·f[n−1] − f[n−2])",
     "ltr+ltr8": "LTR/STR, LTR period 8 (error resilience cost)",
     "ltr+ltr32": "LTR/STR, LTR period 32",
@@ -60,7 +61,7 @@ names = {
 }
 out.append("| variant | anchor | " + " | ".join(seqs) + " |")
 out.append("|---|---|" + "---|" * len(seqs))
-for group, anchor in (("ipp", "ipp"), ("ibp", "ibp")):
+for group, anchor in (("ipp", "ipp"), ("indices", "ipp+indices"), ("ibp", "ibp")):
     data = {s: load(f"{s}-{group}.json")["bd"] for s in seqs}
     for v in data[seqs[0]]:
         cells = [fmt(data[s][v]["bd_rate_percent"], "+.2f") for s in seqs]

@@ -12,7 +12,7 @@
 import createHDMCModule from './hdmc.mjs';
 
 const INFO_FIELDS = 16;
-const STRUCTURES = ['ipp', 'ibp', 'ltr', 'hmocc'];
+const STRUCTURES = [ 'ipp', 'ibp', 'ltr', 'hmocc', 'base' ]; // hdmc_structure
 
 export class HDMCError extends Error {
 	constructor( message, code ) {

@@ -10,7 +10,9 @@
 //
 // After loading, each compressed primitive's geometry.morphAttributes.position holds the decoded
 // targets as three.js relative targets (morphTargetsRelative, as GLTFLoader sets for every
-// glTF file), so animations, weights and skins play exactly as with plain targets.
+// glTF file), so animations, weights and skins play exactly as with plain targets. Float
+// targets are Float32Arrays; quantised ones (KHR_mesh_quantization, e.g. after gltfpack) keep
+// their accessor's integer type, rounded as `hdmc decode` writes them.
 //
 // How it hooks GLTFLoader: a loadMesh hook for meshes that have a compressed primitive. It lets
 // GLTFLoader build the mesh as usual (base attributes, Draco, materials, skins; the target
@@ -44,6 +46,35 @@ function basePositions( attribute ) {
 	}
 
 	return out;
+
+}
+
+// KHR_mesh_quantization target accessors: the decoded float deltas are stored in the accessor's
+// componentType as gltf_ext does for plain files (round half away from zero after scaling,
+// clamp), so three.js sees exactly the values the same file with plain targets would hold.
+const INTEGER_TYPES = {
+	5120: [ Int8Array, 127, - 128, 127 ], 5121: [ Uint8Array, 255, 0, 255 ],
+	5122: [ Int16Array, 32767, - 32768, 32767 ], 5123: [ Uint16Array, 65535, 0, 65535 ],
+	5125: [ Uint32Array, 1, 0, 4294967295 ],
+};
+
+function targetAttribute( values, accessorDef ) {
+
+	const type = INTEGER_TYPES[ accessorDef.componentType ];
+	if ( ! type ) return new BufferAttribute( values, 3 ); // FLOAT
+	const [ TypedArray, normScale, lo, hi ] = type;
+	const normalized = accessorDef.normalized === true;
+	const scale = normalized ? normScale : 1;
+	const out = new TypedArray( values.length );
+	for ( let i = 0; i < values.length; i ++ ) {
+
+		const x = values[ i ] * scale;
+		const r = x < 0 ? - Math.round( - x ) : Math.round( x );
+		out[ i ] = r < lo ? lo : r > hi ? hi : r;
+
+	}
+
+	return new BufferAttribute( out, 3, normalized );
 
 }
 
@@ -132,7 +163,7 @@ export class GLTFHDMCExtension {
 		for ( let t = 0; t < targets.length; t ++ ) {
 
 			if ( targets[ t ].POSITION === undefined ) continue; // coded as the base; GLTFLoader's own entry stays
-			const attribute = new BufferAttribute( decoded[ t ], 3 );
+			const attribute = targetAttribute( decoded[ t ], this.parser.json.accessors[ targets[ t ].POSITION ] || {} );
 			if ( morph[ t ] ) attribute.name = morph[ t ].name;
 			morph[ t ] = attribute;
 			this.stats.targets += 1;
