@@ -237,6 +237,78 @@ hdmc_result hdmc_decoder_decode_frame(hdmc_decoder* decoder, uint32_t frame, flo
                                       size_t position_count);
 
 /* ------------------------------------------------------------------------------------------ */
+/* Damaged streams                                                                            */
+
+/* What the streaming decoder does with a lost or damaged frame packet (docs/FORMAT.md,
+ * "Damaged streams"). A packet is damaged when its CRC-32 fails, its lengths do not frame it, or
+ * its payload cannot be decoded; the header and the connectivity block are never concealed. */
+typedef enum hdmc_concealment {
+    HDMC_CONCEAL_NONE = 0,       /* damage is an error, exactly as hdmc_decoder_create (default) */
+    HDMC_CONCEAL_REPEAT = 1,     /* a lost frame repeats the nearest earlier decoded frame */
+    HDMC_CONCEAL_EXTRAPOLATE = 2 /* a lost frame is extrapolated linearly from the two nearest
+                                    earlier decoded frames (repeat when only one exists) */
+} hdmc_concealment;
+
+/* How a decoded frame relates to the decode of the undamaged stream. */
+typedef enum hdmc_frame_status {
+    HDMC_FRAME_EXACT = 0,     /* bit-identical to the clean decode: its reference chain is intact */
+    HDMC_FRAME_CONCEALED = 1, /* its packet was lost, damaged or undecodable: a concealment */
+    HDMC_FRAME_DRIFTED = 2    /* decoded from its own packet on top of a concealed or drifted
+                                 reference: close to, but not, the clean decode */
+} hdmc_frame_status;
+
+typedef struct hdmc_decoder_options {
+    hdmc_concealment concealment; /* default HDMC_CONCEAL_NONE */
+    /* Optional (NULL): display indices of frames whose packets are to be treated as lost even if
+     * they arrived intact (a transport that knows what it dropped, or a loss simulation). Read
+     * during hdmc_decoder_create_with_options only. Needs a concealment other than NONE. */
+    const uint32_t* lost_frames;
+    size_t lost_frame_count;
+} hdmc_decoder_options;
+
+/* Fills options with the defaults: no concealment, no frame marked lost. */
+void hdmc_decoder_options_default(hdmc_decoder_options* options);
+
+/* Creates a decoder as hdmc_decoder_create does, with options.
+ * With HDMC_CONCEAL_NONE it is hdmc_decoder_create. Otherwise only the 40-byte header and the
+ * connectivity block must be intact (their errors are returned as by hdmc_read_info); damaged,
+ * missing, duplicated or trailing packet bytes are skipped, the packet framing is re-found by
+ * scanning for the next packet whose CRC verifies, and every frame without an intact packet is
+ * concealed. hdmc_decoder_decode_frame then never returns a data error.
+ * Returns HDMC_OK and sets *decoder, a header error, HDMC_ERROR_INVALID_ARGUMENT (unknown
+ * concealment, lost frames with NONE), HDMC_ERROR_FRAME_RANGE (a lost frame >= frame_count),
+ * or HDMC_ERROR_TRUNCATED (frame_count above max(4096, bytes after the connectivity block)).
+ * data: must outlive the decoder (it is not copied)
+ * options: may be NULL (the defaults) */
+hdmc_result hdmc_decoder_create_with_options(hdmc_decoder** decoder, const unsigned char* data,
+                                             size_t size, const hdmc_decoder_options* options);
+
+/* Returns the status of a frame: final once hdmc_decoder_decode_frame has returned that frame;
+ * before, the status predicted from the packet framing (a packet that turns out undecodable
+ * can only make it worse). Without concealment every frame is HDMC_FRAME_EXACT.
+ * Returns HDMC_OK or HDMC_ERROR_FRAME_RANGE. */
+hdmc_result hdmc_decoder_frame_status(const hdmc_decoder* decoder, uint32_t frame,
+                                      hdmc_frame_status* status);
+
+/* What the decoder found wrong with the stream's packets (all zero for an intact stream). */
+typedef struct hdmc_damage_info {
+    uint32_t lost_frames;      /* frames without an intact packet (marked lost included) */
+    uint32_t marked_lost;      /* of which marked lost through hdmc_decoder_options */
+    uint32_t resyncs;          /* times the packet framing was lost and re-found by scanning */
+    size_t damaged_bytes;      /* packet bytes outside every intact packet */
+} hdmc_damage_info;
+
+/* Fills *damage for the decoder's stream. */
+void hdmc_decoder_damage(const hdmc_decoder* decoder, hdmc_damage_info* damage);
+
+/* Byte range of the whole packet (type byte to CRC) of the frame with display index frame,
+ * for transports and loss simulations that drop or damage whole packets.
+ * Returns HDMC_OK, HDMC_ERROR_FRAME_RANGE, or HDMC_ERROR_MISSING_REFERENCE (the frame has no
+ * intact packet in this stream). */
+hdmc_result hdmc_decoder_packet_range(const hdmc_decoder* decoder, uint32_t frame, size_t* offset,
+                                      size_t* size);
+
+/* ------------------------------------------------------------------------------------------ */
 /* Metrics                                                                                    */
 
 typedef struct hdmc_error_metrics {

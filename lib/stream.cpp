@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "bitstream.h"
+#include "conceal.h"
 #include "connectivity.h"
 #include "dct.h"
 #include "format.h"
@@ -79,6 +80,7 @@ struct PacketEntry {
     uint32_t references[2];
     size_t payload_offset;
     uint32_t payload_size;
+    size_t start, end; // the whole packet, type byte to CRC
 };
 
 struct ParsedStream {
@@ -136,9 +138,9 @@ hdmc_result read_u32_varint(ByteReader& r, uint32_t* v) {
     return HDMC_OK;
 }
 
-hdmc_result parse_stream(ParsedStream& s, const uint8_t* data, size_t size) {
+// The header and the connectivity block: what every decoder needs intact.
+hdmc_result parse_prefix(ParsedStream& s, ByteReader& r, const uint8_t* data, size_t size) {
     if (!data && size) return HDMC_ERROR_INVALID_ARGUMENT;
-    ByteReader r(data, size);
     hdmc_result res = parse_header(&s.info, r, data);
     if (res != HDMC_OK) return res;
     hdmc_stream_info& info = s.info;
@@ -151,6 +153,45 @@ hdmc_result parse_stream(ParsedStream& s, const uint8_t* data, size_t size) {
     if (r.u32() != crc32(connectivity, connectivity_size)) return HDMC_ERROR_CHECKSUM;
     s.connectivity_size = connectivity_size;
     info.connectivity_bytes = r.position() - format::kHeaderBytes;
+    return HDMC_OK;
+}
+
+// One packet's fields up to and including its CRC check, at r's position (r's base is data).
+// Cross-packet checks (index ranges, references) are the caller's.
+hdmc_result read_packet(ByteReader& r, const uint8_t* data, PacketEntry& e) {
+    hdmc_result res;
+    size_t start = r.position();
+    if (r.remaining() < 1) return HDMC_ERROR_TRUNCATED;
+    uint32_t type_byte = r.u8();
+    uint32_t type = type_byte & kPacketTypeMask;
+    e.reference_count = type_byte >> kPacketRefShift;
+    if (type > format::kFrameStr || e.reference_count > 2) return HDMC_ERROR_CORRUPT;
+    e.type = hdmc_frame_type(type);
+    bool counts_ok = type == format::kFrameI   ? e.reference_count == 0
+                     : type == format::kFrameB ? e.reference_count == 2
+                                               : e.reference_count >= 1;
+    if (!counts_ok) return HDMC_ERROR_CORRUPT;
+    if ((res = read_u32_varint(r, &e.index)) != HDMC_OK) return res;
+    for (uint32_t i = 0; i < e.reference_count; ++i)
+        if ((res = read_u32_varint(r, &e.references[i])) != HDMC_OK) return res;
+    for (uint32_t i = e.reference_count; i < 2; ++i) e.references[i] = 0;
+    uint32_t payload_size;
+    if ((res = read_u32_varint(r, &payload_size)) != HDMC_OK) return res;
+    e.payload_offset = r.position();
+    e.payload_size = payload_size;
+    if (!r.skip(payload_size) || r.remaining() < 4) return HDMC_ERROR_TRUNCATED;
+    if (r.u32() != crc32(data + start, e.payload_offset + payload_size - start))
+        return HDMC_ERROR_CHECKSUM;
+    e.start = start;
+    e.end = r.position();
+    return HDMC_OK;
+}
+
+hdmc_result parse_stream(ParsedStream& s, const uint8_t* data, size_t size) {
+    ByteReader r(data, size);
+    hdmc_result res = parse_prefix(s, r, data, size);
+    if (res != HDMC_OK) return res;
+    hdmc_stream_info& info = s.info;
 
     // Every packet costs at least 6 bytes; refusing impossible frame counts early keeps a
     // hostile header from making us allocate for 2^24 frames on a 50-byte input.
@@ -158,29 +199,8 @@ hdmc_result parse_stream(ParsedStream& s, const uint8_t* data, size_t size) {
     s.packets.resize(info.frame_count);
     s.coding_order.assign(info.frame_count, UINT32_MAX);
     for (uint32_t p = 0; p < info.frame_count; ++p) {
-        size_t start = r.position();
-        if (r.remaining() < 1) return HDMC_ERROR_TRUNCATED;
-        uint32_t type_byte = r.u8();
         PacketEntry& e = s.packets[p];
-        uint32_t type = type_byte & kPacketTypeMask;
-        e.reference_count = type_byte >> kPacketRefShift;
-        if (type > format::kFrameStr || e.reference_count > 2) return HDMC_ERROR_CORRUPT;
-        e.type = hdmc_frame_type(type);
-        bool counts_ok = type == format::kFrameI   ? e.reference_count == 0
-                         : type == format::kFrameB ? e.reference_count == 2
-                                                   : e.reference_count >= 1;
-        if (!counts_ok) return HDMC_ERROR_CORRUPT;
-        if ((res = read_u32_varint(r, &e.index)) != HDMC_OK) return res;
-        for (uint32_t i = 0; i < e.reference_count; ++i)
-            if ((res = read_u32_varint(r, &e.references[i])) != HDMC_OK) return res;
-        for (uint32_t i = e.reference_count; i < 2; ++i) e.references[i] = 0;
-        uint32_t payload_size;
-        if ((res = read_u32_varint(r, &payload_size)) != HDMC_OK) return res;
-        e.payload_offset = r.position();
-        e.payload_size = payload_size;
-        if (!r.skip(payload_size) || r.remaining() < 4) return HDMC_ERROR_TRUNCATED;
-        if (r.u32() != crc32(data + start, e.payload_offset + payload_size - start))
-            return HDMC_ERROR_CHECKSUM;
+        if ((res = read_packet(r, data, e)) != HDMC_OK) return res;
         if (e.index >= info.frame_count || s.coding_order[e.index] != UINT32_MAX)
             return HDMC_ERROR_CORRUPT;
         for (uint32_t i = 0; i < e.reference_count; ++i) {
@@ -193,6 +213,90 @@ hdmc_result parse_stream(ParsedStream& s, const uint8_t* data, size_t size) {
         s.coding_order[e.index] = p;
     }
     if (r.remaining()) return HDMC_ERROR_TRAILING_DATA;
+    info.total_bytes = size;
+    return HDMC_OK;
+}
+
+// The offset after the packet at `at` as its own lengths tell it (its type byte's reference
+// count and its length varint, whatever the other fields hold), or 0 when they do not fit.
+size_t packet_end_guess(const uint8_t* data, size_t size, size_t at) {
+    ByteReader r(data, size);
+    r.skip(at);
+    if (r.remaining() < 1) return 0;
+    uint32_t refs = (r.u8() >> kPacketRefShift) & 3;
+    for (uint32_t i = 0; i < refs + 1; ++i) r.varint(); // index and references
+    uint64_t length = r.varint();
+    if (r.failed() || length > r.remaining() || r.remaining() - length < 4) return 0;
+    return r.position() + size_t(length) + 4;
+}
+
+struct Damage {
+    uint32_t resyncs = 0;
+    size_t damaged_bytes = 0;
+};
+
+// Parses the packets of a possibly damaged stream: s.packets receives, in stream order, every
+// packet whose CRC verifies and whose fields are possible (index and references < F, distinct,
+// index not seen before); s.coding_order is left to the caller. Whatever lies between such
+// packets is damage. After a packet that does not verify, the next packet is looked for first
+// where the damaged packet's own lengths say it ends (only payload bytes were hit), then at
+// every following byte: the first offset where a whole packet verifies wins. A payload can be
+// at most 1 + 10N bytes (the raw fallback), which bounds the CRC work per candidate offset.
+hdmc_result parse_stream_resilient(ParsedStream& s, const uint8_t* data, size_t size,
+                                   Damage& damage) {
+    ByteReader r(data, size);
+    hdmc_result res = parse_prefix(s, r, data, size);
+    if (res != HDMC_OK) return res;
+    hdmc_stream_info& info = s.info;
+    const size_t first = r.position();
+    // Lost packets cost no bytes, so the 6-byte bound of parse_stream cannot hold; this one
+    // still keeps a tiny hostile input from costing per-frame memory for 2^24 frames.
+    if (info.frame_count > std::max<size_t>(4096, size - first)) return HDMC_ERROR_TRUNCATED;
+    const uint64_t max_payload = 1 + 10 * uint64_t(info.vertex_count) * 3;
+    std::vector<uint8_t> seen(info.frame_count, 0);
+
+    auto try_at = [&](size_t at, PacketEntry& e) {
+        ByteReader pr(data, size);
+        pr.skip(at);
+        // Cheap field checks come before the CRC, which is the expensive one.
+        if (at >= size) return false;
+        uint32_t type_byte = data[at];
+        if ((type_byte & kPacketTypeMask) > format::kFrameStr || (type_byte >> kPacketRefShift) > 2)
+            return false;
+        if (read_packet(pr, data, e) != HDMC_OK) return false;
+        if (e.payload_size > max_payload || e.index >= info.frame_count || seen[e.index])
+            return false;
+        for (uint32_t i = 0; i < e.reference_count; ++i)
+            if (e.references[i] >= info.frame_count || e.references[i] == e.index) return false;
+        return !(e.reference_count == 2 && e.references[0] == e.references[1]);
+    };
+
+    size_t at = first;
+    while (at < size) {
+        PacketEntry e{};
+        if (try_at(at, e)) {
+            seen[e.index] = 1;
+            s.packets.push_back(e);
+            at = e.end;
+            continue;
+        }
+        ++damage.resyncs;
+        size_t next = size;
+        // Where this packet would end if only its payload was hit.
+        size_t guess = packet_end_guess(data, size, at);
+        PacketEntry c{};
+        if (guess > at && guess < size && try_at(guess, c)) {
+            next = guess;
+        } else {
+            for (size_t q = at + 1; q < size; ++q)
+                if (try_at(q, c)) {
+                    next = q;
+                    break;
+                }
+        }
+        damage.damaged_bytes += next - at;
+        at = next;
+    }
     info.total_bytes = size;
     return HDMC_OK;
 }
@@ -406,12 +510,27 @@ extern "C" hdmc_result hdmc_decode_connectivity(uint32_t* indices, size_t index_
 struct hdmc_decoder {
     const uint8_t* data;
     ParsedStream stream;
+    hdmc_concealment concealment = HDMC_CONCEAL_NONE;
+    // The decode order: every intact packet in stream order, and, with concealment, one step
+    // per lost frame placed right after the last of its sources.
+    struct Step {
+        uint32_t frame;
+        uint32_t packet; // into stream.packets, or kConcealed
+        ConcealSources sources;
+    };
+    static constexpr uint32_t kConcealed = UINT32_MAX;
+    std::vector<Step> steps;
+    std::vector<uint32_t> position;  // per frame: its step
     std::unique_ptr<FrameWork> work;
     std::vector<double> prediction;
-    std::vector<uint32_t> last_use;  // per frame: last packet position that references it
+    std::vector<uint32_t> last_use;  // per frame: last step that uses it
     std::vector<uint64_t> frame_sum; // per frame: sum |q|, valid once decoded
+    std::vector<uint8_t> sum_guessed; // per frame: frame_sum is a concealment's estimate
     std::vector<uint32_t> frame_k;
     std::vector<FrameCounts> frame_counts;
+    std::vector<uint8_t> status;     // per frame: hdmc_frame_status
+    std::vector<FramePlan> lost_plan; // per frame: the header's structure, for lost frames' info
+    hdmc_damage_info damage{};
     struct Held {
         uint32_t frame;
         std::vector<double> recon;
@@ -419,7 +538,9 @@ struct hdmc_decoder {
     std::vector<Held> held; // reconstructions that may still be needed
     std::vector<std::vector<double>> spare;
     EntropyModels models{true};
-    uint32_t models_next = 0; // HMOCC: packet position the carried models are ready for
+    uint32_t models_next = 0; // HMOCC: step the carried models are ready for
+    // HMOCC with concealment: first step after which the carried models are unknown.
+    uint32_t models_broken = UINT32_MAX;
     uint32_t last_requested = UINT32_MAX;
 
     Held* find(uint32_t frame) {
@@ -427,9 +548,32 @@ struct hdmc_decoder {
             if (h.frame == frame) return &h;
         return nullptr;
     }
+    // The frames step s reads: its packet's references, or the sources of its concealment.
+    uint32_t inputs(uint32_t s, uint32_t out[2]) const {
+        const Step& st = steps[s];
+        if (st.packet == kConcealed) {
+            out[0] = st.sources.frames[0];
+            out[1] = st.sources.frames[1];
+            return st.sources.count;
+        }
+        const PacketEntry& e = stream.packets[st.packet];
+        out[0] = e.references[0];
+        out[1] = e.references[1];
+        return e.reference_count;
+    }
 };
 
 namespace {
+
+// The Golomb-Rice parameters to try for a frame whose reference's sum is only estimated
+// (the reference was concealed): the estimate, then its neighbours outwards. A wrong k almost
+// never passes the payload checks (EOF placement, sign bytes ending the payload exactly).
+uint32_t k_candidate(uint32_t guess, uint32_t attempt) {
+    if (attempt == 0) return guess;
+    uint32_t delta = (attempt + 1) / 2;
+    if (attempt % 2) return guess + delta <= format::kMaxGolombK ? guess + delta : UINT32_MAX;
+    return guess >= delta ? guess - delta : UINT32_MAX;
+}
 
 // Decodes packet p's indices into d.work->q, with models ready for it.
 hdmc_result decode_indices(hdmc_decoder& d, uint32_t p) {
@@ -441,13 +585,26 @@ hdmc_result decode_indices(hdmc_decoder& d, uint32_t p) {
     coding.separate_remainder = info.separate_remainder_model != 0;
     coding.k = coding.write_k ? 0
                               : golomb_k(d.frame_sum[e.references[0]], n, info.step, info.k_source);
-    if (!carries_models(info.structure)) d.models.reset();
+    bool search = d.concealment != HDMC_CONCEAL_NONE && !coding.write_k &&
+                  d.sum_guessed[e.references[0]] && !carries_models(info.structure);
+    uint32_t guess = coding.k;
     uint32_t k = coding.k;
     FrameCounts counts;
-    hdmc_result res = decode_frame_payload(d.work->q.data(), n, d.data + e.payload_offset,
-                                           e.payload_size, coding, d.models, &k, &counts);
+    hdmc_result res = HDMC_ERROR_CORRUPT;
+    for (uint32_t attempt = 0; attempt < 2 * format::kMaxGolombK + 2; ++attempt) {
+        if (search) {
+            coding.k = k_candidate(guess, attempt);
+            if (coding.k == UINT32_MAX) continue;
+        }
+        if (!carries_models(info.structure)) d.models.reset();
+        k = coding.k;
+        res = decode_frame_payload(d.work->q.data(), n, d.data + e.payload_offset, e.payload_size,
+                                   coding, d.models, &k, &counts);
+        if (res == HDMC_OK || !search) break;
+    }
     if (res != HDMC_OK) return res;
     d.frame_sum[e.index] = sum_abs(d.work->q.data(), n);
+    d.sum_guessed[e.index] = 0;
     d.frame_k[e.index] = k;
     d.frame_counts[e.index] = counts;
     return HDMC_OK;
@@ -455,58 +612,205 @@ hdmc_result decode_indices(hdmc_decoder& d, uint32_t p) {
 
 // HMOCC's models depend on every earlier packet: replay their entropy decoding when a seek
 // breaks the sequence. Every reference's sum is known because references precede users.
-hdmc_result prepare_models(hdmc_decoder& d, uint32_t p) {
-    if (!carries_models(d.stream.info.structure) || d.models_next == p) return HDMC_OK;
+hdmc_result prepare_models(hdmc_decoder& d, uint32_t s) {
+    if (!carries_models(d.stream.info.structure)) return HDMC_OK;
+    if (d.models_broken < s) return HDMC_ERROR_CORRUPT; // a lost packet's statistics are missing
+    if (d.models_next == s) return HDMC_OK;
     d.models = EntropyModels(false);
-    for (uint32_t j = 0; j < p; ++j) {
-        hdmc_result res = decode_indices(d, j);
-        if (res != HDMC_OK) return res;
+    for (uint32_t j = 0; j < s; ++j) {
+        hdmc_result res = decode_indices(d, d.steps[j].packet);
+        if (res != HDMC_OK) {
+            if (d.concealment != HDMC_CONCEAL_NONE) d.models_broken = j;
+            return res;
+        }
     }
-    d.models_next = p;
+    d.models_next = s;
     return HDMC_OK;
 }
 
-hdmc_result decode_packet(hdmc_decoder& d, uint32_t p, std::vector<double>& recon) {
-    const PacketEntry& e = d.stream.packets[p];
+// Step s into recon: a packet decoded on top of its (held) references, or a concealment.
+hdmc_result decode_step(hdmc_decoder& d, uint32_t s, std::vector<double>& recon) {
+    const hdmc_decoder::Step& st = d.steps[s];
     const hdmc_stream_info& info = d.stream.info;
     size_t n = size_t(info.vertex_count) * 3;
+    uint32_t in[2];
+    uint32_t count = d.inputs(s, in);
     const double* refs[2] = {nullptr, nullptr};
-    for (uint32_t i = 0; i < e.reference_count; ++i) {
-        hdmc_decoder::Held* h = d.find(e.references[i]);
+    bool exact = true;
+    for (uint32_t i = 0; i < count; ++i) {
+        hdmc_decoder::Held* h = d.find(in[i]);
         if (!h) return HDMC_ERROR_MISSING_REFERENCE;
         refs[i] = h->recon.data();
+        exact = exact && d.status[in[i]] == HDMC_FRAME_EXACT;
     }
-    hdmc_result res = prepare_models(d, p);
-    if (res != HDMC_OK) return res;
-    if ((res = decode_indices(d, p)) != HDMC_OK) return res;
-    d.models_next = p + 1;
+    recon.resize(n);
+    if (st.packet == hdmc_decoder::kConcealed) {
+        conceal_frame(recon.data(), n, st.frame, st.sources, refs);
+        d.status[st.frame] = HDMC_FRAME_CONCEALED;
+        d.frame_sum[st.frame] = count ? d.frame_sum[in[0]] : 0;
+        d.sum_guessed[st.frame] = 1;
+        return HDMC_OK;
+    }
+    const PacketEntry& e = d.stream.packets[st.packet];
+    hdmc_result res = prepare_models(d, s);
+    if (res == HDMC_OK) res = decode_indices(d, st.packet);
+    if (res != HDMC_OK) {
+        if (d.concealment == HDMC_CONCEAL_NONE) return res;
+        // An intact packet that does not decode (its reference's statistics are lost, or it
+        // was forged to pass its CRC): its prediction alone is the concealment.
+        if (carries_models(info.structure)) {
+            d.models_broken = std::min(d.models_broken, s);
+            d.models_next = UINT32_MAX;
+        }
+        predict_frame(recon.data(), n, e.index, e.type, e.reference_count, e.references, refs,
+                      info.bipred);
+        d.status[e.index] = HDMC_FRAME_CONCEALED;
+        d.frame_sum[e.index] = count ? d.frame_sum[in[0]] : 0;
+        d.sum_guessed[e.index] = 1;
+        d.frame_k[e.index] = 0;
+        d.frame_counts[e.index] = FrameCounts();
+        return HDMC_OK;
+    }
+    d.models_next = s + 1;
     predict_frame(d.prediction.data(), n, e.index, e.type, e.reference_count, e.references, refs,
                   info.bipred);
-    recon.resize(n);
     reconstruct_frame(*d.work, d.prediction.data(), info.step, recon.data());
+    d.status[e.index] = exact ? HDMC_FRAME_EXACT : HDMC_FRAME_DRIFTED;
     return HDMC_OK;
+}
+
+// Concealment: keeps the intact packets that can be decoded in stream order and schedules a
+// concealment step for every other frame.
+void schedule_damaged(hdmc_decoder& d, const std::vector<uint8_t>& marked) {
+    ParsedStream& s = d.stream;
+    const uint32_t frames = s.info.frame_count;
+    std::vector<uint8_t> received(frames, 0);
+    for (const PacketEntry& e : s.packets) received[e.index] = !marked[e.index];
+    // A reference must be decoded before its user; a reference to a frame whose packet comes
+    // later (only a forged stream has one) makes the user lost instead.
+    std::vector<PacketEntry> kept;
+    std::vector<uint32_t> pos(frames, UINT32_MAX);
+    for (const PacketEntry& e : s.packets) {
+        if (!received[e.index]) continue;
+        bool ok = true;
+        for (uint32_t i = 0; i < e.reference_count; ++i)
+            ok = ok && !(received[e.references[i]] && pos[e.references[i]] == UINT32_MAX);
+        if (!ok) {
+            received[e.index] = 0;
+            continue;
+        }
+        pos[e.index] = uint32_t(kept.size());
+        kept.push_back(e);
+    }
+    s.packets.swap(kept);
+    s.coding_order = pos;
+
+    std::vector<uint32_t> first_user(frames, UINT32_MAX), received_list;
+    for (uint32_t p = uint32_t(s.packets.size()); p-- > 0;)
+        for (uint32_t i = 0; i < s.packets[p].reference_count; ++i)
+            first_user[s.packets[p].references[i]] = p;
+    for (uint32_t f = 0; f < frames; ++f)
+        if (received[f]) received_list.push_back(f);
+
+    // Lost frames go right after their last source (or first of all, without one), which is
+    // before their first user because sources are chosen among the packets before it.
+    std::vector<std::vector<hdmc_decoder::Step>> after(s.packets.size() + 1);
+    for (uint32_t f = 0; f < frames; ++f) {
+        if (received[f]) continue;
+        hdmc_decoder::Step st{f, hdmc_decoder::kConcealed, {}};
+        st.sources = choose_conceal_sources(d.concealment, f, received_list, pos, first_user[f]);
+        uint32_t slot = 0;
+        for (uint32_t i = 0; i < st.sources.count; ++i)
+            slot = std::max(slot, pos[st.sources.frames[i]] + 1);
+        after[slot].push_back(st);
+        ++d.damage.lost_frames;
+    }
+    d.steps.clear();
+    for (uint32_t p = 0; p <= s.packets.size(); ++p) {
+        if (p > 0) d.steps.push_back({s.packets[p - 1].index, p - 1, {}});
+        for (const hdmc_decoder::Step& st : after[p]) d.steps.push_back(st);
+    }
 }
 
 } // namespace
 
-extern "C" hdmc_result hdmc_decoder_create(hdmc_decoder** decoder, const unsigned char* data,
-                                           size_t size) {
+extern "C" void hdmc_decoder_options_default(hdmc_decoder_options* options) {
+    assert(options);
+    std::memset(options, 0, sizeof(*options));
+    options->concealment = HDMC_CONCEAL_NONE;
+}
+
+extern "C" hdmc_result hdmc_decoder_create_with_options(hdmc_decoder** decoder,
+                                                        const unsigned char* data, size_t size,
+                                                        const hdmc_decoder_options* options) {
     assert(decoder);
     *decoder = nullptr;
+    hdmc_decoder_options o;
+    hdmc_decoder_options_default(&o);
+    if (options) o = *options;
+    if (o.concealment != HDMC_CONCEAL_NONE && o.concealment != HDMC_CONCEAL_REPEAT &&
+        o.concealment != HDMC_CONCEAL_EXTRAPOLATE)
+        return HDMC_ERROR_INVALID_ARGUMENT;
+    if (o.concealment == HDMC_CONCEAL_NONE && o.lost_frame_count) return HDMC_ERROR_INVALID_ARGUMENT;
+    assert(o.lost_frames || o.lost_frame_count == 0);
     try {
         std::unique_ptr<hdmc_decoder> d(new hdmc_decoder());
-        hdmc_result res = parse_stream(d->stream, data, size);
-        if (res != HDMC_OK) return res;
+        d->concealment = o.concealment;
+        hdmc_result res;
+        if (o.concealment == HDMC_CONCEAL_NONE) {
+            res = parse_stream(d->stream, data, size);
+            if (res != HDMC_OK) return res;
+            for (uint32_t p = 0; p < d->stream.packets.size(); ++p)
+                d->steps.push_back({d->stream.packets[p].index, p, {}});
+        } else {
+            Damage damage;
+            res = parse_stream_resilient(d->stream, data, size, damage);
+            if (res != HDMC_OK) return res;
+            std::vector<uint8_t> marked(d->stream.info.frame_count, 0);
+            for (size_t i = 0; i < o.lost_frame_count; ++i) {
+                if (o.lost_frames[i] >= d->stream.info.frame_count) return HDMC_ERROR_FRAME_RANGE;
+                d->damage.marked_lost += !marked[o.lost_frames[i]];
+                marked[o.lost_frames[i]] = 1;
+            }
+            d->damage.resyncs = damage.resyncs;
+            d->damage.damaged_bytes = damage.damaged_bytes;
+            schedule_damaged(*d, marked);
+        }
         d->data = data;
         const hdmc_stream_info& info = d->stream.info;
-        d->frame_sum.assign(info.frame_count, 0);
-        d->frame_k.assign(info.frame_count, 0);
-        d->frame_counts.assign(info.frame_count, FrameCounts());
-        d->last_use.assign(info.frame_count, 0);
-        for (uint32_t p = 0; p < info.frame_count; ++p) {
-            const PacketEntry& e = d->stream.packets[p];
-            for (uint32_t i = 0; i < e.reference_count; ++i)
-                d->last_use[e.references[i]] = std::max(d->last_use[e.references[i]], p);
+        const uint32_t frames = info.frame_count;
+        d->frame_sum.assign(frames, 0);
+        d->sum_guessed.assign(frames, 0);
+        d->frame_k.assign(frames, 0);
+        d->frame_counts.assign(frames, FrameCounts());
+        d->last_use.assign(frames, 0);
+        d->position.assign(frames, 0);
+        d->status.assign(frames, HDMC_FRAME_EXACT);
+        for (uint32_t s = 0; s < d->steps.size(); ++s) {
+            const hdmc_decoder::Step& st = d->steps[s];
+            d->position[st.frame] = s;
+            uint32_t in[2];
+            uint32_t count = d->inputs(s, in);
+            bool exact = true;
+            for (uint32_t i = 0; i < count; ++i) {
+                d->last_use[in[i]] = std::max(d->last_use[in[i]], s);
+                exact = exact && d->status[in[i]] == HDMC_FRAME_EXACT;
+            }
+            // The status the framing predicts; decoding can only make it worse.
+            bool concealed = st.packet == hdmc_decoder::kConcealed ||
+                             (carries_models(info.structure) && d->models_broken < s);
+            if (st.packet == hdmc_decoder::kConcealed)
+                d->models_broken = std::min(d->models_broken, s);
+            d->status[st.frame] = concealed ? HDMC_FRAME_CONCEALED
+                                  : exact   ? HDMC_FRAME_EXACT
+                                            : HDMC_FRAME_DRIFTED;
+        }
+        if (o.concealment != HDMC_CONCEAL_NONE && d->damage.lost_frames) {
+            d->lost_plan.resize(frames);
+            uint32_t b = std::max<uint32_t>(1, std::min<uint32_t>(info.b_frames, 0xffff));
+            uint32_t l = std::max<uint32_t>(1, std::min<uint32_t>(info.ltr_period, 0xffff));
+            for (const FramePlan& f : plan_frames(info.structure, frames, b, l, info.predictor))
+                d->lost_plan[f.index] = f;
         }
         if (carries_models(info.structure)) d->models = EntropyModels(false);
         *decoder = d.release();
@@ -514,6 +818,11 @@ extern "C" hdmc_result hdmc_decoder_create(hdmc_decoder** decoder, const unsigne
     } catch (const std::bad_alloc&) {
         return HDMC_ERROR_OUT_OF_MEMORY;
     }
+}
+
+extern "C" hdmc_result hdmc_decoder_create(hdmc_decoder** decoder, const unsigned char* data,
+                                           size_t size) {
+    return hdmc_decoder_create_with_options(decoder, data, size, nullptr);
 }
 
 extern "C" void hdmc_decoder_destroy(hdmc_decoder* decoder) { delete decoder; }
@@ -527,18 +836,54 @@ extern "C" hdmc_result hdmc_decoder_frame_info(const hdmc_decoder* decoder, uint
                                                hdmc_frame_info* info) {
     assert(decoder && info);
     if (frame >= decoder->stream.info.frame_count) return HDMC_ERROR_FRAME_RANGE;
-    uint32_t p = decoder->stream.coding_order[frame];
-    const PacketEntry& e = decoder->stream.packets[p];
+    uint32_t s = decoder->position[frame];
+    const hdmc_decoder::Step& st = decoder->steps[s];
     info->index = frame;
-    info->coding_order = p;
-    info->type = e.type;
-    info->reference_count = e.reference_count;
-    info->references[0] = e.references[0];
-    info->references[1] = e.references[1];
-    info->payload_bytes = e.payload_size;
+    info->coding_order = s;
+    if (st.packet == hdmc_decoder::kConcealed) {
+        // No packet: what the header's structure lays out there (informative).
+        const FramePlan& f = decoder->lost_plan[frame];
+        info->type = f.type;
+        info->reference_count = f.reference_count;
+        info->references[0] = f.references[0];
+        info->references[1] = f.references[1];
+        info->payload_bytes = 0;
+    } else {
+        const PacketEntry& e = decoder->stream.packets[st.packet];
+        info->type = e.type;
+        info->reference_count = e.reference_count;
+        info->references[0] = e.references[0];
+        info->references[1] = e.references[1];
+        info->payload_bytes = e.payload_size;
+    }
     info->golomb_k = decoder->frame_k[frame];
     info->nonzero_count = decoder->frame_counts[frame].nonzero;
     info->symbol_count = decoder->frame_counts[frame].symbols;
+    return HDMC_OK;
+}
+
+extern "C" hdmc_result hdmc_decoder_frame_status(const hdmc_decoder* decoder, uint32_t frame,
+                                                 hdmc_frame_status* status) {
+    assert(decoder && status);
+    if (frame >= decoder->stream.info.frame_count) return HDMC_ERROR_FRAME_RANGE;
+    *status = hdmc_frame_status(decoder->status[frame]);
+    return HDMC_OK;
+}
+
+extern "C" void hdmc_decoder_damage(const hdmc_decoder* decoder, hdmc_damage_info* damage) {
+    assert(decoder && damage);
+    *damage = decoder->damage;
+}
+
+extern "C" hdmc_result hdmc_decoder_packet_range(const hdmc_decoder* decoder, uint32_t frame,
+                                                 size_t* offset, size_t* size) {
+    assert(decoder && offset && size);
+    if (frame >= decoder->stream.info.frame_count) return HDMC_ERROR_FRAME_RANGE;
+    const hdmc_decoder::Step& st = decoder->steps[decoder->position[frame]];
+    if (st.packet == hdmc_decoder::kConcealed) return HDMC_ERROR_MISSING_REFERENCE;
+    const PacketEntry& e = decoder->stream.packets[st.packet];
+    *offset = e.start;
+    *size = e.end - e.start;
     return HDMC_OK;
 }
 
@@ -559,18 +904,19 @@ extern "C" hdmc_result hdmc_decoder_decode_frame(hdmc_decoder* decoder, uint32_t
             d.prediction.resize(n);
         }
         if (!d.find(frame)) {
-            // The packets to decode: frame's reference closure, stopping at held frames.
+            // The steps to run: frame's input closure, stopping at held frames.
             std::vector<uint32_t> todo, stack{frame};
             std::vector<uint8_t> queued(info.frame_count, 0);
             queued[frame] = 1;
             while (!stack.empty()) {
                 uint32_t f = stack.back();
                 stack.pop_back();
-                uint32_t p = d.stream.coding_order[f];
-                todo.push_back(p);
-                const PacketEntry& e = d.stream.packets[p];
-                for (uint32_t i = 0; i < e.reference_count; ++i) {
-                    uint32_t r = e.references[i];
+                uint32_t s = d.position[f];
+                todo.push_back(s);
+                uint32_t in[2];
+                uint32_t count = d.inputs(s, in);
+                for (uint32_t i = 0; i < count; ++i) {
+                    uint32_t r = in[i];
                     if (!queued[r] && !d.find(r)) {
                         queued[r] = 1;
                         stack.push_back(r);
@@ -578,25 +924,25 @@ extern "C" hdmc_result hdmc_decoder_decode_frame(hdmc_decoder* decoder, uint32_t
                 }
             }
             std::sort(todo.begin(), todo.end());
-            for (uint32_t p : todo) {
+            for (uint32_t s : todo) {
                 std::vector<double> recon;
                 if (!d.spare.empty()) {
                     recon.swap(d.spare.back());
                     d.spare.pop_back();
                 }
-                hdmc_result res = decode_packet(d, p, recon);
+                hdmc_result res = decode_step(d, s, recon);
                 if (res != HDMC_OK) {
                     d.spare.push_back(std::move(recon));
                     return res;
                 }
-                d.held.push_back({d.stream.packets[p].index, std::move(recon)});
+                d.held.push_back({d.steps[s].frame, std::move(recon)});
             }
         }
         restore_axes(positions, d.find(frame)->recon.data(), info.vertex_count);
 
-        // Keep what later packets reference, the frame just returned, and frames decoded ahead
-        // of display order (IBP anchors) until they are shown.
-        uint32_t now = d.stream.coding_order[frame];
+        // Keep what later steps read, the frame just returned, and frames decoded ahead of
+        // display order (IBP anchors) until they are shown.
+        uint32_t now = d.position[frame];
         d.last_requested = frame;
         for (size_t i = 0; i < d.held.size();) {
             uint32_t f = d.held[i].frame;

@@ -25,6 +25,8 @@ const Command kCommands[] = {
     {"eval", cmd_eval, "measure RMS, max, KG and bpvf of a decoded sequence"},
     {"rd", cmd_rd, "rate-distortion curves and BD table of several structures"},
     {"bench", cmd_bench, "encode/decode throughput and decoder memory"},
+    {"simulate-loss", cmd_simulate_loss, "drop or corrupt packets, conceal, and measure the damage"},
+    {"bd", cmd_bd, "Bjontegaard deltas between rate-quality curves from a CSV (any codecs)"},
     {"convert", cmd_convert, "turn an OBJ sequence into a mesh-cache glTF (morph targets, compressed)"},
     {"compare-iframe", cmd_compare_iframe, "I-frame bytes and RMS: HDMC intra coding vs Draco"},
 };
