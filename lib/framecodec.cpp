@@ -63,48 +63,59 @@ bool decode_golomb_magnitudes(RangeDecoder& rc, const GolombModels& gm, uint32_t
 
 // k = 0, the usual case with eq. (2) read literally: every magnitude is plain unary. One loop
 // over symbols with no branch on their values (only on the rare EOF and escape), because the
-// end of each unary code is unpredictable and mispredictions dominated the decoder.
+// end of each unary code is unpredictable and mispredictions dominated the decoder. Counting
+// is left to a separate pass so the loop keeps few live values.
 template <bool Rescale>
-bool decode_unary_magnitudes(RangeDecoder& rc, FrequencyModel& symbols, uint64_t* mags,
+bool decode_unary_magnitudes(RangeDecoder& coder, FrequencyModel& model, uint64_t* mags,
                              size_t count, MagnitudeCounts* c) {
-    size_t i = 0, nonzero = 0;
-    uint64_t n = 0; // ones of the current code so far
-    uint64_t read = 0;
-    for (;; ++read) {
-        uint32_t s = rc.decode_as<3, Rescale>(symbols);
+    // Copies whose address never escapes, so that the compiler can keep coder and model state
+    // in registers.
+    RangeDecoder rc = coder;
+    FrequencyModel symbols = model;
+    size_t i = 0;
+    uint64_t n = 0;           // ones of the current code so far
+    uint64_t escape_extra = 0; // symbols of escape codes beyond the plain unary count
+    for (;;) {
+        uint32_t s = rc.decode_binary_until_eof<Rescale>(symbols);
         if (s == format::kSymbolEof) break;
         if (i == count) return false; // EOF must follow the last index
         mags[i] = n;                  // final when s is the terminating zero
-        uint64_t zero = 1 - uint64_t(s); // s is 0 or 1 here
+        uint64_t zero = 1 - uint64_t(s);
         i += zero;
-        nonzero += zero & (n != 0);
         n = (n + 1) & (zero - 1);
         if (__builtin_expect(n == format::kUnaryEscape, 0)) {
             // Exp-Golomb excess after 64 ones: L ones, a zero, then L bits.
             uint32_t len = 0;
             for (;;) {
-                s = rc.decode(symbols);
+                s = rc.decode_as<3, Rescale>(symbols);
                 if (s == format::kSymbol0) break;
                 if (s == format::kSymbolEof || ++len > 61) return false;
             }
             uint64_t e = 1;
             for (uint32_t b = 0; b < len; ++b) {
-                s = rc.decode(symbols);
+                s = rc.decode_as<3, Rescale>(symbols);
                 if (s == format::kSymbolEof) return false;
                 e = (e << 1) | s;
             }
             uint64_t mag = format::kUnaryEscape + e - 1;
             if (mag >= uint64_t(kMaxQuantizationIndex) || i == count) return false;
             mags[i++] = mag;
-            ++nonzero;
-            read += 2 * uint64_t(len) + 1;
+            escape_extra += format::kUnaryEscape + 2 * uint64_t(len) + 1;
+            escape_extra -= mag + 1; // the plain count below assumes mag + 1 symbols
             n = 0;
         }
     }
     if (n != 0) return false; // EOF inside a code
+    coder = rc;
+    model = symbols;
+    uint64_t sum = 0, nonzero = 0;
+    for (size_t j = 0; j < i; ++j) {
+        sum += mags[j];
+        nonzero += mags[j] != 0;
+    }
     c->decoded = i;
     c->nonzero = nonzero;
-    c->symbols = read + 1; // EOF
+    c->symbols = sum + i + escape_extra + 1; // each magnitude m is m ones and a zero; EOF
     std::memset(mags + i, 0, (count - i) * sizeof(uint64_t));
     return true;
 }

@@ -101,7 +101,7 @@ private:
 
 class RangeDecoder {
 public:
-    RangeDecoder(const uint8_t* data, size_t size) : data_(data), size_(size) {
+    RangeDecoder(const uint8_t* data, size_t size) : next_(data), end_(data + size) {
         for (int i = 0; i < 7; ++i) code_ = (code_ << 8) | next_byte();
     }
 
@@ -124,12 +124,39 @@ public:
         uint64_t top = s + 1 == Symbols ? range_ : (ge0 ? b1 : b0);
         code_ -= cum;
         range_ = top - cum;
-        while (range_ < kBottom) {
-            range_ <<= 8;
-            code_ = ((code_ << 8) | next_byte()) & kMask;
-        }
+        normalize();
         m.update_as<Rescale>(s);
         return s;
+    }
+
+    // decode_as<3, Rescale> for a stream of 0/1 symbols where EOF comes once at the end: the
+    // EOF test is a branch (predicted not taken), the 0/1 choice is branch-free, and fewer live
+    // values keep the coder state in registers.
+    template <bool Rescale> uint32_t decode_binary_until_eof(FrequencyModel& m) {
+        uint64_t r = split_range(range_, m.total);
+        uint64_t b0 = r * m.c0;
+        uint64_t b1 = b0 + r * m.c1;
+        if (__builtin_expect(code_ >= b1, 0)) {
+            code_ -= b1;
+            range_ -= b1;
+            normalize();
+            m.update_as<Rescale>(2);
+            return 2;
+        }
+        uint64_t one = code_ >= b0;
+        uint64_t cum = one ? b0 : 0;
+        range_ = (one ? b1 : b0) - cum;
+        code_ -= cum;
+        normalize();
+        m.c0 += one ^ 1;
+        m.c1 += one;
+        ++m.total;
+        if (Rescale && (m.c0 >= 0xffff || m.c1 >= 0xffff)) {
+            m.c0 = m.c0 / 2 ? m.c0 / 2 : 1;
+            m.c1 = m.c1 / 2 ? m.c1 / 2 : 1;
+            m.total = m.c0 + m.c1 + m.c2;
+        }
+        return uint32_t(one);
     }
 
     // A valid stream leaves code < range; anything else means the bytes were not produced by
@@ -140,14 +167,19 @@ private:
     static constexpr uint64_t kBottom = uint64_t(1) << 48;
     static constexpr uint64_t kMask = (uint64_t(1) << 56) - 1;
     uint32_t next_byte() {
-        uint32_t b = pos_ < size_ ? data_[pos_] : 0;
-        ++pos_;
-        return b;
+        // Past the end reads zeros (the encoder drops trailing zero bytes); next_ stops there.
+        if (next_ == end_) return 0;
+        return *next_++;
+    }
+    void normalize() {
+        while (range_ < kBottom) {
+            range_ <<= 8;
+            code_ = ((code_ << 8) | next_byte()) & kMask;
+        }
     }
 
-    const uint8_t* data_;
-    size_t size_;
-    size_t pos_ = 0;
+    const uint8_t* next_;
+    const uint8_t* end_;
     uint64_t code_ = 0;
     uint64_t range_ = kMask;
 };
