@@ -28,6 +28,7 @@ add_executable(hdmc-view
   gl_loader.cpp
   decoder_thread.cpp
   encoder_thread.cpp
+  loss_thread.cpp
   input.cpp
   ${HDMC_SHADERS_HEADER})
 target_include_directories(hdmc-view PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated ${IMGUI_BACKENDS_DIR})

@@ -3,7 +3,10 @@
 #include "app.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <cstdio>
+#include <cstring>
 
 namespace hdmc::view {
 
@@ -47,7 +50,99 @@ void fit_camera(Camera& camera, const Sequence& s, uint32_t frame) {
     camera.distance = camera.radius / std::sin(camera.fov_y * 0.5f) * 1.05f;
 }
 
+bool is_current(const AppState& state, const DecodedFrame& f) {
+    return state.stream && f.generation == state.stream->generation && f.loss_id == state.loss.id;
+}
+
+const LossAnalysis* current_loss(const AppState& state) {
+    const LossAnalysis* a = state.loss_analysis.get();
+    if (!a || !state.stream || !state.loss.active() || a->generation != state.stream->generation ||
+        a->loss_id != state.loss.id)
+        return nullptr;
+    return a;
+}
+
+bool parse_frame_list(const std::string& text, std::vector<uint32_t>& frames, std::string& error) {
+    frames.clear();
+    size_t i = 0;
+    auto number = [&](uint32_t& out) {
+        if (i >= text.size() || !std::isdigit((unsigned char)text[i])) return false;
+        uint64_t x = 0;
+        while (i < text.size() && std::isdigit((unsigned char)text[i])) {
+            x = x * 10 + uint64_t(text[i++] - '0');
+            if (x >= HDMC_MAX_FRAMES) return false;
+        }
+        out = uint32_t(x);
+        return true;
+    };
+    auto blank = [&] {
+        while (i < text.size() && (text[i] == ' ' || text[i] == ',' || text[i] == '\t')) ++i;
+    };
+    for (blank(); i < text.size(); blank()) {
+        const size_t start = i;
+        uint32_t a = 0, b = 0;
+        bool ok = number(a);
+        b = a;
+        if (ok && i < text.size() && text[i] == '-') {
+            ++i;
+            ok = number(b) && b >= a;
+        }
+        if (ok && i < text.size() && text[i] != ' ' && text[i] != ',' && text[i] != '\t') ok = false;
+        if (!ok) {
+            size_t end = text.find_first_of(" ,\t", start);
+            error = "not a frame or range: \"" +
+                    text.substr(start, end == std::string::npos ? std::string::npos : end - start) +
+                    "\"";
+            frames.clear();
+            return false;
+        }
+        for (uint64_t f = a; f <= b; ++f) frames.push_back(uint32_t(f));
+    }
+    std::sort(frames.begin(), frames.end());
+    frames.erase(std::unique(frames.begin(), frames.end()), frames.end());
+    return true;
+}
+
+std::string format_frame_list(const std::vector<uint32_t>& frames) {
+    std::string out;
+    for (size_t i = 0; i < frames.size();) {
+        size_t j = i;
+        while (j + 1 < frames.size() && frames[j + 1] == frames[j] + 1) ++j;
+        char item[32];
+        if (j == i)
+            std::snprintf(item, sizeof item, "%u", frames[i]);
+        else
+            std::snprintf(item, sizeof item, "%u-%u", frames[i], frames[j]);
+        if (!out.empty()) out += ", ";
+        out += item;
+        i = j + 1;
+    }
+    return out;
+}
+
 namespace {
+
+// Keeps only the lost frames the sequence has; true when that removed any.
+bool clamp_loss(LossSettings& loss, size_t frame_count) {
+    auto end = std::remove_if(loss.frames.begin(), loss.frames.end(),
+                              [&](uint32_t f) { return f >= frame_count; });
+    if (end == loss.frames.end()) return false;
+    loss.frames.erase(end, loss.frames.end());
+    return true;
+}
+
+void sync_loss_text(AppState& state) {
+    std::string text = format_frame_list(state.loss.frames);
+    if (text.size() >= sizeof state.loss_text) text.clear(); // too long to edit: keep it empty
+    std::memcpy(state.loss_text, text.c_str(), text.size() + 1);
+}
+
+// The stream or the loss changed: a new decoder for playback, a new measurement of the damage.
+void restart_decoding(AppState& state, Workers& workers) {
+    state.loss_analysis.reset();
+    workers.decoder.set_stream(state.stream, state.sequence, state.loss);
+    workers.loss.analyse(state.stream, state.sequence, state.loss);
+}
 
 void on_loaded(AppState& state, Workers& workers, Renderer& renderer,
                std::shared_ptr<const Sequence> seq, bool keep_step) {
@@ -57,7 +152,13 @@ void on_loaded(AppState& state, Workers& workers, Renderer& renderer,
     state.shown_valid = false;
     state.decode_ms_average = 0;
     workers.decoder.set_stream(nullptr, nullptr);
+    workers.loss.analyse(nullptr, nullptr, state.loss);
+    state.loss_analysis.reset();
     const Sequence& s = *state.sequence;
+    if (clamp_loss(state.loss, s.frame_count)) {
+        ++state.loss.id;
+        sync_loss_text(state);
+    }
     double lo, hi;
     step_range(s, lo, hi);
     if (!keep_step || !(state.step >= lo && state.step <= hi)) state.step = default_step(s);
@@ -89,7 +190,7 @@ void app_update(AppState& state, Workers& workers, Renderer& renderer, double dt
             break;
         case JobResult::Encoded:
             state.stream = r.stream;
-            workers.decoder.set_stream(state.stream, state.sequence);
+            restart_decoding(state, workers);
             if (state.heat_fit_pending || state.heat_auto) {
                 state.heat_scale = float(std::max(state.stream->metrics.max_error, 1e-12));
                 state.heat_fit_pending = false;
@@ -106,6 +207,17 @@ void app_update(AppState& state, Workers& workers, Renderer& renderer, double dt
     }
     state.job = workers.encoder.status();
 
+    if (state.loss_changed) {
+        state.loss_changed = false;
+        if (state.sequence) clamp_loss(state.loss, state.sequence->frame_count);
+        ++state.loss.id;
+        sync_loss_text(state);
+        if (state.stream) restart_decoding(state, workers);
+    }
+    std::shared_ptr<const LossAnalysis> analysis;
+    while (workers.loss.poll(analysis)) state.loss_analysis = std::move(analysis);
+    state.loss_job = workers.loss.status();
+
     if (state.fit_requested && state.sequence) {
         fit_camera(state.camera, *state.sequence, state.frame);
         state.fit_requested = false;
@@ -115,8 +227,7 @@ void app_update(AppState& state, Workers& workers, Renderer& renderer, double dt
 
     // Playback: advance one frame per 1/(fps*speed) s, but never past a frame the decoder has
     // not delivered yet, so every frame is seen even when decoding is slower than the clock.
-    const bool current_shown = !state.stream || (state.shown_valid &&
-                                                 state.shown.generation == state.stream->generation &&
+    const bool current_shown = !state.stream || (state.shown_valid && is_current(state, state.shown) &&
                                                  state.shown.frame == state.frame);
     if (state.playing && frame_count > 1) {
         state.frame_clock += dt * state.fps * state.speed;
@@ -138,7 +249,7 @@ void app_update(AppState& state, Workers& workers, Renderer& renderer, double dt
 
     if (state.stream) {
         workers.decoder.request(state.frame, state.playing ? 3 : 0, state.loop);
-        const bool have = state.shown_valid && state.shown.generation == state.stream->generation &&
+        const bool have = state.shown_valid && is_current(state, state.shown) &&
                           state.shown.frame == state.frame;
         DecodedFrame f;
         if (!have && workers.decoder.take(state.frame, f)) {

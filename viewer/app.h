@@ -6,6 +6,7 @@
 #include "app_state.h"
 #include "decoder_thread.h"
 #include "encoder_thread.h"
+#include "loss_thread.h"
 #include "renderer.h"
 
 namespace hdmc::view {
@@ -13,7 +14,20 @@ namespace hdmc::view {
 struct Workers {
     EncoderThread encoder;
     DecoderThread decoder;
+    LossThread loss;
 };
+
+// True when f was decoded from the current stream under the current loss settings.
+bool is_current(const AppState& state, const DecodedFrame& f);
+
+// The loss analysis of the current stream and loss settings, or null (none asked, or not yet).
+const LossAnalysis* current_loss(const AppState& state);
+
+// Parses a frame list: indices and ranges separated by commas or spaces ("10, 20-22 30").
+// Fills frames sorted and unique. Returns false and sets error on a malformed item.
+bool parse_frame_list(const std::string& text, std::vector<uint32_t>& frames, std::string& error);
+// The inverse: "10, 20-22, 30".
+std::string format_frame_list(const std::vector<uint32_t>& frames);
 
 // The options of the next encode, from the UI's step and structure.
 hdmc_encode_options encode_options(const AppState& state);

@@ -45,9 +45,38 @@ struct EncodedStream {
     double encode_seconds = 0;
 };
 
+// Loss simulation: frames whose packets the decoder is told are lost (the stream bytes stay as
+// they are; hdmc_decoder_options.lost_frames marks them) and how it conceals them.
+struct LossSettings {
+    uint64_t id = 0;              // changes with every edit; frames carry the id they used
+    std::vector<uint32_t> frames; // display indices, sorted, unique, < frame_count
+    hdmc_concealment concealment = HDMC_CONCEAL_REPEAT;
+    bool active() const { return !frames.empty(); }
+};
+
+// The damaged decode of a whole stream under one LossSettings, measured frame by frame on the
+// loss thread (loss_thread.h). Published in pieces while it runs (complete = false), so the
+// plot fills in from the left.
+struct LossAnalysis {
+    uint64_t generation = 0; // of the stream
+    uint64_t loss_id = 0;    // of the LossSettings
+    bool complete = false;
+    int result = HDMC_OK;    // of hdmc_decoder_create_with_options
+    size_t decoded = 0;      // frames measured so far (display order from 0)
+    std::vector<uint8_t> status;        // hdmc_frame_status per frame (predicted until decoded)
+    std::vector<float> frame_rms;       // RMS vertex error vs the original (0 until decoded)
+    std::vector<float> frame_max_error; // max vertex error vs the original
+    double rms = 0;          // over the decoded frames: sqrt(mean of frame_rms^2)
+    double max_error = 0;    // largest vertex error over the decoded frames
+    uint32_t concealed = 0, drifted = 0; // frames with that status (final once complete)
+    hdmc_damage_info damage{};
+};
+
 // A frame as the decoder thread hands it over.
 struct DecodedFrame {
     uint64_t generation = 0;
+    uint64_t loss_id = 0; // LossSettings::id the decoder was created with
+    hdmc_frame_status status = HDMC_FRAME_EXACT; // hdmc_decoder_frame_status after decoding
     uint32_t frame = 0;
     int result = HDMC_OK;
     std::vector<float> positions;    // vertex_count * 3
@@ -102,6 +131,15 @@ struct AppState {
     int ltr_period = 8;
     bool encode_requested = false;
     JobStatus job;
+
+    // Loss simulation (the "Loss" section). Changing it re-creates the decoder over the same
+    // stream and re-measures the damaged decode; no re-encode.
+    LossSettings loss;
+    bool loss_changed = false;      // set by the UI after editing `loss` (the main loop bumps id)
+    char loss_text[256] = {0};      // text field: "10, 20-22"
+    std::string loss_message;       // parse problems of loss_text, shown under the field
+    std::shared_ptr<const LossAnalysis> loss_analysis; // of the current stream and loss.id
+    JobStatus loss_job;
 
     // Views.
     ViewMode view_mode = ViewMode::Decoded;

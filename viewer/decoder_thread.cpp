@@ -6,6 +6,8 @@
 #include <chrono>
 #include <cmath>
 
+#include "loss_thread.h"
+
 namespace hdmc::view {
 
 DecoderThread::DecoderThread() : thread_([this] { run(); }) {}
@@ -20,11 +22,13 @@ DecoderThread::~DecoderThread() {
 }
 
 void DecoderThread::set_stream(std::shared_ptr<const EncodedStream> stream,
-                               std::shared_ptr<const Sequence> original) {
+                               std::shared_ptr<const Sequence> original,
+                               const LossSettings& loss) {
     {
         std::lock_guard<std::mutex> lock(mutex_);
         stream_ = std::move(stream);
         original_ = std::move(original);
+        loss_ = loss;
         cache_.clear();
     }
     wake_.notify_all();
@@ -87,6 +91,7 @@ bool DecoderThread::next_wanted(uint32_t& frame) const {
 void DecoderThread::run() {
     std::shared_ptr<const EncodedStream> stream; // keeps the bytes under decoder alive
     std::shared_ptr<const Sequence> original;
+    LossSettings loss;
     hdmc_decoder* decoder = nullptr;
     int create_result = HDMC_OK;
 
@@ -95,13 +100,14 @@ void DecoderThread::run() {
         uint32_t frame = 0;
         wake_.wait(lock, [&] { return stop_ || next_wanted(frame); });
         if (stop_) break;
-        if (stream != stream_) {
+        if (stream != stream_ || loss.id != loss_.id) {
             stream = stream_;
             original = original_;
+            loss = loss_;
             lock.unlock();
             hdmc_decoder_destroy(decoder);
             decoder = nullptr;
-            create_result = hdmc_decoder_create(&decoder, stream->bytes.data(), stream->bytes.size());
+            create_result = create_loss_decoder(&decoder, *stream, loss);
             lock.lock();
             continue; // the wanted frames may have changed meanwhile
         }
@@ -109,6 +115,7 @@ void DecoderThread::run() {
 
         DecodedFrame out;
         out.generation = stream->generation;
+        out.loss_id = loss.id;
         out.frame = frame;
         const size_t v = stream->info.vertex_count;
         out.positions.resize(v * 3);
@@ -122,7 +129,10 @@ void DecoderThread::run() {
             out.decode_ms = std::chrono::duration<double, std::milli>(
                                 std::chrono::steady_clock::now() - start)
                                 .count();
-            if (out.result == HDMC_OK) hdmc_decoder_frame_info(decoder, frame, &out.info);
+            if (out.result == HDMC_OK) {
+                hdmc_decoder_frame_info(decoder, frame, &out.info);
+                hdmc_decoder_frame_status(decoder, frame, &out.status);
+            }
         }
         if (out.result == HDMC_OK && original && original->has_original &&
             original->vertex_count == v && frame < original->frame_count) {
@@ -142,7 +152,7 @@ void DecoderThread::run() {
         }
 
         lock.lock();
-        if (stream == stream_ && wanted(frame)) cache_[frame] = std::move(out);
+        if (stream == stream_ && loss.id == loss_.id && wanted(frame)) cache_[frame] = std::move(out);
         done_.notify_all();
     }
     lock.unlock();

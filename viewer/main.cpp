@@ -49,6 +49,9 @@ const char* kUsage =
     "  --size WxH            window / screenshot size (default 1280x800)\n"
     "  --screenshot OUT.png  headless: render frame N once, write OUT.png and exit\n"
     "  --no-ui               hide the control panel (the heat-map legend stays)\n"
+    "  --drop-frames LIST    simulate losing these frames' packets, e.g. 10,20-22 (the decoder\n"
+    "                        conceals them; later frames that reference them drift)\n"
+    "  --conceal MODE        concealment of dropped frames: repeat (default), extrapolate\n"
     "  --bench               no window: time re-encoding and per-frame decoding, print, exit\n"
     "  --help                show this help\n";
 
@@ -60,6 +63,8 @@ struct Options {
     hdmc_structure structure = HDMC_STRUCTURE_IPP;
     bool heatmap = false, wireframe = false, no_ui = false, bench = false;
     float heat_scale = 0; // 0: fit to the stream
+    std::vector<uint32_t> drop_frames;
+    hdmc_concealment conceal = HDMC_CONCEAL_REPEAT;
     int width = 1280, height = 800;
 };
 
@@ -95,7 +100,8 @@ int parse(int argc, char** argv, Options& o) {
         } else if (a == "--bench") {
             o.bench = true;
         } else if (a == "--screenshot" || a == "--frame" || a == "--step" || a == "--size" ||
-                   a == "--structure" || a == "--view" || a == "--heat-scale") {
+                   a == "--structure" || a == "--view" || a == "--heat-scale" ||
+                   a == "--drop-frames" || a == "--conceal") {
             const char* v = value(a.c_str());
             if (!v) return fail(a + " needs a value");
             double x = 0;
@@ -127,6 +133,15 @@ int parse(int argc, char** argv, Options& o) {
                 else if (s == "hmocc") o.structure = HDMC_STRUCTURE_HMOCC;
                 else if (s == "base") o.structure = HDMC_STRUCTURE_BASE;
                 else return fail("unknown --structure " + s);
+            } else if (a == "--drop-frames") {
+                std::string error;
+                if (!parse_frame_list(v, o.drop_frames, error))
+                    return fail("bad --drop-frames: " + error);
+            } else if (a == "--conceal") {
+                std::string m = v;
+                if (m == "repeat") o.conceal = HDMC_CONCEAL_REPEAT;
+                else if (m == "extrapolate") o.conceal = HDMC_CONCEAL_EXTRAPOLATE;
+                else return fail("unknown --conceal " + m + " (repeat, extrapolate)");
             } else if (a == "--view") {
                 o.view = v;
                 if (o.view != "decoded" && o.view != "original" && o.view != "side-by-side")
@@ -301,6 +316,11 @@ int main(int argc, char** argv) {
                           : opt.view == "side-by-side" ? ViewMode::SideBySide
                                                        : ViewMode::Decoded;
         if (headless) state.playing = false;
+        state.loss.frames = opt.drop_frames;
+        state.loss.concealment = opt.conceal;
+        state.loss.id = opt.drop_frames.empty() ? 0 : 1;
+        std::snprintf(state.loss_text, sizeof state.loss_text, "%s",
+                      format_frame_list(opt.drop_frames).c_str());
 
         auto clock = std::chrono::steady_clock::now();
         const auto started = clock;
@@ -331,15 +351,26 @@ int main(int argc, char** argv) {
                     exit_code = 1;
                     break;
                 }
+                if (state.sequence && !opt.drop_frames.empty() &&
+                    opt.drop_frames.back() >= state.sequence->frame_count) {
+                    std::fprintf(stderr,
+                                 "hdmc-view: error: --drop-frames %u, but %s has frames 0..%zu\n",
+                                 opt.drop_frames.back(), opt.input.c_str(),
+                                 state.sequence->frame_count - 1);
+                    exit_code = 1;
+                    break;
+                }
                 if (std::chrono::duration<double>(now - started).count() > 600) {
                     std::fprintf(stderr, "hdmc-view: error: timed out waiting for frame %d\n",
                                  opt.frame);
                     exit_code = 1;
                     break;
                 }
+                // With a loss, also the whole damaged decode measured (the plot and the strip).
+                const LossAnalysis* loss = current_loss(state);
                 bool ready = state.stream && !state.job.busy && state.shown_valid &&
-                             state.shown.generation == state.stream->generation &&
-                             int(state.shown.frame) == opt.frame;
+                             is_current(state, state.shown) && int(state.shown.frame) == opt.frame &&
+                             (!state.loss.active() || (loss && loss->complete));
                 if (!ready) {
                     std::this_thread::sleep_for(std::chrono::milliseconds(2));
                     continue;

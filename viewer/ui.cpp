@@ -42,30 +42,78 @@ void row(const char* label, const char* fmt, ...) {
     va_end(args);
 }
 
-// A PlotLines of values with the current frame marked; clicking it seeks there.
+const ImU32 kStatusColours[3] = {IM_COL32(70, 150, 90, 255),   // exact
+                                  IM_COL32(235, 70, 55, 255),   // concealed
+                                  IM_COL32(245, 165, 40, 255)}; // drifted
+const char* kStatusNames[3] = {"exact", "concealed", "drifted"};
+
+// A PlotLines of values with the current frame marked; clicking it seeks there. Optionally
+// `under` (same length) is drawn in grey on the same scale (the clean decode under a loss), and
+// `status` (hdmc_frame_status per frame) as a strip of colours below, with the I/LTR frames of
+// `frames` ticked above it.
 void frame_plot(AppState& state, const char* label, const std::vector<float>& values,
-                const char* overlay) {
+                const char* overlay, const std::vector<float>* under = nullptr,
+                const std::vector<uint8_t>* status = nullptr,
+                const std::vector<hdmc_frame_info>* frames = nullptr) {
     if (values.empty()) return;
-    float lo = *std::min_element(values.begin(), values.end());
     float hi = *std::max_element(values.begin(), values.end());
-    if (hi <= lo) hi = lo + 1e-12f;
-    ImGui::PlotLines(label, values.data(), int(values.size()), 0, overlay, 0.0f, hi * 1.08f,
+    if (under && under->size() == values.size())
+        hi = std::max(hi, *std::max_element(under->begin(), under->end()));
+    else
+        under = nullptr;
+    if (!(hi > 0)) hi = 1e-12f;
+    const float scale_max = hi * 1.08f;
+    ImGui::PlotLines(label, values.data(), int(values.size()), 0, overlay, 0.0f, scale_max,
                      ImVec2(0, 70));
     ImVec2 a = ImGui::GetItemRectMin(), b = ImGui::GetItemRectMax();
-    // PlotLines puts its frame at the item's left; its width is the item width.
-    float width = ImGui::CalcItemWidth();
+    // The labels are hidden ("##"), so the item is exactly the plot's frame.
+    const float width = b.x - a.x;
     ImVec2 pad = ImGui::GetStyle().FramePadding;
     float x0 = a.x + pad.x, x1 = a.x + width - pad.x;
     const size_t n = values.size();
-    float t = n > 1 ? float(state.frame) / float(n - 1) : 0.5f;
-    float x = x0 + t * (x1 - x0);
-    ImGui::GetWindowDrawList()->AddLine(ImVec2(x, a.y + pad.y), ImVec2(x, b.y - pad.y),
-                                        IM_COL32(255, 90, 60, 255), 2.0f);
-    if (ImGui::IsMouseHoveringRect(ImVec2(x0, a.y), ImVec2(x1, b.y)) &&
-        ImGui::IsMouseDown(ImGuiMouseButton_Left) && n > 1) {
-        float u = (ImGui::GetIO().MousePos.x - x0) / (x1 - x0);
-        state.frame = uint32_t(std::lround(std::clamp(u, 0.0f, 1.0f) * float(n - 1)));
-        state.playing = false;
+    auto x_of = [&](double i) { return float(x0 + (n > 1 ? i / double(n - 1) : 0.5) * (x1 - x0)); };
+    ImDrawList* dl = ImGui::GetWindowDrawList();
+    if (under) {
+        const float y0 = a.y + pad.y, y1 = b.y - pad.y;
+        for (size_t i = 0; i + 1 < n; ++i) {
+            auto y_of = [&](float v) { return y1 - std::clamp(v / scale_max, 0.0f, 1.0f) * (y1 - y0); };
+            dl->AddLine(ImVec2(x_of(double(i)), y_of((*under)[i])),
+                        ImVec2(x_of(double(i + 1)), y_of((*under)[i + 1])),
+                        IM_COL32(170, 170, 180, 200), 1.0f);
+        }
+    }
+    float x = x_of(double(std::min<size_t>(state.frame, n - 1)));
+    dl->AddLine(ImVec2(x, a.y + pad.y), ImVec2(x, b.y - pad.y), IM_COL32(255, 90, 60, 255), 2.0f);
+    float bottom = b.y;
+    if (status && status->size() == n) {
+        // The strip: one cell per frame centred on its plot position.
+        const float top = b.y + 2, h = 11;
+        ImGui::Dummy(ImVec2(width, h + 4));
+        for (size_t i = 0; i < n; ++i) {
+            float l = std::max(x0, x_of(double(i) - 0.5)), r = std::min(x1, x_of(double(i) + 0.5));
+            dl->AddRectFilled(ImVec2(l, top), ImVec2(std::max(r, l + 1), top + h),
+                              kStatusColours[std::min<unsigned>((*status)[i], 2)]);
+        }
+        if (frames && frames->size() == n)
+            for (size_t i = 0; i < n; ++i) {
+                hdmc_frame_type t = (*frames)[i].type;
+                if (t != HDMC_FRAME_I && t != HDMC_FRAME_LTR) continue;
+                float xi = x_of(double(i));
+                dl->AddLine(ImVec2(xi, top - 1), ImVec2(xi, top + h + 2), IM_COL32(235, 235, 240, 255),
+                            1.0f);
+            }
+        dl->AddLine(ImVec2(x, top), ImVec2(x, top + h), IM_COL32(255, 90, 60, 255), 2.0f);
+        bottom = top + h;
+    }
+    if (ImGui::IsMouseHoveringRect(ImVec2(x0, a.y), ImVec2(x1, bottom)) && n > 1) {
+        float u = std::clamp((ImGui::GetIO().MousePos.x - x0) / (x1 - x0), 0.0f, 1.0f);
+        size_t i = size_t(std::lround(u * float(n - 1)));
+        if (status && status->size() == n && ImGui::GetIO().MousePos.y > b.y)
+            ImGui::SetTooltip("frame %zu: %s", i, kStatusNames[std::min<unsigned>((*status)[i], 2)]);
+        if (ImGui::IsMouseDown(ImGuiMouseButton_Left)) {
+            state.frame = uint32_t(i);
+            state.playing = false;
+        }
     }
 }
 
@@ -167,7 +215,7 @@ void section_readout(AppState& state) {
         ImGui::TextDisabled("waiting for the first stream");
         return;
     }
-    const bool live = state.shown_valid && state.shown.generation == st->generation;
+    const bool live = state.shown_valid && is_current(state, state.shown);
     if (!ImGui::BeginTable("readout", 2, ImGuiTableFlags_RowBg | ImGuiTableFlags_SizingStretchProp))
         return;
     const DecodedFrame& f = state.shown;
@@ -179,11 +227,26 @@ void section_readout(AppState& state) {
             row("frame max error", "%.4g", f.max_error);
         }
         row("decode time", "%.2f ms (mean %.2f)", f.decode_ms, state.decode_ms_average);
+        if (state.loss.active()) {
+            ImGui::TableNextRow();
+            ImGui::TableSetColumnIndex(0);
+            ImGui::TextUnformatted("frame status");
+            ImGui::TableSetColumnIndex(1);
+            unsigned k = std::min<unsigned>(f.status, 2);
+            ImGui::PushStyleColor(ImGuiCol_Text, kStatusColours[k]);
+            ImGui::TextUnformatted(kStatusNames[k]);
+            ImGui::PopStyleColor();
+        }
     } else {
         row("frame", "%u (decoding)", state.frame);
     }
+    const LossAnalysis* loss = current_loss(state);
     if (s->has_original) {
-        row("sequence RMS", "%.4g", st->metrics.rms);
+        if (loss)
+            row("sequence RMS", "%.4g (no loss %.4g)%s", loss->rms, st->metrics.rms,
+                loss->complete ? "" : " ...");
+        else
+            row("sequence RMS", "%.4g", st->metrics.rms);
         row("KG error", "%.4g %%", st->metrics.kg);
         row("PSNR", "%.2f dB", st->metrics.psnr);
     }
@@ -197,6 +260,20 @@ void section_readout(AppState& state) {
     ImGui::EndTable();
 }
 
+void status_legend() {
+    for (int k = 0; k < 3; ++k) {
+        if (k) ImGui::SameLine();
+        ImGui::PushStyleColor(ImGuiCol_Text, kStatusColours[k]);
+        ImGui::TextUnformatted(k == 0 ? "exact" : k == 1 ? "| concealed" : "| drifted");
+        ImGui::PopStyleColor();
+    }
+    ImGui::SameLine();
+    ImGui::TextDisabled("| tick: I/LTR");
+    if (ImGui::IsItemHovered())
+        ImGui::SetTooltip("Strip: the status of every frame of the damaged decode; white ticks mark\n"
+                          "the I and LTR frames. Grey line: RMS per frame without the loss.");
+}
+
 void section_plots(AppState& state) {
     const EncodedStream* st = state.stream.get();
     if (!st) return;
@@ -205,12 +282,158 @@ void section_plots(AppState& state) {
     std::snprintf(overlay, sizeof overlay, "bits per frame (max %.0f)",
                   *std::max_element(st->frame_bits.begin(), st->frame_bits.end()));
     frame_plot(state, "##bits", st->frame_bits, overlay);
-    if (state.sequence && state.sequence->has_original) {
+    const LossAnalysis* loss = current_loss(state);
+    const bool original = state.sequence && state.sequence->has_original;
+    if (loss && original) {
+        // The damaged decode, with the undamaged one in grey under it and the status strip.
+        std::snprintf(overlay, sizeof overlay, "RMS per frame, loss vs none (max %.3g)",
+                      *std::max_element(loss->frame_rms.begin(), loss->frame_rms.end()));
+        ImGui::SetNextItemWidth(-1);
+        frame_plot(state, "##rms", loss->frame_rms, overlay, &st->frame_rms, &loss->status,
+                   &st->frames);
+        status_legend();
+    } else if (loss) {
+        ImGui::SetNextItemWidth(-1);
+        frame_plot(state, "##rms", st->frame_bits, "frame status (no original: no RMS)", nullptr,
+                   &loss->status, &st->frames);
+        status_legend();
+    } else if (original) {
         std::snprintf(overlay, sizeof overlay, "RMS per frame (max %.3g)",
                       *std::max_element(st->frame_rms.begin(), st->frame_rms.end()));
         ImGui::SetNextItemWidth(-1);
         frame_plot(state, "##rms", st->frame_rms, overlay);
     }
+}
+
+// Applies the text field: true when it parsed (then the list is the field's).
+void apply_loss_text(AppState& state) {
+    std::vector<uint32_t> frames;
+    std::string error;
+    if (!parse_frame_list(state.loss_text, frames, error)) {
+        state.loss_message = error;
+        return;
+    }
+    const size_t count = state.sequence->frame_count;
+    size_t before = frames.size();
+    frames.erase(std::remove_if(frames.begin(), frames.end(), [&](uint32_t f) { return f >= count; }),
+                 frames.end());
+    state.loss_message.clear();
+    if (frames.size() != before)
+        state.loss_message = "frames from " + std::to_string(count) + " on ignored (the sequence has " +
+                             std::to_string(count) + ")";
+    state.loss.frames = std::move(frames);
+    state.loss_changed = true;
+}
+
+void section_loss(AppState& state) {
+    if (!state.sequence) return;
+    std::vector<uint32_t>& lost = state.loss.frames;
+    const uint32_t cur = state.frame;
+    const bool dropped = std::binary_search(lost.begin(), lost.end(), cur);
+    char label[64];
+    std::snprintf(label, sizeof label, "%s frame %u###dropcurrent", dropped ? "Restore" : "Drop",
+                  cur);
+    if (ImGui::Button(label)) {
+        if (dropped)
+            lost.erase(std::lower_bound(lost.begin(), lost.end(), cur));
+        else
+            lost.insert(std::lower_bound(lost.begin(), lost.end(), cur), cur);
+        state.loss_changed = true;
+        state.loss_message.clear();
+    }
+    if (ImGui::IsItemHovered())
+        ImGui::SetTooltip("Treat the current frame's packet as lost: the decoder conceals it, and\n"
+                          "every frame predicted from it drifts until the next frame whose\n"
+                          "reference chain is intact (an I or LTR frame). Tip: with structure\n"
+                          "ltr the damage stops at the next LTR frame; with ipp it never does.");
+    ImGui::SameLine();
+    if (ImGui::Button("Clear") && !lost.empty()) {
+        lost.clear();
+        state.loss_changed = true;
+        state.loss_message.clear();
+    }
+    ImGui::SameLine();
+    if (ImGui::Button("Heat map: fit to damage")) {
+        state.heatmap = true;
+        if (const LossAnalysis* a = current_loss(state); a && a->max_error > 0)
+            state.heat_scale = float(a->max_error);
+    }
+    ImGui::SetNextItemWidth(-70);
+    if (ImGui::InputTextWithHint("dropped", "frames, e.g. 10, 20-22", state.loss_text,
+                                 sizeof state.loss_text, ImGuiInputTextFlags_EnterReturnsTrue) ||
+        ImGui::IsItemDeactivatedAfterEdit())
+        apply_loss_text(state);
+    if (!state.loss_message.empty()) {
+        ImGui::PushStyleColor(ImGuiCol_Text, IM_COL32(255, 140, 120, 255));
+        ImGui::TextWrapped("%s", state.loss_message.c_str());
+        ImGui::PopStyleColor();
+    }
+    int mode = state.loss.concealment == HDMC_CONCEAL_EXTRAPOLATE ? 1 : 0;
+    ImGui::TextUnformatted("conceal:");
+    ImGui::SameLine();
+    bool changed = ImGui::RadioButton("repeat", &mode, 0);
+    if (ImGui::IsItemHovered()) ImGui::SetTooltip("A lost frame repeats the last decoded frame.");
+    ImGui::SameLine();
+    changed |= ImGui::RadioButton("extrapolate", &mode, 1);
+    if (ImGui::IsItemHovered())
+        ImGui::SetTooltip("A lost frame continues the motion of the two last decoded frames.");
+    if (changed) {
+        state.loss.concealment = mode ? HDMC_CONCEAL_EXTRAPOLATE : HDMC_CONCEAL_REPEAT;
+        if (state.loss.active()) state.loss_changed = true;
+    }
+
+    // Which structure confines the damage.
+    if (state.structure != HDMC_STRUCTURE_LTR) {
+        ImGui::TextDisabled("%s: a loss can spoil all later frames", kStructureNames[state.structure]);
+        ImGui::SameLine();
+        ImGui::TextDisabled("(?)");
+        const char* tip = "Switch the structure to ltr (Encoding): frames between LTR frames are\n"
+                          "predicted from the previous one, but each LTR frame only from the\n"
+                          "previous LTR frame, so the damage of a lost STR frame ends at the next\n"
+                          "LTR frame (every 'LTR period' frames), at some cost in bits.";
+        if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", tip);
+        ImGui::SameLine();
+        if (ImGui::SmallButton("use ltr")) {
+            state.structure = HDMC_STRUCTURE_LTR;
+            state.encode_requested = true;
+        }
+        if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", tip);
+    } else {
+        ImGui::TextDisabled("ltr: the damage ends at the next LTR frame");
+        ImGui::SameLine();
+        ImGui::TextDisabled("(?)");
+        if (ImGui::IsItemHovered())
+            ImGui::SetTooltip("Every 'LTR period' frames an LTR frame is predicted from the previous\n"
+                              "LTR frame only, so a lost STR frame damages the frames up to the next\n"
+                              "LTR frame and no further. A lost LTR frame (or the I frame) still spoils\n"
+                              "every later frame: each LTR frame is predicted from the previous one.");
+    }
+
+    if (!state.loss.active()) return;
+    const LossAnalysis* a = current_loss(state);
+    if (!a) {
+        ImGui::TextDisabled("measuring the damaged decode ...");
+        return;
+    }
+    if (a->result != HDMC_OK) {
+        ImGui::TextColored(ImVec4(1, 0.55f, 0.47f, 1), "the decoder refused the loss: %s",
+                           hdmc_result_message(a->result));
+        return;
+    }
+    std::vector<uint32_t> damaged;
+    for (size_t i = 0; i < a->status.size(); ++i)
+        if (a->status[i] != HDMC_FRAME_EXACT) damaged.push_back(uint32_t(i));
+    ImGui::Text("%u concealed, %u drifted: %zu of %zu frames damaged%s", a->concealed, a->drifted,
+                damaged.size(), a->status.size(), a->complete ? "" : " ...");
+    std::string list = format_frame_list(damaged);
+    if (list.size() > 200) list = list.substr(0, 200) + " ...";
+    if (!list.empty()) ImGui::TextWrapped("damaged: %s", list.c_str());
+    if (state.sequence->has_original && state.stream)
+        ImGui::Text("max error %.4g (no loss %.4g)", a->max_error, state.stream->metrics.max_error);
+    if (!a->complete && state.loss_job.busy)
+        ImGui::ProgressBar(state.loss_job.total ? float(state.loss_job.done) / float(state.loss_job.total)
+                                                : 0.0f,
+                           ImVec2(-1, 0), "measuring");
 }
 
 void section_view(AppState& state) {
@@ -261,6 +484,7 @@ void ui_panel(AppState& state) {
     section_input(state);
     if (ImGui::CollapsingHeader("Playback", ImGuiTreeNodeFlags_DefaultOpen)) section_playback(state);
     if (ImGui::CollapsingHeader("Encoding", ImGuiTreeNodeFlags_DefaultOpen)) section_encoding(state);
+    if (ImGui::CollapsingHeader("Loss", ImGuiTreeNodeFlags_DefaultOpen)) section_loss(state);
     if (ImGui::CollapsingHeader("Readout", ImGuiTreeNodeFlags_DefaultOpen)) section_readout(state);
     if (ImGui::CollapsingHeader("Plots", ImGuiTreeNodeFlags_DefaultOpen)) section_plots(state);
     if (ImGui::CollapsingHeader("View", ImGuiTreeNodeFlags_DefaultOpen)) section_view(state);
@@ -303,6 +527,20 @@ void ui_overlays(AppState& state) {
         dl->AddText(ImVec2(left + width * 0.75f - s2.x * 0.5f, y), text, "decoded");
         dl->AddLine(ImVec2(left + width * 0.5f, 0), ImVec2(left + width * 0.5f, io.DisplaySize.y),
                     IM_COL32(90, 90, 100, 255));
+    }
+    if (state.show_ui && state.loss.active() && state.shown_valid &&
+        is_current(state, state.shown) && state.shown.status != HDMC_FRAME_EXACT) {
+        // What the frame on screen is, over the 3D view (not in --no-ui images).
+        char msg[96];
+        std::snprintf(msg, sizeof msg, "frame %u %s", state.shown.frame,
+                      state.shown.status == HDMC_FRAME_CONCEALED
+                          ? "CONCEALED (its packet is lost)"
+                          : "DRIFTED (decoded on a damaged reference)");
+        ImVec2 size = ImGui::CalcTextSize(msg);
+        ImVec2 p(left + (width - size.x) * 0.5f, 36);
+        dl->AddRectFilled(ImVec2(p.x - 8, p.y - 4), ImVec2(p.x + size.x + 8, p.y + size.y + 4),
+                          IM_COL32(20, 20, 24, 210), 4.0f);
+        dl->AddText(p, kStatusColours[std::min<unsigned>(state.shown.status, 2)], msg);
     }
     if (state.heatmap && state.sequence) {
         // Legend: a horizontal bar in the bottom right with the scale at both ends.

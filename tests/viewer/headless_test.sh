@@ -7,7 +7,10 @@
 # Without a display it re-runs itself under xvfb-run (Mesa's software OpenGL is enough).
 # Checks: two different frames give non-blank images that differ; the heat map changes when
 # the step changes (same colour scale); the full UI renders; an input that cannot be opened and
-# a frame out of range exit 1 with a message on stderr and write no file.
+# a frame out of range exit 1 with a message on stderr and write no file. Loss simulation: in an
+# LTR stream (period 8: LTR frames 0, 8, 16, ...) dropping frame 10 changes the heat map of
+# frame 13 (drifted) and leaves frames 16 and 20 (at and after the next LTR frame) unchanged;
+# in IPP it changes frame 20 too; a dropped frame out of range exits 1.
 set -eu
 
 BUILD=${1:-build}
@@ -46,6 +49,9 @@ check() { # description, command...
     fi
 }
 shot() { "$VIEW" --sample --size 640x480 "$@"; }
+same() { # A.png B.png: both not blank and no pixel differs by more than 8 levels
+    "$CMP" "$1" && "$CMP" "$2" && ! "$CMP" "$1" "$2" --min-diff 0.000001
+}
 expect_error() { # stderr pattern, arguments...
     pattern=$1
     shift
@@ -70,10 +76,33 @@ check "full UI, wireframe, side by side" shot --frame 5 --wireframe --view side-
     --screenshot "$OUT/ui.png"
 check "the UI image is not blank" "$CMP" "$OUT/ui.png"
 
+# Loss simulation (same colour scale everywhere).
+loss() { shot --no-ui --heatmap --heat-scale 0.01 "$@"; }
+for f in 13 16 20; do
+    check "ltr frame $f, no loss" loss --structure ltr --frame $f --screenshot "$OUT/ltr$f.png"
+    check "ltr frame $f, frame 10 dropped" loss --structure ltr --frame $f --drop-frames 10 \
+        --screenshot "$OUT/ltr${f}_drop.png"
+done
+check "a dropped frame changes a later frame before the next LTR frame" \
+    "$CMP" "$OUT/ltr13.png" "$OUT/ltr13_drop.png"
+check "... and not the next LTR frame" same "$OUT/ltr16.png" "$OUT/ltr16_drop.png"
+check "... nor a frame after it" same "$OUT/ltr20.png" "$OUT/ltr20_drop.png"
+check "extrapolating concealment renders" loss --structure ltr --frame 13 --drop-frames 10 \
+    --conceal extrapolate --screenshot "$OUT/ltr13_extra.png"
+check "the concealment mode matters" "$CMP" "$OUT/ltr13_drop.png" "$OUT/ltr13_extra.png"
+check "ipp frame 20, no loss" loss --frame 20 --screenshot "$OUT/ipp20.png"
+check "ipp frame 20, frame 10 dropped" loss --frame 20 --drop-frames 10 --screenshot "$OUT/ipp20_drop.png"
+check "in ipp the damage reaches frame 20" "$CMP" "$OUT/ipp20.png" "$OUT/ipp20_drop.png"
+check "full UI with a loss (plot, status strip)" shot --structure ltr --frame 13 --heatmap \
+    --drop-frames 10,40-41 --screenshot "$OUT/loss_ui.png"
+check "the loss UI image is not blank" "$CMP" "$OUT/loss_ui.png"
+
 check "a missing input exits 1 with a message" expect_error "no such file" "$OUT/missing"
 mkdir "$OUT/empty"
 check "a folder without OBJ files exits 1 with a message" expect_error "no .obj files" "$OUT/empty"
 check "a frame out of range exits 1 with a message" expect_error "frames 0\.\.119" --sample --frame 120
+check "a dropped frame out of range exits 1 with a message" expect_error "drop-frames 120, .*frames 0\.\.119" \
+    --sample --drop-frames 5,120
 
 if [ "$failures" -ne 0 ]; then
     echo "headless_test: $failures check(s) failed" >&2
