@@ -821,17 +821,6 @@ double diagonal(const std::vector<float>& p) {
     return std::sqrt(s);
 }
 
-const char* structure_label(hdmc_structure s) {
-    switch (s) {
-    case HDMC_STRUCTURE_IPP: return "ipp";
-    case HDMC_STRUCTURE_IBP: return "ibp";
-    case HDMC_STRUCTURE_LTR: return "ltr";
-    case HDMC_STRUCTURE_HMOCC: return "hmocc";
-    case HDMC_STRUCTURE_BASE: return "base";
-    }
-    return "?";
-}
-
 struct Progress {
     const EncodeOptions& o;
     size_t done = 0, total = 0;
@@ -1036,7 +1025,7 @@ FileReport compress_doc(Doc& d, const EncodeOptions& o) {
         pr.where = r.where;
         pr.vertices = r.V;
         pr.targets = r.T;
-        pr.structure = structure_label(chosen);
+        pr.structure = hdmc_structure_name(chosen);
         pr.step = step;
         pr.stream_bytes = stream.size();
         pr.draco_base = r.draco;
@@ -1119,7 +1108,7 @@ Output decode_file(const std::string& in_path, bool glb) {
         pr.where = r.where;
         pr.vertices = r.V;
         pr.targets = r.T;
-        pr.structure = structure_label(info.structure);
+        pr.structure = hdmc_structure_name(info.structure);
         pr.step = info.step;
         pr.stream_bytes = length;
         for (size_t t = 0; t < r.T; ++t)
@@ -1153,7 +1142,7 @@ FileReport describe_file(const std::string& path) {
             const uint8_t* bytes = view_bytes(d, r.hdmc_ext.buffer_view, r.where + ".extensions." + kExtensionName, &length);
             hdmc_stream_info info;
             check_stream(d, r, bytes, length, info);
-            pr.structure = structure_label(info.structure);
+            pr.structure = hdmc_structure_name(info.structure);
             pr.step = info.step;
             pr.stream_bytes = length;
         } else {

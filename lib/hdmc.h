@@ -111,6 +111,9 @@ typedef struct hdmc_encode_options {
     void* progress_user;         /* passed to progress */
 } hdmc_encode_options;
 
+/* Returns the lower-case name of a structure ("ipp", "ibp", "ltr", "hmocc", "base"), or "?". */
+const char* hdmc_structure_name(hdmc_structure structure);
+
 /* Fills options with the defaults: step 0.001, IPP, paper mode, b_frames 1, ltr_period 8,
  * zero-order predictor, k from values (eq. 2 literally), average bi-prediction, shared model. */
 void hdmc_encode_options_default(hdmc_encode_options* options);
@@ -126,6 +129,9 @@ typedef enum hdmc_frame_type {
     HDMC_FRAME_LTR = 3, /* long-term reference: predicted from the previous LTR (or the I frame) */
     HDMC_FRAME_STR = 4  /* short-term reference: predicted from the previous frame */
 } hdmc_frame_type;
+
+/* Returns the name of a frame type ("I", "P", "B", "LTR", "STR"), or "?". */
+const char* hdmc_frame_type_name(hdmc_frame_type type);
 
 /* Per-frame facts, reported by the encoder and by the decoder. */
 typedef struct hdmc_frame_info {
@@ -265,6 +271,9 @@ typedef struct hdmc_decoder_options {
     const uint32_t* lost_frames;
     size_t lost_frame_count;
 } hdmc_decoder_options;
+
+/* Returns the lower-case name of a structure ("ipp", "ibp", "ltr", "hmocc", "base"), or "?". */
+const char* hdmc_structure_name(hdmc_structure structure);
 
 /* Fills options with the defaults: no concealment, no frame marked lost. */
 void hdmc_decoder_options_default(hdmc_decoder_options* options);

@@ -328,6 +328,28 @@ extern "C" const char* hdmc_result_message(int result) {
     }
 }
 
+extern "C" const char* hdmc_structure_name(hdmc_structure s) {
+    switch (s) {
+    case HDMC_STRUCTURE_IPP: return "ipp";
+    case HDMC_STRUCTURE_IBP: return "ibp";
+    case HDMC_STRUCTURE_LTR: return "ltr";
+    case HDMC_STRUCTURE_HMOCC: return "hmocc";
+    case HDMC_STRUCTURE_BASE: return "base";
+    }
+    return "?";
+}
+
+extern "C" const char* hdmc_frame_type_name(hdmc_frame_type t) {
+    switch (t) {
+    case HDMC_FRAME_I: return "I";
+    case HDMC_FRAME_P: return "P";
+    case HDMC_FRAME_B: return "B";
+    case HDMC_FRAME_LTR: return "LTR";
+    case HDMC_FRAME_STR: return "STR";
+    }
+    return "?";
+}
+
 extern "C" void hdmc_encode_options_default(hdmc_encode_options* o) {
     assert(o);
     std::memset(o, 0, sizeof(*o));

@@ -255,7 +255,7 @@ void section_readout(AppState& state) {
     row("bits/vertex/frame", "%.3f",
         hdmc_bits_per_vertex_frame(st->bytes.size(), s->vertex_count, s->frame_count));
     row("ratio", "%.1f : 1", double(s->raw_bytes) / double(std::max<size_t>(st->bytes.size(), 1)));
-    row("stream", "%s, step %.3e", kStructureNames[std::min<unsigned>(st->info.structure, 4)],
+    row("stream", "%s, step %.3e", hdmc_structure_name(st->info.structure),
         st->info.step);
     ImGui::EndTable();
 }

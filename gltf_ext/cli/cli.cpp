@@ -372,28 +372,6 @@ hdmc_structure parse_structure(const std::string& name) {
     throw Error("unknown structure '" + name + "' (ipp, ibp, ltr, hmocc, base)", 2);
 }
 
-const char* structure_name(hdmc_structure s) {
-    switch (s) {
-    case HDMC_STRUCTURE_IPP: return "ipp";
-    case HDMC_STRUCTURE_IBP: return "ibp";
-    case HDMC_STRUCTURE_LTR: return "ltr";
-    case HDMC_STRUCTURE_HMOCC: return "hmocc";
-    case HDMC_STRUCTURE_BASE: return "base";
-    }
-    return "?";
-}
-
-const char* frame_type_name(hdmc_frame_type t) {
-    switch (t) {
-    case HDMC_FRAME_I: return "I";
-    case HDMC_FRAME_P: return "P";
-    case HDMC_FRAME_B: return "B";
-    case HDMC_FRAME_LTR: return "LTR";
-    case HDMC_FRAME_STR: return "STR";
-    }
-    return "?";
-}
-
 hdmc_encode_options encode_options_from(const Args& args, double default_step) {
     hdmc_encode_options o;
     hdmc_encode_options_default(&o);

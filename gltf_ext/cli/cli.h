@@ -103,8 +103,6 @@ size_t raw_bytes(const Sequence& s);
 // Option parsing shared by commands that encode.
 extern const std::vector<OptionSpec> kEncodeOptions;
 hdmc_encode_options encode_options_from(const Args& args, double default_step);
-const char* structure_name(hdmc_structure s);
-const char* frame_type_name(hdmc_frame_type t);
 hdmc_structure parse_structure(const std::string& name);
 
 // Decodes a whole stream (throws Error with the library's message).

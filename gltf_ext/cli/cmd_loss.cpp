@@ -266,7 +266,7 @@ int cmd_simulate_loss(int argc, char** argv) {
         json per_frame = json::array();
         for (uint32_t f = 0; f < F; ++f) {
             json j{{"index", f},
-                   {"type", frame_type_name(types[f])},
+                   {"type", hdmc_frame_type_name(types[f])},
                    {"lost", flost[f] / K},
                    {"rms_vs_clean", frc[f] / K},
                    {"rms_vs_original", num(fro[f] / K)}};
@@ -295,7 +295,7 @@ int cmd_simulate_loss(int argc, char** argv) {
               {"frames", F},
               {"vertices", V},
               {"bytes", stream.size()},
-              {"structure", structure_name(info.structure)},
+              {"structure", hdmc_structure_name(info.structure)},
               {"ltr_period", info.ltr_period},
               {"b_frames", info.b_frames},
               {"conceal", conceal_name},
@@ -315,7 +315,7 @@ int cmd_simulate_loss(int argc, char** argv) {
     }
     std::printf("%s: %u frames x %zu vertices, %s, %zu bytes; %s, conceal %s, burst %u, %u "
                 "trial(s) from seed %u\n",
-                in.c_str(), F, V, structure_name(info.structure), stream.size(),
+                in.c_str(), F, V, hdmc_structure_name(info.structure), stream.size(),
                 damage_name.c_str(), conceal_name.c_str(), burst, trials, seed);
     if (have_original) std::printf("  clean decode: RMS %.6g vs original\n", clean_rms_original);
     for (const json& run : runs) {

@@ -416,7 +416,7 @@ int cmd_bench(int argc, char** argv) {
 
     json j{{"frames", s.frame_count},
            {"vertices", s.vertex_count},
-           {"structure", structure_name(o.structure)},
+           {"structure", hdmc_structure_name(o.structure)},
            {"step", o.step},
            {"bytes", written},
            {"symbols_per_vertex_frame", double(symbols) / vf},
@@ -435,7 +435,7 @@ int cmd_bench(int argc, char** argv) {
     }
     std::printf("%zu frames x %zu vertices, %s, step %.6g: %zu bytes, %.2f binary symbols per "
                 "vertex-frame\n",
-                s.frame_count, s.vertex_count, structure_name(o.structure), o.step, written,
+                s.frame_count, s.vertex_count, hdmc_structure_name(o.structure), o.step, written,
                 double(symbols) / vf);
     std::printf("encode: %.3f s  %.2f M vertex-frames/s\n", encode_best, vf / encode_best / 1e6);
     std::printf("decode: %.3f s  %.2f M vertex-frames/s  %.1f M binary symbols/s\n", decode_best,

@@ -124,7 +124,7 @@ int cmd_encode(int argc, char** argv) {
                {"frames", s.frame_count},
                {"vertices", s.vertex_count},
                {"triangles", s.indices.size() / 3},
-               {"structure", structure_name(o.structure)},
+               {"structure", hdmc_structure_name(o.structure)},
                {"step", o.step},
                {"raw_bytes", raw},
                {"bytes", written},
@@ -137,7 +137,7 @@ int cmd_encode(int argc, char** argv) {
         std::printf("%s: %zu frames x %zu vertices, %s, step %.6g: %zu -> %zu bytes (%.1f:1), "
                     "%.3f bpvf, RMS %.6g, KG %.4f\n",
                     args.positional[1].c_str(), s.frame_count, s.vertex_count,
-                    structure_name(o.structure), o.step, raw, written, double(raw) / double(written),
+                    hdmc_structure_name(o.structure), o.step, raw, written, double(raw) / double(written),
                     bpvf, m.rms, m.kg);
     }
     return 0;
@@ -194,7 +194,7 @@ int cmd_info(int argc, char** argv) {
         for (uint32_t i = 0; i < fi.reference_count; ++i) refs.push_back(fi.references[i]);
         frames.push_back(json{{"index", f},
                               {"coding_order", fi.coding_order},
-                              {"type", frame_type_name(fi.type)},
+                              {"type", hdmc_frame_type_name(fi.type)},
                               {"refs", refs},
                               {"bytes", fi.payload_bytes}});
     }
@@ -206,7 +206,7 @@ int cmd_info(int argc, char** argv) {
            {"frames", info.frame_count},
            {"triangles", info.triangle_count},
            {"step", info.step},
-           {"structure", structure_name(info.structure)},
+           {"structure", hdmc_structure_name(info.structure)},
            {"b_frames", info.b_frames},
            {"ltr_period", info.ltr_period},
            {"predictor", info.predictor == HDMC_PREDICTOR_FIRST_ORDER ? "first" : "zero"},
@@ -223,7 +223,7 @@ int cmd_info(int argc, char** argv) {
         return 0;
     }
     std::printf("%s: HDMC v%u, %s, %u frames x %u vertices, %u triangles, step %.6g\n",
-                args.positional[0].c_str(), info.version, structure_name(info.structure),
+                args.positional[0].c_str(), info.version, hdmc_structure_name(info.structure),
                 info.frame_count, info.vertex_count, info.triangle_count, info.step);
     std::printf("  %zu bytes: header %zu, connectivity %zu, frames %zu (%.3f bpvf)\n",
                 info.total_bytes, info.header_bytes, info.connectivity_bytes,
