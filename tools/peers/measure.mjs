@@ -1,0 +1,478 @@
+#!/usr/bin/env node
+// Measures a peer codec's output, decoded by that peer's own decoder, against the original OBJ
+// frames, with vertex correspondence.
+//
+// usage:
+//   node measure.mjs ORIGINAL_DIR --glb PACKED.glb [--fps 30]   gltfpack output (meshopt + KHR_mesh_quantization)
+//   node measure.mjs ORIGINAL_DIR --frames DECODED_DIR            one decoded PLY/OBJ per frame (draco_decoder)
+//   node measure.mjs ORIGINAL_DIR --hdmc-frames DECODED_DIR       same, for cross-checking against `hdmc eval`
+// prints one JSON object: rms, psnr, bounding_box_diagonal, max_error, and the correspondence report.
+//
+// The glb is decoded by meshoptimizer's own MeshoptDecoder (npm package `meshoptimizer`, the
+// decoder three.js and Babylon use), then de-quantized as a glTF viewer would: accessor
+// component types with `normalized`, morph targets added with the animation's weights, and the
+// node's world transform applied (KHR_mesh_quantization moves the de-quantization scale and
+// offset into the node transform).
+//
+// Correspondence (both peers may reorder, merge, split or drop vertices): for every ORIGINAL
+// vertex i, the decoded vertices nearest to it in frame 0 are candidates (the nearest one plus
+// all within its distance + 2 x the median nearest distance, at most 16); the candidate with the
+// smallest squared error summed over all frames is taken. The error is then summed over every
+// original vertex and frame, so a vertex a peer dropped costs the distance to the nearest one it
+// kept. Reported: how many vertices had more than one candidate, how many of those resolved to a
+// vertex other than the frame-0 nearest, and the largest per-vertex RMS over frames relative to
+// the overall RMS ("outliers" > 8 x overall RMS), which flags a wrong match.
+// Per-frame decoders (Draco) give each frame its own vertex order; it depends on the
+// connectivity only, except that Draco merges vertices that coincide in that frame. So the frames
+// are grouped by decoded vertex count and faces, and each group gets its own correspondence as
+// above (a group of one frame is plain per-frame nearest matching); "vertex_order_groups" says
+// how many there were.
+import fs from 'node:fs';
+import path from 'node:path';
+import { MeshoptDecoder } from 'meshoptimizer/decoder';
+
+function naturalLess(a, b) {
+  return a.localeCompare(b, undefined, { numeric: true }) < 0;
+}
+
+function listFrames(dir, exts) {
+  return fs.readdirSync(dir).filter((f) => exts.includes(path.extname(f).toLowerCase()))
+    .sort((a, b) => (naturalLess(a, b) ? -1 : naturalLess(b, a) ? 1 : 0))
+    .map((f) => path.join(dir, f));
+}
+
+function parseObj(file) {
+  const text = fs.readFileSync(file, 'latin1');
+  const v = [], faces = [];
+  let pos = 0;
+  while (pos < text.length) {
+    let end = text.indexOf('\n', pos);
+    if (end < 0) end = text.length;
+    if (text.charCodeAt(pos) === 118 && text.charCodeAt(pos + 1) === 32) { // "v "
+      const p = text.slice(pos + 2, end).trim().split(/\s+/);
+      v.push(+p[0], +p[1], +p[2]);
+    } else if (text.charCodeAt(pos) === 102 && text.charCodeAt(pos + 1) === 32) { // "f "
+      const p = text.slice(pos + 2, end).trim().split(/\s+/).map((s) => parseInt(s, 10));
+      for (let k = 1; k + 1 < p.length; ++k) faces.push(p[0] - 1, p[k] - 1, p[k + 1] - 1);
+    }
+    pos = end + 1;
+  }
+  return { positions: Float64Array.from(v), faces };
+}
+
+// Binary little-endian or ASCII PLY with float/double x y z and a face list (draco_decoder's output).
+function parsePly(file) {
+  const buf = fs.readFileSync(file);
+  const headerEnd = buf.indexOf('end_header');
+  if (headerEnd < 0) throw new Error(`${file}: not a PLY file`);
+  let dataStart = buf.indexOf('\n', headerEnd) + 1;
+  const header = buf.slice(0, headerEnd).toString('latin1').split(/\r?\n/);
+  const elements = [];
+  let format = 'ascii';
+  for (const line of header) {
+    const p = line.trim().split(/\s+/);
+    if (p[0] === 'format') format = p[1];
+    else if (p[0] === 'element') elements.push({ name: p[1], count: +p[2], props: [] });
+    else if (p[0] === 'property') {
+      const e = elements[elements.length - 1];
+      if (p[1] === 'list') e.props.push({ list: true, countType: p[2], type: p[3], name: p[4] });
+      else e.props.push({ list: false, type: p[1], name: p[2] });
+    }
+  }
+  const sizes = { char: 1, uchar: 1, int8: 1, uint8: 1, short: 2, ushort: 2, int16: 2, uint16: 2,
+    int: 4, uint: 4, int32: 4, uint32: 4, float: 4, float32: 4, double: 8, float64: 8 };
+  const dv = new DataView(buf.buffer, buf.byteOffset, buf.byteLength);
+  let off = dataStart;
+  const read = (t) => {
+    let x;
+    switch (t) {
+      case 'char': case 'int8': x = dv.getInt8(off); break;
+      case 'uchar': case 'uint8': x = dv.getUint8(off); break;
+      case 'short': case 'int16': x = dv.getInt16(off, true); break;
+      case 'ushort': case 'uint16': x = dv.getUint16(off, true); break;
+      case 'int': case 'int32': x = dv.getInt32(off, true); break;
+      case 'uint': case 'uint32': x = dv.getUint32(off, true); break;
+      case 'float': case 'float32': x = dv.getFloat32(off, true); break;
+      case 'double': case 'float64': x = dv.getFloat64(off, true); break;
+      default: throw new Error(`${file}: PLY type ${t}`);
+    }
+    off += sizes[t];
+    return x;
+  };
+  let tokens = null, ti = 0;
+  if (format === 'ascii') tokens = buf.slice(dataStart).toString('latin1').trim().split(/\s+/).map(Number);
+  else if (format !== 'binary_little_endian') throw new Error(`${file}: PLY format ${format}`);
+  const next = (t) => (tokens ? tokens[ti++] : read(t));
+  let positions = null;
+  const faces = [];
+  for (const e of elements) {
+    if (e.name === 'vertex') positions = new Float64Array(e.count * 3);
+    const ix = e.props.findIndex((p) => p.name === 'x');
+    for (let i = 0; i < e.count; ++i) {
+      for (let k = 0; k < e.props.length; ++k) {
+        const p = e.props[k];
+        if (p.list) {
+          const n = next(p.countType), idx = [];
+          for (let j = 0; j < n; ++j) idx.push(next(p.type));
+          if (e.name === 'face') for (let j = 1; j + 1 < n; ++j) faces.push(idx[0], idx[j], idx[j + 1]);
+        } else {
+          const x = next(p.type);
+          if (e.name === 'vertex' && k >= ix && k < ix + 3) positions[i * 3 + k - ix] = x;
+        }
+      }
+    }
+  }
+  return { positions, faces };
+}
+
+function parseMeshFile(file) {
+  return path.extname(file).toLowerCase() === '.ply' ? parsePly(file) : parseObj(file);
+}
+
+// ---------------------------------------------------------------------------------------------
+// glb: container, meshopt decompression, accessors, transforms, animation.
+
+const COMPONENT = {
+  5120: [Int8Array, 1, (x) => Math.max(x / 127, -1)],
+  5121: [Uint8Array, 1, (x) => x / 255],
+  5122: [Int16Array, 2, (x) => Math.max(x / 32767, -1)],
+  5123: [Uint16Array, 2, (x) => x / 65535],
+  5125: [Uint32Array, 4, (x) => x / 4294967295],
+  5126: [Float32Array, 4, (x) => x],
+};
+const WIDTH = { SCALAR: 1, VEC2: 2, VEC3: 3, VEC4: 4, MAT4: 16 };
+
+function loadGlb(file) {
+  const buf = fs.readFileSync(file);
+  if (buf.readUInt32LE(0) !== 0x46546c67) throw new Error(`${file}: not a glb`);
+  let off = 12, json = null, bin = null;
+  while (off < buf.length) {
+    const len = buf.readUInt32LE(off), type = buf.readUInt32LE(off + 4);
+    const chunk = buf.subarray(off + 8, off + 8 + len);
+    if (type === 0x4e4f534a) json = JSON.parse(chunk.toString('utf8'));
+    else if (type === 0x004e4942) bin = chunk;
+    off += 8 + len;
+  }
+  return { gltf: json, bin };
+}
+
+function bufferData(doc, index) {
+  const b = doc.gltf.buffers[index];
+  if (b.uri === undefined) return doc.bin;
+  if (b.uri.startsWith('data:')) return Buffer.from(b.uri.split(',')[1], 'base64');
+  throw new Error('external buffers are not supported');
+}
+
+function bufferViewData(doc, index, cache) {
+  if (cache.has(index)) return cache.get(index);
+  const bv = doc.gltf.bufferViews[index];
+  const ext = bv.extensions && (bv.extensions.EXT_meshopt_compression || bv.extensions.KHR_meshopt_compression);
+  let data;
+  if (ext) {
+    const src = bufferData(doc, ext.buffer).subarray(ext.byteOffset || 0, (ext.byteOffset || 0) + ext.byteLength);
+    data = new Uint8Array(ext.count * ext.byteStride);
+    MeshoptDecoder.decodeGltfBuffer(data, ext.count, ext.byteStride, new Uint8Array(src), ext.mode, ext.filter || 'NONE');
+  } else {
+    const b = bufferData(doc, bv.buffer);
+    data = new Uint8Array(b.buffer, b.byteOffset + (bv.byteOffset || 0), bv.byteLength);
+  }
+  cache.set(index, data);
+  return data;
+}
+
+// Returns a Float64Array of count * width de-quantized values.
+// `inline` stands for an accessor description that is not in the document (sparse parts).
+function readAccessor(doc, index, cache, inline) {
+  const a = inline || doc.gltf.accessors[index];
+  const [Type, size, norm] = COMPONENT[a.componentType];
+  const width = WIDTH[a.type];
+  const out = new Float64Array(a.count * width);
+  const conv = a.normalized ? norm : (x) => x;
+  if (a.bufferView !== undefined) {
+    const data = bufferViewData(doc, a.bufferView, cache);
+    const bv = doc.gltf.bufferViews[a.bufferView];
+    const stride = bv.byteStride || size * width;
+    const dv = new DataView(data.buffer, data.byteOffset, data.byteLength);
+    const get = {
+      5120: (o) => dv.getInt8(o), 5121: (o) => dv.getUint8(o), 5122: (o) => dv.getInt16(o, true),
+      5123: (o) => dv.getUint16(o, true), 5125: (o) => dv.getUint32(o, true), 5126: (o) => dv.getFloat32(o, true),
+    }[a.componentType];
+    for (let i = 0; i < a.count; ++i)
+      for (let k = 0; k < width; ++k) out[i * width + k] = conv(get((a.byteOffset || 0) + i * stride + k * size));
+  }
+  if (a.sparse) {
+    const s = a.sparse;
+    const idx = readAccessor(doc, null, cache, {
+      bufferView: s.indices.bufferView, byteOffset: s.indices.byteOffset, componentType: s.indices.componentType,
+      count: s.count, type: 'SCALAR',
+    });
+    const val = readAccessor(doc, null, cache, {
+      bufferView: s.values.bufferView, byteOffset: s.values.byteOffset, componentType: a.componentType,
+      normalized: a.normalized, count: s.count, type: a.type,
+    });
+    for (let i = 0; i < s.count; ++i) for (let k = 0; k < width; ++k) out[idx[i] * width + k] = val[i * width + k];
+  }
+  return out;
+}
+function mat4Mul(a, b) {
+  const o = new Array(16).fill(0);
+  for (let c = 0; c < 4; ++c) for (let r = 0; r < 4; ++r) for (let k = 0; k < 4; ++k) o[c * 4 + r] += a[k * 4 + r] * b[c * 4 + k];
+  return o;
+}
+function nodeMatrix(n) {
+  if (n.matrix) return n.matrix.slice();
+  const [tx, ty, tz] = n.translation || [0, 0, 0];
+  const [x, y, z, w] = n.rotation || [0, 0, 0, 1];
+  const [sx, sy, sz] = n.scale || [1, 1, 1];
+  return [
+    (1 - 2 * (y * y + z * z)) * sx, 2 * (x * y + z * w) * sx, 2 * (x * z - y * w) * sx, 0,
+    2 * (x * y - z * w) * sy, (1 - 2 * (x * x + z * z)) * sy, 2 * (y * z + x * w) * sy, 0,
+    2 * (x * z + y * w) * sz, 2 * (y * z - x * w) * sz, (1 - 2 * (x * x + y * y)) * sz, 0,
+    tx, ty, tz, 1];
+}
+
+// Returns { frames: [Float64Array], faces, report } of the one mesh node, sampled at k / fps.
+function decodeGlb(file, frameCount, fps) {
+  const doc = loadGlb(file);
+  const g = doc.gltf;
+  const cache = new Map();
+  const meshNodes = [];
+  const walk = (i, parent) => {
+    const n = g.nodes[i];
+    const m = mat4Mul(parent, nodeMatrix(n));
+    if (n.mesh !== undefined) meshNodes.push({ node: i, matrix: m });
+    for (const c of n.children || []) walk(c, m);
+  };
+  const identity = [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1];
+  for (const r of g.scenes[g.scene || 0].nodes) walk(r, identity);
+  if (meshNodes.length !== 1) throw new Error(`${file}: expected one mesh node, found ${meshNodes.length}`);
+  const { node, matrix } = meshNodes[0];
+  const mesh = g.meshes[g.nodes[node].mesh];
+  if (mesh.primitives.length !== 1) throw new Error(`${file}: expected one primitive, found ${mesh.primitives.length}`);
+  const prim = mesh.primitives[0];
+  const base = readAccessor(doc, prim.attributes.POSITION, cache);
+  const V = base.length / 3;
+  const targets = (prim.targets || []).map((t) => readAccessor(doc, t.POSITION, cache));
+  const T = targets.length;
+  const faces = prim.indices !== undefined ? Array.from(readAccessor(doc, prim.indices, cache)) : [];
+  // The weights animation of that node, sampled at the original frame times.
+  let input = null, output = null, interpolation = 'LINEAR';
+  for (const an of g.animations || [])
+    for (const ch of an.channels)
+      if (ch.target.node === node && ch.target.path === 'weights') {
+        const s = an.samplers[ch.sampler];
+        input = readAccessor(doc, s.input, cache);
+        output = readAccessor(doc, s.output, cache);
+        interpolation = s.interpolation || 'LINEAR';
+      }
+  const weightsAt = (t) => {
+    const w = new Float64Array(T);
+    if (!input) { (mesh.weights || []).forEach((x, i) => (w[i] = x)); return w; }
+    const stride = interpolation === 'CUBICSPLINE' ? 3 * T : T, off = interpolation === 'CUBICSPLINE' ? T : 0;
+    let k = 0;
+    while (k + 1 < input.length && input[k + 1] <= t + 1e-6) ++k;
+    if (k + 1 >= input.length || interpolation === 'STEP' || Math.abs(input[k] - t) < 1e-6) {
+      for (let i = 0; i < T; ++i) w[i] = output[k * stride + off + i];
+    } else {
+      const u = (t - input[k]) / (input[k + 1] - input[k]);
+      for (let i = 0; i < T; ++i) w[i] = (1 - u) * output[k * stride + off + i] + u * output[(k + 1) * stride + off + i];
+    }
+    return w;
+  };
+  const frames = [];
+  for (let f = 0; f < frameCount; ++f) {
+    const w = weightsAt(f / fps);
+    const local = Float64Array.from(base);
+    for (let i = 0; i < T; ++i) {
+      if (w[i] === 0) continue;
+      const d = targets[i];
+      for (let j = 0; j < local.length; ++j) local[j] += w[i] * d[j];
+    }
+    const world = new Float64Array(V * 3);
+    for (let v = 0; v < V; ++v) {
+      const x = local[v * 3], y = local[v * 3 + 1], z = local[v * 3 + 2];
+      for (let r = 0; r < 3; ++r) world[v * 3 + r] = matrix[r] * x + matrix[4 + r] * y + matrix[8 + r] * z + matrix[12 + r];
+    }
+    frames.push(world);
+  }
+  const positionAccessor = g.accessors[prim.attributes.POSITION];
+  return {
+    frames, faces,
+    report: {
+      decoder: 'meshoptimizer MeshoptDecoder',
+      extensions: g.extensionsUsed || [],
+      decoded_vertices: V,
+      morph_targets: T,
+      animation_keys: input ? input.length : 0,
+      position_component_type: positionAccessor.componentType,
+      position_normalized: !!positionAccessor.normalized,
+    },
+  };
+}
+
+// ---------------------------------------------------------------------------------------------
+// Correspondence and error.
+
+// Uniform grid over one frame's points, about two points per cell.
+class Grid {
+  constructor(p) {
+    this.p = p;
+    const n = p.length / 3;
+    const lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
+    for (let i = 0; i < p.length; ++i) { lo[i % 3] = Math.min(lo[i % 3], p[i]); hi[i % 3] = Math.max(hi[i % 3], p[i]); }
+    const ext = [0, 1, 2].map((a) => Math.max(hi[a] - lo[a], 1e-12));
+    this.cell = Math.cbrt((ext[0] * ext[1] * ext[2]) / Math.max(1, n / 2));
+    this.cell = Math.max(this.cell, Math.max(...ext) / 256);
+    this.lo = lo;
+    this.map = new Map();
+    for (let i = 0; i < n; ++i) {
+      const k = this.key(...this.coords(p[i * 3], p[i * 3 + 1], p[i * 3 + 2]));
+      let a = this.map.get(k);
+      if (!a) this.map.set(k, (a = []));
+      a.push(i);
+    }
+  }
+  coords(x, y, z) {
+    return [Math.floor((x - this.lo[0]) / this.cell), Math.floor((y - this.lo[1]) / this.cell), Math.floor((z - this.lo[2]) / this.cell)];
+  }
+  key(x, y, z) { return ((x + 1024) * 4096 + (y + 1024)) * 4096 + (z + 1024); }
+  dist(i, x, y, z) { return Math.hypot(this.p[i * 3] - x, this.p[i * 3 + 1] - y, this.p[i * 3 + 2] - z); }
+  // Points within (nearest distance + slack) of (x, y, z), nearest first, at most limit.
+  near(x, y, z, slack, limit) {
+    const [cx, cy, cz] = this.coords(x, y, z);
+    const found = [];
+    let best = Infinity, complete = false;
+    for (let ring = 0; ring <= 3; ++ring) {
+      for (let dx = -ring; dx <= ring; ++dx) for (let dy = -ring; dy <= ring; ++dy) for (let dz = -ring; dz <= ring; ++dz) {
+        if (Math.max(Math.abs(dx), Math.abs(dy), Math.abs(dz)) !== ring) continue;
+        const a = this.map.get(this.key(cx + dx, cy + dy, cz + dz));
+        if (!a) continue;
+        for (const i of a) {
+          const d = this.dist(i, x, y, z);
+          found.push([i, d]);
+          if (d < best) best = d;
+        }
+      }
+      // Every point outside rings 0..ring is farther than ring * cell.
+      if (found.length && ring * this.cell >= best + slack) { complete = true; break; }
+    }
+    let all = found;
+    if (!complete) { // far from the grid's points (e.g. a dropped vertex): look at all of them
+      all = [];
+      for (let i = 0; i < this.p.length / 3; ++i) all.push([i, this.dist(i, x, y, z)]);
+    }
+    let d0 = Infinity;
+    for (const e of all) d0 = Math.min(d0, e[1]);
+    return all.filter((e) => e[1] <= d0 + slack).sort((a, b) => a[1] - b[1]).slice(0, limit);
+  }
+}
+
+function bbox(frames) {
+  const lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
+  for (const f of frames) for (let i = 0; i < f.length; ++i) { lo[i % 3] = Math.min(lo[i % 3], f[i]); hi[i % 3] = Math.max(hi[i % 3], f[i]); }
+  return { lo, hi, diag: Math.hypot(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]) };
+}
+
+function sq(a, i, b, j) {
+  const x = a[i * 3] - b[j * 3], y = a[i * 3 + 1] - b[j * 3 + 1], z = a[i * 3 + 2] - b[j * 3 + 2];
+  return x * x + y * y + z * z;
+}
+
+// One correspondence for all frames: original vertex i -> decoded vertex match[i].
+function matchSequence(orig, dec, diag) {
+  const V = orig[0].length / 3, Vd = dec[0].length / 3, F = orig.length;
+  const grid = new Grid(dec[0]);
+  // Median nearest distance in frame 0 sets the candidate slack.
+  const nearest = new Float64Array(V);
+  for (let i = 0; i < V; ++i) nearest[i] = grid.near(orig[0][i * 3], orig[0][i * 3 + 1], orig[0][i * 3 + 2], 0, 1)[0][1];
+  const sorted = Float64Array.from(nearest).sort();
+  const slack = 2 * sorted[Math.floor(V / 2)] + diag * 1e-9;
+  const match = new Int32Array(V);
+  const perVertex = new Float64Array(V);
+  let ambiguous = 0, changed = 0;
+  for (let i = 0; i < V; ++i) {
+    const cand = grid.near(orig[0][i * 3], orig[0][i * 3 + 1], orig[0][i * 3 + 2], slack, 16);
+    let best = -1, bestErr = Infinity;
+    for (const [j] of cand) {
+      let e = 0;
+      for (let f = 0; f < F && e < bestErr; ++f) e += sq(orig[f], i, dec[f], j);
+      if (e < bestErr) bestErr = e, best = j;
+    }
+    if (cand.length > 1) ++ambiguous;
+    if (best !== cand[0][0]) ++changed;
+    match[i] = best;
+    perVertex[i] = bestErr;
+  }
+  return { match, perVertex, ambiguous, changed, slack };
+}
+
+// groups: lists of frame indices that share one decoded vertex order (one for a glb; for
+// per-frame decoders, the frames whose decoded vertex count and faces are identical).
+function measure(orig, dec, groups) {
+  const F = orig.length, V = orig[0].length / 3;
+  const { diag } = bbox(orig);
+  let total = 0, maxErr = 0, ambiguous = 0, changed = 0, shared = 0;
+  const perVertex = new Float64Array(V);
+  for (const g of groups) {
+    const o = g.map((f) => orig[f]), d = g.map((f) => dec[f]);
+    const m = matchSequence(o, d, diag);
+    for (let k = 0; k < g.length; ++k)
+      for (let i = 0; i < V; ++i) maxErr = Math.max(maxErr, sq(o[k], i, d[k], m.match[i]));
+    for (let i = 0; i < V; ++i) total += m.perVertex[i], perVertex[i] += m.perVertex[i];
+    ambiguous = Math.max(ambiguous, m.ambiguous);
+    changed = Math.max(changed, m.changed);
+    shared = Math.max(shared, V - new Set(m.match).size);
+  }
+  const rms = Math.sqrt(total / (F * V));
+  let worst = 0, outliers = 0;
+  for (let i = 0; i < V; ++i) {
+    const r = Math.sqrt(perVertex[i] / F);
+    worst = Math.max(worst, r);
+    if (r > 8 * rms) ++outliers;
+  }
+  return {
+    rms, psnr: 20 * Math.log10(diag / rms), bounding_box_diagonal: diag, max_error: Math.sqrt(maxErr),
+    frames: F, vertices: V, decoded_vertices: [...new Set(dec.map((x) => x.length / 3))].sort((a, b) => a - b),
+    vertex_order_groups: groups.length,
+    ambiguous_in_frame0: ambiguous, resolved_away_from_frame0_nearest: changed,
+    original_vertices_sharing_a_decoded_vertex: shared,
+    worst_vertex_rms_over_rms: worst / rms, outlier_vertices: outliers,
+  };
+}
+
+// ---------------------------------------------------------------------------------------------
+
+async function main() {
+  const argv = process.argv.slice(2);
+  const origDir = argv[0];
+  const opt = (name) => { const i = argv.indexOf(name); return i >= 0 ? argv[i + 1] : undefined; };
+  const fps = +(opt('--fps') || 30);
+  const orig = listFrames(origDir, ['.obj']).map((f) => parseObj(f).positions);
+  if (!orig.length) throw new Error(`${origDir}: no OBJ frames`);
+  let dec, report = {}, groups;
+  if (opt('--glb')) {
+    await MeshoptDecoder.ready;
+    const r = decodeGlb(opt('--glb'), orig.length, fps);
+    dec = r.frames; report = r.report;
+    groups = [dec.map((_, f) => f)];
+    if (r.report.animation_keys !== orig.length) report.warning = `animation has ${r.report.animation_keys} keys for ${orig.length} frames (sampled at k/fps)`;
+  } else {
+    const dir = opt('--frames') || opt('--hdmc-frames');
+    const files = listFrames(dir, ['.ply', '.obj']);
+    if (files.length !== orig.length) throw new Error(`${dir}: ${files.length} decoded frames for ${orig.length} original frames`);
+    const meshes = files.map(parseMeshFile);
+    dec = meshes.map((m) => m.positions);
+    const bySignature = new Map();
+    meshes.forEach((m, f) => {
+      const key = `${m.positions.length}:${m.faces.join(',')}`;
+      if (!bySignature.has(key)) bySignature.set(key, []);
+      bySignature.get(key).push(f);
+    });
+    groups = [...bySignature.values()];
+    report = { decoder: 'per-frame files' };
+  }
+  const result = measure(orig, dec, groups);
+  process.stdout.write(JSON.stringify({ ...result, ...report }) + '\n');
+}
+
+main().catch((e) => { process.stderr.write(`measure.mjs: ${e.stack || e}\n`); process.exit(1); });
