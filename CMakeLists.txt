@@ -59,6 +59,7 @@ if(HDMC_BUILD_TESTS)
   # Every file hdmc writes must pass the Khronos glTF-Validator (tools/gltf-validator, npm ci).
   add_test(NAME gltf_roundtrip
            COMMAND ${PROJECT_SOURCE_DIR}/tests/gltf/roundtrip.sh $<TARGET_FILE:hdmc_tool>)
+  add_test(NAME cli COMMAND ${PROJECT_SOURCE_DIR}/tests/cli/cli_test.sh $<TARGET_FILE:hdmc_tool>)
   # The WASM decoder and three.js plugin in headless chromium, against this build's hdmc.
   add_test(NAME web_browser COMMAND ${PROJECT_SOURCE_DIR}/web/test/run.sh)
   set_tests_properties(web_browser PROPERTIES ENVIRONMENT "HDMC_CLI=$<TARGET_FILE:hdmc_tool>")

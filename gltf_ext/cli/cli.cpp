@@ -173,15 +173,13 @@ double now_seconds() {
 }
 
 Progress::Progress(const char* label, size_t total, bool quiet)
-    : label_(label), total_(total), quiet_(quiet || !isatty(2)) {
-    // Not a terminal (CI logs, pipes): one line at the start instead of redraws.
-    if (!quiet && !isatty(2)) std::fprintf(stderr, "%s: %zu items\n", label_, total_);
-}
+    : label_(label), total_(total), quiet_(quiet), tty_(isatty(2)), start_(now_seconds()) {}
 
 Progress::~Progress() { finish(); }
 
 void Progress::update(size_t done) {
-    if (quiet_) return;
+    done_ = done;
+    if (quiet_ || !tty_) return;
     double t = now_seconds();
     if (done < total_ && t - last_ < 0.1) return;
     last_ = t;
@@ -192,7 +190,12 @@ void Progress::update(size_t done) {
 void Progress::finish() {
     if (quiet_ || finished_) return;
     finished_ = true;
-    if (last_ >= 0) std::fprintf(stderr, "\n");
+    if (tty_) {
+        if (last_ >= 0) std::fprintf(stderr, "\n");
+    } else if (done_ == total_) {
+        // Logs and pipes get one line when the work is done instead of redraws.
+        std::fprintf(stderr, "%s %zu/%zu in %.2f s\n", label_, done_, total_, now_seconds() - start_);
+    }
 }
 
 int Progress::callback(void* self, size_t done, size_t) {

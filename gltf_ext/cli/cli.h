@@ -59,7 +59,8 @@ void print_usage(const CommandSpec& spec);
 void write_file_atomic(const std::string& path, const void* data, size_t size);
 std::vector<uint8_t> read_file(const std::string& path); // throws Error
 
-// Progress on stderr ("label 12/400"), redrawn at most every 100 ms; silent when quiet.
+// Progress on stderr ("label 12/400"), redrawn at most every 100 ms on a terminal, one line at
+// the end otherwise (never on failure, so an error stays the only line); silent when quiet.
 class Progress {
 public:
     Progress(const char* label, size_t total, bool quiet = false);
@@ -70,9 +71,9 @@ public:
 
 private:
     const char* label_;
-    size_t total_;
-    bool quiet_, finished_ = false;
-    double last_ = -1;
+    size_t total_, done_ = 0;
+    bool quiet_, tty_, finished_ = false;
+    double start_, last_ = -1;
 };
 
 double now_seconds();

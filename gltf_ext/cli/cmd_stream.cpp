@@ -93,9 +93,10 @@ int cmd_encode(int argc, char** argv) {
                      kEncodeOptions, 2, 2};
     Args args;
     if (!parse_args(spec, argc, argv, args)) return 0;
+    hdmc_encode_options o = encode_options_from(args, 1.0); // option errors before any reading
     Sequence s = read_obj_sequence(args.positional[0], args.json);
     double diagonal = bounding_box_diagonal(s);
-    hdmc_encode_options o = encode_options_from(args, diagonal > 0 ? diagonal / 1000 : 1e-3);
+    if (!args.has("step")) o.step = diagonal > 0 ? diagonal / 1000 : 1e-3;
 
     std::vector<uint8_t> stream(hdmc_encode_bound(s.vertex_count, s.frame_count, s.indices.size() / 3));
     std::vector<float> recon(s.positions.size());
