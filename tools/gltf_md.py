@@ -55,6 +55,8 @@ for name in assets + seqs:
                f"{e['bytes']} ({e['bits']}, {e['rms_over_diagonal']:.2e}) | "
                f"{q['bytes']} ({q['bits']}, {q['rms_over_diagonal']:.2e}) |")
 
+out.append("\nRate–distortion of the I frame (bytes against RMS, HDMC and both Draco methods):\n")
+out.append(" ".join(f"![{n}](results/iframe/{n}.svg)" for n in assets + seqs) + "\n")
 text = "\n".join(out) + "\n"
 begin, end = "<!-- gltf:begin -->", "<!-- gltf:end -->"
 doc = open(results).read()
