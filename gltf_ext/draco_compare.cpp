@@ -15,7 +15,8 @@ constexpr int kDracoSpeed = 3;
 
 double rms_error(const float* a, const float* b, size_t vertex_count) {
     double s = 0;
-    for (size_t i = 0; i < vertex_count * 3; ++i) s += (double(a[i]) - double(b[i])) * (double(a[i]) - double(b[i]));
+    for (size_t i = 0; i < vertex_count * 3; ++i)
+        s += (double(a[i]) - double(b[i])) * (double(a[i]) - double(b[i]));
     return std::sqrt(s / double(vertex_count));
 }
 
@@ -33,8 +34,8 @@ std::vector<IFrameResult> compare_iframe(const float* positions, size_t vertex_c
         hdmc_encode_options_default(&o);
         o.step = step;
         size_t written = 0;
-        hdmc_result r = hdmc_encode(stream.data(), stream.size(), &written, positions, vertex_count, 1,
-                                    indices, triangle_count, &o, recon.data(), nullptr);
+        hdmc_result r = hdmc_encode(stream.data(), stream.size(), &written, positions, vertex_count,
+                                    1, indices, triangle_count, &o, recon.data(), nullptr);
         if (r != HDMC_OK) throw Error(std::string("HDMC intra coding: ") + hdmc_result_message(r));
         IFrameResult res;
         res.codec = "hdmc";
@@ -51,8 +52,8 @@ std::vector<IFrameResult> compare_iframe(const float* positions, size_t vertex_c
             pos.bits = bits;
             detail::DracoEncoded enc;
             std::string error;
-            if (!detail::draco_encode({pos}, vertex_count, indices, triangle_count, edgebreaker != 0,
-                                      kDracoSpeed, true, false, enc, error))
+            if (!detail::draco_encode({pos}, vertex_count, indices, triangle_count,
+                                      edgebreaker != 0, kDracoSpeed, true, false, enc, error))
                 throw Error(error);
             // Error per input vertex through the decoded order (a vertex Draco split into
             // several points counts once per point).
@@ -60,14 +61,16 @@ std::vector<IFrameResult> compare_iframe(const float* positions, size_t vertex_c
             double s = 0;
             for (size_t p = 0; p < enc.point_to_vertex.size(); ++p)
                 for (int a = 0; a < 3; ++a) {
-                    double e = double(dp[p * 3 + size_t(a)]) - double(positions[enc.point_to_vertex[p] * 3 + size_t(a)]);
+                    double e = double(dp[p * 3 + size_t(a)]) -
+                               double(positions[enc.point_to_vertex[p] * 3 + size_t(a)]);
                     s += e * e;
                 }
             IFrameResult res;
             res.codec = edgebreaker ? "draco-edgebreaker" : "draco-sequential";
             res.bits = bits;
             res.bytes = enc.bytes.size();
-            res.rms = enc.point_to_vertex.empty() ? 0 : std::sqrt(s / double(enc.point_to_vertex.size()));
+            res.rms =
+                enc.point_to_vertex.empty() ? 0 : std::sqrt(s / double(enc.point_to_vertex.size()));
             out.push_back(res);
         }
     return out;

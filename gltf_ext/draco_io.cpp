@@ -76,15 +76,17 @@ bool encode_once(const std::vector<DracoAttribute>& attributes, size_t vertex_co
     draco::Encoder encoder;
     for (const DracoAttribute& a : attributes) {
         draco::GeometryAttribute ga;
-        ga.Init(semantic_type(a.name), nullptr, uint8_t(a.components), a.integer ? draco::DT_UINT16 : draco::DT_FLOAT32,
-                false, int64_t(a.components) * (a.integer ? 2 : 4), 0);
+        ga.Init(semantic_type(a.name), nullptr, uint8_t(a.components),
+                a.integer ? draco::DT_UINT16 : draco::DT_FLOAT32, false,
+                int64_t(a.components) * (a.integer ? 2 : 4), 0);
         int id = mesh.AddAttribute(ga, true, uint32_t(vertex_count));
         draco::PointAttribute* pa = mesh.attribute(id);
         std::vector<uint16_t> u(size_t(a.components));
         for (size_t v = 0; v < vertex_count; ++v) {
             const float* src = &a.values[v * size_t(a.components)];
             if (a.integer) {
-                for (int c = 0; c < a.components; ++c) u[size_t(c)] = uint16_t(src[c]);
+                for (int c = 0; c < a.components; ++c)
+                    u[size_t(c)] = uint16_t(src[c]);
                 pa->SetAttributeValue(draco::AttributeValueIndex(uint32_t(v)), u.data());
             } else {
                 pa->SetAttributeValue(draco::AttributeValueIndex(uint32_t(v)), src);
@@ -98,7 +100,8 @@ bool encode_once(const std::vector<DracoAttribute>& attributes, size_t vertex_co
         ga.Init(draco::GeometryAttribute::GENERIC, nullptr, 1, draco::DT_UINT32, false, 4, 0);
         int id = mesh.AddAttribute(ga, true, uint32_t(vertex_count));
         draco::PointAttribute* pa = mesh.attribute(id);
-        for (uint32_t v = 0; v < vertex_count; ++v) pa->SetAttributeValue(draco::AttributeValueIndex(v), &v);
+        for (uint32_t v = 0; v < vertex_count; ++v)
+            pa->SetAttributeValue(draco::AttributeValueIndex(v), &v);
     }
     encoder.SetSpeedOptions(speed, speed);
     encoder.SetEncodingMethod(edgebreaker ? draco::MESH_EDGEBREAKER_ENCODING
@@ -165,11 +168,13 @@ bool draco_encode(const std::vector<DracoAttribute>& attributes, size_t vertex_c
         std::map<std::vector<float>, std::vector<uint32_t>> by_position;
         const std::vector<float>& pp = probed.attributes[pos_id];
         for (uint32_t p = uint32_t(probed.point_count); p-- > 0;)
-            by_position[std::vector<float>(pp.begin() + long(p) * 3, pp.begin() + long(p) * 3 + 3)].push_back(p);
+            by_position[std::vector<float>(pp.begin() + long(p) * 3, pp.begin() + long(p) * 3 + 3)]
+                .push_back(p);
         const std::vector<float>& op = out.decoded.attributes[pos_id];
         std::vector<float> remapped(probed.point_count);
         for (size_t p = 0; p < out.decoded.point_count; ++p) {
-            auto it = by_position.find(std::vector<float>(op.begin() + long(p) * 3, op.begin() + long(p) * 3 + 3));
+            auto it = by_position.find(
+                std::vector<float>(op.begin() + long(p) * 3, op.begin() + long(p) * 3 + 3));
             if (it == by_position.end() || it->second.empty()) {
                 error = "cannot determine the vertex order of the Draco decoder for this mesh";
                 return false;

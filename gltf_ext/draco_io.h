@@ -12,26 +12,26 @@ namespace hdmc::gltf::detail {
 
 struct DracoMesh {
     size_t point_count = 0;
-    std::vector<uint32_t> indices;               // triangle list over points
+    std::vector<uint32_t> indices;                // triangle list over points
     std::map<int, std::vector<float>> attributes; // unique id -> point_count * components
-    std::map<int, int> components;               // unique id -> components
+    std::map<int, int> components;                // unique id -> components
 };
 
 // Decodes a Draco mesh. Returns false and sets error on bad data.
 bool draco_decode(const uint8_t* data, size_t size, DracoMesh& mesh, std::string& error);
 
 struct DracoAttribute {
-    std::string name;        // glTF semantic (POSITION, NORMAL, TEXCOORD_0, ...)
+    std::string name; // glTF semantic (POSITION, NORMAL, TEXCOORD_0, ...)
     int components = 3;
-    bool integer = false;    // JOINTS_n: stored as uint16, not quantised
-    int bits = 0;            // quantisation bits (0: none)
+    bool integer = false;      // JOINTS_n: stored as uint16, not quantised
+    int bits = 0;              // quantisation bits (0: none)
     std::vector<float> values; // vertex_count * components
 };
 
 struct DracoEncoded {
-    std::vector<uint8_t> bytes;       // the Draco stream of the file (no helper attribute)
-    std::map<std::string, int> ids;   // glTF semantic -> Draco unique id
-    DracoMesh decoded;                // what a decoder produces from bytes
+    std::vector<uint8_t> bytes;            // the Draco stream of the file (no helper attribute)
+    std::map<std::string, int> ids;        // glTF semantic -> Draco unique id
+    DracoMesh decoded;                     // what a decoder produces from bytes
     std::vector<uint32_t> point_to_vertex; // decoded point -> input vertex
 };
 

@@ -27,7 +27,9 @@ namespace hdmc::gltf {
 
 const char* const kExtensionName = "EXT_hdmc_morph_compression";
 
-EncodeOptions::EncodeOptions() { hdmc_encode_options_default(&codec); }
+EncodeOptions::EncodeOptions() {
+    hdmc_encode_options_default(&codec);
+}
 
 namespace {
 
@@ -71,7 +73,8 @@ uint32_t le32(const uint8_t* p) {
     return uint32_t(p[0]) | uint32_t(p[1]) << 8 | uint32_t(p[2]) << 16 | uint32_t(p[3]) << 24;
 }
 void put32(std::vector<uint8_t>& v, uint32_t x) {
-    for (int i = 0; i < 4; ++i) v.push_back(uint8_t(x >> (8 * i)));
+    for (int i = 0; i < 4; ++i)
+        v.push_back(uint8_t(x >> (8 * i)));
 }
 
 std::string base_dir_of(const std::string& path) {
@@ -80,7 +83,8 @@ std::string base_dir_of(const std::string& path) {
 }
 
 std::vector<uint8_t> make_glb(std::string json_text, const std::vector<uint8_t>* bin) {
-    while (json_text.size() % 4) json_text.push_back(' ');
+    while (json_text.size() % 4)
+        json_text.push_back(' ');
     size_t padded = bin ? (bin->size() + 3) & ~size_t(3) : 0;
     std::vector<uint8_t> out;
     out.insert(out.end(), {'g', 'l', 'T', 'F'});
@@ -107,7 +111,8 @@ Doc load_doc(const std::string& path) {
     d.file = path;
     std::ifstream in(path, std::ios::binary);
     if (!in) d.fail("cannot open");
-    std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)),
+                               std::istreambuf_iterator<char>());
     d.in_bytes = bytes.size();
 
     bool glb = bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0;
@@ -116,15 +121,20 @@ Doc load_doc(const std::string& path) {
     bool has_bin = false;
     if (glb) {
         if (bytes.size() < 20) d.fail("GLB header truncated");
-        if (le32(&bytes[4]) != 2) d.fail("GLB version " + std::to_string(le32(&bytes[4])) + " (only 2 is glTF 2.0)");
+        if (le32(&bytes[4]) != 2)
+            d.fail("GLB version " + std::to_string(le32(&bytes[4])) + " (only 2 is glTF 2.0)");
         size_t length = le32(&bytes[8]);
-        if (length > bytes.size()) d.fail("GLB truncated: header says " + std::to_string(length) + " bytes, file has " + std::to_string(bytes.size()));
+        if (length > bytes.size())
+            d.fail("GLB truncated: header says " + std::to_string(length) + " bytes, file has " +
+                   std::to_string(bytes.size()));
         size_t pos = 12;
         bool first = true;
         while (pos + 8 <= length) {
             size_t chunk = le32(&bytes[pos]);
             uint32_t type = le32(&bytes[pos + 4]);
-            if (chunk > length - pos - 8) d.fail("GLB chunk at byte " + std::to_string(pos) + " runs past the end of the file");
+            if (chunk > length - pos - 8)
+                d.fail("GLB chunk at byte " + std::to_string(pos) +
+                       " runs past the end of the file");
             const char* data = reinterpret_cast<const char*>(&bytes[pos + 8]);
             if (first && type != 0x4E4F534A) d.fail("GLB: first chunk is not JSON");
             if (type == 0x4E4F534A && first) json_text.assign(data, chunk);
@@ -157,13 +167,16 @@ Doc load_doc(const std::string& path) {
     if (j.contains("meshes") && j["meshes"].is_array()) {
         for (size_t m = 0; m < j["meshes"].size(); ++m) {
             nlohmann::json& mesh = j["meshes"][m];
-            if (!mesh.is_object() || !mesh.contains("primitives") || !mesh["primitives"].is_array()) continue;
+            if (!mesh.is_object() || !mesh.contains("primitives") || !mesh["primitives"].is_array())
+                continue;
             for (size_t p = 0; p < mesh["primitives"].size(); ++p) {
                 nlohmann::json& prim = mesh["primitives"][p];
-                if (!prim.is_object() || !prim.contains("extensions") || !prim["extensions"].is_object() ||
+                if (!prim.is_object() || !prim.contains("extensions") ||
+                    !prim["extensions"].is_object() ||
                     !prim["extensions"].contains(kDracoExtension) || !prim.contains("indices"))
                     continue;
-                if (!prim["indices"].is_number_integer()) d.fail(prim_name(m, p) + ".indices: not an integer");
+                if (!prim["indices"].is_number_integer())
+                    d.fail(prim_name(m, p) + ".indices: not an integer");
                 draco_indices[{m, p}] = prim["indices"].get<int>();
                 prim.erase("indices");
             }
@@ -184,12 +197,14 @@ Doc load_doc(const std::string& path) {
                                         unsigned(patched.size()), base_dir_of(path));
     }
     if (!ok) {
-        while (!err.empty() && (err.back() == '\n' || err.back() == ' ')) err.pop_back();
+        while (!err.empty() && (err.back() == '\n' || err.back() == ' '))
+            err.pop_back();
         std::replace(err.begin(), err.end(), '\n', ';');
         d.fail(err.empty() ? std::string("tinygltf could not load the file") : err);
     }
     for (const auto& kv : draco_indices) {
-        if (kv.first.first < d.model.meshes.size() && kv.first.second < d.model.meshes[kv.first.first].primitives.size())
+        if (kv.first.first < d.model.meshes.size() &&
+            kv.first.second < d.model.meshes[kv.first.first].primitives.size())
             d.model.meshes[kv.first.first].primitives[kv.first.second].indices = kv.second;
     }
     // A JSON-level check tinygltf does not make: every buffer holds byteLength bytes.
@@ -197,7 +212,8 @@ Doc load_doc(const std::string& path) {
         int64_t declared = j["buffers"][b].value("byteLength", int64_t(-1));
         if (declared >= 0 && d.model.buffers[b].data.size() < size_t(declared))
             d.fail("buffers[" + std::to_string(b) + "]: byteLength " + std::to_string(declared) +
-                   " but only " + std::to_string(d.model.buffers[b].data.size()) + " bytes are present");
+                   " but only " + std::to_string(d.model.buffers[b].data.size()) +
+                   " bytes are present");
     }
     d.original = std::move(j);
     return d;
@@ -209,24 +225,34 @@ Doc load_doc(const std::string& path) {
 size_t component_size(int ct) {
     switch (ct) {
     case TINYGLTF_COMPONENT_TYPE_BYTE:
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return 1;
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+        return 1;
     case TINYGLTF_COMPONENT_TYPE_SHORT:
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return 2;
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT:
+        return 2;
     case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
-    case TINYGLTF_COMPONENT_TYPE_FLOAT: return 4;
+    case TINYGLTF_COMPONENT_TYPE_FLOAT:
+        return 4;
     }
     return 0;
 }
 
 int type_components(int type) {
     switch (type) {
-    case TINYGLTF_TYPE_SCALAR: return 1;
-    case TINYGLTF_TYPE_VEC2: return 2;
-    case TINYGLTF_TYPE_VEC3: return 3;
-    case TINYGLTF_TYPE_VEC4: return 4;
-    case TINYGLTF_TYPE_MAT2: return 4;
-    case TINYGLTF_TYPE_MAT3: return 9;
-    case TINYGLTF_TYPE_MAT4: return 16;
+    case TINYGLTF_TYPE_SCALAR:
+        return 1;
+    case TINYGLTF_TYPE_VEC2:
+        return 2;
+    case TINYGLTF_TYPE_VEC3:
+        return 3;
+    case TINYGLTF_TYPE_VEC4:
+        return 4;
+    case TINYGLTF_TYPE_MAT2:
+        return 4;
+    case TINYGLTF_TYPE_MAT3:
+        return 9;
+    case TINYGLTF_TYPE_MAT4:
+        return 16;
     }
     return 0;
 }
@@ -238,7 +264,8 @@ double read_component(const uint8_t* p, int ct, bool normalized) {
         std::memcpy(&v, p, 1);
         return normalized ? std::max(v / 127.0, -1.0) : v;
     }
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return normalized ? p[0] / 255.0 : p[0];
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+        return normalized ? p[0] / 255.0 : p[0];
     case TINYGLTF_COMPONENT_TYPE_SHORT: {
         int16_t v;
         std::memcpy(&v, p, 2);
@@ -293,16 +320,19 @@ void read_elements(const Doc& d, int view, size_t offset, size_t count, int comp
     size_t elem = component_size(ct) * size_t(components);
     size_t stride = tight ? elem : size_t(d.model.bufferViews[size_t(view)].byteStride);
     if (stride == 0) stride = elem;
-    if (stride < elem) d.fail(where + ": byteStride " + std::to_string(stride) + " is smaller than an element (" + std::to_string(elem) + " bytes)");
+    if (stride < elem)
+        d.fail(where + ": byteStride " + std::to_string(stride) + " is smaller than an element (" +
+               std::to_string(elem) + " bytes)");
     if (count == 0) return;
     if (offset > length || (count - 1) > (length - offset) / stride ||
         (count - 1) * stride + elem > length - offset)
-        d.fail(where + ": " + std::to_string(count) + " elements from byte " + std::to_string(offset) +
-               " do not fit in bufferViews[" + std::to_string(view) + "] (" + std::to_string(length) + " bytes)");
+        d.fail(where + ": " + std::to_string(count) + " elements from byte " +
+               std::to_string(offset) + " do not fit in bufferViews[" + std::to_string(view) +
+               "] (" + std::to_string(length) + " bytes)");
     for (size_t i = 0; i < count; ++i)
         for (int c = 0; c < components; ++c)
-            out[i * size_t(components) + size_t(c)] =
-                read_component(bytes + offset + i * stride + size_t(c) * component_size(ct), ct, normalized);
+            out[i * size_t(components) + size_t(c)] = read_component(
+                bytes + offset + i * stride + size_t(c) * component_size(ct), ct, normalized);
 }
 
 const tinygltf::Accessor& accessor_at(const Doc& d, int index, const std::string& where) {
@@ -312,35 +342,46 @@ const tinygltf::Accessor& accessor_at(const Doc& d, int index, const std::string
 }
 
 // Reads an accessor (bufferView, zeros without one, sparse substitution) as doubles.
-std::vector<double> read_accessor(const Doc& d, int index, const std::string& where, int want_type) {
+std::vector<double> read_accessor(const Doc& d, int index, const std::string& where,
+                                  int want_type) {
     const tinygltf::Accessor& a = accessor_at(d, index, where);
     std::string aw = where + " (accessors[" + std::to_string(index) + "])";
     int n = type_components(a.type);
     if (n == 0 || component_size(a.componentType) == 0)
         d.fail(aw + ": unknown type or componentType");
     if (want_type >= 0 && a.type != want_type)
-        d.fail(aw + ": has " + std::to_string(n) + " components, expected " + std::to_string(type_components(want_type)));
-    if (a.count > (size_t(1) << 28)) d.fail(aw + ": count " + std::to_string(a.count) + " is too large");
+        d.fail(aw + ": has " + std::to_string(n) + " components, expected " +
+               std::to_string(type_components(want_type)));
+    if (a.count > (size_t(1) << 28))
+        d.fail(aw + ": count " + std::to_string(a.count) + " is too large");
     std::vector<double> out(a.count * size_t(n), 0.0);
     if (a.bufferView >= 0)
         read_elements(d, a.bufferView, a.byteOffset, a.count, n, a.componentType, a.normalized,
                       false, aw, out.data());
     if (a.sparse.isSparse) {
         size_t sc = size_t(std::max(a.sparse.count, 0));
-        if (a.sparse.count < 1 || sc > a.count) d.fail(aw + ".sparse: count " + std::to_string(a.sparse.count) + " not in [1, " + std::to_string(a.count) + "]");
+        if (a.sparse.count < 1 || sc > a.count)
+            d.fail(aw + ".sparse: count " + std::to_string(a.sparse.count) + " not in [1, " +
+                   std::to_string(a.count) + "]");
         int ict = a.sparse.indices.componentType;
-        if (ict != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE && ict != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
+        if (ict != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE &&
+            ict != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
             ict != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
-            d.fail(aw + ".sparse.indices: componentType " + std::to_string(ict) + " is not an unsigned integer type");
+            d.fail(aw + ".sparse.indices: componentType " + std::to_string(ict) +
+                   " is not an unsigned integer type");
         std::vector<double> idx(sc), val(sc * size_t(n));
-        read_elements(d, a.sparse.indices.bufferView, size_t(std::max(a.sparse.indices.byteOffset, 0)), sc, 1, ict,
-                      false, true, aw + ".sparse.indices", idx.data());
-        read_elements(d, a.sparse.values.bufferView, size_t(std::max(a.sparse.values.byteOffset, 0)), sc, n,
-                      a.componentType, a.normalized, true, aw + ".sparse.values", val.data());
+        read_elements(d, a.sparse.indices.bufferView,
+                      size_t(std::max(a.sparse.indices.byteOffset, 0)), sc, 1, ict, false, true,
+                      aw + ".sparse.indices", idx.data());
+        read_elements(d, a.sparse.values.bufferView,
+                      size_t(std::max(a.sparse.values.byteOffset, 0)), sc, n, a.componentType,
+                      a.normalized, true, aw + ".sparse.values", val.data());
         for (size_t i = 0; i < sc; ++i) {
             if (idx[i] >= double(a.count))
-                d.fail(aw + ".sparse.indices[" + std::to_string(i) + "]: " + std::to_string(size_t(idx[i])) + " >= count " + std::to_string(a.count));
-            for (int c = 0; c < n; ++c) out[size_t(idx[i]) * size_t(n) + size_t(c)] = val[i * size_t(n) + size_t(c)];
+                d.fail(aw + ".sparse.indices[" + std::to_string(i) + "]: " +
+                       std::to_string(size_t(idx[i])) + " >= count " + std::to_string(a.count));
+            for (int c = 0; c < n; ++c)
+                out[size_t(idx[i]) * size_t(n) + size_t(c)] = val[i * size_t(n) + size_t(c)];
         }
     }
     for (double v : out)
@@ -348,11 +389,14 @@ std::vector<double> read_accessor(const Doc& d, int index, const std::string& wh
     return out;
 }
 
-std::vector<float> to_float(const std::vector<double>& v) { return std::vector<float>(v.begin(), v.end()); }
+std::vector<float> to_float(const std::vector<double>& v) {
+    return std::vector<float>(v.begin(), v.end());
+}
 
 // Encodes floats in an accessor's componentType (KHR_mesh_quantization rules: round to
 // nearest, clamp; normalized types scale first). Returns the stored values for min/max.
-std::vector<uint8_t> pack_components(const std::vector<float>& v, int ct, bool normalized, std::vector<double>& stored) {
+std::vector<uint8_t> pack_components(const std::vector<float>& v, int ct, bool normalized,
+                                     std::vector<double>& stored) {
     size_t cs = component_size(ct);
     std::vector<uint8_t> out(v.size() * cs);
     stored.resize(v.size());
@@ -364,12 +408,35 @@ std::vector<uint8_t> pack_components(const std::vector<float>& v, int ct, bool n
             return x;
         };
         switch (ct) {
-        case TINYGLTF_COMPONENT_TYPE_BYTE: { int8_t x = int8_t(integer(normalized ? 127 : 1, -128, 127)); std::memcpy(p, &x, 1); break; }
-        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: { uint8_t x = uint8_t(integer(normalized ? 255 : 1, 0, 255)); std::memcpy(p, &x, 1); break; }
-        case TINYGLTF_COMPONENT_TYPE_SHORT: { int16_t x = int16_t(integer(normalized ? 32767 : 1, -32768, 32767)); std::memcpy(p, &x, 2); break; }
-        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: { uint16_t x = uint16_t(integer(normalized ? 65535 : 1, 0, 65535)); std::memcpy(p, &x, 2); break; }
-        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: { uint32_t x = uint32_t(integer(1, 0, 4294967295.0)); std::memcpy(p, &x, 4); break; }
-        default: std::memcpy(p, &v[i], 4); stored[i] = v[i]; break;
+        case TINYGLTF_COMPONENT_TYPE_BYTE: {
+            int8_t x = int8_t(integer(normalized ? 127 : 1, -128, 127));
+            std::memcpy(p, &x, 1);
+            break;
+        }
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: {
+            uint8_t x = uint8_t(integer(normalized ? 255 : 1, 0, 255));
+            std::memcpy(p, &x, 1);
+            break;
+        }
+        case TINYGLTF_COMPONENT_TYPE_SHORT: {
+            int16_t x = int16_t(integer(normalized ? 32767 : 1, -32768, 32767));
+            std::memcpy(p, &x, 2);
+            break;
+        }
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
+            uint16_t x = uint16_t(integer(normalized ? 65535 : 1, 0, 65535));
+            std::memcpy(p, &x, 2);
+            break;
+        }
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: {
+            uint32_t x = uint32_t(integer(1, 0, 4294967295.0));
+            std::memcpy(p, &x, 4);
+            break;
+        }
+        default:
+            std::memcpy(p, &v[i], 4);
+            stored[i] = v[i];
+            break;
         }
     }
     return out;
@@ -425,12 +492,14 @@ DracoExt parse_draco_ext(const Doc& d, const tinygltf::Value& v, const std::stri
     std::string w = where + ".extensions." + kDracoExtension;
     DracoExt e;
     if (!v.IsObject()) d.fail(w + ": not an object");
-    if (!v.Has("bufferView") || !v.Get("bufferView").IsNumber()) d.fail(w + ".bufferView: missing or not a number");
+    if (!v.Has("bufferView") || !v.Get("bufferView").IsNumber())
+        d.fail(w + ".bufferView: missing or not a number");
     double bv = v.Get("bufferView").GetNumberAsDouble();
     if (bv != std::floor(bv) || bv < 0 || bv >= double(d.model.bufferViews.size()))
         d.fail(w + ".bufferView: " + std::to_string(bv) + " out of range");
     e.buffer_view = int(bv);
-    if (!v.Has("attributes") || !v.Get("attributes").IsObject()) d.fail(w + ".attributes: missing or not an object");
+    if (!v.Has("attributes") || !v.Get("attributes").IsObject())
+        d.fail(w + ".attributes: missing or not an object");
     const tinygltf::Value& attrs = v.Get("attributes");
     for (const std::string& k : attrs.Keys()) {
         if (!attrs.Get(k).IsNumber()) d.fail(w + ".attributes." + k + ": not a number");
@@ -446,7 +515,7 @@ struct Prim {
     size_t mesh = 0, prim = 0;
     std::string where;
     size_t V = 0, T = 0;
-    std::vector<float> base;     // V * 3
+    std::vector<float> base; // V * 3
     std::vector<uint32_t> indices;
     std::vector<int> target_position; // accessor per target, -1 when the target has no POSITION
     bool draco = false, hdmc = false;
@@ -472,39 +541,53 @@ Prim read_prim(const Doc& d, size_t m, size_t p) {
         d.fail(r.where + ": mode " + std::to_string(pr.mode) +
                " with morph targets: only triangle lists (mode 4) can be compressed");
     auto pos = pr.attributes.find("POSITION");
-    if (pos == pr.attributes.end()) d.fail(r.where + ": has morph targets but no POSITION attribute");
+    if (pos == pr.attributes.end())
+        d.fail(r.where + ": has morph targets but no POSITION attribute");
     const tinygltf::Accessor& pa = accessor_at(d, pos->second, r.where + ".attributes.POSITION");
     r.V = pa.count;
-    if (r.V == 0 || r.V > HDMC_MAX_VERTICES) d.fail(r.where + ".attributes.POSITION: " + std::to_string(r.V) + " vertices (1 .. 2^24 supported)");
+    if (r.V == 0 || r.V > HDMC_MAX_VERTICES)
+        d.fail(r.where + ".attributes.POSITION: " + std::to_string(r.V) +
+               " vertices (1 .. 2^24 supported)");
 
     auto ext = pr.extensions.find(kDracoExtension);
     if (ext != pr.extensions.end()) {
         r.draco = true;
         r.draco_ext = parse_draco_ext(d, ext->second, r.where);
         size_t length = 0;
-        const uint8_t* bytes = view_bytes(d, r.draco_ext.buffer_view, r.where + ".extensions." + kDracoExtension, &length);
+        const uint8_t* bytes = view_bytes(d, r.draco_ext.buffer_view,
+                                          r.where + ".extensions." + kDracoExtension, &length);
         detail::DracoMesh dm;
         std::string error;
-        if (!detail::draco_decode(bytes, length, dm, error)) d.fail(r.where + ".extensions." + kDracoExtension + ": " + error);
+        if (!detail::draco_decode(bytes, length, dm, error))
+            d.fail(r.where + ".extensions." + kDracoExtension + ": " + error);
         if (dm.point_count != r.V)
-            d.fail(r.where + ": the Draco mesh has " + std::to_string(dm.point_count) + " points, POSITION accessor says " + std::to_string(r.V));
+            d.fail(r.where + ": the Draco mesh has " + std::to_string(dm.point_count) +
+                   " points, POSITION accessor says " + std::to_string(r.V));
         auto id = r.draco_ext.attributes.find("POSITION");
-        if (id == r.draco_ext.attributes.end() || !dm.attributes.count(id->second) || dm.components[id->second] != 3)
-            d.fail(r.where + ".extensions." + kDracoExtension + ": no 3-component POSITION attribute");
+        if (id == r.draco_ext.attributes.end() || !dm.attributes.count(id->second) ||
+            dm.components[id->second] != 3)
+            d.fail(r.where + ".extensions." + kDracoExtension +
+                   ": no 3-component POSITION attribute");
         r.base = dm.attributes[id->second];
         r.indices = dm.indices;
     } else {
         if (pa.type != TINYGLTF_TYPE_VEC3) d.fail(r.where + ".attributes.POSITION: not VEC3");
-        r.base = to_float(read_accessor(d, pos->second, r.where + ".attributes.POSITION", TINYGLTF_TYPE_VEC3));
+        r.base = to_float(
+            read_accessor(d, pos->second, r.where + ".attributes.POSITION", TINYGLTF_TYPE_VEC3));
         if (pr.indices >= 0) {
             const tinygltf::Accessor& ia = accessor_at(d, pr.indices, r.where + ".indices");
-            if (ia.type != TINYGLTF_TYPE_SCALAR || (ia.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE &&
-                ia.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT && ia.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT))
+            if (ia.type != TINYGLTF_TYPE_SCALAR ||
+                (ia.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE &&
+                 ia.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
+                 ia.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT))
                 d.fail(r.where + ".indices: not a SCALAR of unsigned integers");
-            std::vector<double> idx = read_accessor(d, pr.indices, r.where + ".indices", TINYGLTF_TYPE_SCALAR);
+            std::vector<double> idx =
+                read_accessor(d, pr.indices, r.where + ".indices", TINYGLTF_TYPE_SCALAR);
             r.indices.resize(idx.size());
             for (size_t i = 0; i < idx.size(); ++i) {
-                if (idx[i] >= double(r.V)) d.fail(r.where + ".indices: index " + std::to_string(size_t(idx[i])) + " at " + std::to_string(i) + " >= vertex count " + std::to_string(r.V));
+                if (idx[i] >= double(r.V))
+                    d.fail(r.where + ".indices: index " + std::to_string(size_t(idx[i])) + " at " +
+                           std::to_string(i) + " >= vertex count " + std::to_string(r.V));
                 r.indices[i] = uint32_t(idx[i]);
             }
         } else {
@@ -512,7 +595,9 @@ Prim read_prim(const Doc& d, size_t m, size_t p) {
             std::iota(r.indices.begin(), r.indices.end(), 0u);
         }
     }
-    if (r.indices.size() % 3) d.fail(r.where + ": " + std::to_string(r.indices.size()) + " indices is not a whole number of triangles");
+    if (r.indices.size() % 3)
+        d.fail(r.where + ": " + std::to_string(r.indices.size()) +
+               " indices is not a whole number of triangles");
 
     for (size_t t = 0; t < r.T; ++t) {
         auto tp = pr.targets[t].find("POSITION");
@@ -520,16 +605,19 @@ Prim read_prim(const Doc& d, size_t m, size_t p) {
         std::string tw = r.where + ".targets[" + std::to_string(t) + "].POSITION";
         if (acc >= 0) {
             const tinygltf::Accessor& ta = accessor_at(d, acc, tw);
-            if (ta.type != TINYGLTF_TYPE_VEC3) d.fail(tw + ": accessor " + std::to_string(acc) + " is not VEC3");
+            if (ta.type != TINYGLTF_TYPE_VEC3)
+                d.fail(tw + ": accessor " + std::to_string(acc) + " is not VEC3");
             if (ta.count != r.V)
-                d.fail(tw + ": accessor " + std::to_string(acc) + " has " + std::to_string(ta.count) +
-                       " vertices, the base has " + std::to_string(r.V));
+                d.fail(tw + ": accessor " + std::to_string(acc) + " has " +
+                       std::to_string(ta.count) + " vertices, the base has " + std::to_string(r.V));
         }
         for (const auto& kv : pr.targets[t]) {
-            const tinygltf::Accessor& ta = accessor_at(d, kv.second, r.where + ".targets[" + std::to_string(t) + "]." + kv.first);
+            const tinygltf::Accessor& ta = accessor_at(
+                d, kv.second, r.where + ".targets[" + std::to_string(t) + "]." + kv.first);
             if (ta.count != r.V)
-                d.fail(r.where + ".targets[" + std::to_string(t) + "]." + kv.first + ": accessor " + std::to_string(kv.second) +
-                       " has " + std::to_string(ta.count) + " vertices, the base has " + std::to_string(r.V));
+                d.fail(r.where + ".targets[" + std::to_string(t) + "]." + kv.first + ": accessor " +
+                       std::to_string(kv.second) + " has " + std::to_string(ta.count) +
+                       " vertices, the base has " + std::to_string(r.V));
         }
         r.target_position.push_back(acc);
     }
@@ -549,9 +637,11 @@ std::vector<float> read_frames(const Doc& d, const Prim& r) {
         float* f = &frames[(t + 1) * r.V * 3];
         std::copy(r.base.begin(), r.base.end(), f);
         if (r.target_position[t] < 0) continue;
-        std::vector<double> delta = read_accessor(d, r.target_position[t],
-                                                  r.where + ".targets[" + std::to_string(t) + "].POSITION", TINYGLTF_TYPE_VEC3);
-        for (size_t i = 0; i < delta.size(); ++i) f[i] = float(double(f[i]) + delta[i]);
+        std::vector<double> delta = read_accessor(
+            d, r.target_position[t], r.where + ".targets[" + std::to_string(t) + "].POSITION",
+            TINYGLTF_TYPE_VEC3);
+        for (size_t i = 0; i < delta.size(); ++i)
+            f[i] = float(double(f[i]) + delta[i]);
     }
     return frames;
 }
@@ -567,14 +657,16 @@ std::vector<Prim> morph_prims(const Doc& d) {
     return out;
 }
 
-void check_stream(const Doc& d, const Prim& r, const uint8_t* bytes, size_t length, hdmc_stream_info& info) {
+void check_stream(const Doc& d, const Prim& r, const uint8_t* bytes, size_t length,
+                  hdmc_stream_info& info) {
     std::string w = r.where + ".extensions." + kExtensionName;
     hdmc_result res = hdmc_read_info(&info, bytes, length);
     if (res != HDMC_OK) d.fail(w + ": " + hdmc_result_message(res));
     if (info.vertex_count != r.V || info.frame_count != r.T + 1)
         d.fail(w + ": the stream has " + std::to_string(info.frame_count) + " frames of " +
-               std::to_string(info.vertex_count) + " vertices, the primitive needs " + std::to_string(r.T + 1) +
-               " (base + " + std::to_string(r.T) + " targets) of " + std::to_string(r.V));
+               std::to_string(info.vertex_count) + " vertices, the primitive needs " +
+               std::to_string(r.T + 1) + " (base + " + std::to_string(r.T) + " targets) of " +
+               std::to_string(r.V));
 }
 
 } // namespace
@@ -588,16 +680,17 @@ void decode_morph_stream(std::vector<float>& deltas, const uint8_t* stream, size
     const hdmc_stream_info* info = hdmc_decoder_info(dec);
     if (info->vertex_count != vertex_count || info->frame_count != target_count + 1) {
         hdmc_decoder_destroy(dec);
-        throw Error(where + ": the stream has " + std::to_string(info->frame_count) + " frames of " +
-                    std::to_string(info->vertex_count) + " vertices, expected " + std::to_string(target_count + 1) +
-                    " of " + std::to_string(vertex_count));
+        throw Error(where + ": the stream has " + std::to_string(info->frame_count) +
+                    " frames of " + std::to_string(info->vertex_count) + " vertices, expected " +
+                    std::to_string(target_count + 1) + " of " + std::to_string(vertex_count));
     }
     size_t n = vertex_count * 3;
     deltas.assign(target_count * n, 0.0f);
     std::vector<float> frame(n);
     for (size_t t = 0; t < target_count && res == HDMC_OK; ++t) {
         res = hdmc_decoder_decode_frame(dec, uint32_t(t + 1), frame.data(), n);
-        for (size_t i = 0; i < n && res == HDMC_OK; ++i) deltas[t * n + i] = frame[i] - base[i];
+        for (size_t i = 0; i < n && res == HDMC_OK; ++i)
+            deltas[t * n + i] = frame[i] - base[i];
     }
     hdmc_decoder_destroy(dec);
     if (res != HDMC_OK) throw Error(where + ": " + hdmc_result_message(res));
@@ -619,7 +712,8 @@ void mark_views(const Doc& d, std::vector<bool>& used) {
         mark(a.bufferView);
         if (a.sparse.isSparse) mark(a.sparse.indices.bufferView), mark(a.sparse.values.bufferView);
     }
-    for (const auto& img : m.images) mark(img.bufferView);
+    for (const auto& img : m.images)
+        mark(img.bufferView);
     for (size_t mi = 0; mi < m.meshes.size(); ++mi)
         for (size_t pi = 0; pi < m.meshes[mi].primitives.size(); ++pi)
             for (const char* name : {kDracoExtension, kExtensionName}) {
@@ -634,26 +728,32 @@ void remap_ext_view(tinygltf::Value& v, const std::vector<int>& remap) {
     if (!v.IsObject() || !v.Has("bufferView") || !v.Get("bufferView").IsNumber()) return;
     int old = int(v.Get("bufferView").GetNumberAsDouble());
     tinygltf::Value::Object o = v.Get<tinygltf::Value::Object>();
-    o["bufferView"] = tinygltf::Value(old >= 0 && size_t(old) < remap.size() ? remap[size_t(old)] : -1);
+    o["bufferView"] =
+        tinygltf::Value(old >= 0 && size_t(old) < remap.size() ? remap[size_t(old)] : -1);
     v = tinygltf::Value(std::move(o));
 }
 
 std::string sniff_mime(const std::vector<unsigned char>& b) {
-    if (b.size() >= 8 && b[0] == 0x89 && b[1] == 'P' && b[2] == 'N' && b[3] == 'G') return "image/png";
+    if (b.size() >= 8 && b[0] == 0x89 && b[1] == 'P' && b[2] == 'N' && b[3] == 'G')
+        return "image/png";
     if (b.size() >= 3 && b[0] == 0xFF && b[1] == 0xD8) return "image/jpeg";
     if (b.size() >= 12 && std::memcmp(&b[8], "WEBP", 4) == 0) return "image/webp";
-    if (b.size() >= 12 && std::memcmp(&b[4], "ftypktx", 0) == 0 && b[0] == 0xAB) return "image/ktx2";
+    if (b.size() >= 12 && std::memcmp(&b[4], "ftypktx", 0) == 0 && b[0] == 0xAB)
+        return "image/ktx2";
     return "";
 }
 
 void restore_extras(const nlohmann::json& orig, nlohmann::json& out) {
     if (orig.is_object() && out.is_object()) {
         for (auto it = orig.begin(); it != orig.end(); ++it) {
-            if (it.key() == "extras") out["extras"] = it.value();
-            else if (out.contains(it.key())) restore_extras(it.value(), out[it.key()]);
+            if (it.key() == "extras")
+                out["extras"] = it.value();
+            else if (out.contains(it.key()))
+                restore_extras(it.value(), out[it.key()]);
         }
     } else if (orig.is_array() && out.is_array()) {
-        for (size_t i = 0; i < std::min(orig.size(), out.size()); ++i) restore_extras(orig[i], out[i]);
+        for (size_t i = 0; i < std::min(orig.size(), out.size()); ++i)
+            restore_extras(orig[i], out[i]);
     }
 }
 
@@ -667,7 +767,8 @@ std::vector<uint8_t> assemble(Doc& d, bool glb) {
         std::string mime = img.mimeType.empty() ? sniff_mime(img.image) : img.mimeType;
         if (mime.empty()) continue; // unknown format: keep its uri
         img.mimeType = mime;
-        img.bufferView = add_pending_view(d, std::vector<uint8_t>(img.image.begin(), img.image.end()), 0);
+        img.bufferView =
+            add_pending_view(d, std::vector<uint8_t>(img.image.begin(), img.image.end()), 0);
         img.uri.clear();
     }
     std::vector<bool> used;
@@ -678,10 +779,12 @@ std::vector<uint8_t> assemble(Doc& d, bool glb) {
     for (size_t v = 0; v < m.bufferViews.size(); ++v) {
         if (!used[v]) continue;
         size_t length = 0;
-        const uint8_t* bytes = view_bytes(d, int(v), "bufferViews[" + std::to_string(v) + "]", &length);
+        const uint8_t* bytes =
+            view_bytes(d, int(v), "bufferViews[" + std::to_string(v) + "]", &length);
         tinygltf::BufferView bv = m.bufferViews[v];
         size_t align = d.pending.count(int(v)) ? 0 : bv.byteOffset % 4;
-        while (data.size() % 4 != align) data.push_back(0);
+        while (data.size() % 4 != align)
+            data.push_back(0);
         bv.buffer = 0;
         bv.byteOffset = data.size();
         bv.byteLength = length;
@@ -689,7 +792,8 @@ std::vector<uint8_t> assemble(Doc& d, bool glb) {
         remap[v] = int(views.size());
         views.push_back(bv);
     }
-    while (data.size() % 4) data.push_back(0);
+    while (data.size() % 4)
+        data.push_back(0);
     for (auto& a : m.accessors) {
         if (a.bufferView >= 0) a.bufferView = remap[size_t(a.bufferView)];
         if (a.sparse.isSparse) {
@@ -719,7 +823,8 @@ std::vector<uint8_t> assemble(Doc& d, bool glb) {
     tinygltf::TinyGLTF writer;
     writer.SetImageWriter(keep_image_uri, nullptr);
     std::ostringstream os;
-    if (!writer.WriteGltfSceneToStream(&m, os, !glb, glb)) throw Error(d.file + ": cannot serialise the output");
+    if (!writer.WriteGltfSceneToStream(&m, os, !glb, glb))
+        throw Error(d.file + ": cannot serialise the output");
     std::string s = os.str();
     if (d.original.is_null()) return std::vector<uint8_t>(s.begin(), s.end());
 
@@ -734,7 +839,9 @@ std::vector<uint8_t> assemble(Doc& d, bool glb) {
         j = nlohmann::json::parse(s.begin() + 20, s.begin() + long(20 + json_len));
         if (s.size() >= 20 + json_len + 8) {
             size_t bin_len = le32(p + 20 + json_len);
-            bin.assign(p + 28 + json_len, p + 28 + json_len + std::min(bin_len, m.buffers.empty() ? 0 : m.buffers[0].data.size()));
+            bin.assign(p + 28 + json_len,
+                       p + 28 + json_len +
+                           std::min(bin_len, m.buffers.empty() ? 0 : m.buffers[0].data.size()));
             has_bin = true;
         }
     } else {
@@ -742,8 +849,10 @@ std::vector<uint8_t> assemble(Doc& d, bool glb) {
     }
     for (auto it = d.original.begin(); it != d.original.end(); ++it) {
         if (it.key() == "bufferViews" || it.key() == "buffers") continue;
-        if (it.key() == "extras") j["extras"] = it.value();
-        else if (j.contains(it.key())) restore_extras(it.value(), j[it.key()]);
+        if (it.key() == "extras")
+            j["extras"] = it.value();
+        else if (j.contains(it.key()))
+            restore_extras(it.value(), j[it.key()]);
     }
     if (glb) return make_glb(j.dump(), has_bin ? &bin : nullptr);
     std::string text = j.dump(2);
@@ -766,13 +875,17 @@ std::vector<int> accessor_uses(const tinygltf::Model& m) {
     for (const auto& mesh : m.meshes)
         for (const auto& pr : mesh.primitives) {
             use(pr.indices);
-            for (const auto& kv : pr.attributes) use(kv.second);
+            for (const auto& kv : pr.attributes)
+                use(kv.second);
             for (const auto& t : pr.targets)
-                for (const auto& kv : t) use(kv.second);
+                for (const auto& kv : t)
+                    use(kv.second);
         }
-    for (const auto& s : m.skins) use(s.inverseBindMatrices);
+    for (const auto& s : m.skins)
+        use(s.inverseBindMatrices);
     for (const auto& an : m.animations)
-        for (const auto& s : an.samplers) use(s.input), use(s.output);
+        for (const auto& s : an.samplers)
+            use(s.input), use(s.output);
     for (const auto& n : m.nodes) {
         auto it = n.extensions.find("EXT_mesh_gpu_instancing");
         if (it != n.extensions.end() && it->second.IsObject() && it->second.Has("attributes")) {
@@ -787,7 +900,8 @@ std::vector<int> accessor_uses(const tinygltf::Model& m) {
 
 // Writes deltas (V * 3 floats) into target accessor `acc` of the primitive, as plain data or
 // (plain == false) as an accessor without bufferView whose min/max describe the decoded data.
-void store_target(Doc& d, Prim& r, size_t t, const float* delta, bool plain, std::vector<int>& uses) {
+void store_target(Doc& d, Prim& r, size_t t, const float* delta, bool plain,
+                  std::vector<int>& uses) {
     int acc = r.target_position[t];
     tinygltf::Model& m = d.model;
     if (uses[size_t(acc)] > 1) { // shared with something else: give this target its own copy
@@ -817,7 +931,8 @@ double diagonal(const std::vector<float>& p) {
         hi[i % 3] = std::max(hi[i % 3], double(p[i]));
     }
     double s = 0;
-    for (int a = 0; a < 3; ++a) s += p.empty() ? 0 : (hi[a] - lo[a]) * (hi[a] - lo[a]);
+    for (int a = 0; a < 3; ++a)
+        s += p.empty() ? 0 : (hi[a] - lo[a]) * (hi[a] - lo[a]);
     return std::sqrt(s);
 }
 
@@ -828,13 +943,14 @@ struct Progress {
 
 int progress_relay(void* user, size_t done, size_t) {
     Progress* p = static_cast<Progress*>(user);
-    if (p->o.codec.progress) return p->o.codec.progress(p->o.codec.progress_user, p->done + done, p->total);
+    if (p->o.codec.progress)
+        return p->o.codec.progress(p->o.codec.progress_user, p->done + done, p->total);
     return 1;
 }
 
 // Encodes frames with the requested structure, or the smallest of all structures.
-std::vector<uint8_t> encode_frames(const std::vector<float>& frames, size_t V, size_t F, double step,
-                                   const EncodeOptions& o, Progress& progress,
+std::vector<uint8_t> encode_frames(const std::vector<float>& frames, size_t V, size_t F,
+                                   double step, const EncodeOptions& o, Progress& progress,
                                    std::vector<float>& recon, hdmc_structure& chosen,
                                    const std::string& where, const std::string& file) {
     std::vector<hdmc_structure> candidates;
@@ -867,28 +983,33 @@ std::vector<uint8_t> encode_frames(const std::vector<float>& frames, size_t V, s
 
 // Replaces the primitive's base with a KHR_draco_mesh_compression one; returns the decoded
 // point -> input vertex map and updates r (base, V, indices) to the decoded mesh.
-std::vector<uint32_t> make_draco_base(Doc& d, Prim& r, const EncodeOptions& o, std::vector<int>& uses) {
+std::vector<uint32_t> make_draco_base(Doc& d, Prim& r, const EncodeOptions& o,
+                                      std::vector<int>& uses) {
     tinygltf::Model& m = d.model;
     tinygltf::Primitive& pr = m.meshes[r.mesh].primitives[r.prim];
     std::vector<detail::DracoAttribute> attrs;
     for (const auto& kv : pr.attributes) {
-        const tinygltf::Accessor& a = accessor_at(d, kv.second, r.where + ".attributes." + kv.first);
+        const tinygltf::Accessor& a =
+            accessor_at(d, kv.second, r.where + ".attributes." + kv.first);
         detail::DracoAttribute da;
         da.name = kv.first;
         da.components = type_components(a.type);
-        if (a.count != r.V) d.fail(r.where + ".attributes." + kv.first + ": " + std::to_string(a.count) + " vertices, POSITION has " + std::to_string(r.V));
+        if (a.count != r.V)
+            d.fail(r.where + ".attributes." + kv.first + ": " + std::to_string(a.count) +
+                   " vertices, POSITION has " + std::to_string(r.V));
         da.values = to_float(read_accessor(d, kv.second, r.where + ".attributes." + kv.first, -1));
         da.integer = kv.first.compare(0, 7, "JOINTS_") == 0;
-        da.bits = da.integer ? 0
-                  : kv.first == "POSITION" ? o.draco_position_bits
-                  : kv.first == "NORMAL" ? o.draco_normal_bits
+        da.bits = da.integer                                 ? 0
+                  : kv.first == "POSITION"                   ? o.draco_position_bits
+                  : kv.first == "NORMAL"                     ? o.draco_normal_bits
                   : kv.first.compare(0, 9, "TEXCOORD_") == 0 ? o.draco_texcoord_bits
-                  : o.draco_generic_bits;
+                                                             : o.draco_generic_bits;
         attrs.push_back(std::move(da));
     }
     detail::DracoEncoded enc;
     std::string error;
-    if (!detail::draco_encode(attrs, r.V, r.indices.data(), r.indices.size() / 3, true, 0, true, true, enc, error))
+    if (!detail::draco_encode(attrs, r.V, r.indices.data(), r.indices.size() / 3, true, 0, true,
+                              true, enc, error))
         d.fail(r.where + ": --draco-base: " + error);
     // Attribute accessors describe the decoded data: count, float (integers for joints), min/max.
     for (auto& kv : pr.attributes) {
@@ -898,7 +1019,8 @@ std::vector<uint32_t> make_draco_base(Doc& d, Prim& r, const EncodeOptions& o, s
         a.name = old.name;
         a.count = enc.decoded.point_count;
         bool joints = kv.first.compare(0, 7, "JOINTS_") == 0;
-        a.componentType = joints ? TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT : TINYGLTF_COMPONENT_TYPE_FLOAT;
+        a.componentType =
+            joints ? TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT : TINYGLTF_COMPONENT_TYPE_FLOAT;
         a.normalized = false;
         a.bufferView = -1;
         if (kv.first == "POSITION") {
@@ -918,7 +1040,8 @@ std::vector<uint32_t> make_draco_base(Doc& d, Prim& r, const EncodeOptions& o, s
     tinygltf::Accessor ia;
     ia.type = TINYGLTF_TYPE_SCALAR;
     ia.count = enc.decoded.indices.size();
-    ia.componentType = enc.decoded.point_count <= 65535 ? TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT : TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
+    ia.componentType = enc.decoded.point_count <= 65535 ? TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT
+                                                        : TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
     ia.bufferView = -1;
     if (pr.indices >= 0 && uses[size_t(pr.indices)] == 1) {
         m.accessors[size_t(pr.indices)] = ia;
@@ -930,7 +1053,8 @@ std::vector<uint32_t> make_draco_base(Doc& d, Prim& r, const EncodeOptions& o, s
     }
     tinygltf::Value::Object ext, ids;
     ext["bufferView"] = tinygltf::Value(add_pending_view(d, enc.bytes, 0));
-    for (const auto& kv : enc.ids) ids[kv.first] = tinygltf::Value(kv.second);
+    for (const auto& kv : enc.ids)
+        ids[kv.first] = tinygltf::Value(kv.second);
     ext["attributes"] = tinygltf::Value(ids);
     pr.extensions[kDracoExtension] = tinygltf::Value(ext);
     add_unique(m.extensionsUsed, kDracoExtension);
@@ -951,16 +1075,20 @@ void permute_other_targets(Doc& d, Prim& r, const std::vector<uint32_t>& order) 
             if (kv.first == "POSITION") continue;
             const tinygltf::Accessor old = m.accessors[size_t(kv.second)];
             int n = type_components(old.type);
-            std::vector<double> v = read_accessor(d, kv.second, r.where + ".targets[" + std::to_string(t) + "]." + kv.first, -1);
+            std::vector<double> v = read_accessor(
+                d, kv.second, r.where + ".targets[" + std::to_string(t) + "]." + kv.first, -1);
             std::vector<float> p(order.size() * size_t(n));
             for (size_t i = 0; i < order.size(); ++i)
-                for (int c = 0; c < n; ++c) p[i * size_t(n) + size_t(c)] = float(v[order[i] * size_t(n) + size_t(c)]);
+                for (int c = 0; c < n; ++c)
+                    p[i * size_t(n) + size_t(c)] = float(v[order[i] * size_t(n) + size_t(c)]);
             tinygltf::Accessor a = old;
             a.count = order.size();
             a.sparse = decltype(a.sparse)();
             a.byteOffset = 0;
             std::vector<double> stored;
-            a.bufferView = add_pending_view(d, pack_components(p, a.componentType, a.normalized, stored), TINYGLTF_TARGET_ARRAY_BUFFER);
+            a.bufferView =
+                add_pending_view(d, pack_components(p, a.componentType, a.normalized, stored),
+                                 TINYGLTF_TARGET_ARRAY_BUFFER);
             set_min_max(a, stored, n);
             m.accessors.push_back(a);
             kv.second = int(m.accessors.size() - 1);
@@ -977,7 +1105,8 @@ FileReport compress_doc(Doc& d, const EncodeOptions& o) {
     Progress progress{o};
     size_t candidates = o.auto_structure ? 4 : 1;
     for (const Prim& r : prims)
-        if (!r.hdmc && has_position_target(d.model.meshes[r.mesh].primitives[r.prim])) progress.total += (r.T + 1) * candidates;
+        if (!r.hdmc && has_position_target(d.model.meshes[r.mesh].primitives[r.prim]))
+            progress.total += (r.T + 1) * candidates;
 
     // Default step per mesh, so that primitives of one mesh meet without cracks.
     std::map<size_t, std::vector<float>> mesh_frames;
@@ -1010,15 +1139,17 @@ FileReport compress_doc(Doc& d, const EncodeOptions& o) {
             std::copy(r.base.begin(), r.base.end(), f.begin());
             for (size_t t = 1; t <= r.T; ++t)
                 for (size_t p = 0; p < r.V; ++p)
-                    for (int a = 0; a < 3; ++a) f[(t * r.V + p) * 3 + size_t(a)] = frames[i][(t * V_in + order[p]) * 3 + size_t(a)];
+                    for (int a = 0; a < 3; ++a)
+                        f[(t * r.V + p) * 3 + size_t(a)] =
+                            frames[i][(t * V_in + order[p]) * 3 + size_t(a)];
             frames[i] = std::move(f);
             permute_other_targets(d, r, order);
         }
         double step = mesh_step[r.mesh];
         std::vector<float> recon;
         hdmc_structure chosen = HDMC_STRUCTURE_IPP;
-        std::vector<uint8_t> stream = encode_frames(frames[i], r.V, r.T + 1, step, o, progress, recon,
-                                                    chosen, r.where, d.file);
+        std::vector<uint8_t> stream = encode_frames(frames[i], r.V, r.T + 1, step, o, progress,
+                                                    recon, chosen, r.where, d.file);
         // Targets: decoded frame minus the base the file carries.
         std::vector<float> deltas(r.V * 3);
         PrimitiveReport pr;
@@ -1033,7 +1164,8 @@ FileReport compress_doc(Doc& d, const EncodeOptions& o) {
         size_t ps = 0;
         for (size_t t = 0; t < r.T; ++t) {
             const float* f = &recon[(t + 1) * r.V * 3];
-            for (size_t k = 0; k < r.V * 3; ++k) deltas[k] = f[k] - r.base[k];
+            for (size_t k = 0; k < r.V * 3; ++k)
+                deltas[k] = f[k] - r.base[k];
             if (r.target_position[t] < 0) continue; // nothing to show: the player shows the base
             pr.raw_bytes += r.V * 12;
             store_target(d, r, t, deltas.data(), o.fallback, uses);
@@ -1042,7 +1174,8 @@ FileReport compress_doc(Doc& d, const EncodeOptions& o) {
                 size_t src = order.empty() ? p : order[p];
                 double e2 = 0;
                 for (int a = 0; a < 3; ++a) {
-                    double shown = double(float(r.base[p * 3 + size_t(a)] + deltas[p * 3 + size_t(a)]));
+                    double shown =
+                        double(float(r.base[p * 3 + size_t(a)] + deltas[p * 3 + size_t(a)]));
                     double e = shown - double(original[((t + 1) * V_in + src) * 3 + size_t(a)]);
                     e2 += e * e;
                 }
@@ -1077,8 +1210,10 @@ FileReport compress_doc(Doc& d, const EncodeOptions& o) {
 Output encode_file(const std::string& in_path, bool glb, const EncodeOptions& options) {
     Doc d = load_doc(in_path);
     for (const auto& bv : d.model.bufferViews)
-        if (bv.extensions.count("EXT_meshopt_compression") || bv.extensions.count("KHR_meshopt_compression"))
-            d.fail("EXT_meshopt_compression is not supported (decompress the file with gltfpack first)");
+        if (bv.extensions.count("EXT_meshopt_compression") ||
+            bv.extensions.count("KHR_meshopt_compression"))
+            d.fail("EXT_meshopt_compression is not supported (decompress the file with gltfpack "
+                   "first)");
     Output out;
     out.report = compress_doc(d, options);
     out.bytes = assemble(d, glb);
@@ -1095,12 +1230,14 @@ Output decode_file(const std::string& in_path, bool glb) {
     for (Prim& r : prims) {
         if (!r.hdmc) continue;
         size_t length = 0;
-        const uint8_t* bytes = view_bytes(d, r.hdmc_ext.buffer_view, r.where + ".extensions." + kExtensionName, &length);
+        const uint8_t* bytes = view_bytes(d, r.hdmc_ext.buffer_view,
+                                          r.where + ".extensions." + kExtensionName, &length);
         hdmc_stream_info info;
         check_stream(d, r, bytes, length, info);
         std::vector<float> deltas;
         try {
-            decode_morph_stream(deltas, bytes, length, r.base.data(), r.V, r.T, r.where + ".extensions." + kExtensionName);
+            decode_morph_stream(deltas, bytes, length, r.base.data(), r.V, r.T,
+                                r.where + ".extensions." + kExtensionName);
         } catch (const Error& e) {
             d.fail(e.what());
         }
@@ -1136,10 +1273,12 @@ FileReport describe_file(const std::string& path) {
         pr.vertices = r.V;
         pr.targets = r.T;
         pr.draco_base = r.draco;
-        for (int acc : r.target_position) pr.raw_bytes += acc >= 0 ? r.V * 12 : 0;
+        for (int acc : r.target_position)
+            pr.raw_bytes += acc >= 0 ? r.V * 12 : 0;
         if (r.hdmc) {
             size_t length = 0;
-            const uint8_t* bytes = view_bytes(d, r.hdmc_ext.buffer_view, r.where + ".extensions." + kExtensionName, &length);
+            const uint8_t* bytes = view_bytes(d, r.hdmc_ext.buffer_view,
+                                              r.where + ".extensions." + kExtensionName, &length);
             hdmc_stream_info info;
             check_stream(d, r, bytes, length, info);
             pr.structure = hdmc_structure_name(info.structure);
@@ -1174,22 +1313,28 @@ MorphDocument load_morph_document(const std::string& path, bool decode_targets) 
         mp.indices = r.indices;
         mp.draco_base = r.draco;
         mp.weights.assign(r.T, 0.0f);
-        for (size_t t = 0; t < r.T && t < mesh.weights.size(); ++t) mp.weights[t] = float(mesh.weights[t]);
-        if (mesh.extras.IsObject() && mesh.extras.Has("targetNames") && mesh.extras.Get("targetNames").IsArray()) {
+        for (size_t t = 0; t < r.T && t < mesh.weights.size(); ++t)
+            mp.weights[t] = float(mesh.weights[t]);
+        if (mesh.extras.IsObject() && mesh.extras.Has("targetNames") &&
+            mesh.extras.Get("targetNames").IsArray()) {
             const tinygltf::Value& names = mesh.extras.Get("targetNames");
             for (size_t t = 0; t < names.ArrayLen(); ++t)
-                mp.target_names.push_back(names.Get(int(t)).IsString() ? names.Get(int(t)).Get<std::string>() : std::string());
+                mp.target_names.push_back(names.Get(int(t)).IsString()
+                                              ? names.Get(int(t)).Get<std::string>()
+                                              : std::string());
         }
         if (r.hdmc) {
             mp.compressed = true;
             size_t length = 0;
-            const uint8_t* bytes = view_bytes(d, r.hdmc_ext.buffer_view, r.where + ".extensions." + kExtensionName, &length);
+            const uint8_t* bytes = view_bytes(d, r.hdmc_ext.buffer_view,
+                                              r.where + ".extensions." + kExtensionName, &length);
             hdmc_stream_info info;
             check_stream(d, r, bytes, length, info);
             mp.stream.assign(bytes, bytes + length);
             if (decode_targets) {
                 try {
-                    decode_morph_stream(mp.targets, bytes, length, r.base.data(), r.V, r.T, r.where + ".extensions." + kExtensionName);
+                    decode_morph_stream(mp.targets, bytes, length, r.base.data(), r.V, r.T,
+                                        r.where + ".extensions." + kExtensionName);
                 } catch (const Error& e) {
                     d.fail(e.what());
                 }
@@ -1197,7 +1342,8 @@ MorphDocument load_morph_document(const std::string& path, bool decode_targets) 
         } else {
             std::vector<float> frames = read_frames(d, r);
             mp.targets.resize(r.T * r.V * 3);
-            for (size_t i = 0; i < mp.targets.size(); ++i) mp.targets[i] = frames[r.V * 3 + i] - r.base[i % (r.V * 3)];
+            for (size_t i = 0; i < mp.targets.size(); ++i)
+                mp.targets[i] = frames[r.V * 3 + i] - r.base[i % (r.V * 3)];
         }
         out.primitives.push_back(std::move(mp));
     }
@@ -1206,9 +1352,12 @@ MorphDocument load_morph_document(const std::string& path, bool decode_targets) 
         for (size_t c = 0; c < m.animations[a].channels.size(); ++c) {
             const tinygltf::AnimationChannel& ch = m.animations[a].channels[c];
             if (ch.target_path != "weights") continue;
-            std::string w = "animations[" + std::to_string(a) + "].channels[" + std::to_string(c) + "]";
-            if (ch.sampler < 0 || size_t(ch.sampler) >= m.animations[a].samplers.size()) d.fail(w + ": sampler " + std::to_string(ch.sampler) + " out of range");
-            if (ch.target_node < 0 || size_t(ch.target_node) >= m.nodes.size()) d.fail(w + ": node " + std::to_string(ch.target_node) + " out of range");
+            std::string w =
+                "animations[" + std::to_string(a) + "].channels[" + std::to_string(c) + "]";
+            if (ch.sampler < 0 || size_t(ch.sampler) >= m.animations[a].samplers.size())
+                d.fail(w + ": sampler " + std::to_string(ch.sampler) + " out of range");
+            if (ch.target_node < 0 || size_t(ch.target_node) >= m.nodes.size())
+                d.fail(w + ": node " + std::to_string(ch.target_node) + " out of range");
             const tinygltf::AnimationSampler& s = m.animations[a].samplers[size_t(ch.sampler)];
             WeightsTrack tr;
             tr.animation = int(a);
@@ -1217,8 +1366,10 @@ MorphDocument load_morph_document(const std::string& path, bool decode_targets) 
             tr.mesh = m.nodes[size_t(ch.target_node)].mesh;
             tr.animation_name = m.animations[a].name;
             tr.interpolation = s.interpolation.empty() ? "LINEAR" : s.interpolation;
-            tr.times = to_float(read_accessor(d, s.input, w + ".sampler.input", TINYGLTF_TYPE_SCALAR));
-            tr.values = to_float(read_accessor(d, s.output, w + ".sampler.output", TINYGLTF_TYPE_SCALAR));
+            tr.times =
+                to_float(read_accessor(d, s.input, w + ".sampler.input", TINYGLTF_TYPE_SCALAR));
+            tr.values =
+                to_float(read_accessor(d, s.output, w + ".sampler.output", TINYGLTF_TYPE_SCALAR));
             out.tracks.push_back(std::move(tr));
         }
     return out;
@@ -1259,19 +1410,25 @@ Output build_mesh_cache(const float* positions, size_t V, size_t F, const uint32
         bool small = V <= 65535;
         std::vector<uint8_t> b(triangle_count * 3 * (small ? 2 : 4));
         for (size_t i = 0; i < triangle_count * 3; ++i) {
-            if (small) { uint16_t x = uint16_t(indices[i]); std::memcpy(&b[i * 2], &x, 2); }
-            else std::memcpy(&b[i * 4], &indices[i], 4);
+            if (small) {
+                uint16_t x = uint16_t(indices[i]);
+                std::memcpy(&b[i * 2], &x, 2);
+            } else
+                std::memcpy(&b[i * 4], &indices[i], 4);
         }
-        pr.indices = add_accessor(add_pending_view(d, std::move(b), TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER),
-                                  small ? TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT : TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT,
-                                  TINYGLTF_TYPE_SCALAR, triangle_count * 3);
+        pr.indices = add_accessor(
+            add_pending_view(d, std::move(b), TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER),
+            small ? TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT : TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT,
+            TINYGLTF_TYPE_SCALAR, triangle_count * 3);
     }
     std::vector<float> delta(n);
     for (size_t t = 0; t < T; ++t) {
         const float* f = positions + (t + 1) * n;
-        for (size_t k = 0; k < n; ++k) delta[k] = f[k] - positions[k];
-        int a = add_accessor(add_pending_view(d, floats(delta.data(), n), TINYGLTF_TARGET_ARRAY_BUFFER),
-                             TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, V);
+        for (size_t k = 0; k < n; ++k)
+            delta[k] = f[k] - positions[k];
+        int a =
+            add_accessor(add_pending_view(d, floats(delta.data(), n), TINYGLTF_TARGET_ARRAY_BUFFER),
+                         TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, V);
         set_min_max(m.accessors[size_t(a)], std::vector<double>(delta.begin(), delta.end()), 3);
         pr.targets.push_back({{"POSITION", a}});
     }
@@ -1281,7 +1438,9 @@ Output build_mesh_cache(const float* positions, size_t V, size_t F, const uint32
     mesh.weights.assign(T, 0.0);
     if (!names.empty()) {
         tinygltf::Value::Array arr;
-        for (size_t t = 0; t < T; ++t) arr.push_back(tinygltf::Value(t + 1 < names.size() ? names[t + 1] : std::to_string(t + 1)));
+        for (size_t t = 0; t < T; ++t)
+            arr.push_back(
+                tinygltf::Value(t + 1 < names.size() ? names[t + 1] : std::to_string(t + 1)));
         tinygltf::Value::Object extras;
         extras["targetNames"] = tinygltf::Value(arr);
         mesh.extras = tinygltf::Value(extras);
@@ -1299,9 +1458,10 @@ Output build_mesh_cache(const float* positions, size_t V, size_t F, const uint32
     // Key k shows frame k: all weights 0 at k = 0, else weight k-1 = 1. LINEAR between one-hot
     // keys is exactly linear interpolation of vertex positions between consecutive frames.
     std::vector<float> times(F);
-    for (size_t k = 0; k < F; ++k) times[k] = float(double(k) / fps);
-    int input = add_accessor(add_pending_view(d, floats(times.data(), F), 0), TINYGLTF_COMPONENT_TYPE_FLOAT,
-                             TINYGLTF_TYPE_SCALAR, F);
+    for (size_t k = 0; k < F; ++k)
+        times[k] = float(double(k) / fps);
+    int input = add_accessor(add_pending_view(d, floats(times.data(), F), 0),
+                             TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_SCALAR, F);
     m.accessors[size_t(input)].minValues = {times.front()};
     m.accessors[size_t(input)].maxValues = {times.back()};
     // The one-hot output is F * T floats of which T are 1: a sparse accessor over zeros.
@@ -1339,13 +1499,16 @@ Output build_mesh_cache(const float* positions, size_t V, size_t F, const uint32
 
     Output out;
     out.report.in_bytes = (F * n + triangle_count * 3) * 4;
-    if (options) out.report = compress_doc(d, *options), out.report.in_bytes = (F * n + triangle_count * 3) * 4;
+    if (options)
+        out.report = compress_doc(d, *options),
+        out.report.in_bytes = (F * n + triangle_count * 3) * 4;
     out.bytes = assemble(d, glb);
     out.report.out_bytes = out.bytes.size();
     return out;
 }
 
-void load_base_mesh(const std::string& path, std::vector<float>& positions, std::vector<uint32_t>& indices) {
+void load_base_mesh(const std::string& path, std::vector<float>& positions,
+                    std::vector<uint32_t>& indices) {
     Doc d = load_doc(path);
     std::vector<Prim> prims = morph_prims(d);
     if (!prims.empty()) {
@@ -1356,7 +1519,8 @@ void load_base_mesh(const std::string& path, std::vector<float>& positions, std:
     for (size_t m = 0; m < d.model.meshes.size(); ++m)
         for (size_t p = 0; p < d.model.meshes[m].primitives.size(); ++p) {
             const tinygltf::Primitive& pr = d.model.meshes[m].primitives[p];
-            if ((pr.mode != -1 && pr.mode != kModeTriangles) || !pr.attributes.count("POSITION")) continue;
+            if ((pr.mode != -1 && pr.mode != kModeTriangles) || !pr.attributes.count("POSITION"))
+                continue;
             Prim r = read_prim(d, m, p);
             positions = r.base;
             indices = r.indices;

@@ -1,4 +1,5 @@
-// hdmc_gltf: EXT_hdmc_morph_compression for glTF 2.0 (gltf_ext/EXT_hdmc_morph_compression/README.md).
+// hdmc_gltf: EXT_hdmc_morph_compression for glTF 2.0
+// (gltf_ext/EXT_hdmc_morph_compression/README.md).
 //
 // The glTF layer of hdmc: reads .glb/.gltf files (tinygltf), compresses the POSITION morph
 // targets of every triangle primitive into one HDMC stream per primitive, decodes them back,
@@ -42,14 +43,14 @@ struct MorphPrimitive {
     std::string mesh_name;
     size_t vertex_count = 0;
     size_t target_count = 0;
-    std::vector<float> base;     // vertex_count * 3: POSITION (dequantized / Draco-decoded)
-    std::vector<float> targets;  // target_count * vertex_count * 3 POSITION deltas; targets that
-                                 // have no POSITION accessor read as zeros
+    std::vector<float> base;       // vertex_count * 3: POSITION (dequantized / Draco-decoded)
+    std::vector<float> targets;    // target_count * vertex_count * 3 POSITION deltas; targets that
+                                   // have no POSITION accessor read as zeros
     std::vector<uint32_t> indices; // triangle list; 0, 1, 2 ... when the primitive has none
     std::vector<std::string> target_names; // mesh.extras.targetNames when present
-    std::vector<float> weights;  // mesh.weights (default weights), or zeros
-    bool compressed = false;     // the targets came from EXT_hdmc_morph_compression
-    bool draco_base = false;     // the base came from KHR_draco_mesh_compression
+    std::vector<float> weights;            // mesh.weights (default weights), or zeros
+    bool compressed = false;               // the targets came from EXT_hdmc_morph_compression
+    bool draco_base = false;               // the base came from KHR_draco_mesh_compression
     std::vector<uint8_t> stream; // the HDMC stream, when compressed (for hdmc_decoder_create)
 };
 
@@ -57,9 +58,9 @@ struct MorphPrimitive {
 struct WeightsTrack {
     int animation = -1, channel = -1, node = -1, mesh = -1;
     std::string animation_name;
-    std::string interpolation;  // "LINEAR", "STEP" or "CUBICSPLINE"
-    std::vector<float> times;   // key times in seconds
-    std::vector<float> values;  // times.size() * targets (x3 for CUBICSPLINE: in, value, out)
+    std::string interpolation; // "LINEAR", "STEP" or "CUBICSPLINE"
+    std::vector<float> times;  // key times in seconds
+    std::vector<float> values; // times.size() * targets (x3 for CUBICSPLINE: in, value, out)
 };
 
 struct MorphDocument {
@@ -89,20 +90,20 @@ struct EncodeOptions {
     double step = 0;            // > 0: quantizer step; 0: per mesh, bounding-box diagonal / 1000
     bool auto_structure = true; // try ipp, ibp, ltr and hmocc, keep the smallest stream
     bool draco_base = false;    // store the base with KHR_draco_mesh_compression
-    bool fallback = false;      // keep plain (decoded) target data for loaders without the extension
+    bool fallback = false; // keep plain (decoded) target data for loaders without the extension
     int draco_position_bits = 14, draco_normal_bits = 10, draco_texcoord_bits = 12,
         draco_generic_bits = 12;
-    bool quiet = true;          // no progress on stderr
+    bool quiet = true; // no progress on stderr
     EncodeOptions();
 };
 
 struct PrimitiveReport {
     std::string where;
     size_t vertices = 0, targets = 0;
-    std::string structure;       // "ipp", ...
+    std::string structure; // "ipp", ...
     double step = 0;
-    size_t stream_bytes = 0;     // the HDMC bufferView
-    size_t raw_bytes = 0;        // float32 POSITION target data it replaces
+    size_t stream_bytes = 0;       // the HDMC bufferView
+    size_t raw_bytes = 0;          // float32 POSITION target data it replaces
     double rms = 0, max_error = 0; // of decoded targets against the input (target frames only)
     bool draco_base = false;
 };

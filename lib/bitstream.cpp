@@ -11,11 +11,13 @@ struct CrcTables {
     CrcTables() {
         for (uint32_t i = 0; i < 256; ++i) {
             uint32_t c = i;
-            for (int k = 0; k < 8; ++k) c = (c & 1) ? 0xedb88320u ^ (c >> 1) : c >> 1;
+            for (int k = 0; k < 8; ++k)
+                c = (c & 1) ? 0xedb88320u ^ (c >> 1) : c >> 1;
             t[0][i] = c;
         }
         for (uint32_t i = 0; i < 256; ++i)
-            for (int j = 1; j < 8; ++j) t[j][i] = t[0][t[j - 1][i] & 0xff] ^ (t[j - 1][i] >> 8);
+            for (int j = 1; j < 8; ++j)
+                t[j][i] = t[0][t[j - 1][i] & 0xff] ^ (t[j - 1][i] >> 8);
     }
 };
 const CrcTables kCrc;
@@ -33,18 +35,21 @@ uint32_t crc32(const uint8_t* data, size_t size, uint32_t crc) {
         crc = t[7][lo & 0xff] ^ t[6][(lo >> 8) & 0xff] ^ t[5][(lo >> 16) & 0xff] ^ t[4][lo >> 24] ^
               t[3][hi & 0xff] ^ t[2][(hi >> 8) & 0xff] ^ t[1][(hi >> 16) & 0xff] ^ t[0][hi >> 24];
     }
-    for (size_t i = 0; i < size; ++i) crc = t[0][(crc ^ data[i]) & 0xff] ^ (crc >> 8);
+    for (size_t i = 0; i < size; ++i)
+        crc = t[0][(crc ^ data[i]) & 0xff] ^ (crc >> 8);
     return ~crc;
 }
 
 void ByteWriter::u32(uint32_t v) {
-    for (int i = 0; i < 4; ++i) out_.push_back(uint8_t(v >> (8 * i)));
+    for (int i = 0; i < 4; ++i)
+        out_.push_back(uint8_t(v >> (8 * i)));
 }
 
 void ByteWriter::f64(double v) {
     uint64_t bits;
     std::memcpy(&bits, &v, 8);
-    for (int i = 0; i < 8; ++i) out_.push_back(uint8_t(bits >> (8 * i)));
+    for (int i = 0; i < 8; ++i)
+        out_.push_back(uint8_t(bits >> (8 * i)));
 }
 
 void ByteWriter::varint(uint64_t v) {
@@ -71,7 +76,8 @@ uint32_t ByteReader::u32() {
         return 0;
     }
     uint32_t v = 0;
-    for (int i = 0; i < 4; ++i) v |= uint32_t(data_[pos_ + i]) << (8 * i);
+    for (int i = 0; i < 4; ++i)
+        v |= uint32_t(data_[pos_ + i]) << (8 * i);
     pos_ += 4;
     return v;
 }
@@ -83,7 +89,8 @@ double ByteReader::f64() {
         return 0;
     }
     uint64_t bits = 0;
-    for (int i = 0; i < 8; ++i) bits |= uint64_t(data_[pos_ + i]) << (8 * i);
+    for (int i = 0; i < 8; ++i)
+        bits |= uint64_t(data_[pos_ + i]) << (8 * i);
     pos_ += 8;
     double v;
     std::memcpy(&v, &bits, 8);

@@ -1,6 +1,7 @@
 // Byte- and bit-level I/O for the container: little-endian integers, LEB128 varints, CRC-32,
-// and MSB-first raw bit packing. Readers are bounds-checked: they never read past their end
-// and remember the first failure instead of aborting, so decoders check once per block.
+// and MSB-first raw bit packing (written here; the frame decoder reads sign bits directly). Readers
+// are bounds-checked: they never read past their end and remember the first failure instead of
+// aborting, so decoders check once per block.
 #pragma once
 
 #include <cstddef>
@@ -12,7 +13,7 @@ namespace hdmc {
 uint32_t crc32(const uint8_t* data, size_t size, uint32_t crc = 0);
 
 class ByteWriter {
-public:
+  public:
     explicit ByteWriter(std::vector<uint8_t>& out) : out_(out) {}
     void u8(uint32_t v) { out_.push_back(uint8_t(v)); }
     void u32(uint32_t v);
@@ -21,12 +22,12 @@ public:
     void bytes(const uint8_t* data, size_t size) { out_.insert(out_.end(), data, data + size); }
     size_t size() const { return out_.size(); }
 
-private:
+  private:
     std::vector<uint8_t>& out_;
 };
 
 class ByteReader {
-public:
+  public:
     ByteReader(const uint8_t* data, size_t size) : data_(data), size_(size) {}
     uint32_t u8();
     uint32_t u32();
@@ -40,7 +41,7 @@ public:
     bool failed() const { return failed_; }
     bool overlong() const { return overlong_; }
 
-private:
+  private:
     const uint8_t* data_;
     size_t size_;
     size_t pos_ = 0;
@@ -50,7 +51,7 @@ private:
 
 // Raw bits, most significant first; the last byte is padded with zeros.
 class BitWriter {
-public:
+  public:
     explicit BitWriter(std::vector<uint8_t>& out) : out_(out) {}
     void bit(uint32_t b) {
         acc_ = (acc_ << 1) | (b & 1);
@@ -63,7 +64,7 @@ public:
         }
     }
 
-private:
+  private:
     void flush_byte() {
         out_.push_back(uint8_t(acc_));
         acc_ = 0;
@@ -72,23 +73,6 @@ private:
     std::vector<uint8_t>& out_;
     uint32_t acc_ = 0;
     unsigned count_ = 0;
-};
-
-class BitReader {
-public:
-    BitReader(const uint8_t* data, size_t size) : data_(data), bits_(size * 8) {}
-    // Past the end reads zeros; callers compare position() with the expected length.
-    uint32_t bit() {
-        uint32_t b = pos_ < bits_ ? (data_[pos_ >> 3] >> (7 - (pos_ & 7))) & 1 : 0;
-        ++pos_;
-        return b;
-    }
-    size_t position() const { return pos_; }
-
-private:
-    const uint8_t* data_;
-    size_t bits_;
-    size_t pos_ = 0;
 };
 
 } // namespace hdmc

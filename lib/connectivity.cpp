@@ -15,8 +15,10 @@ struct Models {
     FrequencyModel prefix[kMaxPrefix + 1];
     FrequencyModel suffix[kMaxPrefix];
     Models() {
-        for (auto& m : prefix) m = FrequencyModel(2);
-        for (auto& m : suffix) m = FrequencyModel(2);
+        for (auto& m : prefix)
+            m = FrequencyModel(2);
+        for (auto& m : suffix)
+            m = FrequencyModel(2);
     }
 };
 
@@ -27,7 +29,9 @@ uint64_t delta_code(uint32_t value, uint32_t previous) {
 
 } // namespace
 
-size_t connectivity_bound(size_t index_count) { return 1 + 5 * index_count; }
+size_t connectivity_bound(size_t index_count) {
+    return 1 + 5 * index_count;
+}
 
 void encode_connectivity(std::vector<uint8_t>& out, const uint32_t* indices, size_t index_count) {
     size_t start = out.size();
@@ -39,9 +43,11 @@ void encode_connectivity(std::vector<uint8_t>& out, const uint32_t* indices, siz
         for (size_t i = 0; i < index_count; ++i) {
             uint64_t e = delta_code(indices[i], previous);
             uint32_t len = 63 - uint32_t(__builtin_clzll(e));
-            for (uint32_t b = 0; b < len; ++b) rc.encode(m.prefix[b], 1);
+            for (uint32_t b = 0; b < len; ++b)
+                rc.encode(m.prefix[b], 1);
             rc.encode(m.prefix[len], 0);
-            for (uint32_t b = len; b-- > 0;) rc.encode(m.suffix[b], uint32_t(e >> b) & 1);
+            for (uint32_t b = len; b-- > 0;)
+                rc.encode(m.suffix[b], uint32_t(e >> b) & 1);
             previous = indices[i];
         }
         rc.finish();
@@ -52,7 +58,8 @@ void encode_connectivity(std::vector<uint8_t>& out, const uint32_t* indices, siz
         out.resize(start);
         ByteWriter w(out);
         w.u8(kMethodRaw);
-        for (size_t i = 0; i < index_count; ++i) w.u32(indices[i]);
+        for (size_t i = 0; i < index_count; ++i)
+            w.u32(indices[i]);
     }
 }
 
@@ -77,7 +84,8 @@ hdmc_result decode_connectivity(uint32_t* indices, size_t index_count, uint32_t 
         while (rc.decode(m.prefix[len]) == 1)
             if (++len > kMaxPrefix - 1) return HDMC_ERROR_CORRUPT;
         uint64_t e = 1;
-        for (uint32_t b = len; b-- > 0;) e = (e << 1) | rc.decode(m.suffix[b]);
+        for (uint32_t b = len; b-- > 0;)
+            e = (e << 1) | rc.decode(m.suffix[b]);
         uint64_t z = e - 1;
         int64_t d = int64_t(z >> 1) ^ -int64_t(z & 1);
         int64_t v = int64_t(previous) + d;

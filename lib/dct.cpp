@@ -66,16 +66,32 @@ struct Cpx {
     double v[2];
     double operator[](int i) const { return v[i]; }
 };
-HDMC_INLINE Cpx operator+(Cpx a, Cpx b) { return {a.v[0] + b.v[0], a.v[1] + b.v[1]}; }
-HDMC_INLINE Cpx operator-(Cpx a, Cpx b) { return {a.v[0] - b.v[0], a.v[1] - b.v[1]}; }
-HDMC_INLINE Cpx operator*(Cpx a, Cpx b) { return {a.v[0] * b.v[0], a.v[1] * b.v[1]}; }
-HDMC_INLINE Cpx swap_parts(Cpx a) { return {a.v[1], a.v[0]}; }
-HDMC_INLINE Cpx conj(Cpx a) { return {a.v[0], -a.v[1]}; }
+HDMC_INLINE Cpx operator+(Cpx a, Cpx b) {
+    return {a.v[0] + b.v[0], a.v[1] + b.v[1]};
+}
+HDMC_INLINE Cpx operator-(Cpx a, Cpx b) {
+    return {a.v[0] - b.v[0], a.v[1] - b.v[1]};
+}
+HDMC_INLINE Cpx operator*(Cpx a, Cpx b) {
+    return {a.v[0] * b.v[0], a.v[1] * b.v[1]};
+}
+HDMC_INLINE Cpx swap_parts(Cpx a) {
+    return {a.v[1], a.v[0]};
+}
+HDMC_INLINE Cpx conj(Cpx a) {
+    return {a.v[0], -a.v[1]};
+}
 #endif
 
-HDMC_INLINE Cpx splat(double c) { return Cpx{c, c}; }
-HDMC_INLINE Cpx neg_i(Cpx a) { return conj(swap_parts(a)); } // -i * a
-Cpx times_i(Cpx a) { return Cpx{-a[1], a[0]}; }
+HDMC_INLINE Cpx splat(double c) {
+    return Cpx{c, c};
+}
+HDMC_INLINE Cpx neg_i(Cpx a) {
+    return conj(swap_parts(a));
+} // -i * a
+Cpx times_i(Cpx a) {
+    return Cpx{-a[1], a[0]};
+}
 
 // A constant factor prepared so that a product is two lane-wise multiplies and one add:
 // a * w = a * r + swap(a) * i. For w = x + iy, r = {x, x}, i = {-y, y}, which gives
@@ -83,14 +99,22 @@ Cpx times_i(Cpx a) { return Cpx{-a[1], a[0]}; }
 struct Tw {
     Cpx r, i;
 };
-HDMC_INLINE Cpx mul(Cpx a, const Tw& w) { return a * w.r + swap_parts(a) * w.i; }
-Tw prepare(Cpx w) { return {Cpx{w[0], w[0]}, Cpx{-w[1], w[1]}}; }
+HDMC_INLINE Cpx mul(Cpx a, const Tw& w) {
+    return a * w.r + swap_parts(a) * w.i;
+}
+Tw prepare(Cpx w) {
+    return {Cpx{w[0], w[0]}, Cpx{-w[1], w[1]}};
+}
 // conj(a * w) in the same form: r = {x, -x}, i = {-y, -y}.
-Tw prepare_conj_product(Cpx w) { return {Cpx{w[0], -w[0]}, Cpx{-w[1], -w[1]}}; }
+Tw prepare_conj_product(Cpx w) {
+    return {Cpx{w[0], -w[0]}, Cpx{-w[1], -w[1]}};
+}
 // Products of plan-time constants. Written through the prepared form on purpose: GCC's SLP
 // complex-multiply pattern turns the textbook formula into fmaddsub under -mfma even with
 // -ffp-contract=off, which would make the tables depend on the target flags.
-Cpx cmul(Cpx a, Cpx b) { return mul(a, prepare(b)); }
+Cpx cmul(Cpx a, Cpx b) {
+    return mul(a, prepare(b));
+}
 
 // exp(-2 pi i t / n), correctly rounded in all but rare cases. The angle is reduced exactly, in
 // integers, to [0, pi/4] plus a multiple of pi/4 applied by exact reflections, so the rounding of
@@ -110,10 +134,14 @@ Cpx unit_root(uint64_t t, uint64_t n) {
     if (upper) std::swap(c, s); // cos(pi/2 - a) = sin a
     // (c - i s) * (-i)^q
     switch (quadrant) {
-    case 0: return Cpx{c, -s};
-    case 1: return Cpx{-s, -c};
-    case 2: return Cpx{-c, s};
-    default: return Cpx{s, c};
+    case 0:
+        return Cpx{c, -s};
+    case 1:
+        return Cpx{-s, -c};
+    case 2:
+        return Cpx{-c, s};
+    default:
+        return Cpx{s, c};
     }
 }
 
@@ -151,13 +179,15 @@ std::vector<size_t> prime_factors(size_t n) {
 
 bool is_7_smooth(size_t n) {
     for (size_t d : {2u, 3u, 5u, 7u}) {
-        while (n % d == 0) n /= d;
+        while (n % d == 0)
+            n /= d;
     }
     return n == 1;
 }
 
 size_t smallest_7_smooth_at_least(size_t n) {
-    while (!is_7_smooth(n)) ++n;
+    while (!is_7_smooth(n))
+        ++n;
     return n;
 }
 
@@ -177,7 +207,8 @@ uint64_t primitive_root(uint64_t p) {
     const std::vector<size_t> f = prime_factors(static_cast<size_t>(p - 1));
     for (uint64_t g = 2;; ++g) {
         bool ok = true;
-        for (size_t q : f) ok = ok && pow_mod(g, (p - 1) / q, p) != 1;
+        for (size_t q : f)
+            ok = ok && pow_mod(g, (p - 1) / q, p) != 1;
         if (ok) return g;
     }
 }
@@ -193,11 +224,16 @@ struct CostModel {
 
     static double small_radix_cost(size_t r) {
         switch (r) {
-        case 2: return 5.0;
-        case 3: return 8.0;
-        case 4: return 8.5;
-        case 5: return 12.0;
-        default: return 15.5; // 7
+        case 2:
+            return 5.0;
+        case 3:
+            return 8.0;
+        case 4:
+            return 8.5;
+        case 5:
+            return 12.0;
+        default:
+            return 15.5; // 7
         }
     }
 
@@ -247,7 +283,7 @@ struct CostModel {
 struct RaderStage;
 
 class Fft {
-public:
+  public:
     Fft(size_t n, size_t batch, CostModel& cm);
     ~Fft();
     Fft(const Fft&) = delete;
@@ -257,7 +293,7 @@ public:
     // the result (which one depends only on the plan).
     Cpx* run(Cpx* a, Cpx* b);
 
-private:
+  private:
     struct Stage {
         size_t radix = 0;
         size_t m = 0;                      // sub-length after this stage
@@ -305,9 +341,11 @@ std::unique_ptr<RaderStage> make_rader(size_t p, size_t batch, CostModel& cm) {
     // The kernel spectrum comes from the stage's own batched plan, with the sequence in column 0
     // and the other columns zero, so no second plan of the same length is built.
     Cpx* seq = rs->buf1.data();
-    for (size_t t = 0; t < n; ++t) seq[t * batch] = unit_root(rs->scatter[t], p);
+    for (size_t t = 0; t < n; ++t)
+        seq[t * batch] = unit_root(rs->scatter[t], p);
     if (len != n) {
-        for (size_t t = 1; t < n; ++t) seq[(len - t) * batch] = seq[(n - t) * batch];
+        for (size_t t = 1; t < n; ++t)
+            seq[(len - t) * batch] = seq[(n - t) * batch];
     }
     const Cpx* spec = rs->conv->run(rs->buf1.data(), rs->buf2.data());
     rs->kernel.resize(len);
@@ -322,8 +360,10 @@ Fft::Fft(size_t n, size_t batch, CostModel& cm) {
     std::vector<size_t> radices;
     const std::vector<size_t> f = prime_factors(n);
     size_t twos = 0;
-    for (size_t x : f) twos += (x == 2);
-    for (size_t i = 0; i < twos / 2; ++i) radices.push_back(4);
+    for (size_t x : f)
+        twos += (x == 2);
+    for (size_t i = 0; i < twos / 2; ++i)
+        radices.push_back(4);
     if (twos % 2) radices.push_back(2);
     // Large primes go last: the last stage has m == 1, so its DFTs need no twiddles, and its
     // stride (the Rader batch) is as wide as it can be.
@@ -447,15 +487,18 @@ void radix_pass(const Cpx* __restrict x, Cpx* __restrict y, size_t m, size_t s, 
         for (size_t q = 0; q < s; ++q) {
             Cpx a[R], b[R];
 #pragma GCC unroll 8
-            for (size_t j = 0; j < R; ++j) a[j] = xp[q + j * js];
+            for (size_t j = 0; j < R; ++j)
+                a[j] = xp[q + j * js];
             Kernel<R>::run(b, a);
             yp[q] = b[0];
             if (p == 0) {
 #pragma GCC unroll 8
-                for (size_t k = 1; k < R; ++k) yp[q + k * s] = b[k];
+                for (size_t k = 1; k < R; ++k)
+                    yp[q + k * s] = b[k];
             } else {
 #pragma GCC unroll 8
-                for (size_t k = 1; k < R; ++k) yp[q + k * s] = mul(b[k], w[k - 1]);
+                for (size_t k = 1; k < R; ++k)
+                    yp[q + k * s] = mul(b[k], w[k - 1]);
             }
         }
     }
@@ -469,7 +512,8 @@ void rader_pass(RaderStage& rs, const Cpx* __restrict x, Cpx* __restrict y, size
     Cpx* dc = rs.dc.data();
     for (size_t p = 0; p < m; ++p) {
         const Cpx* xp = x + s * p;
-        for (size_t q = 0; q < s; ++q) dc[q] = xp[q];
+        for (size_t q = 0; q < s; ++q)
+            dc[q] = xp[q];
         for (size_t r = 0; r < n; ++r) {
             const Cpx* src = xp + rs.gather[r] * js;
             Cpx* dst = buf1 + r * s;
@@ -478,7 +522,8 @@ void rader_pass(RaderStage& rs, const Cpx* __restrict x, Cpx* __restrict y, size
                 dc[q] = dc[q] + src[q];
             }
         }
-        for (size_t i = n * s; i < len * s; ++i) buf1[i] = Cpx{0.0, 0.0};
+        for (size_t i = n * s; i < len * s; ++i)
+            buf1[i] = Cpx{0.0, 0.0};
 
         // The inverse transform of the convolution is conj(FFT(conj(.))), so one forward plan
         // serves both directions; the conjugations ride along with the kernel product.
@@ -487,21 +532,25 @@ void rader_pass(RaderStage& rs, const Cpx* __restrict x, Cpx* __restrict y, size
         for (size_t k = 0; k < len; ++k) {
             const Tw kk = rs.kernel[k];
             Cpx* row = f + k * s;
-            for (size_t q = 0; q < s; ++q) row[q] = mul(row[q], kk);
+            for (size_t q = 0; q < s; ++q)
+                row[q] = mul(row[q], kk);
         }
         const Cpx* h = rs.conv->run(f, g);
 
         Cpx* yp = y + s * P * p;
-        for (size_t q = 0; q < s; ++q) yp[q] = dc[q];
+        for (size_t q = 0; q < s; ++q)
+            yp[q] = dc[q];
         for (size_t t = 0; t < n; ++t) {
             const size_t k = rs.scatter[t];
             const Cpx* src = h + t * s;
             Cpx* dst = yp + k * s;
             if (p == 0) {
-                for (size_t q = 0; q < s; ++q) dst[q] = xp[q] + conj(src[q]);
+                for (size_t q = 0; q < s; ++q)
+                    dst[q] = xp[q] + conj(src[q]);
             } else {
                 const Tw w = tw[(p - 1) * (P - 1) + k - 1];
-                for (size_t q = 0; q < s; ++q) dst[q] = mul(xp[q] + conj(src[q]), w);
+                for (size_t q = 0; q < s; ++q)
+                    dst[q] = mul(xp[q] + conj(src[q]), w);
             }
         }
     }
@@ -513,12 +562,24 @@ Cpx* Fft::run(Cpx* a, Cpx* b) {
     for (Stage& st : stages_) {
         const Tw* tw = st.tw.data();
         switch (st.radix) {
-        case 2: radix_pass<2>(x, y, st.m, st.s, tw); break;
-        case 3: radix_pass<3>(x, y, st.m, st.s, tw); break;
-        case 4: radix_pass<4>(x, y, st.m, st.s, tw); break;
-        case 5: radix_pass<5>(x, y, st.m, st.s, tw); break;
-        case 7: radix_pass<7>(x, y, st.m, st.s, tw); break;
-        default: rader_pass(*st.rader, x, y, st.m, st.s, tw); break;
+        case 2:
+            radix_pass<2>(x, y, st.m, st.s, tw);
+            break;
+        case 3:
+            radix_pass<3>(x, y, st.m, st.s, tw);
+            break;
+        case 4:
+            radix_pass<4>(x, y, st.m, st.s, tw);
+            break;
+        case 5:
+            radix_pass<5>(x, y, st.m, st.s, tw);
+            break;
+        case 7:
+            radix_pass<7>(x, y, st.m, st.s, tw);
+            break;
+        default:
+            rader_pass(*st.rader, x, y, st.m, st.s, tw);
+            break;
         }
         std::swap(x, y);
     }
@@ -562,7 +623,8 @@ DctPlan::DctPlan(size_t length) : impl_(new Impl) {
         d.t2.resize(M);
         d.t3.resize(M);
         std::vector<Cpx> W(M); // W^k / sqrt(2N); W^(M-k) comes from the same table
-        for (size_t k = 1; k < M; ++k) W[k] = unit_root(k, n4) * splat(inv2n);
+        for (size_t k = 1; k < M; ++k)
+            W[k] = unit_root(k, n4) * splat(inv2n);
         for (size_t k = 1; k < M; ++k) {
             // Forward: V[k] = E + w^k O, E = (Zk + Zc)/2, O = -i (Zk - Zc)/2, Zc = conj(Z[M-k]),
             // w = exp(-2 pi i/N); so s W^k V[k] = Zk s/2 W^k (1 - i w^k) + Zc s/2 W^k (1 + i w^k).
@@ -579,13 +641,16 @@ DctPlan::DctPlan(size_t length) : impl_(new Impl) {
         d.a.assign(n, Cpx{0.0, 0.0});
         d.b.assign(n, Cpx{0.0, 0.0});
         d.t1.resize(n);
-        for (size_t k = 1; k < n; ++k) d.t1[k] = prepare(unit_root(k, n4) * splat(inv2n));
+        for (size_t k = 1; k < n; ++k)
+            d.t1[k] = prepare(unit_root(k, n4) * splat(inv2n));
     }
 }
 
 DctPlan::~DctPlan() = default;
 
-size_t DctPlan::length() const { return impl_->n; }
+size_t DctPlan::length() const {
+    return impl_->n;
+}
 
 void DctPlan::forward(double* out, const double* in) {
     Impl& d = *impl_;
@@ -599,7 +664,8 @@ void DctPlan::forward(double* out, const double* in) {
     if (d.half) {
         const size_t M = d.half;
         // a[m] = v[2m] + i v[2m+1] with v[j] = in[2j] (j < M), in[2N-2j-1] (j >= M).
-        for (size_t m = 0; m < M / 2; ++m) a[m] = Cpx{in[4 * m], in[4 * m + 2]};
+        for (size_t m = 0; m < M / 2; ++m)
+            a[m] = Cpx{in[4 * m], in[4 * m + 2]};
         if (M % 2) a[M / 2] = Cpx{in[2 * M - 2], in[2 * M - 1]};
         for (size_t m = (M + 1) / 2; m < M; ++m) {
             a[m] = Cpx{in[2 * n - 4 * m - 1], in[2 * n - 4 * m - 3]};
@@ -614,8 +680,10 @@ void DctPlan::forward(double* out, const double* in) {
         }
     } else {
         const size_t h = (n + 1) / 2;
-        for (size_t j = 0; j < h; ++j) a[j] = Cpx{in[2 * j], 0.0};
-        for (size_t j = 0; j < n / 2; ++j) a[n - 1 - j] = Cpx{in[2 * j + 1], 0.0};
+        for (size_t j = 0; j < h; ++j)
+            a[j] = Cpx{in[2 * j], 0.0};
+        for (size_t j = 0; j < n / 2; ++j)
+            a[n - 1 - j] = Cpx{in[2 * j + 1], 0.0};
         const Cpx* V = d.fft->run(a, d.b.data());
         out[0] = V[0][0] * r;
         for (size_t k = 1; k < h; ++k) {
@@ -660,12 +728,15 @@ void DctPlan::inverse(double* out, const double* in) {
         }
     } else {
         a[0] = Cpx{in[0] * r, 0.0};
-        for (size_t k = 1; k < n; ++k) a[k] = mul(Cpx{in[k], in[n - k]}, d.t1[k]);
+        for (size_t k = 1; k < n; ++k)
+            a[k] = mul(Cpx{in[k], in[n - k]}, d.t1[k]);
         const Cpx* v = d.fft->run(a, d.b.data());
         // The spectrum is Hermitian, so the transform is real up to rounding; Re is the answer.
         const size_t h = (n + 1) / 2;
-        for (size_t j = 0; j < h; ++j) out[2 * j] = v[j][0];
-        for (size_t j = 0; j < n / 2; ++j) out[2 * j + 1] = v[n - 1 - j][0];
+        for (size_t j = 0; j < h; ++j)
+            out[2 * j] = v[j][0];
+        for (size_t j = 0; j < n / 2; ++j)
+            out[2 * j + 1] = v[n - 1 - j][0];
     }
 }
 

@@ -9,7 +9,7 @@ namespace hdmc {
 
 // A plan holds the twiddles and scratch for one length. Not thread-safe: one plan per thread.
 class DctPlan {
-public:
+  public:
     explicit DctPlan(size_t length);
     ~DctPlan();
     DctPlan(const DctPlan&) = delete;
@@ -17,14 +17,14 @@ public:
 
     size_t length() const;
 
-    // out[k] = s(k) * sum_n in[n] * cos(pi * (n + 0.5) * k / N), s(0) = sqrt(1/N), s(k) = sqrt(2/N).
-    // in and out must not overlap; both hold length() doubles.
+    // out[k] = s(k) * sum_n in[n] * cos(pi * (n + 0.5) * k / N), s(0) = sqrt(1/N), s(k) =
+    // sqrt(2/N). in and out must not overlap; both hold length() doubles.
     void forward(double* out, const double* in);
 
     // Exact inverse of forward (orthonormal DCT-III). in and out must not overlap.
     void inverse(double* out, const double* in);
 
-private:
+  private:
     struct Impl;
     std::unique_ptr<Impl> impl_;
 };

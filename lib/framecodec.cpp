@@ -12,8 +12,12 @@ namespace hdmc {
 
 namespace {
 
-uint64_t zigzag(int64_t v) { return (uint64_t(v) << 1) ^ uint64_t(v >> 63); }
-int64_t unzigzag(uint64_t u) { return int64_t(u >> 1) ^ -int64_t(u & 1); }
+uint64_t zigzag(int64_t v) {
+    return (uint64_t(v) << 1) ^ uint64_t(v >> 63);
+}
+int64_t unzigzag(uint64_t u) {
+    return int64_t(u >> 1) ^ -int64_t(u & 1);
+}
 
 size_t varint_size(uint64_t v) {
     size_t n = 1;
@@ -73,7 +77,7 @@ bool decode_unary_magnitudes(RangeDecoder& coder, FrequencyModel& model, uint64_
     RangeDecoder rc = coder;
     FrequencyModel symbols = model;
     size_t i = 0;
-    uint64_t n = 0;           // ones of the current code so far
+    uint64_t n = 0;            // ones of the current code so far
     uint64_t escape_extra = 0; // symbols of escape codes beyond the plain unary count
     for (;;) {
         uint32_t s = rc.decode_binary_until_eof<Rescale>(symbols);
@@ -126,7 +130,8 @@ FrameCounts encode_frame_payload(std::vector<uint8_t>& out, const int64_t* q, si
                                  const FrameCoding& coding, EntropyModels& models) {
     FrameCounts counts;
     size_t last = count; // one past the last non-zero index
-    while (last > 0 && q[last - 1] == 0) --last;
+    while (last > 0 && q[last - 1] == 0)
+        --last;
     uint8_t kbits = coding.write_k ? uint8_t(coding.k << format::kPayloadKShift) : 0;
     if (last == 0) {
         out.push_back(kbits); // the one-bit all-zero frame, padded to a byte
@@ -153,7 +158,8 @@ FrameCounts encode_frame_payload(std::vector<uint8_t>& out, const int64_t* q, si
     rc.finish();
 
     size_t raw_size = 0;
-    for (size_t i = 0; i < count; ++i) raw_size += varint_size(zigzag(q[i]));
+    for (size_t i = 0; i < count; ++i)
+        raw_size += varint_size(zigzag(q[i]));
     size_t coded_size = varint_size(coded.size()) + coded.size() + (nonzero + 7) / 8;
     if (coded_size <= raw_size) {
         ByteWriter w(out);
@@ -169,15 +175,16 @@ FrameCounts encode_frame_payload(std::vector<uint8_t>& out, const int64_t* q, si
         models = saved;
         out[start] |= format::kPayloadRaw;
         ByteWriter w(out);
-        for (size_t i = 0; i < count; ++i) w.varint(zigzag(q[i]));
+        for (size_t i = 0; i < count; ++i)
+            w.varint(zigzag(q[i]));
         counts.symbols = 0;
     }
     return counts;
 }
 
 hdmc_result decode_frame_payload(int64_t* q, size_t count, const uint8_t* payload, size_t size,
-                                 const FrameCoding& coding, EntropyModels& models,
-                                 uint32_t* k_out, FrameCounts* counts) {
+                                 const FrameCoding& coding, EntropyModels& models, uint32_t* k_out,
+                                 FrameCounts* counts) {
     if (size < 1) return HDMC_ERROR_CORRUPT;
     uint8_t flags = payload[0];
     uint32_t k = coding.k;
@@ -219,7 +226,7 @@ hdmc_result decode_frame_payload(int64_t* q, size_t count, const uint8_t* payloa
     GolombModels gm{&symbols, coding.separate_remainder ? &remainder : nullptr};
     uint64_t* mags = reinterpret_cast<uint64_t*>(q); // magnitudes first, signs applied below
     MagnitudeCounts mc;
-    bool ok = k != 0        ? decode_golomb_magnitudes(rc, gm, k, mags, count, &mc)
+    bool ok = k != 0            ? decode_golomb_magnitudes(rc, gm, k, mags, count, &mc)
               : symbols.rescale ? decode_unary_magnitudes<true>(rc, symbols, mags, count, &mc)
                                 : decode_unary_magnitudes<false>(rc, symbols, mags, count, &mc);
     if (!ok) return HDMC_ERROR_CORRUPT;

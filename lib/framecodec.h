@@ -28,14 +28,14 @@ struct EntropyModels {
 };
 
 struct FrameCoding {
-    uint32_t k;               // Golomb-Rice parameter
-    bool write_k;             // I frames carry their own k in the flags byte
-    bool separate_remainder;  // remainder bits use models.remainder
+    uint32_t k;              // Golomb-Rice parameter
+    bool write_k;            // I frames carry their own k in the flags byte
+    bool separate_remainder; // remainder bits use models.remainder
 };
 
 struct FrameCounts {
-    uint32_t nonzero = 0;  // non-zero indices
-    uint64_t symbols = 0;  // binary symbols through the range coder, EOF included
+    uint32_t nonzero = 0; // non-zero indices
+    uint64_t symbols = 0; // binary symbols through the range coder, EOF included
 };
 
 // Appends the payload of q[0..count) to out. models are used as they are (reset them first for
@@ -46,7 +46,7 @@ FrameCounts encode_frame_payload(std::vector<uint8_t>& out, const int64_t* q, si
 // Decodes a payload into q[0..count). coding.k is used unless the payload carries its own
 // (coding.write_k), in which case *k_out receives it. Returns HDMC_OK or HDMC_ERROR_CORRUPT.
 hdmc_result decode_frame_payload(int64_t* q, size_t count, const uint8_t* payload, size_t size,
-                                 const FrameCoding& coding, EntropyModels& models,
-                                 uint32_t* k_out, FrameCounts* counts);
+                                 const FrameCoding& coding, EntropyModels& models, uint32_t* k_out,
+                                 FrameCounts* counts);
 
 } // namespace hdmc

@@ -29,24 +29,29 @@ struct GolombModels {
 inline void golomb_encode(RangeEncoder& rc, const GolombModels& m, uint64_t magnitude, uint32_t k) {
     uint64_t n = magnitude >> k;
     if (n < format::kUnaryEscape) {
-        for (uint64_t i = 0; i < n; ++i) rc.encode(*m.symbols, format::kSymbol1);
+        for (uint64_t i = 0; i < n; ++i)
+            rc.encode(*m.symbols, format::kSymbol1);
         rc.encode(*m.symbols, format::kSymbol0);
     } else {
-        for (uint32_t i = 0; i < format::kUnaryEscape; ++i) rc.encode(*m.symbols, format::kSymbol1);
+        for (uint32_t i = 0; i < format::kUnaryEscape; ++i)
+            rc.encode(*m.symbols, format::kSymbol1);
         uint64_t e = n - format::kUnaryEscape + 1; // Exp-Golomb order 0 of the excess
         uint32_t len = 63 - uint32_t(__builtin_clzll(e));
-        for (uint32_t i = 0; i < len; ++i) rc.encode(*m.symbols, format::kSymbol1);
+        for (uint32_t i = 0; i < len; ++i)
+            rc.encode(*m.symbols, format::kSymbol1);
         rc.encode(*m.symbols, format::kSymbol0);
-        for (uint32_t i = len; i-- > 0;) rc.encode(*m.symbols, uint32_t(e >> i) & 1);
+        for (uint32_t i = len; i-- > 0;)
+            rc.encode(*m.symbols, uint32_t(e >> i) & 1);
     }
     FrequencyModel& rm = m.remainder ? *m.remainder : *m.symbols;
-    for (uint32_t i = k; i-- > 0;) rc.encode(rm, uint32_t(magnitude >> i) & 1);
+    for (uint32_t i = k; i-- > 0;)
+        rc.encode(rm, uint32_t(magnitude >> i) & 1);
 }
 
 // Decodes one magnitude whose first unary symbol `first` (0 or 1) has already been read.
 // Returns false on an impossible code (an EOF inside a code, or an overlong escape).
 inline bool golomb_decode(RangeDecoder& rc, const GolombModels& m, uint32_t first, uint32_t k,
-                   uint64_t* magnitude) {
+                          uint64_t* magnitude) {
     uint64_t n = 0;
     uint32_t s = first;
     while (s == format::kSymbol1) {
@@ -80,6 +85,5 @@ inline bool golomb_decode(RangeDecoder& rc, const GolombModels& m, uint32_t firs
     *magnitude = (n << k) | r;
     return true;
 }
-
 
 } // namespace hdmc

@@ -36,18 +36,18 @@ extern "C" {
 /* Every function that can fail returns one of these; data problems are negative and distinct. */
 typedef enum hdmc_result {
     HDMC_OK = 0,
-    HDMC_ERROR_INVALID_ARGUMENT = -1,  /* options or counts out of their documented range */
-    HDMC_ERROR_BUFFER_TOO_SMALL = -2,  /* destination cannot hold the result */
-    HDMC_ERROR_OUT_OF_MEMORY = -3,     /* an internal allocation failed */
-    HDMC_ERROR_BAD_MAGIC = -4,         /* input does not start with the HDMC magic */
+    HDMC_ERROR_INVALID_ARGUMENT = -1,    /* options or counts out of their documented range */
+    HDMC_ERROR_BUFFER_TOO_SMALL = -2,    /* destination cannot hold the result */
+    HDMC_ERROR_OUT_OF_MEMORY = -3,       /* an internal allocation failed */
+    HDMC_ERROR_BAD_MAGIC = -4,           /* input does not start with the HDMC magic */
     HDMC_ERROR_UNSUPPORTED_VERSION = -5, /* stream version newer than this library */
-    HDMC_ERROR_TRUNCATED = -6,         /* input ends inside a header, block or packet */
-    HDMC_ERROR_CORRUPT = -7,           /* a field holds an impossible value */
-    HDMC_ERROR_CHECKSUM = -8,          /* a header, block or packet fails its CRC-32 */
-    HDMC_ERROR_TRAILING_DATA = -9,     /* bytes follow the last packet */
-    HDMC_ERROR_LIMIT = -10,            /* counts exceed the format limits (see HDMC_MAX_*) */
-    HDMC_ERROR_FRAME_RANGE = -11,      /* a frame index is not in [0, frame_count) */
-    HDMC_ERROR_MISSING_REFERENCE = -12 /* a packet refers to a frame that cannot be decoded */
+    HDMC_ERROR_TRUNCATED = -6,           /* input ends inside a header, block or packet */
+    HDMC_ERROR_CORRUPT = -7,             /* a field holds an impossible value */
+    HDMC_ERROR_CHECKSUM = -8,            /* a header, block or packet fails its CRC-32 */
+    HDMC_ERROR_TRAILING_DATA = -9,       /* bytes follow the last packet */
+    HDMC_ERROR_LIMIT = -10,              /* counts exceed the format limits (see HDMC_MAX_*) */
+    HDMC_ERROR_FRAME_RANGE = -11,        /* a frame index is not in [0, frame_count) */
+    HDMC_ERROR_MISSING_REFERENCE = -12   /* a packet refers to a frame that cannot be decoded */
 } hdmc_result;
 
 /* Returns a static one-line English description of a hdmc_result (never NULL). */
@@ -63,12 +63,14 @@ const char* hdmc_result_message(int result);
 
 /* Prediction structure (paper section 2.5). Values are written into the stream: never renumber. */
 typedef enum hdmc_structure {
-    HDMC_STRUCTURE_IPP = 0,  /* I, then P frames predicted from the previous reconstruction */
-    HDMC_STRUCTURE_IBP = 1,  /* I/P anchors with b_frames B frames between them */
-    HDMC_STRUCTURE_LTR = 2,  /* LTR frames every ltr_period frames from the previous LTR, STR between */
-    HDMC_STRUCTURE_HMOCC = 3, /* the MoCap codec: all LTR, entropy statistics carried across frames */
-    HDMC_STRUCTURE_BASE = 4   /* every frame after the first is a P frame predicted from frame 0
-                                 (blend shapes: each target is a variation of the base) */
+    HDMC_STRUCTURE_IPP = 0, /* I, then P frames predicted from the previous reconstruction */
+    HDMC_STRUCTURE_IBP = 1, /* I/P anchors with b_frames B frames between them */
+    HDMC_STRUCTURE_LTR =
+        2, /* LTR frames every ltr_period frames from the previous LTR, STR between */
+    HDMC_STRUCTURE_HMOCC =
+        3,                  /* the MoCap codec: all LTR, entropy statistics carried across frames */
+    HDMC_STRUCTURE_BASE = 4 /* every frame after the first is a P frame predicted from frame 0
+                               (blend shapes: each target is a variation of the base) */
 } hdmc_structure;
 
 /* Coding mode. Values are written into the stream: never renumber. */
@@ -98,17 +100,17 @@ typedef enum hdmc_bipred {
 typedef int (*hdmc_progress_fn)(void* user, size_t done, size_t total);
 
 typedef struct hdmc_encode_options {
-    double step;                 /* quantizer step size (Delta), > 0, in position units */
-    hdmc_structure structure;    /* prediction structure */
-    hdmc_mode mode;              /* coding mode */
-    uint32_t b_frames;           /* IBP: consecutive B frames between anchors, >= 1 */
-    uint32_t ltr_period;         /* LTR: distance between LTR frames, >= 1 (1 = all LTR) */
-    hdmc_predictor predictor;    /* P/STR predictor */
-    hdmc_k_source k_source;      /* eq. (2) reading */
-    hdmc_bipred bipred;          /* B-frame combination */
+    double step;                  /* quantizer step size (Delta), > 0, in position units */
+    hdmc_structure structure;     /* prediction structure */
+    hdmc_mode mode;               /* coding mode */
+    uint32_t b_frames;            /* IBP: consecutive B frames between anchors, >= 1 */
+    uint32_t ltr_period;          /* LTR: distance between LTR frames, >= 1 (1 = all LTR) */
+    hdmc_predictor predictor;     /* P/STR predictor */
+    hdmc_k_source k_source;       /* eq. (2) reading */
+    hdmc_bipred bipred;           /* B-frame combination */
     int separate_remainder_model; /* non-zero: Golomb remainder bits get their own 0/1 model */
-    hdmc_progress_fn progress;   /* optional, may be NULL */
-    void* progress_user;         /* passed to progress */
+    hdmc_progress_fn progress;    /* optional, may be NULL */
+    void* progress_user;          /* passed to progress */
 } hdmc_encode_options;
 
 /* Returns the lower-case name of a structure ("ipp", "ibp", "ltr", "hmocc", "base"), or "?". */
@@ -135,15 +137,15 @@ const char* hdmc_frame_type_name(hdmc_frame_type type);
 
 /* Per-frame facts, reported by the encoder and by the decoder. */
 typedef struct hdmc_frame_info {
-    uint32_t index;          /* display index of the frame */
-    uint32_t coding_order;   /* position of its packet in the stream */
-    hdmc_frame_type type;    /* frame type */
+    uint32_t index;           /* display index of the frame */
+    uint32_t coding_order;    /* position of its packet in the stream */
+    hdmc_frame_type type;     /* frame type */
     uint32_t reference_count; /* 0, 1 or 2 */
-    uint32_t references[2];  /* display indices of the references */
-    uint32_t payload_bytes;  /* bytes of the packet payload (excluding the packet header) */
-    uint32_t golomb_k;       /* Golomb-Rice parameter used for the frame */
-    uint32_t nonzero_count;  /* number of non-zero quantization indices */
-    uint64_t symbol_count;   /* binary symbols (EOF included) through the range coder */
+    uint32_t references[2];   /* display indices of the references */
+    uint32_t payload_bytes;   /* bytes of the packet payload (excluding the packet header) */
+    uint32_t golomb_k;        /* Golomb-Rice parameter used for the frame */
+    uint32_t nonzero_count;   /* number of non-zero quantization indices */
+    uint64_t symbol_count;    /* binary symbols (EOF included) through the range coder */
 } hdmc_frame_info;
 
 /* Returns an upper bound on the size of a stream hdmc_encode can produce for these counts. */
@@ -156,12 +158,11 @@ size_t hdmc_encode_bound(size_t vertex_count, size_t frame_count, size_t triangl
  * written: receives the stream size
  * positions: frame_count * vertex_count * 3 floats, frame-major; every value must be finite
  * vertex_count, frame_count: both >= 1 and within HDMC_MAX_*
- * indices: triangle_count * 3 vertex indices, each < vertex_count (may be NULL if triangle_count is 0)
- * options: coding options (see hdmc_encode_options_default)
- * reconstruction: optional (NULL), receives frame_count * vertex_count * 3 floats: exactly what a
- *   decoder will output, from the encoder's closed loop
- * frames: optional (NULL), receives frame_count entries indexed by display index
- * Errors: HDMC_ERROR_INVALID_ARGUMENT (bad options, non-finite input, index out of range),
+ * indices: triangle_count * 3 vertex indices, each < vertex_count (may be NULL if triangle_count is
+ * 0) options: coding options (see hdmc_encode_options_default) reconstruction: optional (NULL),
+ * receives frame_count * vertex_count * 3 floats: exactly what a decoder will output, from the
+ * encoder's closed loop frames: optional (NULL), receives frame_count entries indexed by display
+ * index Errors: HDMC_ERROR_INVALID_ARGUMENT (bad options, non-finite input, index out of range),
  * HDMC_ERROR_LIMIT, HDMC_ERROR_BUFFER_TOO_SMALL, HDMC_ERROR_OUT_OF_MEMORY, and
  * HDMC_ERROR_INVALID_ARGUMENT when the progress callback asked to stop. */
 hdmc_result hdmc_encode(unsigned char* destination, size_t destination_size, size_t* written,
@@ -174,22 +175,22 @@ hdmc_result hdmc_encode(unsigned char* destination, size_t destination_size, siz
 /* Decoding                                                                                   */
 
 typedef struct hdmc_stream_info {
-    uint32_t version;        /* bitstream version */
-    hdmc_mode mode;          /* coding mode */
-    hdmc_structure structure; /* prediction structure */
-    uint32_t vertex_count;   /* V */
-    uint32_t frame_count;    /* F */
-    uint32_t triangle_count; /* T */
-    double step;             /* quantizer step size */
-    uint32_t b_frames;       /* IBP parameter */
-    uint32_t ltr_period;     /* LTR parameter */
-    hdmc_predictor predictor; /* predictor */
-    hdmc_k_source k_source;  /* eq. (2) reading */
-    hdmc_bipred bipred;      /* B-frame combination */
+    uint32_t version;             /* bitstream version */
+    hdmc_mode mode;               /* coding mode */
+    hdmc_structure structure;     /* prediction structure */
+    uint32_t vertex_count;        /* V */
+    uint32_t frame_count;         /* F */
+    uint32_t triangle_count;      /* T */
+    double step;                  /* quantizer step size */
+    uint32_t b_frames;            /* IBP parameter */
+    uint32_t ltr_period;          /* LTR parameter */
+    hdmc_predictor predictor;     /* predictor */
+    hdmc_k_source k_source;       /* eq. (2) reading */
+    hdmc_bipred bipred;           /* B-frame combination */
     int separate_remainder_model; /* remainder model flag */
-    size_t header_bytes;     /* bytes of the stream header */
-    size_t connectivity_bytes; /* bytes of the connectivity block, its header included */
-    size_t total_bytes;      /* bytes of the whole stream */
+    size_t header_bytes;          /* bytes of the stream header */
+    size_t connectivity_bytes;    /* bytes of the connectivity block, its header included */
+    size_t total_bytes;           /* bytes of the whole stream */
 } hdmc_stream_info;
 
 /* Reads and checks the stream header and the packet framing (lengths, checksums, references)
@@ -301,10 +302,10 @@ hdmc_result hdmc_decoder_frame_status(const hdmc_decoder* decoder, uint32_t fram
 
 /* What the decoder found wrong with the stream's packets (all zero for an intact stream). */
 typedef struct hdmc_damage_info {
-    uint32_t lost_frames;      /* frames without an intact packet (marked lost included) */
-    uint32_t marked_lost;      /* of which marked lost through hdmc_decoder_options */
-    uint32_t resyncs;          /* times the packet framing was lost and re-found by scanning */
-    size_t damaged_bytes;      /* packet bytes outside every intact packet */
+    uint32_t lost_frames; /* frames without an intact packet (marked lost included) */
+    uint32_t marked_lost; /* of which marked lost through hdmc_decoder_options */
+    uint32_t resyncs;     /* times the packet framing was lost and re-found by scanning */
+    size_t damaged_bytes; /* packet bytes outside every intact packet */
 } hdmc_damage_info;
 
 /* Fills *damage for the decoder's stream. */
@@ -321,12 +322,13 @@ hdmc_result hdmc_decoder_packet_range(const hdmc_decoder* decoder, uint32_t fram
 /* Metrics                                                                                    */
 
 typedef struct hdmc_error_metrics {
-    double rms;       /* sqrt(mean over frames and vertices of the squared Euclidean vertex error) */
-    double rms_coordinate; /* sqrt(mean over frames, vertices and axes of the squared error) = rms/sqrt(3) */
-    double max_error; /* largest Euclidean vertex error */
-    double kg;        /* Karni-Gotsman: 100 * ||A - A~|| / ||A - E(A)||, E(A) = per-frame centroid */
+    double rms; /* sqrt(mean over frames and vertices of the squared Euclidean vertex error) */
+    double rms_coordinate; /* sqrt(mean over frames, vertices and axes of the squared error) =
+                              rms/sqrt(3) */
+    double max_error;      /* largest Euclidean vertex error */
+    double kg; /* Karni-Gotsman: 100 * ||A - A~|| / ||A - E(A)||, E(A) = per-frame centroid */
     double bounding_box_diagonal; /* diagonal of the original's bounding box over all frames */
-    double psnr;      /* 20 * log10(bounding_box_diagonal / rms); +inf when rms is 0 */
+    double psnr;                  /* 20 * log10(bounding_box_diagonal / rms); +inf when rms is 0 */
 } hdmc_error_metrics;
 
 /* Measures the error of decoded against original (both frame_count * vertex_count * 3 floats).

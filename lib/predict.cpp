@@ -13,7 +13,8 @@ FramePlan make(uint32_t index, hdmc_frame_type type, uint32_t r0 = 0, uint32_t r
 // One reference, or two for the first-order predictor when the older one exists.
 FramePlan predicted(uint32_t index, hdmc_frame_type type, uint32_t ref, bool has_older,
                     uint32_t older, hdmc_predictor predictor) {
-    if (predictor == HDMC_PREDICTOR_FIRST_ORDER && has_older) return make(index, type, ref, older, 2);
+    if (predictor == HDMC_PREDICTOR_FIRST_ORDER && has_older)
+        return make(index, type, ref, older, 2);
     return make(index, type, ref, 0, 1);
 }
 } // namespace
@@ -44,7 +45,8 @@ std::vector<FramePlan> plan_frames(hdmc_structure structure, uint32_t frame_coun
         }
         break;
     case HDMC_STRUCTURE_BASE:
-        for (uint32_t n = 1; n < frame_count; ++n) plan.push_back(make(n, HDMC_FRAME_P, 0, 0, 1));
+        for (uint32_t n = 1; n < frame_count; ++n)
+            plan.push_back(make(n, HDMC_FRAME_P, 0, 0, 1));
         break;
     case HDMC_STRUCTURE_IBP: {
         uint32_t previous = 0, before_previous = 0;
@@ -52,8 +54,8 @@ std::vector<FramePlan> plan_frames(hdmc_structure structure, uint32_t frame_coun
         for (uint32_t anchor = 0; anchor + 1 < frame_count;) {
             uint32_t next = anchor + b_frames + 1;
             if (next >= frame_count) next = frame_count - 1;
-            plan.push_back(predicted(next, HDMC_FRAME_P, previous, has_before, before_previous,
-                                     predictor));
+            plan.push_back(
+                predicted(next, HDMC_FRAME_P, previous, has_before, before_previous, predictor));
             for (uint32_t n = anchor + 1; n < next; ++n)
                 plan.push_back(make(n, HDMC_FRAME_B, anchor, next, 2));
             before_previous = previous;
@@ -81,14 +83,16 @@ void predict_frame(double* out, size_t length, uint32_t index, hdmc_frame_type t
     }
     const double* b = reconstructions[1];
     if (type == HDMC_FRAME_B && bipred == HDMC_BIPRED_AVERAGE) {
-        for (size_t i = 0; i < length; ++i) out[i] = 0.5 * (a[i] + b[i]);
+        for (size_t i = 0; i < length; ++i)
+            out[i] = 0.5 * (a[i] + b[i]);
         return;
     }
     // a + w * (b - a): interpolation for B (b is the future reference), extrapolation through
     // the older reference b otherwise; w is a ratio of frame distances.
     double t0 = double(references[0]), t1 = double(references[1]);
     double w = (double(index) - t0) / (t1 - t0);
-    for (size_t i = 0; i < length; ++i) out[i] = a[i] + w * (b[i] - a[i]);
+    for (size_t i = 0; i < length; ++i)
+        out[i] = a[i] + w * (b[i] - a[i]);
 }
 
 } // namespace hdmc

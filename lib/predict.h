@@ -11,7 +11,7 @@
 namespace hdmc {
 
 struct FramePlan {
-    uint32_t index;           // display index
+    uint32_t index; // display index
     hdmc_frame_type type;
     uint32_t reference_count; // 0, 1 or 2
     uint32_t references[2];   // display indices; references[0] also selects eq. (2)'s k

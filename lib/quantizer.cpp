@@ -16,7 +16,8 @@ bool quantize(int64_t* q, const double* x, size_t count, double step) {
 }
 
 void dequantize(double* x, const int64_t* q, size_t count, double step) {
-    for (size_t i = 0; i < count; ++i) x[i] = double(q[i]) * step;
+    for (size_t i = 0; i < count; ++i)
+        x[i] = double(q[i]) * step;
 }
 
 } // namespace hdmc

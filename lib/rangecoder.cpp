@@ -8,7 +8,8 @@ namespace {
 const uint64_t* make_reciprocals() {
     static std::vector<uint64_t> table(kReciprocalTableSize);
     table[0] = 0; // unused: totals are >= 2
-    for (uint64_t t = 1; t < kReciprocalTableSize; ++t) table[t] = ~uint64_t(0) / t;
+    for (uint64_t t = 1; t < kReciprocalTableSize; ++t)
+        table[t] = ~uint64_t(0) / t;
     return table.data();
 }
 } // namespace
@@ -21,7 +22,8 @@ void RangeEncoder::shift_low() {
         uint8_t carry = uint8_t(low_ >> 56);
         if (!first_) out_.push_back(uint8_t(cache_ + carry));
         first_ = false;
-        for (; pending_; --pending_) out_.push_back(uint8_t(0xff + carry));
+        for (; pending_; --pending_)
+            out_.push_back(uint8_t(0xff + carry));
         cache_ = uint8_t(low_ >> 48);
     } else {
         ++pending_;
@@ -40,8 +42,10 @@ void RangeEncoder::finish() {
             break;
         }
     }
-    for (int i = 0; i < 8; ++i) shift_low();
-    while (out_.size() > start_ && out_.back() == 0) out_.pop_back();
+    for (int i = 0; i < 8; ++i)
+        shift_low();
+    while (out_.size() > start_ && out_.back() == 0)
+        out_.pop_back();
 }
 
 } // namespace hdmc

@@ -66,7 +66,7 @@ struct FrequencyModel {
 };
 
 class RangeEncoder {
-public:
+  public:
     explicit RangeEncoder(std::vector<uint8_t>& out) : out_(out) {}
 
     void encode(FrequencyModel& m, uint32_t s) {
@@ -85,7 +85,7 @@ public:
     // reads zeros past the end.
     void finish();
 
-private:
+  private:
     static constexpr uint64_t kBottom = uint64_t(1) << 48;
     static constexpr uint64_t kMask = (uint64_t(1) << 56) - 1;
     void shift_low();
@@ -100,9 +100,10 @@ private:
 };
 
 class RangeDecoder {
-public:
+  public:
     RangeDecoder(const uint8_t* data, size_t size) : next_(data), end_(data + size) {
-        for (int i = 0; i < 7; ++i) code_ = (code_ << 8) | next_byte();
+        for (int i = 0; i < 7; ++i)
+            code_ = (code_ << 8) | next_byte();
     }
 
     uint32_t decode(FrequencyModel& m) {
@@ -163,7 +164,7 @@ public:
     // the encoder (a decoder symptom of corruption; cheap to check once per block).
     bool consistent() const { return code_ < range_; }
 
-private:
+  private:
     static constexpr uint64_t kBottom = uint64_t(1) << 48;
     static constexpr uint64_t kMask = (uint64_t(1) << 56) - 1;
     uint32_t next_byte() {

@@ -33,7 +33,9 @@ constexpr unsigned kPacketRefShift = 4;
 constexpr size_t kMaxPacketHeader = 1 + 5 + 2 * 5 + 5; // type, index, references, length
 constexpr size_t kMaxVarint64 = 10;
 
-bool structure_valid(int s) { return s >= HDMC_STRUCTURE_IPP && s <= HDMC_STRUCTURE_BASE; }
+bool structure_valid(int s) {
+    return s >= HDMC_STRUCTURE_IPP && s <= HDMC_STRUCTURE_BASE;
+}
 
 uint8_t header_flags(hdmc_predictor predictor, hdmc_k_source k_source, hdmc_bipred bipred,
                      int separate_remainder) {
@@ -46,7 +48,9 @@ uint8_t header_flags(hdmc_predictor predictor, hdmc_k_source k_source, hdmc_bipr
 }
 
 // HMOCC keeps the MoCap codec's statistics: carried across frames, never rescaled.
-bool carries_models(hdmc_structure s) { return s == HDMC_STRUCTURE_HMOCC; }
+bool carries_models(hdmc_structure s) {
+    return s == HDMC_STRUCTURE_HMOCC;
+}
 
 // The working buffers of one frame's transform and reconstruction.
 struct FrameWork {
@@ -61,12 +65,14 @@ void reconstruct_frame(FrameWork& w, const double* prediction, double step, doub
     size_t n = w.q.size();
     dequantize(w.a.data(), w.q.data(), n, step);
     w.dct.inverse(w.b.data(), w.a.data());
-    for (size_t i = 0; i < n; ++i) recon[i] = prediction[i] + w.b[i];
+    for (size_t i = 0; i < n; ++i)
+        recon[i] = prediction[i] + w.b[i];
 }
 
 uint64_t sum_abs(const int64_t* q, size_t n) {
     uint64_t s = 0;
-    for (size_t i = 0; i < n; ++i) s += q[i] < 0 ? uint64_t(0) - uint64_t(q[i]) : uint64_t(q[i]);
+    for (size_t i = 0; i < n; ++i)
+        s += q[i] < 0 ? uint64_t(0) - uint64_t(q[i]) : uint64_t(q[i]);
     return s;
 }
 
@@ -87,8 +93,8 @@ struct ParsedStream {
     hdmc_stream_info info{};
     size_t connectivity_offset = 0; // of the connectivity payload
     size_t connectivity_size = 0;
-    std::vector<PacketEntry> packets;    // coding order
-    std::vector<uint32_t> coding_order;  // display index -> packet position
+    std::vector<PacketEntry> packets;   // coding order
+    std::vector<uint32_t> coding_order; // display index -> packet position
 };
 
 hdmc_result parse_header(hdmc_stream_info* info, ByteReader& r, const uint8_t* data) {
@@ -123,7 +129,8 @@ hdmc_result parse_header(hdmc_stream_info* info, ByteReader& r, const uint8_t* d
     info->predictor = (flags & format::kFlagFirstOrderPredictor) ? HDMC_PREDICTOR_FIRST_ORDER
                                                                  : HDMC_PREDICTOR_ZERO_ORDER;
     info->k_source = (flags & format::kFlagKFromValues) ? HDMC_K_FROM_VALUES : HDMC_K_FROM_INDICES;
-    info->bipred = (flags & format::kFlagBipredDistance) ? HDMC_BIPRED_DISTANCE : HDMC_BIPRED_AVERAGE;
+    info->bipred =
+        (flags & format::kFlagBipredDistance) ? HDMC_BIPRED_DISTANCE : HDMC_BIPRED_AVERAGE;
     info->separate_remainder_model = (flags & format::kFlagSeparateRemainderModel) ? 1 : 0;
     info->header_bytes = format::kHeaderBytes;
     return HDMC_OK;
@@ -174,7 +181,8 @@ hdmc_result read_packet(ByteReader& r, const uint8_t* data, PacketEntry& e) {
     if ((res = read_u32_varint(r, &e.index)) != HDMC_OK) return res;
     for (uint32_t i = 0; i < e.reference_count; ++i)
         if ((res = read_u32_varint(r, &e.references[i])) != HDMC_OK) return res;
-    for (uint32_t i = e.reference_count; i < 2; ++i) e.references[i] = 0;
+    for (uint32_t i = e.reference_count; i < 2; ++i)
+        e.references[i] = 0;
     uint32_t payload_size;
     if ((res = read_u32_varint(r, &payload_size)) != HDMC_OK) return res;
     e.payload_offset = r.position();
@@ -224,7 +232,8 @@ size_t packet_end_guess(const uint8_t* data, size_t size, size_t at) {
     r.skip(at);
     if (r.remaining() < 1) return 0;
     uint32_t refs = (r.u8() >> kPacketRefShift) & 3;
-    for (uint32_t i = 0; i < refs + 1; ++i) r.varint(); // index and references
+    for (uint32_t i = 0; i < refs + 1; ++i)
+        r.varint(); // index and references
     uint64_t length = r.varint();
     if (r.failed() || length > r.remaining() || r.remaining() - length < 4) return 0;
     return r.position() + size_t(length) + 4;
@@ -311,41 +320,65 @@ using namespace hdmc;
 
 extern "C" const char* hdmc_result_message(int result) {
     switch (result) {
-    case HDMC_OK: return "success";
-    case HDMC_ERROR_INVALID_ARGUMENT: return "invalid argument";
-    case HDMC_ERROR_BUFFER_TOO_SMALL: return "destination buffer too small";
-    case HDMC_ERROR_OUT_OF_MEMORY: return "out of memory";
-    case HDMC_ERROR_BAD_MAGIC: return "not an HDMC stream (bad magic)";
-    case HDMC_ERROR_UNSUPPORTED_VERSION: return "HDMC stream version not supported by this decoder";
-    case HDMC_ERROR_TRUNCATED: return "HDMC stream is truncated";
-    case HDMC_ERROR_CORRUPT: return "HDMC stream is corrupt (impossible field value)";
-    case HDMC_ERROR_CHECKSUM: return "HDMC stream checksum mismatch";
-    case HDMC_ERROR_TRAILING_DATA: return "unexpected bytes after the last HDMC packet";
-    case HDMC_ERROR_LIMIT: return "counts exceed the HDMC format limits";
-    case HDMC_ERROR_FRAME_RANGE: return "frame index out of range";
-    case HDMC_ERROR_MISSING_REFERENCE: return "HDMC packet refers to a frame not decoded before it";
-    default: return "unknown error";
+    case HDMC_OK:
+        return "success";
+    case HDMC_ERROR_INVALID_ARGUMENT:
+        return "invalid argument";
+    case HDMC_ERROR_BUFFER_TOO_SMALL:
+        return "destination buffer too small";
+    case HDMC_ERROR_OUT_OF_MEMORY:
+        return "out of memory";
+    case HDMC_ERROR_BAD_MAGIC:
+        return "not an HDMC stream (bad magic)";
+    case HDMC_ERROR_UNSUPPORTED_VERSION:
+        return "HDMC stream version not supported by this decoder";
+    case HDMC_ERROR_TRUNCATED:
+        return "HDMC stream is truncated";
+    case HDMC_ERROR_CORRUPT:
+        return "HDMC stream is corrupt (impossible field value)";
+    case HDMC_ERROR_CHECKSUM:
+        return "HDMC stream checksum mismatch";
+    case HDMC_ERROR_TRAILING_DATA:
+        return "unexpected bytes after the last HDMC packet";
+    case HDMC_ERROR_LIMIT:
+        return "counts exceed the HDMC format limits";
+    case HDMC_ERROR_FRAME_RANGE:
+        return "frame index out of range";
+    case HDMC_ERROR_MISSING_REFERENCE:
+        return "HDMC packet refers to a frame not decoded before it";
+    default:
+        return "unknown error";
     }
 }
 
 extern "C" const char* hdmc_structure_name(hdmc_structure s) {
     switch (s) {
-    case HDMC_STRUCTURE_IPP: return "ipp";
-    case HDMC_STRUCTURE_IBP: return "ibp";
-    case HDMC_STRUCTURE_LTR: return "ltr";
-    case HDMC_STRUCTURE_HMOCC: return "hmocc";
-    case HDMC_STRUCTURE_BASE: return "base";
+    case HDMC_STRUCTURE_IPP:
+        return "ipp";
+    case HDMC_STRUCTURE_IBP:
+        return "ibp";
+    case HDMC_STRUCTURE_LTR:
+        return "ltr";
+    case HDMC_STRUCTURE_HMOCC:
+        return "hmocc";
+    case HDMC_STRUCTURE_BASE:
+        return "base";
     }
     return "?";
 }
 
 extern "C" const char* hdmc_frame_type_name(hdmc_frame_type t) {
     switch (t) {
-    case HDMC_FRAME_I: return "I";
-    case HDMC_FRAME_P: return "P";
-    case HDMC_FRAME_B: return "B";
-    case HDMC_FRAME_LTR: return "LTR";
-    case HDMC_FRAME_STR: return "STR";
+    case HDMC_FRAME_I:
+        return "I";
+    case HDMC_FRAME_P:
+        return "P";
+    case HDMC_FRAME_B:
+        return "B";
+    case HDMC_FRAME_LTR:
+        return "LTR";
+    case HDMC_FRAME_STR:
+        return "STR";
     }
     return "?";
 }
@@ -389,8 +422,8 @@ extern "C" hdmc_result hdmc_encode(unsigned char* destination, size_t destinatio
         return HDMC_ERROR_LIMIT;
     if (!(o.step > 0) || !std::isfinite(o.step) || !structure_valid(o.structure) ||
         o.mode != HDMC_MODE_PAPER || o.b_frames < 1 || o.b_frames > 0xffff || o.ltr_period < 1 ||
-        o.ltr_period > 0xffff || (o.predictor != HDMC_PREDICTOR_ZERO_ORDER &&
-                                  o.predictor != HDMC_PREDICTOR_FIRST_ORDER) ||
+        o.ltr_period > 0xffff ||
+        (o.predictor != HDMC_PREDICTOR_ZERO_ORDER && o.predictor != HDMC_PREDICTOR_FIRST_ORDER) ||
         (o.k_source != HDMC_K_FROM_INDICES && o.k_source != HDMC_K_FROM_VALUES) ||
         (o.bipred != HDMC_BIPRED_AVERAGE && o.bipred != HDMC_BIPRED_DISTANCE))
         return HDMC_ERROR_INVALID_ARGUMENT;
@@ -422,8 +455,8 @@ extern "C" hdmc_result hdmc_encode(unsigned char* destination, size_t destinatio
         w.bytes(connectivity.data(), connectivity.size());
         w.u32(crc32(connectivity.data(), connectivity.size()));
 
-        std::vector<FramePlan> plan = plan_frames(o.structure, uint32_t(frame_count), o.b_frames,
-                                                  o.ltr_period, o.predictor);
+        std::vector<FramePlan> plan =
+            plan_frames(o.structure, uint32_t(frame_count), o.b_frames, o.ltr_period, o.predictor);
         // The encoder holds every reconstruction: its input is O(F*V) already, and it keeps
         // the closed loop simple. The decoder is the one that must stream.
         std::vector<double> recon(frame_count * n);
@@ -441,7 +474,8 @@ extern "C" hdmc_result hdmc_encode(unsigned char* destination, size_t destinatio
                 refs[i] = recon.data() + size_t(f.references[i]) * n;
             predict_frame(prediction.data(), n, f.index, f.type, f.reference_count, f.references,
                           refs, o.bipred);
-            for (size_t i = 0; i < n; ++i) work.a[i] = input[i] - prediction[i];
+            for (size_t i = 0; i < n; ++i)
+                work.a[i] = input[i] - prediction[i];
             work.dct.forward(work.b.data(), work.a.data());
             if (!quantize(work.q.data(), work.b.data(), n, o.step)) return HDMC_ERROR_LIMIT;
 
@@ -462,7 +496,8 @@ extern "C" hdmc_result hdmc_encode(unsigned char* destination, size_t destinatio
             size_t start = out.size();
             w.u8(uint8_t(f.type) | uint8_t(f.reference_count << kPacketRefShift));
             w.varint(f.index);
-            for (uint32_t i = 0; i < f.reference_count; ++i) w.varint(f.references[i]);
+            for (uint32_t i = 0; i < f.reference_count; ++i)
+                w.varint(f.references[i]);
             w.varint(payload.size());
             w.bytes(payload.data(), payload.size());
             w.u32(crc32(out.data() + start, out.size() - start));
@@ -542,15 +577,15 @@ struct hdmc_decoder {
     };
     static constexpr uint32_t kConcealed = UINT32_MAX;
     std::vector<Step> steps;
-    std::vector<uint32_t> position;  // per frame: its step
+    std::vector<uint32_t> position; // per frame: its step
     std::unique_ptr<FrameWork> work;
     std::vector<double> prediction;
-    std::vector<uint32_t> last_use;  // per frame: last step that uses it
-    std::vector<uint64_t> frame_sum; // per frame: sum |q|, valid once decoded
+    std::vector<uint32_t> last_use;   // per frame: last step that uses it
+    std::vector<uint64_t> frame_sum;  // per frame: sum |q|, valid once decoded
     std::vector<uint8_t> sum_guessed; // per frame: frame_sum is a concealment's estimate
     std::vector<uint32_t> frame_k;
     std::vector<FrameCounts> frame_counts;
-    std::vector<uint8_t> status;     // per frame: hdmc_frame_status
+    std::vector<uint8_t> status;      // per frame: hdmc_frame_status
     std::vector<FramePlan> lost_plan; // per frame: the header's structure, for lost frames' info
     hdmc_damage_info damage{};
     struct Held {
@@ -563,7 +598,6 @@ struct hdmc_decoder {
     uint32_t models_next = 0; // HMOCC: step the carried models are ready for
     // HMOCC with concealment: first step after which the carried models are unknown.
     uint32_t models_broken = UINT32_MAX;
-    uint32_t last_requested = UINT32_MAX;
 
     Held* find(uint32_t frame) {
         for (Held& h : held)
@@ -605,8 +639,8 @@ hdmc_result decode_indices(hdmc_decoder& d, uint32_t p) {
     FrameCoding coding{};
     coding.write_k = e.type == HDMC_FRAME_I;
     coding.separate_remainder = info.separate_remainder_model != 0;
-    coding.k = coding.write_k ? 0
-                              : golomb_k(d.frame_sum[e.references[0]], n, info.step, info.k_source);
+    coding.k =
+        coding.write_k ? 0 : golomb_k(d.frame_sum[e.references[0]], n, info.step, info.k_source);
     bool search = d.concealment != HDMC_CONCEAL_NONE && !coding.write_k &&
                   d.sum_guessed[e.references[0]] && !carries_models(info.structure);
     uint32_t guess = coding.k;
@@ -707,7 +741,8 @@ void schedule_damaged(hdmc_decoder& d, const std::vector<uint8_t>& marked) {
     ParsedStream& s = d.stream;
     const uint32_t frames = s.info.frame_count;
     std::vector<uint8_t> received(frames, 0);
-    for (const PacketEntry& e : s.packets) received[e.index] = !marked[e.index];
+    for (const PacketEntry& e : s.packets)
+        received[e.index] = !marked[e.index];
     // A reference must be decoded before its user; a reference to a frame whose packet comes
     // later (only a forged stream has one) makes the user lost instead.
     std::vector<PacketEntry> kept;
@@ -750,7 +785,8 @@ void schedule_damaged(hdmc_decoder& d, const std::vector<uint8_t>& marked) {
     d.steps.clear();
     for (uint32_t p = 0; p <= s.packets.size(); ++p) {
         if (p > 0) d.steps.push_back({s.packets[p - 1].index, p - 1, {}});
-        for (const hdmc_decoder::Step& st : after[p]) d.steps.push_back(st);
+        for (const hdmc_decoder::Step& st : after[p])
+            d.steps.push_back(st);
     }
 }
 
@@ -773,7 +809,8 @@ extern "C" hdmc_result hdmc_decoder_create_with_options(hdmc_decoder** decoder,
     if (o.concealment != HDMC_CONCEAL_NONE && o.concealment != HDMC_CONCEAL_REPEAT &&
         o.concealment != HDMC_CONCEAL_EXTRAPOLATE)
         return HDMC_ERROR_INVALID_ARGUMENT;
-    if (o.concealment == HDMC_CONCEAL_NONE && o.lost_frame_count) return HDMC_ERROR_INVALID_ARGUMENT;
+    if (o.concealment == HDMC_CONCEAL_NONE && o.lost_frame_count)
+        return HDMC_ERROR_INVALID_ARGUMENT;
     assert(o.lost_frames || o.lost_frame_count == 0);
     try {
         std::unique_ptr<hdmc_decoder> d(new hdmc_decoder());
@@ -847,7 +884,9 @@ extern "C" hdmc_result hdmc_decoder_create(hdmc_decoder** decoder, const unsigne
     return hdmc_decoder_create_with_options(decoder, data, size, nullptr);
 }
 
-extern "C" void hdmc_decoder_destroy(hdmc_decoder* decoder) { delete decoder; }
+extern "C" void hdmc_decoder_destroy(hdmc_decoder* decoder) {
+    delete decoder;
+}
 
 extern "C" const hdmc_stream_info* hdmc_decoder_info(const hdmc_decoder* decoder) {
     assert(decoder);
@@ -965,7 +1004,6 @@ extern "C" hdmc_result hdmc_decoder_decode_frame(hdmc_decoder* decoder, uint32_t
         // Keep what later steps read, the frame just returned, and frames decoded ahead of
         // display order (IBP anchors) until they are shown.
         uint32_t now = d.position[frame];
-        d.last_requested = frame;
         for (size_t i = 0; i < d.held.size();) {
             uint32_t f = d.held[i].frame;
             bool keep = f == frame || d.last_use[f] > now || f > frame;
@@ -979,11 +1017,11 @@ extern "C" hdmc_result hdmc_decoder_decode_frame(hdmc_decoder* decoder, uint32_t
         // Frames decoded ahead are bounded by the structure, but a caller going backwards
         // could pile them up: cap what is held.
         while (d.held.size() > 8) {
-            auto victim = std::max_element(d.held.begin(), d.held.end(),
-                                           [](const hdmc_decoder::Held& a,
-                                              const hdmc_decoder::Held& b) {
-                                               return a.frame < b.frame;
-                                           });
+            auto victim =
+                std::max_element(d.held.begin(), d.held.end(),
+                                 [](const hdmc_decoder::Held& a, const hdmc_decoder::Held& b) {
+                                     return a.frame < b.frame;
+                                 });
             d.spare.push_back(std::move(victim->recon));
             d.held.erase(victim);
         }
@@ -1005,7 +1043,8 @@ extern "C" hdmc_result hdmc_decode(float* positions, size_t position_count,
     // Coding order visits each packet once with every reference still held.
     for (uint32_t p = 0; res == HDMC_OK && p < info.frame_count; ++p) {
         uint32_t f = d->stream.packets[p].index;
-        res = hdmc_decoder_decode_frame(d, f, positions + size_t(f) * n, position_count - size_t(f) * n);
+        res = hdmc_decoder_decode_frame(d, f, positions + size_t(f) * n,
+                                        position_count - size_t(f) * n);
     }
     hdmc_decoder_destroy(d);
     return res;

@@ -27,7 +27,8 @@ TEST_CASE("packet checksums are zlib's CRC-32") {
     const char* check = "123456789"; // the standard check input
     CHECK(crc32(reinterpret_cast<const uint8_t*>(check), 9) == 0xcbf43926u);
     std::vector<uint8_t> long_input(1000);
-    for (size_t i = 0; i < long_input.size(); ++i) long_input[i] = uint8_t(i * 7 + 3);
+    for (size_t i = 0; i < long_input.size(); ++i)
+        long_input[i] = uint8_t(i * 7 + 3);
     // Slicing by 8 and byte-at-a-time must agree at every split.
     uint32_t whole = crc32(long_input.data(), long_input.size());
     for (size_t split : {1u, 7u, 8u, 9u, 500u})
@@ -71,12 +72,14 @@ TEST_CASE("range coder round-trips three-symbol streams and rescales counts") {
     std::mt19937 rng(1);
     std::vector<uint32_t> symbols;
     // Like a frame's symbols: a skewed 0/1 stream with a rare EOF (an EOF per 5000 symbols).
-    for (int i = 0; i < 300000; ++i) symbols.push_back(i % 5000 == 4999 ? 2 : (rng() % 5 == 0));
+    for (int i = 0; i < 300000; ++i)
+        symbols.push_back(i % 5000 == 4999 ? 2 : (rng() % 5 == 0));
     std::vector<uint8_t> out;
     FrequencyModel enc_model(3, true);
     {
         RangeEncoder rc(out);
-        for (uint32_t s : symbols) rc.encode(enc_model, s);
+        for (uint32_t s : symbols)
+            rc.encode(enc_model, s);
         rc.finish();
     }
     // Entropy of the 0/1 source is H(0.2) = 0.722 bits: the model adapted to it.
@@ -95,7 +98,8 @@ TEST_CASE("range coder round-trips three-symbol streams and rescales counts") {
 
 TEST_CASE("rescaling halves the 0/1 counts, keeps EOF and never reaches zero") {
     FrequencyModel m(3, true);
-    for (int i = 0; i < 0xfffe - 1; ++i) m.update(0);
+    for (int i = 0; i < 0xfffe - 1; ++i)
+        m.update(0);
     CHECK(m.c0 == 0xfffe);
     m.update(2);
     m.update(0);
@@ -104,7 +108,8 @@ TEST_CASE("rescaling halves the 0/1 counts, keeps EOF and never reaches zero") {
     CHECK(m.c2 == 2);
     CHECK(m.total == 0x7fff + 1 + 2);
     FrequencyModel never(3, false);
-    for (int i = 0; i < 70000; ++i) never.update(1);
+    for (int i = 0; i < 70000; ++i)
+        never.update(1);
     CHECK(never.c1 == 70001);
 }
 
@@ -130,7 +135,8 @@ TEST_CASE("golomb binarisation round-trips magnitudes, escapes included") {
         {
             RangeEncoder rc(out);
             GolombModels gm{&a, k == 3 ? &b : nullptr};
-            for (uint64_t m : mags) golomb_encode(rc, gm, m, k);
+            for (uint64_t m : mags)
+                golomb_encode(rc, gm, m, k);
             rc.finish();
         }
         FrequencyModel c(3), d(2);
@@ -273,7 +279,8 @@ TEST_CASE("encoder reconstruction equals decoder output for every structure") {
         REQUIRE(encode(stream, pos, idx, v, frames, o, recon.data(), info.data()) == HDMC_OK);
 
         std::vector<float> decoded(pos.size(), -1.0f);
-        REQUIRE(hdmc_decode(decoded.data(), decoded.size(), stream.data(), stream.size()) == HDMC_OK);
+        REQUIRE(hdmc_decode(decoded.data(), decoded.size(), stream.data(), stream.size()) ==
+                HDMC_OK);
         CHECK(std::memcmp(decoded.data(), recon.data(), recon.size() * sizeof(float)) == 0);
 
         hdmc_error_metrics m;
@@ -295,7 +302,8 @@ TEST_CASE("encoder reconstruction equals decoder output for every structure") {
         CHECK(si.frame_count == frames);
         CHECK(si.total_bytes == stream.size());
         size_t payload = 0;
-        for (auto& f : info) payload += f.payload_bytes;
+        for (auto& f : info)
+            payload += f.payload_bytes;
         CHECK(payload < stream.size());
     }
 }
@@ -317,7 +325,8 @@ TEST_CASE("decoder gives the same frames in any request order") {
         REQUIRE(hdmc_decoder_create(&d, stream.data(), stream.size()) == HDMC_OK);
         std::vector<float> frame(v * 3);
         std::vector<uint32_t> order(frames);
-        for (uint32_t i = 0; i < frames; ++i) order[i] = i; // display order first
+        for (uint32_t i = 0; i < frames; ++i)
+            order[i] = i; // display order first
         for (int pass = 0; pass < 3; ++pass) {
             for (uint32_t f : order) {
                 REQUIRE(hdmc_decoder_decode_frame(d, f, frame.data(), frame.size()) == HDMC_OK);
@@ -341,14 +350,16 @@ TEST_CASE("a still sequence costs one flag byte per predicted frame") {
     make_sample(pos, idx, 8, 10, 1);
     size_t v = pos.size() / 3;
     std::vector<float> still;
-    for (uint32_t f = 0; f < frames; ++f) still.insert(still.end(), pos.begin(), pos.end());
+    for (uint32_t f = 0; f < frames; ++f)
+        still.insert(still.end(), pos.begin(), pos.end());
     hdmc_encode_options o;
     hdmc_encode_options_default(&o);
     o.step = 0.01;
     std::vector<uint8_t> stream;
     std::vector<hdmc_frame_info> info(frames);
     REQUIRE(encode(stream, still, idx, v, frames, o, nullptr, info.data()) == HDMC_OK);
-    for (uint32_t f = 1; f < frames; ++f) CHECK(info[f].payload_bytes == 1);
+    for (uint32_t f = 1; f < frames; ++f)
+        CHECK(info[f].payload_bytes == 1);
 }
 
 TEST_CASE("encoder rejects bad arguments") {
@@ -422,7 +433,8 @@ TEST_CASE("decoder reports bad magic, newer versions and checksum failures") {
 TEST_CASE("decoder survives 10000 random corruptions, checksums repaired or not") {
     std::mt19937 rng(2024);
     std::vector<std::vector<uint8_t>> streams;
-    for (const Config& c : all_configs()) streams.push_back(small_stream(options_for(c, 0.01)));
+    for (const Config& c : all_configs())
+        streams.push_back(small_stream(options_for(c, 0.01)));
     int accepted = 0, rejected = 0;
     for (int trial = 0; trial < 10000; ++trial) {
         std::vector<uint8_t> s = streams[trial % streams.size()];
@@ -430,9 +442,15 @@ TEST_CASE("decoder survives 10000 random corruptions, checksums repaired or not"
         for (int e = 0; e < edits; ++e) {
             size_t at = rng() % s.size();
             switch (rng() % 3) {
-            case 0: s[at] ^= uint8_t(1u << (rng() % 8)); break;
-            case 1: s[at] = uint8_t(rng()); break;
-            default: s[at] = (rng() & 1) ? 0xff : 0x00; break;
+            case 0:
+                s[at] ^= uint8_t(1u << (rng() % 8));
+                break;
+            case 1:
+                s[at] = uint8_t(rng());
+                break;
+            default:
+                s[at] = (rng() & 1) ? 0xff : 0x00;
+                break;
             }
         }
         // Half the trials repair every CRC so that the payload decoders see the damage.
@@ -462,7 +480,8 @@ TEST_CASE("encoder reproduces the version-1 golden streams") {
         std::string path = std::string(HDMC_SOURCE_DIR) + "/tests/golden/v1-" + c.name + ".hdmc";
         if (std::getenv("HDMC_UPDATE_GOLDEN")) {
             std::ofstream(path, std::ios::binary)
-                .write(reinterpret_cast<const char*>(stream.data()), std::streamsize(stream.size()));
+                .write(reinterpret_cast<const char*>(stream.data()),
+                       std::streamsize(stream.size()));
         }
         std::ifstream in(path, std::ios::binary);
         REQUIRE_MESSAGE(in.good(), "missing golden stream " << path);

@@ -14,26 +14,30 @@ namespace {
 std::vector<double> random_signal(size_t n, uint32_t seed) {
     std::mt19937 gen(seed);
     std::vector<double> x(n);
-    for (double& v : x) v = static_cast<double>(gen()) / 4294967296.0 * 2.0 - 1.0;
+    for (double& v : x)
+        v = static_cast<double>(gen()) / 4294967296.0 * 2.0 - 1.0;
     return x;
 }
 
 double max_abs(const std::vector<double>& v) {
     double m = 0.0;
-    for (double x : v) m = std::fmax(m, std::fabs(x));
+    for (double x : v)
+        m = std::fmax(m, std::fabs(x));
     return m;
 }
 
 double max_abs_diff(const std::vector<double>& a, const std::vector<double>& b) {
     REQUIRE(a.size() == b.size());
     double m = 0.0;
-    for (size_t i = 0; i < a.size(); ++i) m = std::fmax(m, std::fabs(a[i] - b[i]));
+    for (size_t i = 0; i < a.size(); ++i)
+        m = std::fmax(m, std::fabs(a[i] - b[i]));
     return m;
 }
 
 double energy(const std::vector<double>& v) {
     long double e = 0.0L;
-    for (double x : v) e += static_cast<long double>(x) * x;
+    for (double x : v)
+        e += static_cast<long double>(x) * x;
     return static_cast<double>(e);
 }
 
@@ -66,7 +70,9 @@ std::vector<double> reference_inverse(const std::vector<double>& x) {
 // The fast path is within a few ulps of the long-double reference (about 1e-15 at N = 9090);
 // this bound leaves two orders of magnitude of slack and is still ~1e6 times tighter than any
 // scaling, sign or twiddle mistake would produce.
-double tolerance(size_t n, double scale) { return 1e-14 * scale * std::log2(2.0 * double(n)); }
+double tolerance(size_t n, double scale) {
+    return 1e-14 * scale * std::log2(2.0 * double(n));
+}
 
 // One DCT-II coefficient straight from the definition, for spot checks at lengths where the
 // O(N^2) reference would be slow.
@@ -179,7 +185,8 @@ TEST_CASE("constant input has only a dc coefficient, equal to c*sqrt(N)") {
         const double tol = tolerance(n, std::fabs(c));
         CHECK(std::fabs(y[0] - c * std::sqrt(double(n))) <= tol * std::sqrt(double(n)));
         double rest = 0.0;
-        for (size_t k = 1; k < n; ++k) rest = std::fmax(rest, std::fabs(y[k]));
+        for (size_t k = 1; k < n; ++k)
+            rest = std::fmax(rest, std::fabs(y[k]));
         CHECK(rest <= tol);
         // The inverse of a pure dc spectrum is constant.
         std::vector<double> dc(n, 0.0);

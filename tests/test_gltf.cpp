@@ -106,7 +106,9 @@ std::string error_of(const std::string& path) {
     return "";
 }
 
-bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+bool contains(const std::string& s, const std::string& part) {
+    return s.find(part) != std::string::npos;
+}
 
 // Per target: RMS per coordinate of (base + delta) against the original is at most step / 2
 // (each DCT coefficient errs by at most step / 2; the transform is orthonormal), plus float
@@ -185,11 +187,15 @@ TEST_CASE("glTF: sparse target accessors are decoded and compressed") {
     f.j["buffers"][0]["byteLength"] = f.bin.size();
     f.j["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", at}, {"byteLength", 4}});
     f.j["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", at + 4}, {"byteLength", 12}});
-    f.j["accessors"][3] = json{{"componentType", 5126}, {"count", 4}, {"type", "VEC3"},
-                               {"min", {0, 0, 0}}, {"max", {0, 0, 1}},
-                               {"sparse", {{"count", 1},
-                                           {"indices", {{"bufferView", 4}, {"componentType", 5125}}},
-                                           {"values", {{"bufferView", 5}}}}}};
+    f.j["accessors"][3] = json{{"componentType", 5126},
+                               {"count", 4},
+                               {"type", "VEC3"},
+                               {"min", {0, 0, 0}},
+                               {"max", {0, 0, 1}},
+                               {"sparse",
+                                {{"count", 1},
+                                 {"indices", {{"bufferView", 4}, {"componentType", 5125}}},
+                                 {"values", {{"bufferView", 5}}}}}};
     std::string in = f.write("sparse.gltf");
     gltf::MorphDocument d = gltf::load_morph_document(in);
     CHECK(d.primitives[0].targets[12 + 8] == 1.0f);
@@ -229,7 +235,8 @@ TEST_CASE("glTF: bad input names the object and throws") {
     SUBCASE("target accessor out of range") {
         Fixture f;
         f.j["meshes"][0]["primitives"][0]["targets"][1]["POSITION"] = 17;
-        CHECK(contains(error_of(f.write("acc.gltf")), "meshes[0].primitives[0].targets[1].POSITION: accessor 17 out of range"));
+        CHECK(contains(error_of(f.write("acc.gltf")),
+                       "meshes[0].primitives[0].targets[1].POSITION: accessor 17 out of range"));
     }
     SUBCASE("bufferView out of range") {
         Fixture f;
@@ -239,7 +246,8 @@ TEST_CASE("glTF: bad input names the object and throws") {
     SUBCASE("accessor past the end of its bufferView") {
         Fixture f;
         f.j["accessors"][3]["byteOffset"] = 40;
-        CHECK(contains(error_of(f.write("past.gltf")), "targets[1].POSITION (accessors[3]): 4 elements from byte 40"));
+        CHECK(contains(error_of(f.write("past.gltf")),
+                       "targets[1].POSITION (accessors[3]): 4 elements from byte 40"));
     }
     SUBCASE("bufferView past the end of its buffer") {
         Fixture f;
@@ -254,13 +262,15 @@ TEST_CASE("glTF: bad input names the object and throws") {
     SUBCASE("target vertex count differs from the base") {
         Fixture f;
         f.j["accessors"][2]["count"] = 3;
-        CHECK(contains(error_of(f.write("count.gltf")), "targets[0].POSITION: accessor 2 has 3 vertices, the base has 4"));
+        CHECK(contains(error_of(f.write("count.gltf")),
+                       "targets[0].POSITION: accessor 2 has 3 vertices, the base has 4"));
     }
     SUBCASE("index out of range") {
         Fixture f;
         uint16_t bad = 9;
         std::memcpy(&f.bin[50], &bad, 2);
-        CHECK(contains(error_of(f.write("index.gltf")), "meshes[0].primitives[0].indices: index 9"));
+        CHECK(
+            contains(error_of(f.write("index.gltf")), "meshes[0].primitives[0].indices: index 9"));
     }
     SUBCASE("sparse index out of range") {
         Fixture f;
@@ -271,8 +281,8 @@ TEST_CASE("glTF: bad input names the object and throws") {
         f.j["buffers"][0]["byteLength"] = f.bin.size();
         f.j["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", at}, {"byteLength", 16}});
         f.j["accessors"][3]["sparse"] = {{"count", 1},
-                                          {"indices", {{"bufferView", 4}, {"componentType", 5125}}},
-                                          {"values", {{"bufferView", 4}, {"byteOffset", 4}}}};
+                                         {"indices", {{"bufferView", 4}, {"componentType", 5125}}},
+                                         {"values", {{"bufferView", 4}, {"byteOffset", 4}}}};
         CHECK(contains(error_of(f.write("sparse_bad.gltf")), ".sparse.indices[0]: 4 >= count 4"));
     }
     SUBCASE("truncated GLB") {
@@ -288,7 +298,8 @@ TEST_CASE("glTF: bad input names the object and throws") {
         Fixture f;
         gltf::Output enc = gltf::encode_file(f.write("ok2.gltf"), false, gltf::EncodeOptions());
         json j = json::parse(std::string(enc.bytes.begin(), enc.bytes.end()));
-        j["meshes"][0]["primitives"][0]["extensions"][gltf::kExtensionName]["bufferView"] = 0; // the base
+        j["meshes"][0]["primitives"][0]["extensions"][gltf::kExtensionName]["bufferView"] =
+            0; // the base
         std::string path = temp_dir() + "/damaged.gltf";
         std::string text = j.dump();
         write_bytes(path, std::vector<uint8_t>(text.begin(), text.end()));
@@ -296,12 +307,14 @@ TEST_CASE("glTF: bad input names the object and throws") {
             gltf::decode_file(path, true);
             CHECK(false);
         } catch (const gltf::Error& e) {
-            CHECK(contains(e.what(), std::string("meshes[0].primitives[0].extensions.") + gltf::kExtensionName));
+            CHECK(contains(e.what(), std::string("meshes[0].primitives[0].extensions.") +
+                                         gltf::kExtensionName));
         }
     }
     SUBCASE("extension object of the wrong type") {
         Fixture f;
-        f.j["meshes"][0]["primitives"][0]["extensions"][gltf::kExtensionName] = {{"bufferView", "zero"}};
+        f.j["meshes"][0]["primitives"][0]["extensions"][gltf::kExtensionName] = {
+            {"bufferView", "zero"}};
         CHECK(contains(error_of(f.write("ext.gltf")), ".bufferView: missing or not a number"));
     }
 }
@@ -314,7 +327,8 @@ TEST_CASE("glTF: mesh cache from the built-in sample") {
     hdmc_generate_sample(pos.data(), idx.data(), rings, segments, frames);
     gltf::EncodeOptions o;
     o.step = 0.002;
-    gltf::Output out = gltf::build_mesh_cache(pos.data(), V, frames, idx.data(), idx.size() / 3, 30, {}, true, &o);
+    gltf::Output out =
+        gltf::build_mesh_cache(pos.data(), V, frames, idx.data(), idx.size() / 3, 30, {}, true, &o);
     std::string path = temp_dir() + "/cache.glb";
     write_bytes(path, out.bytes);
     gltf::MorphDocument d = gltf::load_morph_document(path);
@@ -325,11 +339,13 @@ TEST_CASE("glTF: mesh cache from the built-in sample") {
     REQUIRE(tr.times.size() == frames);
     REQUIRE(tr.values.size() == frames * (frames - 1));
     for (size_t k = 0; k < frames; ++k)
-        for (size_t t = 0; t < frames - 1; ++t) CHECK(tr.values[k * (frames - 1) + t] == (k == t + 1 ? 1.0f : 0.0f));
+        for (size_t t = 0; t < frames - 1; ++t)
+            CHECK(tr.values[k * (frames - 1) + t] == (k == t + 1 ? 1.0f : 0.0f));
     gltf::MorphPrimitive orig;
     orig.vertex_count = V;
     orig.target_count = frames - 1;
-    for (size_t i = V * 3; i < pos.size(); ++i) orig.targets.push_back(pos[i] - pos[i % (V * 3)]);
+    for (size_t i = V * 3; i < pos.size(); ++i)
+        orig.targets.push_back(pos[i] - pos[i % (V * 3)]);
     check_targets_within_step(orig, d.primitives[0], 0.002, 2.0);
 }
 
@@ -346,21 +362,26 @@ TEST_CASE("glTF: shared real assets round-trip within the step") {
         std::string packed = temp_dir() + "/" + name + ".hdmc.glb";
         write_bytes(packed, enc.bytes);
         CHECK(enc.bytes.size() < enc.report.in_bytes);
-        gltf::MorphDocument a = gltf::load_morph_document(in), b = gltf::load_morph_document(packed);
+        gltf::MorphDocument a = gltf::load_morph_document(in),
+                            b = gltf::load_morph_document(packed);
         REQUIRE(a.primitives.size() == b.primitives.size());
         REQUIRE(a.tracks.size() == b.tracks.size());
-        for (size_t i = 0; i < a.tracks.size(); ++i) CHECK(a.tracks[i].values == b.tracks[i].values);
+        for (size_t i = 0; i < a.tracks.size(); ++i)
+            CHECK(a.tracks[i].values == b.tracks[i].values);
         for (size_t p = 0; p < a.primitives.size(); ++p) {
             CHECK(a.primitives[p].base == b.primitives[p].base);
             CHECK(a.primitives[p].indices == b.primitives[p].indices);
             double scale = 0;
-            for (float v : a.primitives[p].base) scale = std::max(scale, double(std::fabs(v)));
-            check_targets_within_step(a.primitives[p], b.primitives[p], enc.report.primitives[p].step, scale);
+            for (float v : a.primitives[p].base)
+                scale = std::max(scale, double(std::fabs(v)));
+            check_targets_within_step(a.primitives[p], b.primitives[p],
+                                      enc.report.primitives[p].step, scale);
         }
         gltf::Output dec = gltf::decode_file(packed, true);
         std::string plain = temp_dir() + "/" + name + ".dec.glb";
         write_bytes(plain, dec.bytes);
         gltf::MorphDocument c = gltf::load_morph_document(plain);
-        for (size_t p = 0; p < c.primitives.size(); ++p) CHECK(c.primitives[p].targets == b.primitives[p].targets);
+        for (size_t p = 0; p < c.primitives.size(); ++p)
+            CHECK(c.primitives[p].targets == b.primitives[p].targets);
     }
 }

@@ -128,7 +128,7 @@ TEST_CASE("decoder options are checked") {
     o.lost_frames = lost;
     o.lost_frame_count = 1;
     CHECK(hdmc_decoder_create_with_options(&d, stream.data(), stream.size(), &o) ==
-          HDMC_ERROR_INVALID_ARGUMENT); // lost frames need a concealment
+          HDMC_ERROR_INVALID_ARGUMENT);  // lost frames need a concealment
     o.concealment = hdmc_concealment(3); // in the enum's range, not a mode
     CHECK(hdmc_decoder_create_with_options(&d, stream.data(), stream.size(), &o) ==
           HDMC_ERROR_INVALID_ARGUMENT);

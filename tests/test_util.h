@@ -42,14 +42,16 @@ inline void refresh_checksums(std::vector<uint8_t>& s) {
     using namespace hdmc;
     if (s.size() < format::kHeaderBytes) return;
     uint32_t crc = crc32(s.data(), format::kHeaderBytes - 4);
-    for (int i = 0; i < 4; ++i) s[format::kHeaderBytes - 4 + i] = uint8_t(crc >> (8 * i));
-    uint32_t frames = uint32_t(s[12]) | uint32_t(s[13]) << 8 | uint32_t(s[14]) << 16 |
-                      uint32_t(s[15]) << 24;
+    for (int i = 0; i < 4; ++i)
+        s[format::kHeaderBytes - 4 + i] = uint8_t(crc >> (8 * i));
+    uint32_t frames =
+        uint32_t(s[12]) | uint32_t(s[13]) << 8 | uint32_t(s[14]) << 16 | uint32_t(s[15]) << 24;
     ByteReader r(s.data() + format::kHeaderBytes, s.size() - format::kHeaderBytes);
     auto put_crc = [&](size_t from, size_t to) {
         if (to + 4 > s.size()) return false;
         uint32_t c = crc32(s.data() + from, to - from);
-        for (int i = 0; i < 4; ++i) s[to + i] = uint8_t(c >> (8 * i));
+        for (int i = 0; i < 4; ++i)
+            s[to + i] = uint8_t(c >> (8 * i));
         return true;
     };
     uint64_t size = r.varint();
@@ -60,7 +62,8 @@ inline void refresh_checksums(std::vector<uint8_t>& s) {
         size_t start = format::kHeaderBytes + r.position();
         uint32_t type = r.u8();
         r.varint();
-        for (uint32_t i = 0; i < (type >> 4); ++i) r.varint();
+        for (uint32_t i = 0; i < (type >> 4); ++i)
+            r.varint();
         uint64_t len = r.varint();
         if (r.failed() || len > r.remaining() || !r.skip(size_t(len))) return;
         if (!put_crc(start, format::kHeaderBytes + r.position())) return;

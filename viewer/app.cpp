@@ -76,7 +76,8 @@ bool parse_frame_list(const std::string& text, std::vector<uint32_t>& frames, st
         return true;
     };
     auto blank = [&] {
-        while (i < text.size() && (text[i] == ' ' || text[i] == ',' || text[i] == '\t')) ++i;
+        while (i < text.size() && (text[i] == ' ' || text[i] == ',' || text[i] == '\t'))
+            ++i;
     };
     for (blank(); i < text.size(); blank()) {
         const size_t start = i;
@@ -87,7 +88,8 @@ bool parse_frame_list(const std::string& text, std::vector<uint32_t>& frames, st
             ++i;
             ok = number(b) && b >= a;
         }
-        if (ok && i < text.size() && text[i] != ' ' && text[i] != ',' && text[i] != '\t') ok = false;
+        if (ok && i < text.size() && text[i] != ' ' && text[i] != ',' && text[i] != '\t')
+            ok = false;
         if (!ok) {
             size_t end = text.find_first_of(" ,\t", start);
             error = "not a frame or range: \"" +
@@ -96,7 +98,8 @@ bool parse_frame_list(const std::string& text, std::vector<uint32_t>& frames, st
             frames.clear();
             return false;
         }
-        for (uint64_t f = a; f <= b; ++f) frames.push_back(uint32_t(f));
+        for (uint64_t f = a; f <= b; ++f)
+            frames.push_back(uint32_t(f));
     }
     std::sort(frames.begin(), frames.end());
     frames.erase(std::unique(frames.begin(), frames.end()), frames.end());
@@ -107,7 +110,8 @@ std::string format_frame_list(const std::vector<uint32_t>& frames) {
     std::string out;
     for (size_t i = 0; i < frames.size();) {
         size_t j = i;
-        while (j + 1 < frames.size() && frames[j + 1] == frames[j] + 1) ++j;
+        while (j + 1 < frames.size() && frames[j + 1] == frames[j] + 1)
+            ++j;
         char item[32];
         if (j == i)
             std::snprintf(item, sizeof item, "%u", frames[i]);
@@ -215,7 +219,8 @@ void app_update(AppState& state, Workers& workers, Renderer& renderer, double dt
         if (state.stream) restart_decoding(state, workers);
     }
     std::shared_ptr<const LossAnalysis> analysis;
-    while (workers.loss.poll(analysis)) state.loss_analysis = std::move(analysis);
+    while (workers.loss.poll(analysis))
+        state.loss_analysis = std::move(analysis);
     state.loss_job = workers.loss.status();
 
     if (state.fit_requested && state.sequence) {
@@ -227,8 +232,9 @@ void app_update(AppState& state, Workers& workers, Renderer& renderer, double dt
 
     // Playback: advance one frame per 1/(fps*speed) s, but never past a frame the decoder has
     // not delivered yet, so every frame is seen even when decoding is slower than the clock.
-    const bool current_shown = !state.stream || (state.shown_valid && is_current(state, state.shown) &&
-                                                 state.shown.frame == state.frame);
+    const bool current_shown =
+        !state.stream ||
+        (state.shown_valid && is_current(state, state.shown) && state.shown.frame == state.frame);
     if (state.playing && frame_count > 1) {
         state.frame_clock += dt * state.fps * state.speed;
         if (state.frame_clock >= 1.0 && current_shown) {
@@ -249,8 +255,8 @@ void app_update(AppState& state, Workers& workers, Renderer& renderer, double dt
 
     if (state.stream) {
         workers.decoder.request(state.frame, state.playing ? 3 : 0, state.loop);
-        const bool have = state.shown_valid && is_current(state, state.shown) &&
-                          state.shown.frame == state.frame;
+        const bool have =
+            state.shown_valid && is_current(state, state.shown) && state.shown.frame == state.frame;
         DecodedFrame f;
         if (!have && workers.decoder.take(state.frame, f)) {
             if (f.result != HDMC_OK) {

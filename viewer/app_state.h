@@ -61,13 +61,13 @@ struct LossAnalysis {
     uint64_t generation = 0; // of the stream
     uint64_t loss_id = 0;    // of the LossSettings
     bool complete = false;
-    int result = HDMC_OK;    // of hdmc_decoder_create_with_options
-    size_t decoded = 0;      // frames measured so far (display order from 0)
-    std::vector<uint8_t> status;        // hdmc_frame_status per frame (predicted until decoded)
-    std::vector<float> frame_rms;       // RMS vertex error vs the original (0 until decoded)
-    std::vector<float> frame_max_error; // max vertex error vs the original
-    double rms = 0;          // over the decoded frames: sqrt(mean of frame_rms^2)
-    double max_error = 0;    // largest vertex error over the decoded frames
+    int result = HDMC_OK;                // of hdmc_decoder_create_with_options
+    size_t decoded = 0;                  // frames measured so far (display order from 0)
+    std::vector<uint8_t> status;         // hdmc_frame_status per frame (predicted until decoded)
+    std::vector<float> frame_rms;        // RMS vertex error vs the original (0 until decoded)
+    std::vector<float> frame_max_error;  // max vertex error vs the original
+    double rms = 0;                      // over the decoded frames: sqrt(mean of frame_rms^2)
+    double max_error = 0;                // largest vertex error over the decoded frames
     uint32_t concealed = 0, drifted = 0; // frames with that status (final once complete)
     hdmc_damage_info damage{};
 };
@@ -75,7 +75,7 @@ struct LossAnalysis {
 // A frame as the decoder thread hands it over.
 struct DecodedFrame {
     uint64_t generation = 0;
-    uint64_t loss_id = 0; // LossSettings::id the decoder was created with
+    uint64_t loss_id = 0;                        // LossSettings::id the decoder was created with
     hdmc_frame_status status = HDMC_FRAME_EXACT; // hdmc_decoder_frame_status after decoding
     uint32_t frame = 0;
     int result = HDMC_OK;
@@ -92,8 +92,8 @@ struct Camera {
     float target[3] = {0, 0, 0};
     float yaw = 0.6f, pitch = 0.35f; // radians
     float distance = 3.0f;
-    float fov_y = 0.7f; // radians
-    float radius = 1.0f; // of the fitted frame's bounding sphere: scales pan and zoom
+    float fov_y = 0.7f;        // radians
+    float radius = 1.0f;       // of the fitted frame's bounding sphere: scales pan and zoom
     float scene_radius = 1.0f; // of the whole sequence's bounding box: sets the clipping planes
 };
 
@@ -106,23 +106,23 @@ struct JobStatus {
 
 struct AppState {
     // Input.
-    std::string source;                    // path, or "--sample"
+    std::string source; // path, or "--sample"
     std::shared_ptr<const Sequence> sequence;
-    std::string error;                     // shown in the window until dismissed
+    std::string error; // shown in the window until dismissed
 
     // The stream being played and the frame on screen.
     std::shared_ptr<const EncodedStream> stream;
-    DecodedFrame shown;  // positions on screen (generation 0: nothing yet)
+    DecodedFrame shown; // positions on screen (generation 0: nothing yet)
     bool shown_valid = false;
     double decode_ms_average = 0; // running mean of decode_ms while playing
 
     // Playback.
-    uint32_t frame = 0;       // frame being shown or asked for
+    uint32_t frame = 0; // frame being shown or asked for
     bool playing = true;
     bool loop = true;
-    float fps = 30.0f;        // frames of the sequence per second at speed 1
+    float fps = 30.0f; // frames of the sequence per second at speed 1
     float speed = 1.0f;
-    double frame_clock = 0;   // fractional frames accumulated since the last advance
+    double frame_clock = 0; // fractional frames accumulated since the last advance
 
     // Encoding parameters; the UI sets encode_requested when one changes.
     double step = 0.001;
@@ -135,9 +135,9 @@ struct AppState {
     // Loss simulation (the "Loss" section). Changing it re-creates the decoder over the same
     // stream and re-measures the damaged decode; no re-encode.
     LossSettings loss;
-    bool loss_changed = false;      // set by the UI after editing `loss` (the main loop bumps id)
-    char loss_text[256] = {0};      // text field: "10, 20-22"
-    std::string loss_message;       // parse problems of loss_text, shown under the field
+    bool loss_changed = false; // set by the UI after editing `loss` (the main loop bumps id)
+    char loss_text[256] = {0}; // text field: "10, 20-22"
+    std::string loss_message;  // parse problems of loss_text, shown under the field
     std::shared_ptr<const LossAnalysis> loss_analysis; // of the current stream and loss.id
     JobStatus loss_job;
 
@@ -146,10 +146,10 @@ struct AppState {
     bool shaded = true;
     bool wireframe = false;
     bool heatmap = false;
-    bool heat_auto = false;    // scale follows each new stream's largest error
+    bool heat_auto = false;       // scale follows each new stream's largest error
     bool heat_fit_pending = true; // fit the scale to the first stream of a new sequence
-    float heat_scale = 0.001f; // error shown as the hottest colour
-    bool show_ui = true;       // headless --no-ui hides the panels (the legend stays)
+    float heat_scale = 0.001f;    // error shown as the hottest colour
+    bool show_ui = true;          // headless --no-ui hides the panels (the legend stays)
     Camera camera;
     bool fit_requested = true;
     uint32_t original_uploaded = UINT32_MAX; // frame in the renderer's original slot

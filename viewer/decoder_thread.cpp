@@ -22,8 +22,7 @@ DecoderThread::~DecoderThread() {
 }
 
 void DecoderThread::set_stream(std::shared_ptr<const EncodedStream> stream,
-                               std::shared_ptr<const Sequence> original,
-                               const LossSettings& loss) {
+                               std::shared_ptr<const Sequence> original, const LossSettings& loss) {
     {
         std::lock_guard<std::mutex> lock(mutex_);
         stream_ = std::move(stream);
@@ -66,8 +65,8 @@ bool DecoderThread::wait(uint32_t frame, DecodedFrame& out, double timeout_secon
 bool DecoderThread::wanted(uint32_t frame) const {
     if (!stream_) return false;
     const uint32_t count = stream_->info.frame_count;
-    uint32_t distance = frame >= target_ ? frame - target_
-                                         : (wrap_ ? frame + count - target_ : UINT32_MAX);
+    uint32_t distance =
+        frame >= target_ ? frame - target_ : (wrap_ ? frame + count - target_ : UINT32_MAX);
     return distance <= ahead_;
 }
 
@@ -126,9 +125,9 @@ void DecoderThread::run() {
             auto start = std::chrono::steady_clock::now();
             out.result = hdmc_decoder_decode_frame(decoder, frame, out.positions.data(),
                                                    out.positions.size());
-            out.decode_ms = std::chrono::duration<double, std::milli>(
-                                std::chrono::steady_clock::now() - start)
-                                .count();
+            out.decode_ms =
+                std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+                    .count();
             if (out.result == HDMC_OK) {
                 hdmc_decoder_frame_info(decoder, frame, &out.info);
                 hdmc_decoder_frame_status(decoder, frame, &out.status);
@@ -152,7 +151,8 @@ void DecoderThread::run() {
         }
 
         lock.lock();
-        if (stream == stream_ && loss.id == loss_.id && wanted(frame)) cache_[frame] = std::move(out);
+        if (stream == stream_ && loss.id == loss_.id && wanted(frame))
+            cache_[frame] = std::move(out);
         done_.notify_all();
     }
     lock.unlock();

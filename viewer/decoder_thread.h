@@ -19,7 +19,7 @@
 namespace hdmc::view {
 
 class DecoderThread {
-public:
+  public:
     DecoderThread();
     ~DecoderThread();
     DecoderThread(const DecoderThread&) = delete;
@@ -37,7 +37,7 @@ public:
     // As take, but waits up to timeout_seconds for it (headless mode).
     bool wait(uint32_t frame, DecodedFrame& out, double timeout_seconds);
 
-private:
+  private:
     void run();
     bool next_wanted(uint32_t& frame) const; // under mutex_
     bool wanted(uint32_t frame) const;       // under mutex_
@@ -51,7 +51,7 @@ private:
     uint32_t target_ = 0, ahead_ = 0;
     bool wrap_ = false;
     std::map<uint32_t, DecodedFrame> cache_; // frames of stream_ decoded and still wanted
-    std::thread thread_; // last: starts after every member above exists
+    std::thread thread_;                     // last: starts after every member above exists
 };
 
 } // namespace hdmc::view

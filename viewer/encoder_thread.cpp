@@ -49,9 +49,9 @@ std::shared_ptr<EncodedStream> encode_sequence(const Sequence& seq,
         return nullptr;
     }
     size_t written = 0;
-    hdmc_result r = hdmc_encode(buffer.get(), bound, &written, seq.positions.data(), v, f,
-                                seq.indices.data(), t, &out->options, reconstruction.get(),
-                                out->frames.data());
+    hdmc_result r =
+        hdmc_encode(buffer.get(), bound, &written, seq.positions.data(), v, f, seq.indices.data(),
+                    t, &out->options, reconstruction.get(), out->frames.data());
     out->options.progress = nullptr;
     out->options.progress_user = nullptr;
     if (r != HDMC_OK) {
@@ -193,8 +193,8 @@ void EncoderThread::run_job(const Job& job) {
         }
     } else {
         std::string error;
-        auto stream = encode_sequence(*job.sequence, job.options, &EncoderThread::progress,
-                                      this, error);
+        auto stream =
+            encode_sequence(*job.sequence, job.options, &EncoderThread::progress, this, error);
         if (stream) {
             result.kind = JobResult::Encoded;
             result.stream = std::move(stream);
@@ -205,8 +205,7 @@ void EncoderThread::run_job(const Job& job) {
     }
     std::lock_guard<std::mutex> lock(mutex_);
     // A cancelled or superseded job reports nothing: its successor's result is what counts.
-    if (job.id == latest_id_)
-        results_.push_back(std::move(result));
+    if (job.id == latest_id_) results_.push_back(std::move(result));
 }
 
 } // namespace hdmc::view

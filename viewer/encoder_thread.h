@@ -20,9 +20,9 @@ namespace hdmc::view {
 
 struct JobResult {
     enum Kind { Loaded, Encoded, Failed } kind = Failed;
-    std::shared_ptr<const Sequence> sequence; // Loaded
+    std::shared_ptr<const Sequence> sequence;    // Loaded
     std::shared_ptr<const EncodedStream> stream; // Encoded
-    std::string error; // Failed: for the user
+    std::string error;                           // Failed: for the user
 };
 
 // Encodes sequence with options on the calling thread (what the thread runs; also used by
@@ -34,7 +34,7 @@ std::shared_ptr<EncodedStream> encode_sequence(const Sequence& sequence,
                                                std::string& error);
 
 class EncoderThread {
-public:
+  public:
     EncoderThread();
     ~EncoderThread(); // cancels the running job and joins
     EncoderThread(const EncoderThread&) = delete;
@@ -47,7 +47,7 @@ public:
     bool poll(JobResult& out);
     JobStatus status() const;
 
-private:
+  private:
     struct Job {
         uint64_t id = 0;
         bool is_load = false;
@@ -64,9 +64,9 @@ private:
     std::condition_variable wake_;
     bool stop_ = false;
     uint64_t next_id_ = 1;
-    uint64_t latest_id_ = 0;   // jobs older than this are cancelled
-    uint64_t running_id_ = 0;  // the job inside run_job, 0 when idle
-    std::deque<Job> pending_;  // at most one
+    uint64_t latest_id_ = 0;  // jobs older than this are cancelled
+    uint64_t running_id_ = 0; // the job inside run_job, 0 when idle
+    std::deque<Job> pending_; // at most one
     std::deque<JobResult> results_;
     JobStatus status_;
     std::thread thread_; // last: starts after every member above exists

@@ -28,7 +28,8 @@ std::shared_ptr<Sequence> make_sample() {
 }
 
 std::string base_name(std::string path) {
-    while (path.size() > 1 && path.back() == '/') path.pop_back();
+    while (path.size() > 1 && path.back() == '/')
+        path.pop_back();
     size_t slash = path.find_last_of('/');
     return slash == std::string::npos ? path : path.substr(slash + 1);
 }
@@ -60,8 +61,7 @@ std::shared_ptr<Sequence> load_input(const std::string& source, const LoadProgre
         s = make_sample();
     } else {
         struct stat st;
-        if (stat(source.c_str(), &st) != 0)
-            throw InputError(source + ": no such file or folder");
+        if (stat(source.c_str(), &st) != 0) throw InputError(source + ": no such file or folder");
         std::string ext = cli::extension_lower(source);
         if (S_ISDIR(st.st_mode)) {
             progress("reading OBJ frames", 0, 1);

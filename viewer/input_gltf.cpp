@@ -29,17 +29,21 @@ void weights_at(const gltf::WeightsTrack& track, size_t targets, double t, std::
     const size_t stride = track.interpolation == "CUBICSPLINE" ? 3 : 1;
     const size_t offset = stride == 3 ? 1 : 0; // in-tangent, value, out-tangent
     if (keys == 0 || track.values.size() < keys * targets * stride) return;
-    auto key = [&](size_t k, size_t i) { return track.values[(k * stride + offset) * targets + i]; };
-    size_t k = std::upper_bound(track.times.begin(), track.times.end(), float(t)) -
-               track.times.begin();
+    auto key = [&](size_t k, size_t i) {
+        return track.values[(k * stride + offset) * targets + i];
+    };
+    size_t k =
+        std::upper_bound(track.times.begin(), track.times.end(), float(t)) - track.times.begin();
     if (k == 0 || k >= keys || track.interpolation == "STEP") {
         size_t at = k == 0 ? 0 : k - 1;
-        for (size_t i = 0; i < targets; ++i) w[i] = key(at, i);
+        for (size_t i = 0; i < targets; ++i)
+            w[i] = key(at, i);
         return;
     }
     const double t0 = track.times[k - 1], t1 = track.times[k];
     const float u = t1 > t0 ? float((t - t0) / (t1 - t0)) : 0.0f;
-    for (size_t i = 0; i < targets; ++i) w[i] = key(k - 1, i) + (key(k, i) - key(k - 1, i)) * u;
+    for (size_t i = 0; i < targets; ++i)
+        w[i] = key(k - 1, i) + (key(k, i) - key(k - 1, i)) * u;
 }
 
 bool one_hot_keys(const gltf::WeightsTrack& track, size_t targets) {
@@ -80,7 +84,8 @@ std::shared_ptr<Sequence> load_gltf(const std::string& path, const std::string& 
         for (const gltf::WeightsTrack& t : doc.tracks) {
             if (t.mesh != p.mesh || t.times.empty()) continue;
             size_t score = 0;
-            for (float x : t.values) score += x != 0.0f;
+            for (float x : t.values)
+                score += x != 0.0f;
             if (!found || score > found_score) found = &t, found_score = score;
         }
         return found;
@@ -142,13 +147,13 @@ std::shared_ptr<Sequence> load_gltf(const std::string& path, const std::string& 
             const float w = weights[f][t];
             if (w == 0.0f) continue;
             const float* d = p.targets.data() + t * v * 3;
-            for (size_t k = 0; k < v * 3; ++k) out[k] += w * d[k];
+            for (size_t k = 0; k < v * 3; ++k)
+                out[k] += w * d[k];
         }
     }
     s->name = display_name + " " + p.where + (p.mesh_name.empty() ? "" : " '" + p.mesh_name + "'") +
-              " (" + how + (p.compressed ? "; EXT_hdmc_morph_compression decoded, re-encoded here"
-                                         : "") +
-              ")";
+              " (" + how +
+              (p.compressed ? "; EXT_hdmc_morph_compression decoded, re-encoded here" : "") + ")";
     return s;
 }
 

@@ -24,7 +24,7 @@ hdmc_result create_loss_decoder(hdmc_decoder** decoder, const EncodedStream& str
                                 const LossSettings& loss);
 
 class LossThread {
-public:
+  public:
     LossThread();
     ~LossThread();
     LossThread(const LossThread&) = delete;
@@ -38,7 +38,7 @@ public:
     bool poll(std::shared_ptr<const LossAnalysis>& out);
     JobStatus status() const;
 
-private:
+  private:
     struct Job {
         uint64_t id = 0;
         std::shared_ptr<const EncodedStream> stream;

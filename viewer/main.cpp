@@ -108,7 +108,8 @@ int parse(int argc, char** argv, Options& o) {
             if (a == "--screenshot") {
                 o.screenshot = v;
             } else if (a == "--frame") {
-                if (!number(v, x) || x < 0 || x != double(int(x))) return fail("bad --frame " + std::string(v));
+                if (!number(v, x) || x < 0 || x != double(int(x)))
+                    return fail("bad --frame " + std::string(v));
                 o.frame = int(x);
             } else if (a == "--step") {
                 if (!number(v, x) || !(x > 0)) return fail("bad --step " + std::string(v));
@@ -127,21 +128,30 @@ int parse(int argc, char** argv, Options& o) {
                 o.height = h;
             } else if (a == "--structure") {
                 std::string s = v;
-                if (s == "ipp") o.structure = HDMC_STRUCTURE_IPP;
-                else if (s == "ibp") o.structure = HDMC_STRUCTURE_IBP;
-                else if (s == "ltr") o.structure = HDMC_STRUCTURE_LTR;
-                else if (s == "hmocc") o.structure = HDMC_STRUCTURE_HMOCC;
-                else if (s == "base") o.structure = HDMC_STRUCTURE_BASE;
-                else return fail("unknown --structure " + s);
+                if (s == "ipp")
+                    o.structure = HDMC_STRUCTURE_IPP;
+                else if (s == "ibp")
+                    o.structure = HDMC_STRUCTURE_IBP;
+                else if (s == "ltr")
+                    o.structure = HDMC_STRUCTURE_LTR;
+                else if (s == "hmocc")
+                    o.structure = HDMC_STRUCTURE_HMOCC;
+                else if (s == "base")
+                    o.structure = HDMC_STRUCTURE_BASE;
+                else
+                    return fail("unknown --structure " + s);
             } else if (a == "--drop-frames") {
                 std::string error;
                 if (!parse_frame_list(v, o.drop_frames, error))
                     return fail("bad --drop-frames: " + error);
             } else if (a == "--conceal") {
                 std::string m = v;
-                if (m == "repeat") o.conceal = HDMC_CONCEAL_REPEAT;
-                else if (m == "extrapolate") o.conceal = HDMC_CONCEAL_EXTRAPOLATE;
-                else return fail("unknown --conceal " + m + " (repeat, extrapolate)");
+                if (m == "repeat")
+                    o.conceal = HDMC_CONCEAL_REPEAT;
+                else if (m == "extrapolate")
+                    o.conceal = HDMC_CONCEAL_EXTRAPOLATE;
+                else
+                    return fail("unknown --conceal " + m + " (repeat, extrapolate)");
             } else if (a == "--view") {
                 o.view = v;
                 if (o.view != "decoded" && o.view != "original" && o.view != "side-by-side")
@@ -228,13 +238,16 @@ int run_bench(const Options& o) {
     const double mean = total / double(decoded);
     std::printf("%s: %zu frames x %zu vertices, loaded in %.2f s\n", seq->name.c_str(),
                 seq->frame_count, seq->vertex_count, load_s);
-    std::printf("re-encode (step %.4g, %s, paper mode): %.0f ms (best of 3), %zu bytes, %.3f bpvf\n",
-                state.step, o.structure == HDMC_STRUCTURE_IPP ? "ipp"
-                            : o.structure == HDMC_STRUCTURE_IBP ? "ibp"
-                            : o.structure == HDMC_STRUCTURE_LTR ? "ltr"
-                            : o.structure == HDMC_STRUCTURE_HMOCC ? "hmocc" : "base",
-                best_encode * 1e3, stream->bytes.size(),
-                hdmc_bits_per_vertex_frame(stream->bytes.size(), seq->vertex_count, seq->frame_count));
+    std::printf(
+        "re-encode (step %.4g, %s, paper mode): %.0f ms (best of 3), %zu bytes, %.3f bpvf\n",
+        state.step,
+        o.structure == HDMC_STRUCTURE_IPP     ? "ipp"
+        : o.structure == HDMC_STRUCTURE_IBP   ? "ibp"
+        : o.structure == HDMC_STRUCTURE_LTR   ? "ltr"
+        : o.structure == HDMC_STRUCTURE_HMOCC ? "hmocc"
+                                              : "base",
+        best_encode * 1e3, stream->bytes.size(),
+        hdmc_bits_per_vertex_frame(stream->bytes.size(), seq->vertex_count, seq->frame_count));
     std::printf("playback decode: %.3f ms per frame (max %.3f), %.0f frames/s on one core\n", mean,
                 worst, 1e3 / mean);
     return 0;
@@ -262,7 +275,8 @@ int main(int argc, char** argv) {
     glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
     glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
     glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
-    glfwWindowHint(GLFW_SAMPLES, headless ? 0 : 4); // headless draws into its own multisampled target
+    glfwWindowHint(GLFW_SAMPLES,
+                   headless ? 0 : 4); // headless draws into its own multisampled target
     if (headless) glfwWindowHint(GLFW_VISIBLE, GLFW_FALSE);
     GLFWwindow* window = glfwCreateWindow(opt.width, opt.height, "hdmc-view", nullptr, nullptr);
     if (!window) {
@@ -353,10 +367,9 @@ int main(int argc, char** argv) {
                 }
                 if (state.sequence && !opt.drop_frames.empty() &&
                     opt.drop_frames.back() >= state.sequence->frame_count) {
-                    std::fprintf(stderr,
-                                 "hdmc-view: error: --drop-frames %u, but %s has frames 0..%zu\n",
-                                 opt.drop_frames.back(), opt.input.c_str(),
-                                 state.sequence->frame_count - 1);
+                    std::fprintf(
+                        stderr, "hdmc-view: error: --drop-frames %u, but %s has frames 0..%zu\n",
+                        opt.drop_frames.back(), opt.input.c_str(), state.sequence->frame_count - 1);
                     exit_code = 1;
                     break;
                 }
@@ -369,7 +382,8 @@ int main(int argc, char** argv) {
                 // With a loss, also the whole damaged decode measured (the plot and the strip).
                 const LossAnalysis* loss = current_loss(state);
                 bool ready = state.stream && !state.job.busy && state.shown_valid &&
-                             is_current(state, state.shown) && int(state.shown.frame) == opt.frame &&
+                             is_current(state, state.shown) &&
+                             int(state.shown.frame) == opt.frame &&
                              (!state.loss.active() || (loss && loss->complete));
                 if (!ready) {
                     std::this_thread::sleep_for(std::chrono::milliseconds(2));

@@ -60,7 +60,8 @@ void compute_normals(float* normals, const float* p, size_t vertex_count, const 
         float n[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2],
                       u[0] * v[1] - u[1] * v[0]};
         for (uint32_t i : {a, b, c})
-            for (int k = 0; k < 3; ++k) normals[i * 3 + k] += n[k];
+            for (int k = 0; k < 3; ++k)
+                normals[i * 3 + k] += n[k];
     }
     for (size_t i = 0; i < vertex_count; ++i) {
         float* n = normals + i * 3;
@@ -257,8 +258,8 @@ bool Renderer::begin_offscreen(int width, int height, std::string& error) {
             glBindRenderbuffer(GL_RENDERBUFFER, depth_rb_);
             glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples, GL_DEPTH24_STENCIL8, width,
                                              height);
-            glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_STENCIL_ATTACHMENT,
-                                      GL_RENDERBUFFER, depth_rb_);
+            glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_STENCIL_ATTACHMENT, GL_RENDERBUFFER,
+                                      depth_rb_);
             if (glCheckFramebufferStatus(GL_FRAMEBUFFER) == GL_FRAMEBUFFER_COMPLETE) break;
             glDeleteFramebuffers(1, &fbo_);
             glDeleteRenderbuffers(1, &color_rb_);

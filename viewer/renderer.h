@@ -23,7 +23,7 @@ struct DrawOptions {
 };
 
 class Renderer {
-public:
+  public:
     enum Slot { kDecoded = 0, kOriginal = 1 };
 
     bool init(std::string& error); // needs a current OpenGL 3.3 context
@@ -46,7 +46,7 @@ public:
     // Resolves the off-screen target and returns its pixels, RGB, top row first.
     std::vector<unsigned char> read_offscreen();
 
-private:
+  private:
     struct Mesh {
         unsigned vao = 0, positions = 0, normals = 0, errors = 0, elements = 0;
         bool filled = false;

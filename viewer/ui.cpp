@@ -43,8 +43,8 @@ void row(const char* label, const char* fmt, ...) {
 }
 
 const ImU32 kStatusColours[3] = {IM_COL32(70, 150, 90, 255),   // exact
-                                  IM_COL32(235, 70, 55, 255),   // concealed
-                                  IM_COL32(245, 165, 40, 255)}; // drifted
+                                 IM_COL32(235, 70, 55, 255),   // concealed
+                                 IM_COL32(245, 165, 40, 255)}; // drifted
 const char* kStatusNames[3] = {"exact", "concealed", "drifted"};
 
 // A PlotLines of values with the current frame marked; clicking it seeks there. Optionally
@@ -76,7 +76,9 @@ void frame_plot(AppState& state, const char* label, const std::vector<float>& va
     if (under) {
         const float y0 = a.y + pad.y, y1 = b.y - pad.y;
         for (size_t i = 0; i + 1 < n; ++i) {
-            auto y_of = [&](float v) { return y1 - std::clamp(v / scale_max, 0.0f, 1.0f) * (y1 - y0); };
+            auto y_of = [&](float v) {
+                return y1 - std::clamp(v / scale_max, 0.0f, 1.0f) * (y1 - y0);
+            };
             dl->AddLine(ImVec2(x_of(double(i)), y_of((*under)[i])),
                         ImVec2(x_of(double(i + 1)), y_of((*under)[i + 1])),
                         IM_COL32(170, 170, 180, 200), 1.0f);
@@ -99,8 +101,8 @@ void frame_plot(AppState& state, const char* label, const std::vector<float>& va
                 hdmc_frame_type t = (*frames)[i].type;
                 if (t != HDMC_FRAME_I && t != HDMC_FRAME_LTR) continue;
                 float xi = x_of(double(i));
-                dl->AddLine(ImVec2(xi, top - 1), ImVec2(xi, top + h + 2), IM_COL32(235, 235, 240, 255),
-                            1.0f);
+                dl->AddLine(ImVec2(xi, top - 1), ImVec2(xi, top + h + 2),
+                            IM_COL32(235, 235, 240, 255), 1.0f);
             }
         dl->AddLine(ImVec2(x, top), ImVec2(x, top + h), IM_COL32(255, 90, 60, 255), 2.0f);
         bottom = top + h;
@@ -109,7 +111,8 @@ void frame_plot(AppState& state, const char* label, const std::vector<float>& va
         float u = std::clamp((ImGui::GetIO().MousePos.x - x0) / (x1 - x0), 0.0f, 1.0f);
         size_t i = size_t(std::lround(u * float(n - 1)));
         if (status && status->size() == n && ImGui::GetIO().MousePos.y > b.y)
-            ImGui::SetTooltip("frame %zu: %s", i, kStatusNames[std::min<unsigned>((*status)[i], 2)]);
+            ImGui::SetTooltip("frame %zu: %s", i,
+                              kStatusNames[std::min<unsigned>((*status)[i], 2)]);
         if (ImGui::IsMouseDown(ImGuiMouseButton_Left)) {
             state.frame = uint32_t(i);
             state.playing = false;
@@ -137,11 +140,12 @@ void section_input(AppState& state) {
     else
         ImGui::TextDisabled("nothing loaded");
     ImGui::SetNextItemWidth(-110);
-    bool enter = ImGui::InputTextWithHint("##open", "OBJ folder or .glb/.gltf", state.open_path,
-                                          sizeof state.open_path,
-                                          ImGuiInputTextFlags_EnterReturnsTrue);
+    bool enter =
+        ImGui::InputTextWithHint("##open", "OBJ folder or .glb/.gltf", state.open_path,
+                                 sizeof state.open_path, ImGuiInputTextFlags_EnterReturnsTrue);
     ImGui::SameLine();
-    if ((ImGui::Button("Open") || enter) && state.open_path[0]) state.load_requested = state.open_path;
+    if ((ImGui::Button("Open") || enter) && state.open_path[0])
+        state.load_requested = state.open_path;
     ImGui::SameLine();
     if (ImGui::Button("Sample")) state.load_requested = "--sample";
     ImGui::TextDisabled("or drop a folder / file onto the window");
@@ -255,8 +259,7 @@ void section_readout(AppState& state) {
     row("bits/vertex/frame", "%.3f",
         hdmc_bits_per_vertex_frame(st->bytes.size(), s->vertex_count, s->frame_count));
     row("ratio", "%.1f : 1", double(s->raw_bytes) / double(std::max<size_t>(st->bytes.size(), 1)));
-    row("stream", "%s, step %.3e", hdmc_structure_name(st->info.structure),
-        st->info.step);
+    row("stream", "%s, step %.3e", hdmc_structure_name(st->info.structure), st->info.step);
     ImGui::EndTable();
 }
 
@@ -270,8 +273,9 @@ void status_legend() {
     ImGui::SameLine();
     ImGui::TextDisabled("| tick: I/LTR");
     if (ImGui::IsItemHovered())
-        ImGui::SetTooltip("Strip: the status of every frame of the damaged decode; white ticks mark\n"
-                          "the I and LTR frames. Grey line: RMS per frame without the loss.");
+        ImGui::SetTooltip(
+            "Strip: the status of every frame of the damaged decode; white ticks mark\n"
+            "the I and LTR frames. Grey line: RMS per frame without the loss.");
 }
 
 void section_plots(AppState& state) {
@@ -315,12 +319,13 @@ void apply_loss_text(AppState& state) {
     }
     const size_t count = state.sequence->frame_count;
     size_t before = frames.size();
-    frames.erase(std::remove_if(frames.begin(), frames.end(), [&](uint32_t f) { return f >= count; }),
-                 frames.end());
+    frames.erase(
+        std::remove_if(frames.begin(), frames.end(), [&](uint32_t f) { return f >= count; }),
+        frames.end());
     state.loss_message.clear();
     if (frames.size() != before)
-        state.loss_message = "frames from " + std::to_string(count) + " on ignored (the sequence has " +
-                             std::to_string(count) + ")";
+        state.loss_message = "frames from " + std::to_string(count) +
+                             " on ignored (the sequence has " + std::to_string(count) + ")";
     state.loss.frames = std::move(frames);
     state.loss_changed = true;
 }
@@ -384,7 +389,8 @@ void section_loss(AppState& state) {
 
     // Which structure confines the damage.
     if (state.structure != HDMC_STRUCTURE_LTR) {
-        ImGui::TextDisabled("%s: a loss can spoil all later frames", kStructureNames[state.structure]);
+        ImGui::TextDisabled("%s: a loss can spoil all later frames",
+                            kStructureNames[state.structure]);
         ImGui::SameLine();
         ImGui::TextDisabled("(?)");
         const char* tip = "Switch the structure to ltr (Encoding): frames between LTR frames are\n"
@@ -403,10 +409,11 @@ void section_loss(AppState& state) {
         ImGui::SameLine();
         ImGui::TextDisabled("(?)");
         if (ImGui::IsItemHovered())
-            ImGui::SetTooltip("Every 'LTR period' frames an LTR frame is predicted from the previous\n"
-                              "LTR frame only, so a lost STR frame damages the frames up to the next\n"
-                              "LTR frame and no further. A lost LTR frame (or the I frame) still spoils\n"
-                              "every later frame: each LTR frame is predicted from the previous one.");
+            ImGui::SetTooltip(
+                "Every 'LTR period' frames an LTR frame is predicted from the previous\n"
+                "LTR frame only, so a lost STR frame damages the frames up to the next\n"
+                "LTR frame and no further. A lost LTR frame (or the I frame) still spoils\n"
+                "every later frame: each LTR frame is predicted from the previous one.");
     }
 
     if (!state.loss.active()) return;
@@ -431,9 +438,9 @@ void section_loss(AppState& state) {
     if (state.sequence->has_original && state.stream)
         ImGui::Text("max error %.4g (no loss %.4g)", a->max_error, state.stream->metrics.max_error);
     if (!a->complete && state.loss_job.busy)
-        ImGui::ProgressBar(state.loss_job.total ? float(state.loss_job.done) / float(state.loss_job.total)
-                                                : 0.0f,
-                           ImVec2(-1, 0), "measuring");
+        ImGui::ProgressBar(
+            state.loss_job.total ? float(state.loss_job.done) / float(state.loss_job.total) : 0.0f,
+            ImVec2(-1, 0), "measuring");
 }
 
 void section_view(AppState& state) {
@@ -473,7 +480,8 @@ void heat_color(float t, float rgb[3]) {
     float x = std::clamp(t, 0.0f, 1.0f) * 4.0f;
     int i = std::min(int(x), 3);
     float u = x - float(i);
-    for (int k = 0; k < 3; ++k) rgb[k] = stops[i][k] + (stops[i + 1][k] - stops[i][k]) * u;
+    for (int k = 0; k < 3; ++k)
+        rgb[k] = stops[i][k] + (stops[i + 1][k] - stops[i][k]) * u;
 }
 
 void ui_panel(AppState& state) {
@@ -482,8 +490,10 @@ void ui_panel(AppState& state) {
     ImGui::SetNextWindowBgAlpha(0.88f);
     ImGui::Begin("hdmc-view");
     section_input(state);
-    if (ImGui::CollapsingHeader("Playback", ImGuiTreeNodeFlags_DefaultOpen)) section_playback(state);
-    if (ImGui::CollapsingHeader("Encoding", ImGuiTreeNodeFlags_DefaultOpen)) section_encoding(state);
+    if (ImGui::CollapsingHeader("Playback", ImGuiTreeNodeFlags_DefaultOpen))
+        section_playback(state);
+    if (ImGui::CollapsingHeader("Encoding", ImGuiTreeNodeFlags_DefaultOpen))
+        section_encoding(state);
     if (ImGui::CollapsingHeader("Loss", ImGuiTreeNodeFlags_DefaultOpen)) section_loss(state);
     if (ImGui::CollapsingHeader("Readout", ImGuiTreeNodeFlags_DefaultOpen)) section_readout(state);
     if (ImGui::CollapsingHeader("Plots", ImGuiTreeNodeFlags_DefaultOpen)) section_plots(state);
@@ -597,12 +607,13 @@ void ui_handle_input(AppState& state) {
         } else if (io.MouseDown[ImGuiMouseButton_Right] || io.MouseDown[ImGuiMouseButton_Middle] ||
                    (io.MouseDown[ImGuiMouseButton_Left] && shift)) {
             // Move the target in the view plane, by as much as the surface under the cursor.
-            float scale = 2.0f * c.distance * std::tan(c.fov_y * 0.5f) /
-                          std::max(io.DisplaySize.y, 1.0f);
+            float scale =
+                2.0f * c.distance * std::tan(c.fov_y * 0.5f) / std::max(io.DisplaySize.y, 1.0f);
             float right[3] = {std::cos(c.yaw), 0, -std::sin(c.yaw)};
             float up[3] = {-std::sin(c.pitch) * std::sin(c.yaw), std::cos(c.pitch),
                            -std::sin(c.pitch) * std::cos(c.yaw)};
-            for (int k = 0; k < 3; ++k) c.target[k] += (-d.x * right[k] + d.y * up[k]) * scale;
+            for (int k = 0; k < 3; ++k)
+                c.target[k] += (-d.x * right[k] + d.y * up[k]) * scale;
         }
         if (io.MouseWheel != 0.0f)
             c.distance = std::clamp(c.distance * std::pow(0.88f, io.MouseWheel), c.radius * 0.05f,

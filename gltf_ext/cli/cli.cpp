@@ -34,8 +34,7 @@ double Args::number(const std::string& name, double fallback) const {
     return v;
 }
 
-uint32_t Args::count(const std::string& name, uint32_t fallback, uint32_t min,
-                     uint32_t max) const {
+uint32_t Args::count(const std::string& name, uint32_t fallback, uint32_t min, uint32_t max) const {
     auto it = values.find(name);
     if (it == values.end()) return fallback;
     char* end = nullptr;
@@ -82,7 +81,8 @@ bool parse_args(const CommandSpec& spec, int argc, char** argv, Args& args) {
             const OptionSpec* o = nullptr;
             for (const OptionSpec& s : spec.options)
                 if (name == s.name) o = &s;
-            if (!o) throw Error("unknown option --" + name + " (see hdmc " + spec.name + " --help)", 2);
+            if (!o)
+                throw Error("unknown option --" + name + " (see hdmc " + spec.name + " --help)", 2);
             if (o->value) {
                 if (!has_value) {
                     if (i + 1 >= argc) throw Error("--" + name + " needs a value " + o->value, 2);
@@ -97,7 +97,8 @@ bool parse_args(const CommandSpec& spec, int argc, char** argv, Args& args) {
             args.positional.push_back(a);
         }
     }
-    if (args.positional.size() < spec.min_positional || args.positional.size() > spec.max_positional)
+    if (args.positional.size() < spec.min_positional ||
+        args.positional.size() > spec.max_positional)
         throw Error(std::string("usage: hdmc ") + spec.name + " " + spec.usage, 2);
     return true;
 }
@@ -108,7 +109,8 @@ bool parse_args(const CommandSpec& spec, int argc, char** argv, Args& args) {
 std::vector<uint8_t> read_file(const std::string& path) {
     std::ifstream in(path, std::ios::binary);
     if (!in) throw Error(path + ": cannot open: " + std::strerror(errno));
-    std::vector<uint8_t> data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    std::vector<uint8_t> data((std::istreambuf_iterator<char>(in)),
+                              std::istreambuf_iterator<char>());
     if (in.bad()) throw Error(path + ": read error");
     return data;
 }
@@ -147,11 +149,15 @@ bool natural_less(const std::string& a, const std::string& b) {
     while (i < a.size() && j < b.size()) {
         if (std::isdigit((unsigned char)a[i]) && std::isdigit((unsigned char)b[j])) {
             size_t i0 = i, j0 = j;
-            while (i < a.size() && a[i] == '0') ++i;
-            while (j < b.size() && b[j] == '0') ++j;
+            while (i < a.size() && a[i] == '0')
+                ++i;
+            while (j < b.size() && b[j] == '0')
+                ++j;
             size_t is = i, js = j;
-            while (i < a.size() && std::isdigit((unsigned char)a[i])) ++i;
-            while (j < b.size() && std::isdigit((unsigned char)b[j])) ++j;
+            while (i < a.size() && std::isdigit((unsigned char)a[i]))
+                ++i;
+            while (j < b.size() && std::isdigit((unsigned char)b[j]))
+                ++j;
             if (i - is != j - js) return i - is < j - js;
             int c = a.compare(is, i - is, b, js, j - js);
             if (c) return c < 0;
@@ -175,7 +181,9 @@ double now_seconds() {
 Progress::Progress(const char* label, size_t total, bool quiet)
     : label_(label), total_(total), quiet_(quiet), tty_(isatty(2)), start_(now_seconds()) {}
 
-Progress::~Progress() { finish(); }
+Progress::~Progress() {
+    finish();
+}
 
 void Progress::update(size_t done) {
     done_ = done;
@@ -194,7 +202,8 @@ void Progress::finish() {
         if (last_ >= 0) std::fprintf(stderr, "\n");
     } else if (done_ == total_) {
         // Logs and pipes get one line when the work is done instead of redraws.
-        std::fprintf(stderr, "%s %zu/%zu in %.2f s\n", label_, done_, total_, now_seconds() - start_);
+        std::fprintf(stderr, "%s %zu/%zu in %.2f s\n", label_, done_, total_,
+                     now_seconds() - start_);
     }
 }
 
@@ -241,7 +250,8 @@ ObjMesh parse_obj(const std::string& path) {
             face.clear();
             char* q = &line[2];
             for (;;) {
-                while (*q == ' ' || *q == '\t' || *q == '\r') ++q;
+                while (*q == ' ' || *q == '\t' || *q == '\r')
+                    ++q;
                 if (!*q) break;
                 char* next = nullptr;
                 long idx = std::strtol(q, &next, 10);
@@ -252,7 +262,8 @@ ObjMesh parse_obj(const std::string& path) {
                     throw Error(where() + "face index " + std::to_string(idx) + " out of range");
                 face.push_back(zero_based);
                 q = next;
-                while (*q && *q != ' ' && *q != '\t' && *q != '\r') ++q; // skip /vt/vn
+                while (*q && *q != ' ' && *q != '\t' && *q != '\r')
+                    ++q; // skip /vt/vn
             }
             if (face.size() < 3) throw Error(where() + "face with fewer than 3 vertices");
             for (size_t i = 1; i + 1 < face.size(); ++i) {
@@ -345,11 +356,14 @@ double bounding_box_diagonal(const Sequence& s) {
         hi[i % 3] = std::max(hi[i % 3], double(s.positions[i]));
     }
     double d = 0;
-    for (int a = 0; a < 3; ++a) d += (hi[a] - lo[a]) * (hi[a] - lo[a]);
+    for (int a = 0; a < 3; ++a)
+        d += (hi[a] - lo[a]) * (hi[a] - lo[a]);
     return std::sqrt(d);
 }
 
-size_t raw_bytes(const Sequence& s) { return s.positions.size() * 4 + s.indices.size() * 4; }
+size_t raw_bytes(const Sequence& s) {
+    return s.positions.size() * 4 + s.indices.size() * 4;
+}
 
 // ------------------------------------------------------------------------------------------------
 // Encoding options
@@ -386,17 +400,26 @@ hdmc_encode_options encode_options_from(const Args& args, double default_step) {
     std::string mode = args.get("mode", "paper");
     if (mode != "paper") throw Error("unknown mode '" + mode + "' (paper)", 2);
     std::string pred = args.get("predictor", "zero");
-    if (pred == "zero") o.predictor = HDMC_PREDICTOR_ZERO_ORDER;
-    else if (pred == "first") o.predictor = HDMC_PREDICTOR_FIRST_ORDER;
-    else throw Error("unknown predictor '" + pred + "' (zero, first)", 2);
+    if (pred == "zero")
+        o.predictor = HDMC_PREDICTOR_ZERO_ORDER;
+    else if (pred == "first")
+        o.predictor = HDMC_PREDICTOR_FIRST_ORDER;
+    else
+        throw Error("unknown predictor '" + pred + "' (zero, first)", 2);
     std::string ks = args.get("k-source", "values");
-    if (ks == "indices") o.k_source = HDMC_K_FROM_INDICES;
-    else if (ks == "values") o.k_source = HDMC_K_FROM_VALUES;
-    else throw Error("unknown k-source '" + ks + "' (indices, values)", 2);
+    if (ks == "indices")
+        o.k_source = HDMC_K_FROM_INDICES;
+    else if (ks == "values")
+        o.k_source = HDMC_K_FROM_VALUES;
+    else
+        throw Error("unknown k-source '" + ks + "' (indices, values)", 2);
     std::string bp = args.get("bipred", "average");
-    if (bp == "average") o.bipred = HDMC_BIPRED_AVERAGE;
-    else if (bp == "distance") o.bipred = HDMC_BIPRED_DISTANCE;
-    else throw Error("unknown bipred '" + bp + "' (average, distance)", 2);
+    if (bp == "average")
+        o.bipred = HDMC_BIPRED_AVERAGE;
+    else if (bp == "distance")
+        o.bipred = HDMC_BIPRED_DISTANCE;
+    else
+        throw Error("unknown bipred '" + bp + "' (average, distance)", 2);
     o.separate_remainder_model = args.flags.count("separate-remainder") ? 1 : 0;
     return o;
 }
@@ -411,7 +434,8 @@ Sequence decode_stream(const std::vector<uint8_t>& stream) {
     s.positions.resize(size_t(info.vertex_count) * 3 * info.frame_count);
     s.indices.resize(size_t(info.triangle_count) * 3);
     r = hdmc_decode_connectivity(s.indices.data(), s.indices.size(), stream.data(), stream.size());
-    if (r == HDMC_OK) r = hdmc_decode(s.positions.data(), s.positions.size(), stream.data(), stream.size());
+    if (r == HDMC_OK)
+        r = hdmc_decode(s.positions.data(), s.positions.size(), stream.data(), stream.size());
     if (r != HDMC_OK) throw Error(hdmc_result_message(r));
     return s;
 }

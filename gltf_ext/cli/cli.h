@@ -31,8 +31,8 @@ struct OptionSpec {
 
 struct CommandSpec {
     const char* name;
-    const char* usage;       // e.g. "FRAMES_DIR OUT.hdmc [options]"
-    const char* description; // one paragraph
+    const char* usage;               // e.g. "FRAMES_DIR OUT.hdmc [options]"
+    const char* description;         // one paragraph
     std::vector<OptionSpec> options; // --help and --json are implied
     size_t min_positional, max_positional;
 };
@@ -62,14 +62,14 @@ std::vector<uint8_t> read_file(const std::string& path); // throws Error
 // Progress on stderr ("label 12/400"), redrawn at most every 100 ms on a terminal, one line at
 // the end otherwise (never on failure, so an error stays the only line); silent when quiet.
 class Progress {
-public:
+  public:
     Progress(const char* label, size_t total, bool quiet = false);
     ~Progress();
     void update(size_t done);
     void finish();
     static int callback(void* self, size_t done, size_t total); // for hdmc_progress_fn
 
-private:
+  private:
     const char* label_;
     size_t total_, done_ = 0;
     bool quiet_, tty_, finished_ = false;
@@ -93,7 +93,7 @@ Sequence read_obj_sequence(const std::string& dir, bool quiet = false);
 void write_obj_sequence(const std::string& dir, const Sequence& s, bool quiet = false);
 bool natural_less(const std::string& a, const std::string& b);
 bool is_directory(const std::string& path);
-void make_directories(const std::string& dir); // mkdir -p; throws Error
+void make_directories(const std::string& dir);        // mkdir -p; throws Error
 std::string extension_lower(const std::string& path); // ".glb"
 
 // Quantities every command reports.

@@ -13,7 +13,9 @@ namespace hdmc::cli {
 
 namespace {
 
-bool is_glb(const std::string& path) { return extension_lower(path) == ".glb"; }
+bool is_glb(const std::string& path) {
+    return extension_lower(path) == ".glb";
+}
 
 void check_gltf_output(const std::string& path) {
     std::string e = extension_lower(path);
@@ -41,7 +43,8 @@ std::vector<OptionSpec> gltf_encode_options() {
     o[1].help = "prediction structure: ipp, ibp, ltr, hmocc (default: try all, keep the smallest)";
     o.push_back({"draco-base", nullptr, "store the base mesh with KHR_draco_mesh_compression"});
     o.push_back({"draco-bits", "N", "--draco-base: position quantisation bits (default 14)"});
-    o.push_back({"fallback", nullptr, "keep plain (decoded) target data: files play without the extension"});
+    o.push_back({"fallback", nullptr,
+                 "keep plain (decoded) target data: files play without the extension"});
     return o;
 }
 
@@ -60,44 +63,50 @@ gltf::EncodeOptions gltf_options_from(const Args& args) {
 json primitives_json(const gltf::FileReport& r) {
     json a = json::array();
     for (const gltf::PrimitiveReport& p : r.primitives)
-        a.push_back(json{{"primitive", p.where},
-                         {"vertices", p.vertices},
-                         {"targets", p.targets},
-                         {"structure", p.structure},
-                         {"step", p.step},
-                         {"bytes", p.stream_bytes},
-                         {"raw_bytes", p.raw_bytes},
-                         {"ratio", p.stream_bytes ? double(p.raw_bytes) / double(p.stream_bytes) : 0.0},
-                         {"rms", p.rms},
-                         {"max_error", p.max_error},
-                         {"draco_base", p.draco_base}});
+        a.push_back(
+            json{{"primitive", p.where},
+                 {"vertices", p.vertices},
+                 {"targets", p.targets},
+                 {"structure", p.structure},
+                 {"step", p.step},
+                 {"bytes", p.stream_bytes},
+                 {"raw_bytes", p.raw_bytes},
+                 {"ratio", p.stream_bytes ? double(p.raw_bytes) / double(p.stream_bytes) : 0.0},
+                 {"rms", p.rms},
+                 {"max_error", p.max_error},
+                 {"draco_base", p.draco_base}});
     return a;
 }
 
 std::string steps_text(const gltf::FileReport& r) {
     double lo = INFINITY, hi = 0;
-    for (const auto& p : r.primitives) lo = std::min(lo, p.step), hi = std::max(hi, p.step);
+    for (const auto& p : r.primitives)
+        lo = std::min(lo, p.step), hi = std::max(hi, p.step);
     char buf[64];
     if (r.primitives.empty()) return "-";
-    if (lo == hi) std::snprintf(buf, sizeof buf, "%.4g", lo);
-    else std::snprintf(buf, sizeof buf, "%.4g..%.4g", lo, hi);
+    if (lo == hi)
+        std::snprintf(buf, sizeof buf, "%.4g", lo);
+    else
+        std::snprintf(buf, sizeof buf, "%.4g..%.4g", lo, hi);
     return buf;
 }
 
 void print_summary(const std::string& out, const gltf::FileReport& r, const char* what) {
     size_t raw = 0, streams = 0;
-    for (const auto& p : r.primitives) raw += p.raw_bytes, streams += p.stream_bytes;
-    std::printf("%s: %s %zu primitive%s, %zu -> %zu bytes (%.2f:1); targets %zu -> %zu bytes "
-                "(%.1f:1), step %s, RMS %.4g, max %.4g\n",
-                out.c_str(), what, r.primitives.size(), r.primitives.size() == 1 ? "" : "s",
-                r.in_bytes, r.out_bytes, r.out_bytes ? double(r.in_bytes) / double(r.out_bytes) : 0.0,
-                raw, streams, streams ? double(raw) / double(streams) : 0.0, steps_text(r).c_str(),
-                r.rms, r.max_error);
+    for (const auto& p : r.primitives)
+        raw += p.raw_bytes, streams += p.stream_bytes;
+    std::printf(
+        "%s: %s %zu primitive%s, %zu -> %zu bytes (%.2f:1); targets %zu -> %zu bytes "
+        "(%.1f:1), step %s, RMS %.4g, max %.4g\n",
+        out.c_str(), what, r.primitives.size(), r.primitives.size() == 1 ? "" : "s", r.in_bytes,
+        r.out_bytes, r.out_bytes ? double(r.in_bytes) / double(r.out_bytes) : 0.0, raw, streams,
+        streams ? double(raw) / double(streams) : 0.0, steps_text(r).c_str(), r.rms, r.max_error);
 }
 
 json report_json(const std::string& in, const std::string& out, const gltf::FileReport& r) {
     size_t raw = 0, streams = 0;
-    for (const auto& p : r.primitives) raw += p.raw_bytes, streams += p.stream_bytes;
+    for (const auto& p : r.primitives)
+        raw += p.raw_bytes, streams += p.stream_bytes;
     return json{{"input", in},
                 {"output", out},
                 {"in_bytes", r.in_bytes},
@@ -114,12 +123,15 @@ json report_json(const std::string& in, const std::string& out, const gltf::File
 } // namespace
 
 int cmd_encode_gltf(int argc, char** argv) {
-    CommandSpec spec{"encode", "IN.glb|IN.gltf OUT.glb|OUT.gltf [options]",
+    CommandSpec spec{"encode",
+                     "IN.glb|IN.gltf OUT.glb|OUT.gltf [options]",
                      "Compresses the POSITION morph targets of every triangle primitive into "
                      "EXT_hdmc_morph_compression streams; everything else passes through. Inputs "
                      "may use external or data-URI buffers, KHR_draco_mesh_compression and "
                      "KHR_mesh_quantization. A .gltf output embeds its buffer as a data URI.",
-                     gltf_encode_options(), 2, 2};
+                     gltf_encode_options(),
+                     2,
+                     2};
     Args args;
     if (!parse_args(spec, argc, argv, args)) return 0;
     check_gltf_output(args.positional[1]);
@@ -136,16 +148,23 @@ int cmd_encode_gltf(int argc, char** argv) {
     }
     progress.finish();
     write_file_atomic(args.positional[1], out.bytes.data(), out.bytes.size());
-    if (args.json) std::printf("%s\n", report_json(args.positional[0], args.positional[1], out.report).dump(2).c_str());
-    else print_summary(args.positional[1], out.report, "compressed");
+    if (args.json)
+        std::printf(
+            "%s\n",
+            report_json(args.positional[0], args.positional[1], out.report).dump(2).c_str());
+    else
+        print_summary(args.positional[1], out.report, "compressed");
     return 0;
 }
 
 int cmd_decode_gltf(int argc, char** argv) {
-    CommandSpec spec{"decode", "IN.glb|IN.gltf OUT.glb|OUT.gltf",
+    CommandSpec spec{"decode",
+                     "IN.glb|IN.gltf OUT.glb|OUT.gltf",
                      "Writes a plain glTF: every EXT_hdmc_morph_compression primitive gets its "
                      "morph targets back as ordinary accessors, and the extension is removed.",
-                     {}, 2, 2};
+                     {},
+                     2,
+                     2};
     Args args;
     if (!parse_args(spec, argc, argv, args)) return 0;
     check_gltf_output(args.positional[1]);
@@ -156,19 +175,26 @@ int cmd_decode_gltf(int argc, char** argv) {
         throw Error(e.what());
     }
     write_file_atomic(args.positional[1], out.bytes.data(), out.bytes.size());
-    if (args.json) std::printf("%s\n", report_json(args.positional[0], args.positional[1], out.report).dump(2).c_str());
-    else std::printf("%s: decoded %zu primitive%s, %zu -> %zu bytes\n", args.positional[1].c_str(),
-                     out.report.primitives.size(), out.report.primitives.size() == 1 ? "" : "s",
-                     out.report.in_bytes, out.report.out_bytes);
+    if (args.json)
+        std::printf(
+            "%s\n",
+            report_json(args.positional[0], args.positional[1], out.report).dump(2).c_str());
+    else
+        std::printf("%s: decoded %zu primitive%s, %zu -> %zu bytes\n", args.positional[1].c_str(),
+                    out.report.primitives.size(), out.report.primitives.size() == 1 ? "" : "s",
+                    out.report.in_bytes, out.report.out_bytes);
     return 0;
 }
 
 int cmd_info_gltf(int argc, char** argv) {
-    CommandSpec spec{"info", "FILE.glb|FILE.gltf [--json]",
+    CommandSpec spec{"info",
+                     "FILE.glb|FILE.gltf [--json]",
                      "Lists the primitives with morph targets: vertices, targets, and for "
                      "EXT_hdmc_morph_compression ones the structure, step, stream bytes and ratio "
                      "against float32 targets (for plain ones, the bytes of their target data).",
-                     {}, 1, 1};
+                     {},
+                     1,
+                     1};
     Args args;
     if (!parse_args(spec, argc, argv, args)) return 0;
     gltf::FileReport r;
@@ -178,8 +204,11 @@ int cmd_info_gltf(int argc, char** argv) {
         throw Error(e.what());
     }
     if (args.json) {
-        json j{{"file", args.positional[0]}, {"bytes", r.in_bytes}, {"primitives", primitives_json(r)}};
-        for (json& p : j["primitives"]) p.erase("rms"), p.erase("max_error");
+        json j{{"file", args.positional[0]},
+               {"bytes", r.in_bytes},
+               {"primitives", primitives_json(r)}};
+        for (json& p : j["primitives"])
+            p.erase("rms"), p.erase("max_error");
         std::printf("%s\n", j.dump(2).c_str());
         return 0;
     }
@@ -196,14 +225,18 @@ int cmd_info_gltf(int argc, char** argv) {
 
 int cmd_convert(int argc, char** argv) {
     std::vector<OptionSpec> options = gltf_encode_options();
-    options.insert(options.begin(), {"fps", "N", "frames per second of the animation (default 30)"});
+    options.insert(options.begin(),
+                   {"fps", "N", "frames per second of the animation (default 30)"});
     options.push_back({"no-compress", nullptr, "write plain float morph targets"});
-    CommandSpec spec{"convert", "FRAMES_DIR OUT.glb|OUT.gltf [--fps 30] [--step S] [--no-compress]",
+    CommandSpec spec{"convert",
+                     "FRAMES_DIR OUT.glb|OUT.gltf [--fps 30] [--step S] [--no-compress]",
                      "Turns an OBJ sequence (natural sort order, constant faces) into a mesh-cache "
                      "glTF: base = frame 0, one morph target per later frame, one `weights` "
                      "animation with one LINEAR key per frame and one-hot weights. The targets are "
                      "compressed with EXT_hdmc_morph_compression unless --no-compress.",
-                     options, 2, 2};
+                     options,
+                     2,
+                     2};
     Args args;
     if (!parse_args(spec, argc, argv, args)) return 0;
     check_gltf_output(args.positional[1]);
@@ -211,7 +244,8 @@ int cmd_convert(int argc, char** argv) {
     if (!(fps > 0)) throw Error("--fps must be > 0", 2);
     gltf::EncodeOptions o = gltf_options_from(args);
     Sequence s = read_obj_sequence(args.positional[0], args.json);
-    if (s.frame_count < 2) throw Error(args.positional[0] + ": a mesh cache needs at least 2 frames");
+    if (s.frame_count < 2)
+        throw Error(args.positional[0] + ": a mesh cache needs at least 2 frames");
     std::vector<std::string> names;
     for (const std::string& f : s.files) {
         std::string n = f.substr(f.find_last_of('/') + 1);
@@ -222,8 +256,9 @@ int cmd_convert(int argc, char** argv) {
     o.codec.progress_user = &progress;
     gltf::Output out;
     try {
-        out = gltf::build_mesh_cache(s.positions.data(), s.vertex_count, s.frame_count, s.indices.data(),
-                                     s.indices.size() / 3, fps, names, is_glb(args.positional[1]),
+        out = gltf::build_mesh_cache(s.positions.data(), s.vertex_count, s.frame_count,
+                                     s.indices.data(), s.indices.size() / 3, fps, names,
+                                     is_glb(args.positional[1]),
                                      args.flags.count("no-compress") ? nullptr : &o);
     } catch (const gltf::Error& e) {
         progress.finish();
@@ -261,15 +296,28 @@ std::string rd_svg(const std::vector<gltf::IFrameResult>& rs, const std::string&
     if (!(bmax > bmin)) bmax = bmin * 2;
     if (!(emax > emin)) emax = emin * 2;
     const double W = 640, H = 420, L = 70, R = 170, T = 30, B = 50;
-    auto x = [&](double b) { return L + (std::log(b) - std::log(bmin)) / (std::log(bmax) - std::log(bmin)) * (W - L - R); };
-    auto y = [&](double e) { return T + (std::log(emax) - std::log(e)) / (std::log(emax) - std::log(emin)) * (H - T - B); };
+    auto x = [&](double b) {
+        return L + (std::log(b) - std::log(bmin)) / (std::log(bmax) - std::log(bmin)) * (W - L - R);
+    };
+    auto y = [&](double e) {
+        return T + (std::log(emax) - std::log(e)) / (std::log(emax) - std::log(emin)) * (H - T - B);
+    };
     std::string s;
     char buf[256];
-    std::snprintf(buf, sizeof buf, "<svg xmlns='http://www.w3.org/2000/svg' width='%g' height='%g' font-family='sans-serif' font-size='12'>\n<rect width='100%%' height='100%%' fill='white'/>\n", W, H);
+    std::snprintf(
+        buf, sizeof buf,
+        "<svg xmlns='http://www.w3.org/2000/svg' width='%g' height='%g' font-family='sans-serif' "
+        "font-size='12'>\n<rect width='100%%' height='100%%' fill='white'/>\n",
+        W, H);
     s += buf;
-    std::snprintf(buf, sizeof buf, "<text x='%g' y='18'>%s</text>\n<rect x='%g' y='%g' width='%g' height='%g' fill='none' stroke='black'/>\n", L, title.c_str(), L, T, W - L - R, H - T - B);
+    std::snprintf(buf, sizeof buf,
+                  "<text x='%g' y='18'>%s</text>\n<rect x='%g' y='%g' width='%g' height='%g' "
+                  "fill='none' stroke='black'/>\n",
+                  L, title.c_str(), L, T, W - L - R, H - T - B);
     s += buf;
-    std::snprintf(buf, sizeof buf, "<text x='%g' y='%g'>bytes (log) %.0f .. %.0f</text>\n<text x='5' y='%g'>RMS (log)</text>\n<text x='5' y='%g'>%.3g</text><text x='5' y='%g'>%.3g</text>\n",
+    std::snprintf(buf, sizeof buf,
+                  "<text x='%g' y='%g'>bytes (log) %.0f .. %.0f</text>\n<text x='5' y='%g'>RMS "
+                  "(log)</text>\n<text x='5' y='%g'>%.3g</text><text x='5' y='%g'>%.3g</text>\n",
                   L, H - 15, bmin, bmax, T + 15, T + 5, emax, H - B, emin);
     s += buf;
     const char* colors[] = {"#d62728", "#1f77b4", "#2ca02c"};
@@ -281,7 +329,9 @@ std::string rd_svg(const std::vector<gltf::IFrameResult>& rs, const std::string&
                 std::snprintf(buf, sizeof buf, "%.1f,%.1f ", x(double(r.bytes)), y(r.rms));
                 pts += buf;
             }
-        std::snprintf(buf, sizeof buf, "<polyline fill='none' stroke='%s' stroke-width='2' points='%s'/>\n<text x='%g' y='%g' fill='%s'>%s</text>\n",
+        std::snprintf(buf, sizeof buf,
+                      "<polyline fill='none' stroke='%s' stroke-width='2' points='%s'/>\n<text "
+                      "x='%g' y='%g' fill='%s'>%s</text>\n",
                       colors[c], pts.c_str(), W - R + 10, T + 20 + 18 * c, colors[c], names[c]);
         s += buf;
     }
@@ -291,16 +341,19 @@ std::string rd_svg(const std::vector<gltf::IFrameResult>& rs, const std::string&
 } // namespace
 
 int cmd_compare_iframe(int argc, char** argv) {
-    CommandSpec spec{"compare-iframe", "IN.glb|IN.gltf|FRAMES_DIR [--min-bits 8] [--max-bits 16] [--svg FILE]",
-                     "Codes the I frame (the base mesh: the first primitive with morph targets, or "
-                     "frame 0 of an OBJ sequence) with HDMC intra coding at steps diagonal/125 .. "
-                     "diagonal/16000 and with Draco (Edgebreaker and sequential, position "
-                     "quantisation min..max bits, speed 3 = draco_encoder -cl 7). Bytes include the "
-                     "connectivity; RMS is the Euclidean vertex error.",
-                     {{"min-bits", "N", "lowest Draco quantisation (default 8)"},
-                      {"max-bits", "N", "highest Draco quantisation (default 16)"},
-                      {"svg", "FILE", "also write a rate-distortion plot"}},
-                     1, 1};
+    CommandSpec spec{
+        "compare-iframe",
+        "IN.glb|IN.gltf|FRAMES_DIR [--min-bits 8] [--max-bits 16] [--svg FILE]",
+        "Codes the I frame (the base mesh: the first primitive with morph targets, or "
+        "frame 0 of an OBJ sequence) with HDMC intra coding at steps diagonal/125 .. "
+        "diagonal/16000 and with Draco (Edgebreaker and sequential, position "
+        "quantisation min..max bits, speed 3 = draco_encoder -cl 7). Bytes include the "
+        "connectivity; RMS is the Euclidean vertex error.",
+        {{"min-bits", "N", "lowest Draco quantisation (default 8)"},
+         {"max-bits", "N", "highest Draco quantisation (default 16)"},
+         {"svg", "FILE", "also write a rate-distortion plot"}},
+        1,
+        1};
     Args args;
     if (!parse_args(spec, argc, argv, args)) return 0;
     int lo = int(args.count("min-bits", 8, 1, 30)), hi = int(args.count("max-bits", 16, 1, 30));
@@ -325,10 +378,12 @@ int cmd_compare_iframe(int argc, char** argv) {
     first.positions = pos;
     double diag = bounding_box_diagonal(first);
     std::vector<double> steps;
-    for (double div : {125, 250, 500, 1000, 2000, 4000, 8000, 16000}) steps.push_back(diag > 0 ? diag / div : 1e-3);
+    for (double div : {125, 250, 500, 1000, 2000, 4000, 8000, 16000})
+        steps.push_back(diag > 0 ? diag / div : 1e-3);
     std::vector<gltf::IFrameResult> rs;
     try {
-        rs = gltf::compare_iframe(pos.data(), pos.size() / 3, idx.data(), idx.size() / 3, steps, lo, hi);
+        rs = gltf::compare_iframe(pos.data(), pos.size() / 3, idx.data(), idx.size() / 3, steps, lo,
+                                  hi);
     } catch (const gltf::Error& e) {
         throw Error(in + ": " + e.what());
     }
@@ -339,22 +394,35 @@ int cmd_compare_iframe(int argc, char** argv) {
     if (args.json) {
         json a = json::array();
         for (const auto& r : rs)
-            a.push_back(json{{"codec", r.codec}, {"bits", r.bits}, {"step", r.step}, {"bytes", r.bytes},
-                             {"bpv", 8.0 * double(r.bytes) / double(pos.size() / 3)}, {"rms", r.rms},
+            a.push_back(json{{"codec", r.codec},
+                             {"bits", r.bits},
+                             {"step", r.step},
+                             {"bytes", r.bytes},
+                             {"bpv", 8.0 * double(r.bytes) / double(pos.size() / 3)},
+                             {"rms", r.rms},
                              {"rms_over_diagonal", diag > 0 ? r.rms / diag : 0}});
-        std::printf("%s\n", json{{"input", in}, {"vertices", pos.size() / 3}, {"triangles", idx.size() / 3},
-                                 {"bbox_diagonal", diag}, {"results", a}}.dump(2).c_str());
+        std::printf("%s\n", json{{"input", in},
+                                 {"vertices", pos.size() / 3},
+                                 {"triangles", idx.size() / 3},
+                                 {"bbox_diagonal", diag},
+                                 {"results", a}}
+                                .dump(2)
+                                .c_str());
         return 0;
     }
     std::printf("%s: I frame of %zu vertices, %zu triangles, bbox diagonal %.4g\n", in.c_str(),
                 pos.size() / 3, idx.size() / 3, diag);
-    std::printf("| codec | setting | bytes | bits/vertex | RMS | RMS / diagonal |\n|---|---|---:|---:|---:|---:|\n");
+    std::printf("| codec | setting | bytes | bits/vertex | RMS | RMS / diagonal "
+                "|\n|---|---|---:|---:|---:|---:|\n");
     for (const auto& r : rs) {
         char setting[48];
-        if (r.codec == "hdmc") std::snprintf(setting, sizeof setting, "step diag/%.0f", diag / r.step);
-        else std::snprintf(setting, sizeof setting, "%d bits", r.bits);
+        if (r.codec == "hdmc")
+            std::snprintf(setting, sizeof setting, "step diag/%.0f", diag / r.step);
+        else
+            std::snprintf(setting, sizeof setting, "%d bits", r.bits);
         std::printf("| %s | %s | %zu | %.2f | %.4g | %.2e |\n", r.codec.c_str(), setting, r.bytes,
-                    8.0 * double(r.bytes) / double(pos.size() / 3), r.rms, diag > 0 ? r.rms / diag : 0);
+                    8.0 * double(r.bytes) / double(pos.size() / 3), r.rms,
+                    diag > 0 ? r.rms / diag : 0);
     }
     return 0;
 }

@@ -20,8 +20,10 @@ std::vector<std::string> split_line(const std::string& s, char sep) {
     std::string item;
     std::stringstream ss(s);
     while (std::getline(ss, item, sep)) {
-        while (!item.empty() && (item.back() == '\r' || item.back() == ' ')) item.pop_back();
-        while (!item.empty() && item.front() == ' ') item.erase(item.begin());
+        while (!item.empty() && (item.back() == '\r' || item.back() == ' '))
+            item.pop_back();
+        while (!item.empty() && item.front() == ' ')
+            item.erase(item.begin());
         out.push_back(item);
     }
     return out;
@@ -43,25 +45,31 @@ double parse_number(const std::string& s, const std::string& where) {
 
 int cmd_bd(int argc, char** argv) {
     CommandSpec spec{
-        "bd", "POINTS.csv [--quality psnr|rms] [--anchors A,B,...] [--method pchip|cubic]",
+        "bd",
+        "POINTS.csv [--quality psnr|rms] [--anchors A,B,...] [--method pchip|cubic]",
         "Reads rate-quality points from a CSV with a header row naming at least the columns "
         "codec, bytes and the quality column (psnr by default), one row per point, and prints "
         "for every pair of codecs the Bjontegaard delta of file size at equal quality (percent; "
         "negative: the codec is smaller than the anchor) and the delta of quality at equal size. "
         "Uses the library's hdmc_bd_rate / hdmc_bd_quality. A pair whose quality ranges do not "
         "overlap is reported as null (n/a).",
-        {{"quality", "COLUMN", "quality column: psnr (default) or rms, or any other numeric column"},
+        {{"quality", "COLUMN",
+          "quality column: psnr (default) or rms, or any other numeric column"},
          {"anchors", "A,B,...", "anchors (default: every codec)"},
          {"method", "NAME", "pchip (default; piecewise cubic) or cubic (VCEG-M33 polynomial)"}},
-        1, 1};
+        1,
+        1};
     Args args;
     if (!parse_args(spec, argc, argv, args)) return 0;
     std::string qcol = args.get("quality", "psnr");
     std::string method_name = args.get("method", "pchip");
     hdmc_bd_method method;
-    if (method_name == "pchip") method = HDMC_BD_PCHIP;
-    else if (method_name == "cubic") method = HDMC_BD_CUBIC;
-    else throw Error("--method: unknown method '" + method_name + "' (pchip, cubic)", 2);
+    if (method_name == "pchip")
+        method = HDMC_BD_PCHIP;
+    else if (method_name == "cubic")
+        method = HDMC_BD_CUBIC;
+    else
+        throw Error("--method: unknown method '" + method_name + "' (pchip, cubic)", 2);
 
     std::ifstream in(args.positional[0]);
     if (!in) throw Error("cannot open " + args.positional[0]);
@@ -96,11 +104,13 @@ int cmd_bd(int argc, char** argv) {
         anchors = split_line(args.get("anchors", ""), ',');
         for (const std::string& a : anchors) {
             bool found = false;
-            for (const Curve& c : curves) found |= c.name == a;
+            for (const Curve& c : curves)
+                found |= c.name == a;
             if (!found) throw Error("--anchors: no codec '" + a + "' in " + args.positional[0], 2);
         }
     } else {
-        for (const Curve& c : curves) anchors.push_back(c.name);
+        for (const Curve& c : curves)
+            anchors.push_back(c.name);
     }
 
     json jbd = json::object();
@@ -113,25 +123,30 @@ int cmd_bd(int argc, char** argv) {
         for (const Curve& c : curves) {
             if (c.name == a) continue;
             double rate = NAN, q = NAN;
-            hdmc_result r1 = hdmc_bd_rate(&rate, base->rate.data(), base->quality.data(), base->rate.size(),
-                                          c.rate.data(), c.quality.data(), c.rate.size(), method);
-            hdmc_result r2 = hdmc_bd_quality(&q, base->rate.data(), base->quality.data(), base->rate.size(),
-                                             c.rate.data(), c.quality.data(), c.rate.size(), method);
+            hdmc_result r1 =
+                hdmc_bd_rate(&rate, base->rate.data(), base->quality.data(), base->rate.size(),
+                             c.rate.data(), c.quality.data(), c.rate.size(), method);
+            hdmc_result r2 =
+                hdmc_bd_quality(&q, base->rate.data(), base->quality.data(), base->rate.size(),
+                                c.rate.data(), c.quality.data(), c.rate.size(), method);
             jbd[c.name][a] = json{{"bd_rate_percent", r1 == HDMC_OK ? json(rate) : json(nullptr)},
                                   {"bd_quality", r2 == HDMC_OK ? json(q) : json(nullptr)}};
             char buf[256], x[32] = "n/a", y[32] = "n/a";
             if (r1 == HDMC_OK) std::snprintf(x, sizeof x, "%+.2f", rate);
             if (r2 == HDMC_OK) std::snprintf(y, sizeof y, "%+.4g", q);
-            std::snprintf(buf, sizeof buf, "| %s | %s | %s | %s |\n", c.name.c_str(), a.c_str(), x, y);
+            std::snprintf(buf, sizeof buf, "| %s | %s | %s | %s |\n", c.name.c_str(), a.c_str(), x,
+                          y);
             md << buf;
         }
     }
     if (args.json) {
         json jc = json::object();
-        for (const Curve& c : curves) jc[c.name] = c.rate.size();
-        std::printf("%s\n", json{{"quality", qcol}, {"method", method_name}, {"points", jc}, {"bd", jbd}}
-                                .dump(2)
-                                .c_str());
+        for (const Curve& c : curves)
+            jc[c.name] = c.rate.size();
+        std::printf("%s\n",
+                    json{{"quality", qcol}, {"method", method_name}, {"points", jc}, {"bd", jbd}}
+                        .dump(2)
+                        .c_str());
     } else {
         std::printf("%s", md.str().c_str());
     }

@@ -38,14 +38,22 @@ void apply_variant(Args& a, const std::string& variant) {
     a.values["structure"] = parts[0];
     for (size_t i = 1; i < parts.size(); ++i) {
         const std::string& m = parts[i];
-        if (m.size() > 1 && m[0] == 'b' && std::isdigit((unsigned char)m[1])) a.values["b"] = m.substr(1);
-        else if (m.size() > 3 && m.compare(0, 3, "ltr") == 0) a.values["ltr-period"] = m.substr(3);
-        else if (m == "first") a.values["predictor"] = "first";
-        else if (m == "values") a.values["k-source"] = "values";
-        else if (m == "indices") a.values["k-source"] = "indices";
-        else if (m == "distance") a.values["bipred"] = "distance";
-        else if (m == "separate") a.flags["separate-remainder"] = true;
-        else throw Error("unknown modifier '" + m + "' in '" + variant + "'", 2);
+        if (m.size() > 1 && m[0] == 'b' && std::isdigit((unsigned char)m[1]))
+            a.values["b"] = m.substr(1);
+        else if (m.size() > 3 && m.compare(0, 3, "ltr") == 0)
+            a.values["ltr-period"] = m.substr(3);
+        else if (m == "first")
+            a.values["predictor"] = "first";
+        else if (m == "values")
+            a.values["k-source"] = "values";
+        else if (m == "indices")
+            a.values["k-source"] = "indices";
+        else if (m == "distance")
+            a.values["bipred"] = "distance";
+        else if (m == "separate")
+            a.flags["separate-remainder"] = true;
+        else
+            throw Error("unknown modifier '" + m + "' in '" + variant + "'", 2);
     }
 }
 
@@ -102,11 +110,13 @@ std::string rd_svg(const std::string& title, const std::vector<Series>& series) 
     for (size_t s = 0; s < series.size(); ++s) {
         const char* c = colours[s % 6];
         std::vector<size_t> order(series[s].x.size());
-        for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+        for (size_t i = 0; i < order.size(); ++i)
+            order[i] = i;
         std::sort(order.begin(), order.end(),
                   [&](size_t a, size_t b) { return series[s].x[a] < series[s].x[b]; });
         o << "<polyline fill=\"none\" stroke=\"" << c << "\" stroke-width=\"2\" points=\"";
-        for (size_t i : order) o << px(series[s].x[i]) << "," << py(series[s].y[i]) << " ";
+        for (size_t i : order)
+            o << px(series[s].x[i]) << "," << py(series[s].y[i]) << " ";
         o << "\"/>\n";
         for (size_t i : order) {
             std::snprintf(buf, sizeof buf, "<circle cx=\"%g\" cy=\"%g\" r=\"3\" fill=\"%s\"/>\n",
@@ -129,21 +139,27 @@ std::string rd_svg(const std::string& title, const std::vector<Series>& series) 
 int cmd_rd(int argc, char** argv) {
     std::vector<OptionSpec> options = {
         {"steps", "A,B,...", "quantizer steps (required)"},
-        {"structures", "S,...", "curves (default ipp,ibp,hmocc); modifiers: ibp+b3, ltr+ltr16, "
-                                "ipp+first, ipp+indices, ibp+distance, ipp+separate"},
+        {"structures", "S,...",
+         "curves (default ipp,ibp,hmocc); modifiers: ibp+b3, ltr+ltr16, "
+         "ipp+first, ipp+indices, ibp+distance, ipp+separate"},
         {"anchor", "S", "structure the BD table is relative to (default hmocc, else the first)"},
         {"out", "DIR", "write rd.csv, bd.md and rd.svg into DIR"},
         {"title", "TEXT", "plot title (default: the folder name)"},
         {"threads", "N", "parallel encodes (default 2)"},
     };
     for (const OptionSpec& o : kEncodeOptions)
-        if (std::string(o.name) != "step" && std::string(o.name) != "structure") options.push_back(o);
-    CommandSpec spec{"rd", "FRAMES_DIR --steps A,B,... [--structures ipp,ibp,hmocc] [--out DIR]",
-                     "Encodes FRAMES_DIR with every structure at every step and reports file size, "
-                     "RMS and KG per point (CSV), a Bjontegaard table (BD file size %% at equal RMS, "
-                     "and BD RMS, piecewise cubic) relative to the anchor structure, and an "
-                     "RMS-vs-file-size plot (SVG).",
-                     options, 1, 1};
+        if (std::string(o.name) != "step" && std::string(o.name) != "structure")
+            options.push_back(o);
+    CommandSpec spec{
+        "rd",
+        "FRAMES_DIR --steps A,B,... [--structures ipp,ibp,hmocc] [--out DIR]",
+        "Encodes FRAMES_DIR with every structure at every step and reports file size, "
+        "RMS and KG per point (CSV), a Bjontegaard table (BD file size %% at equal RMS, "
+        "and BD RMS, piecewise cubic) relative to the anchor structure, and an "
+        "RMS-vs-file-size plot (SVG).",
+        options,
+        1,
+        1};
     Args args;
     if (!parse_args(spec, argc, argv, args)) return 0;
     if (!args.has("steps")) throw Error("--steps is required", 2);
@@ -160,10 +176,10 @@ int cmd_rd(int argc, char** argv) {
         apply_variant(probe, s);
         encode_options_from(probe, 1.0);
     }
-    std::string anchor = args.get("anchor", std::find(structures.begin(), structures.end(),
-                                                      "hmocc") != structures.end()
-                                                ? "hmocc"
-                                                : structures[0]);
+    std::string anchor = args.get(
+        "anchor", std::find(structures.begin(), structures.end(), "hmocc") != structures.end()
+                      ? "hmocc"
+                      : structures[0]);
     if (std::find(structures.begin(), structures.end(), anchor) == structures.end())
         throw Error("--anchor " + anchor + " is not among --structures", 2);
     unsigned threads = args.count("threads", 2, 1, 64);
@@ -171,7 +187,8 @@ int cmd_rd(int argc, char** argv) {
     Sequence seq = read_obj_sequence(args.positional[0], args.json);
     std::vector<RdPoint> points;
     for (const std::string& s : structures)
-        for (double st : steps) points.push_back(RdPoint{s, st, 0, {}});
+        for (double st : steps)
+            points.push_back(RdPoint{s, st, 0, {}});
 
     Progress progress("rd", points.size(), args.json);
     std::atomic<size_t> next{0}, done{0};
@@ -194,9 +211,10 @@ int cmd_rd(int argc, char** argv) {
                 return;
             }
             o.step = p.step;
-            hdmc_result r = hdmc_encode(stream.data(), stream.size(), &p.bytes, seq.positions.data(),
-                                        seq.vertex_count, seq.frame_count, seq.indices.data(),
-                                        seq.indices.size() / 3, &o, recon.data(), nullptr);
+            hdmc_result r =
+                hdmc_encode(stream.data(), stream.size(), &p.bytes, seq.positions.data(),
+                            seq.vertex_count, seq.frame_count, seq.indices.data(),
+                            seq.indices.size() / 3, &o, recon.data(), nullptr);
             if (r != HDMC_OK) {
                 std::lock_guard<std::mutex> lock(error_mutex);
                 error = hdmc_result_message(r);
@@ -209,8 +227,10 @@ int cmd_rd(int argc, char** argv) {
         }
     };
     std::vector<std::thread> pool;
-    for (unsigned t = 0; t < threads; ++t) pool.emplace_back(worker);
-    for (std::thread& t : pool) t.join();
+    for (unsigned t = 0; t < threads; ++t)
+        pool.emplace_back(worker);
+    for (std::thread& t : pool)
+        t.join();
     progress.finish();
     if (!error.empty()) throw Error(error);
 
@@ -264,7 +284,8 @@ int cmd_rd(int argc, char** argv) {
     std::string title = args.get("title", "");
     if (title.empty()) {
         std::string dir = args.positional[0];
-        while (dir.size() > 1 && dir.back() == '/') dir.pop_back();
+        while (dir.size() > 1 && dir.back() == '/')
+            dir.pop_back();
         title = dir.substr(dir.find_last_of('/') + 1);
     }
     if (args.has("out")) {
@@ -347,15 +368,19 @@ int memory_probe(const std::string& what, const std::string& path) {
 } // namespace
 
 int cmd_bench(int argc, char** argv) {
-    if (argc == 3 && std::string(argv[0]) == "--memory-probe") return memory_probe(argv[1], argv[2]);
+    if (argc == 3 && std::string(argv[0]) == "--memory-probe")
+        return memory_probe(argv[1], argv[2]);
     std::vector<OptionSpec> options = kEncodeOptions;
     options.push_back({"repeat", "N", "runs of each measurement; the fastest counts (default 3)"});
-    CommandSpec spec{"bench", "FRAMES_DIR [--step S] [--structure S] [--repeat N]",
+    CommandSpec spec{"bench",
+                     "FRAMES_DIR [--step S] [--structure S] [--repeat N]",
                      "Measures on one core: encode and decode throughput in vertex-frames per "
                      "second, the range coder's binary-symbol rate, per-frame streaming decode "
                      "time, and the streaming decoder's peak memory (in a separate process, less "
                      "the memory of the stream itself).",
-                     options, 1, 1};
+                     options,
+                     1,
+                     1};
     Args args;
     if (!parse_args(spec, argc, argv, args)) return 0;
     unsigned repeat = args.count("repeat", 3, 1, 100);
@@ -363,7 +388,8 @@ int cmd_bench(int argc, char** argv) {
     hdmc_encode_options o = encode_options_from(args, bounding_box_diagonal(s) / 1000);
     double vf = double(s.vertex_count) * double(s.frame_count);
 
-    std::vector<uint8_t> stream(hdmc_encode_bound(s.vertex_count, s.frame_count, s.indices.size() / 3));
+    std::vector<uint8_t> stream(
+        hdmc_encode_bound(s.vertex_count, s.frame_count, s.indices.size() / 3));
     std::vector<hdmc_frame_info> frames(s.frame_count);
     size_t written = 0;
     double encode_best = INFINITY;
@@ -377,7 +403,8 @@ int cmd_bench(int argc, char** argv) {
     }
     stream.resize(written);
     uint64_t symbols = 0;
-    for (const hdmc_frame_info& f : frames) symbols += f.symbol_count;
+    for (const hdmc_frame_info& f : frames)
+        symbols += f.symbol_count;
 
     std::vector<float> out(s.positions.size());
     double decode_best = INFINITY;

@@ -86,11 +86,14 @@ int cmd_sample(int argc, char** argv) {
 
 int cmd_encode(int argc, char** argv) {
     if (argc >= 1 && is_gltf(argv[0])) return cmd_encode_gltf(argc, argv);
-    CommandSpec spec{"encode", "FRAMES_DIR OUT.hdmc [options]   (or IN.glb OUT.glb, see below)",
+    CommandSpec spec{"encode",
+                     "FRAMES_DIR OUT.hdmc [options]   (or IN.glb OUT.glb, see below)",
                      "Compresses a folder of OBJ frames (natural order, constant faces) into one "
                      "HDMC stream. With a .glb/.gltf input it compresses the file's morph targets "
                      "(EXT_hdmc_morph_compression) instead.",
-                     kEncodeOptions, 2, 2};
+                     kEncodeOptions,
+                     2,
+                     2};
     Args args;
     if (!parse_args(spec, argc, argv, args)) return 0;
     hdmc_encode_options o = encode_options_from(args, 1.0); // option errors before any reading
@@ -98,7 +101,8 @@ int cmd_encode(int argc, char** argv) {
     double diagonal = bounding_box_diagonal(s);
     if (!args.has("step")) o.step = diagonal > 0 ? diagonal / 1000 : 1e-3;
 
-    std::vector<uint8_t> stream(hdmc_encode_bound(s.vertex_count, s.frame_count, s.indices.size() / 3));
+    std::vector<uint8_t> stream(
+        hdmc_encode_bound(s.vertex_count, s.frame_count, s.indices.size() / 3));
     std::vector<float> recon(s.positions.size());
     Progress progress("encoding", s.frame_count, args.json);
     o.progress = &Progress::callback;
@@ -138,19 +142,22 @@ int cmd_encode(int argc, char** argv) {
         std::printf("%s: %zu frames x %zu vertices, %s, step %.6g: %zu -> %zu bytes (%.1f:1), "
                     "%.3f bpvf, RMS %.6g, KG %.4f\n",
                     args.positional[1].c_str(), s.frame_count, s.vertex_count,
-                    hdmc_structure_name(o.structure), o.step, raw, written, double(raw) / double(written),
-                    bpvf, m.rms, m.kg);
+                    hdmc_structure_name(o.structure), o.step, raw, written,
+                    double(raw) / double(written), bpvf, m.rms, m.kg);
     }
     return 0;
 }
 
 int cmd_decode(int argc, char** argv) {
     if (argc >= 1 && is_gltf(argv[0])) return cmd_decode_gltf(argc, argv);
-    CommandSpec spec{"decode", "IN.hdmc OUT_DIR   (or IN.glb OUT.glb)",
+    CommandSpec spec{"decode",
+                     "IN.hdmc OUT_DIR   (or IN.glb OUT.glb)",
                      "Decompresses an HDMC stream into OBJ frames 1.obj ... F.obj in the original "
                      "vertex order. Nothing is written unless the whole stream decodes. With a "
                      ".glb/.gltf input it writes a plain glTF with float morph targets.",
-                     {}, 2, 2};
+                     {},
+                     2,
+                     2};
     Args args;
     if (!parse_args(spec, argc, argv, args)) return 0;
     std::vector<uint8_t> stream = read_file(args.positional[0]);
@@ -176,10 +183,13 @@ int cmd_decode(int argc, char** argv) {
 
 int cmd_info(int argc, char** argv) {
     if (argc >= 1 && is_gltf(argv[0])) return cmd_info_gltf(argc, argv);
-    CommandSpec spec{"info", "FILE.hdmc [--json]   (or FILE.glb)",
+    CommandSpec spec{"info",
+                     "FILE.hdmc [--json]   (or FILE.glb)",
                      "Describes a stream: header fields, block sizes, and per frame its type, "
                      "references and packet payload bytes. Checks every checksum.",
-                     {}, 1, 1};
+                     {},
+                     1,
+                     1};
     Args args;
     if (!parse_args(spec, argc, argv, args)) return 0;
     std::vector<uint8_t> stream = read_file(args.positional[0]);
@@ -192,7 +202,8 @@ int cmd_info(int argc, char** argv) {
         hdmc_frame_info fi;
         hdmc_decoder_frame_info(d, f, &fi);
         json refs = json::array();
-        for (uint32_t i = 0; i < fi.reference_count; ++i) refs.push_back(fi.references[i]);
+        for (uint32_t i = 0; i < fi.reference_count; ++i)
+            refs.push_back(fi.references[i]);
         frames.push_back(json{{"index", f},
                               {"coding_order", fi.coding_order},
                               {"type", hdmc_frame_type_name(fi.type)},
@@ -200,25 +211,26 @@ int cmd_info(int argc, char** argv) {
                               {"bytes", fi.payload_bytes}});
     }
     hdmc_decoder_destroy(d);
-    json j{{"file", args.positional[0]},
-           {"version", info.version},
-           {"mode", "paper"},
-           {"vertices", info.vertex_count},
-           {"frames", info.frame_count},
-           {"triangles", info.triangle_count},
-           {"step", info.step},
-           {"structure", hdmc_structure_name(info.structure)},
-           {"b_frames", info.b_frames},
-           {"ltr_period", info.ltr_period},
-           {"predictor", info.predictor == HDMC_PREDICTOR_FIRST_ORDER ? "first" : "zero"},
-           {"k_source", info.k_source == HDMC_K_FROM_VALUES ? "values" : "indices"},
-           {"bipred", info.bipred == HDMC_BIPRED_DISTANCE ? "distance" : "average"},
-           {"separate_remainder_model", info.separate_remainder_model != 0},
-           {"total_bytes", info.total_bytes},
-           {"header_bytes", info.header_bytes},
-           {"connectivity_bytes", info.connectivity_bytes},
-           {"bpvf", hdmc_bits_per_vertex_frame(info.total_bytes, info.vertex_count, info.frame_count)},
-           {"frames_detail", frames}};
+    json j{
+        {"file", args.positional[0]},
+        {"version", info.version},
+        {"mode", "paper"},
+        {"vertices", info.vertex_count},
+        {"frames", info.frame_count},
+        {"triangles", info.triangle_count},
+        {"step", info.step},
+        {"structure", hdmc_structure_name(info.structure)},
+        {"b_frames", info.b_frames},
+        {"ltr_period", info.ltr_period},
+        {"predictor", info.predictor == HDMC_PREDICTOR_FIRST_ORDER ? "first" : "zero"},
+        {"k_source", info.k_source == HDMC_K_FROM_VALUES ? "values" : "indices"},
+        {"bipred", info.bipred == HDMC_BIPRED_DISTANCE ? "distance" : "average"},
+        {"separate_remainder_model", info.separate_remainder_model != 0},
+        {"total_bytes", info.total_bytes},
+        {"header_bytes", info.header_bytes},
+        {"connectivity_bytes", info.connectivity_bytes},
+        {"bpvf", hdmc_bits_per_vertex_frame(info.total_bytes, info.vertex_count, info.frame_count)},
+        {"frames_detail", frames}};
     if (args.json) {
         std::printf("%s\n", j.dump(2).c_str());
         return 0;
@@ -233,7 +245,8 @@ int cmd_info(int argc, char** argv) {
     std::printf("  frame  type  refs       bytes\n");
     for (const json& f : frames) {
         std::string refs;
-        for (const json& r : f["refs"]) refs += (refs.empty() ? "" : ",") + std::to_string(int(r));
+        for (const json& r : f["refs"])
+            refs += (refs.empty() ? "" : ",") + std::to_string(int(r));
         std::printf("  %5d  %-4s  %-9s  %6d\n", int(f["index"]), std::string(f["type"]).c_str(),
                     refs.c_str(), int(f["bytes"]));
     }
@@ -241,14 +254,17 @@ int cmd_info(int argc, char** argv) {
 }
 
 int cmd_eval(int argc, char** argv) {
-    CommandSpec spec{"eval", "ORIGINAL DECODED [--bytes N]",
-                     "Measures the error of DECODED against ORIGINAL. Each is a folder of OBJ "
-                     "frames or an .hdmc stream (decoded first). RMS is the square root of the mean "
-                     "over frames and vertices of the squared Euclidean vertex error; "
-                     "rms_coordinate is the same per coordinate (RMS / sqrt 3); KG is the "
-                     "Karni-Gotsman error; bpvf counts the .hdmc file (or --bytes).",
-                     {{"bytes", "N", "compressed size for bpvf when DECODED is not a stream"}},
-                     2, 2};
+    CommandSpec spec{
+        "eval",
+        "ORIGINAL DECODED [--bytes N]",
+        "Measures the error of DECODED against ORIGINAL. Each is a folder of OBJ "
+        "frames or an .hdmc stream (decoded first). RMS is the square root of the mean "
+        "over frames and vertices of the squared Euclidean vertex error; "
+        "rms_coordinate is the same per coordinate (RMS / sqrt 3); KG is the "
+        "Karni-Gotsman error; bpvf counts the .hdmc file (or --bytes).",
+        {{"bytes", "N", "compressed size for bpvf when DECODED is not a stream"}},
+        2,
+        2};
     Args args;
     if (!parse_args(spec, argc, argv, args)) return 0;
     Sequence a = load_sequence(args.positional[0], true);

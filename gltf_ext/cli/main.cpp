@@ -25,16 +25,19 @@ const Command kCommands[] = {
     {"eval", cmd_eval, "measure RMS, max, KG and bpvf of a decoded sequence"},
     {"rd", cmd_rd, "rate-distortion curves and BD table of several structures"},
     {"bench", cmd_bench, "encode/decode throughput and decoder memory"},
-    {"simulate-loss", cmd_simulate_loss, "drop or corrupt packets, conceal, and measure the damage"},
+    {"simulate-loss", cmd_simulate_loss,
+     "drop or corrupt packets, conceal, and measure the damage"},
     {"bd", cmd_bd, "Bjontegaard deltas between rate-quality curves from a CSV (any codecs)"},
-    {"convert", cmd_convert, "turn an OBJ sequence into a mesh-cache glTF (morph targets, compressed)"},
+    {"convert", cmd_convert,
+     "turn an OBJ sequence into a mesh-cache glTF (morph targets, compressed)"},
     {"compare-iframe", cmd_compare_iframe, "I-frame bytes and RMS: HDMC intra coding vs Draco"},
 };
 
 void print_help() {
     std::printf("usage: hdmc COMMAND [options]   (hdmc COMMAND --help for details)\n\n"
                 "HDMC: hybrid compression of dynamic 3D meshes (Kwak & Bajic).\n\ncommands:\n");
-    for (const Command& c : kCommands) std::printf("  %-10s %s\n", c.name, c.summary);
+    for (const Command& c : kCommands)
+        std::printf("  %-10s %s\n", c.name, c.summary);
 }
 
 } // namespace

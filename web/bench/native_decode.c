@@ -27,12 +27,18 @@ int main(int argc, char** argv) {
     int repeat = argc > 2 ? atoi(argv[2]) : 20;
     if (repeat < 1) repeat = 1;
     FILE* f = fopen(argv[1], "rb");
-    if (!f) { perror(argv[1]); return 1; }
+    if (!f) {
+        perror(argv[1]);
+        return 1;
+    }
     fseek(f, 0, SEEK_END);
     long size = ftell(f);
     fseek(f, 0, SEEK_SET);
     unsigned char* data = malloc((size_t)size);
-    if (!data || fread(data, 1, (size_t)size, f) != (size_t)size) { fprintf(stderr, "read failed\n"); return 1; }
+    if (!data || fread(data, 1, (size_t)size, f) != (size_t)size) {
+        fprintf(stderr, "read failed\n");
+        return 1;
+    }
     fclose(f);
     double* times = malloc(sizeof(double) * (size_t)repeat);
     hdmc_stream_info info;
@@ -40,20 +46,27 @@ int main(int argc, char** argv) {
         double t0 = now_ms();
         hdmc_decoder* d = NULL;
         int res = hdmc_decoder_create(&d, data, (size_t)size);
-        if (res != HDMC_OK) { fprintf(stderr, "%s\n", hdmc_result_message(res)); return 1; }
+        if (res != HDMC_OK) {
+            fprintf(stderr, "%s\n", hdmc_result_message(res));
+            return 1;
+        }
         info = *hdmc_decoder_info(d);
         size_t n = (size_t)info.vertex_count * 3;
         float* frame = malloc(n * sizeof(float));
         for (uint32_t i = 0; i < info.frame_count; ++i) {
             res = hdmc_decoder_decode_frame(d, i, frame, n);
-            if (res != HDMC_OK) { fprintf(stderr, "%s\n", hdmc_result_message(res)); return 1; }
+            if (res != HDMC_OK) {
+                fprintf(stderr, "%s\n", hdmc_result_message(res));
+                return 1;
+            }
         }
         free(frame);
         hdmc_decoder_destroy(d);
         times[r] = now_ms() - t0;
     }
     qsort(times, (size_t)repeat, sizeof(double), cmp);
-    printf("{\"frames\": %u, \"vertices\": %u, \"bytes\": %ld, \"repeat\": %d, \"min_ms\": %.3f, \"median_ms\": %.3f}\n",
+    printf("{\"frames\": %u, \"vertices\": %u, \"bytes\": %ld, \"repeat\": %d, \"min_ms\": %.3f, "
+           "\"median_ms\": %.3f}\n",
            info.frame_count, info.vertex_count, size, repeat, times[0], times[repeat / 2]);
     free(times);
     free(data);

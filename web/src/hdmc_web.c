@@ -67,6 +67,7 @@ EMSCRIPTEN_KEEPALIVE int hdmc_web_decode_frame(float* out, size_t count, hdmc_de
                                                uint32_t frame, const float* base) {
     hdmc_result r = hdmc_decoder_decode_frame(decoder, frame, out, count);
     if (r != HDMC_OK || base == NULL) return r;
-    for (size_t i = 0; i < count; ++i) out[i] = out[i] - base[i];
+    for (size_t i = 0; i < count; ++i)
+        out[i] = out[i] - base[i];
     return HDMC_OK;
 }
