@@ -273,9 +273,6 @@ typedef struct hdmc_decoder_options {
     size_t lost_frame_count;
 } hdmc_decoder_options;
 
-/* Returns the lower-case name of a structure ("ipp", "ibp", "ltr", "hmocc", "base"), or "?". */
-const char* hdmc_structure_name(hdmc_structure structure);
-
 /* Fills options with the defaults: no concealment, no frame marked lost. */
 void hdmc_decoder_options_default(hdmc_decoder_options* options);
 
