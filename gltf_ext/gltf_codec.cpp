@@ -757,9 +757,60 @@ void restore_extras(const nlohmann::json& orig, nlohmann::json& out) {
     }
 }
 
+// A bufferView whose accessors were partly replaced (gltfpack puts the base POSITION and every
+// target in one view) would keep the replaced targets' bytes. Views referenced only by plain
+// accessors and not fully covered by them give each accessor a view of its own bytes.
+void split_partly_used_views(Doc& d) {
+    tinygltf::Model& m = d.model;
+    std::vector<bool> other(m.bufferViews.size(), false); // referenced by something else
+    std::vector<size_t> covered(m.bufferViews.size(), 0);
+    auto mark_other = [&](int v) {
+        if (v >= 0 && size_t(v) < other.size()) other[size_t(v)] = true;
+    };
+    for (const auto& img : m.images)
+        mark_other(img.bufferView);
+    for (const auto& a : m.accessors)
+        if (a.sparse.isSparse)
+            mark_other(a.sparse.indices.bufferView), mark_other(a.sparse.values.bufferView);
+    for (const auto& mesh : m.meshes)
+        for (const auto& pr : mesh.primitives)
+            for (const char* name : {kDracoExtension, kExtensionName}) {
+                auto it = pr.extensions.find(name);
+                if (it != pr.extensions.end() && it->second.IsObject() &&
+                    it->second.Has("bufferView") && it->second.Get("bufferView").IsNumber())
+                    mark_other(int(it->second.Get("bufferView").GetNumberAsDouble()));
+            }
+    auto span = [&](const tinygltf::Accessor& a) {
+        size_t elem = component_size(a.componentType) * size_t(type_components(a.type));
+        size_t stride = m.bufferViews[size_t(a.bufferView)].byteStride;
+        return a.count ? (a.count - 1) * (stride ? stride : elem) + elem : 0;
+    };
+    for (const auto& a : m.accessors)
+        if (a.bufferView >= 0 && size_t(a.bufferView) < m.bufferViews.size())
+            covered[size_t(a.bufferView)] += span(a);
+    size_t views = m.bufferViews.size();
+    for (auto& a : m.accessors) {
+        int v = a.bufferView;
+        if (v < 0 || size_t(v) >= views || other[size_t(v)] || d.pending.count(v)) continue;
+        const tinygltf::BufferView bv = m.bufferViews[size_t(v)];
+        if (covered[size_t(v)] >= bv.byteLength) continue; // fully used (or overlapping): keep
+        size_t length = 0;
+        const uint8_t* bytes = view_bytes(d, v, "bufferViews[" + std::to_string(v) + "]", &length);
+        size_t n = span(a);
+        if (a.byteOffset > length || n > length - a.byteOffset) continue; // reported elsewhere
+        int fresh = add_pending_view(
+            d, std::vector<uint8_t>(bytes + a.byteOffset, bytes + a.byteOffset + n), bv.target,
+            bv.name);
+        m.bufferViews[size_t(fresh)].byteStride = bv.byteStride;
+        a.bufferView = fresh;
+        a.byteOffset = 0;
+    }
+}
+
 // Rebuilds the document into one buffer holding exactly the used bufferViews and serialises it.
 std::vector<uint8_t> assemble(Doc& d, bool glb) {
     tinygltf::Model& m = d.model;
+    split_partly_used_views(d);
     // Images go into bufferViews: the output stands alone whatever folder it is written to.
     for (size_t i = 0; i < m.images.size(); ++i) {
         tinygltf::Image& img = m.images[i];
@@ -921,7 +972,18 @@ void store_target(Doc& d, Prim& r, size_t t, const float* delta, bool plain,
     a.sparse = decltype(a.sparse)();
     a.sparse.isSparse = false;
     a.byteOffset = 0;
-    a.bufferView = plain ? add_pending_view(d, std::move(bytes), TINYGLTF_TARGET_ARRAY_BUFFER) : -1;
+    a.bufferView = -1;
+    if (!plain) return;
+    // Vertex attributes need 4-byte aligned elements: 8- and 16-bit VEC3 targets get padding.
+    size_t elem = component_size(a.componentType) * 3, stride = (elem + 3) & ~size_t(3);
+    if (stride != elem) {
+        std::vector<uint8_t> padded(r.V * stride, 0);
+        for (size_t i = 0; i < r.V; ++i)
+            std::memcpy(&padded[i * stride], &bytes[i * elem], elem);
+        bytes.swap(padded);
+    }
+    a.bufferView = add_pending_view(d, std::move(bytes), TINYGLTF_TARGET_ARRAY_BUFFER);
+    if (stride != elem) m.bufferViews[size_t(a.bufferView)].byteStride = int(stride);
 }
 
 double diagonal(const std::vector<float>& p) {

@@ -6,6 +6,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 tools/install-deps.sh
 npm ci --prefix tools/gltf-validator --no-audit --no-fund --loglevel=error
+npm ci --prefix tools/peers --no-audit --no-fund --loglevel=error   # gltfpack for the pipeline test
 
 echo "== unit suite under ASan+UBSan"
 cmake -S . -B build-asan -DHDMC_SANITIZE=ON -DHDMC_BUILD_VIEWER=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null

@@ -31,6 +31,21 @@ check "validate sample.glb" node "$VALIDATE" "$WORK/sample.glb"
 check "decode sample.glb" "$HDMC" decode "$WORK/sample.glb" "$WORK/sample.dec.gltf"
 check "validate sample.dec.gltf" node "$VALIDATE" "$WORK/sample.dec.gltf"
 
+# The web pipeline: gltfpack first (quantised int16 targets sharing one strided bufferView with
+# the base), then hdmc. The replaced targets' bytes must go, and the decoded file must validate.
+GLTFPACK="$ROOT/tools/peers/node_modules/.bin/gltfpack"
+if [ -x "$GLTFPACK" ]; then
+    "$HDMC" convert "$WORK/sample" "$WORK/plain.glb" --no-compress >/dev/null 2>&1
+    check "gltfpack sample" "$GLTFPACK" -i "$WORK/plain.glb" -o "$WORK/packed.glb" -af 0
+    check "encode packed.glb" "$HDMC" encode "$WORK/packed.glb" "$WORK/packed.hdmc.glb"
+    check "validate packed.hdmc.glb" node "$VALIDATE" "$WORK/packed.hdmc.glb"
+    check "hdmc shrinks gltfpack's output" test "$(stat -c %s "$WORK/packed.hdmc.glb")" -lt "$(stat -c %s "$WORK/packed.glb")"
+    check "decode packed.hdmc.glb" "$HDMC" decode "$WORK/packed.hdmc.glb" "$WORK/packed.dec.glb"
+    check "validate packed.dec.glb" node "$VALIDATE" "$WORK/packed.dec.glb"
+else
+    echo "skip gltfpack pipeline: run 'npm ci --prefix tools/peers' to install gltfpack"
+fi
+
 # Bad input: non-zero exit, message, and no output file.
 printf '{"asset":{"version":"2.0"},"meshes":[' >"$WORK/bad.gltf"
 if "$HDMC" encode "$WORK/bad.gltf" "$WORK/bad.out.glb" 2>"$WORK/err"; then
