@@ -34,6 +34,7 @@ add_library(hdmc STATIC
   lib/golomb.cpp
   lib/quantizer.cpp
   lib/dct.cpp
+  lib/meshpredict.cpp
   lib/predict.cpp
   lib/framecodec.cpp
   lib/connectivity.cpp

@@ -798,9 +798,10 @@ void split_partly_used_views(Doc& d) {
         const uint8_t* bytes = view_bytes(d, v, "bufferViews[" + std::to_string(v) + "]", &length);
         size_t n = span(a);
         if (a.byteOffset > length || n > length - a.byteOffset) continue; // reported elsewhere
-        int fresh = add_pending_view(
-            d, std::vector<uint8_t>(bytes + a.byteOffset, bytes + a.byteOffset + n), bv.target,
-            bv.name);
+        // A strided view holds whole strides (three.js reads count * stride bytes): pad the last.
+        std::vector<uint8_t> own(bytes + a.byteOffset, bytes + a.byteOffset + n);
+        if (bv.byteStride) own.resize(a.count * bv.byteStride, 0);
+        int fresh = add_pending_view(d, std::move(own), bv.target, bv.name);
         m.bufferViews[size_t(fresh)].byteStride = bv.byteStride;
         a.bufferView = fresh;
         a.byteOffset = 0;

@@ -9,6 +9,7 @@ namespace hdmc::format {
 
 constexpr uint8_t kMagic[4] = {'H', 'D', 'M', 'C'};
 constexpr uint8_t kVersion1 = 1;
+constexpr uint8_t kVersion2 = 2; // adds mode 1 (best); paper-mode streams are still written as 1
 
 // Stream header: fixed size, little-endian, CRC-32 over the bytes before the CRC.
 constexpr uint32_t kHeaderBytes = 40;
@@ -22,6 +23,7 @@ constexpr uint8_t kFlagsKnown = 0x0f;
 
 // Values of hdmc_mode, hdmc_structure and hdmc_frame_type (mirrored in hdmc.h).
 constexpr uint8_t kModePaper = 0;
+constexpr uint8_t kModeBest = 1; // version 2 and later only
 constexpr uint8_t kStructureIpp = 0, kStructureIbp = 1, kStructureLtr = 2, kStructureHmocc = 3;
 constexpr uint8_t kStructureBase = 4;
 constexpr uint8_t kFrameI = 0, kFrameP = 1, kFrameB = 2, kFrameLtr = 3, kFrameStr = 4;

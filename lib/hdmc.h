@@ -27,8 +27,9 @@
 extern "C" {
 #endif
 
-/* Newest bitstream version this library writes by default and the newest it reads. */
-#define HDMC_FORMAT_VERSION 1
+/* Newest bitstream version this library writes and reads. Paper-mode streams are written as
+ * version 1 (unchanged); best-mode streams as version 2. Versions 1 and 2 are read. */
+#define HDMC_FORMAT_VERSION 2
 
 /* ------------------------------------------------------------------------------------------ */
 /* Results                                                                                    */
@@ -75,7 +76,10 @@ typedef enum hdmc_structure {
 
 /* Coding mode. Values are written into the stream: never renumber. */
 typedef enum hdmc_mode {
-    HDMC_MODE_PAPER = 0 /* exactly the paper's tools */
+    HDMC_MODE_PAPER = 0, /* exactly the paper's tools */
+    HDMC_MODE_BEST = 1   /* temporal prediction as paper mode, then connectivity-guided neighbour
+                            prediction in BFS order instead of the DCT (format version 2; needs
+                            triangle_count >= 1, else HDMC_ERROR_INVALID_ARGUMENT) */
 } hdmc_mode;
 
 /* Temporal predictor of P/STR frames. */

@@ -20,6 +20,7 @@
 #include "framecodec.h"
 #include "golomb.h"
 #include "hdmc.h"
+#include "meshpredict.h"
 #include "predict.h"
 #include "quantizer.h"
 #include "reorder.h"
@@ -57,14 +58,20 @@ struct FrameWork {
     DctPlan dct;
     std::vector<double> a, b; // scratch
     std::vector<int64_t> q;
+    MeshPredictor mesh; // mode 1 (best): used instead of the DCT when active
     explicit FrameWork(size_t n) : dct(n), a(n), b(n), q(n) {}
 };
 
-// recon = prediction + IDCT(q * step): the one reconstruction shared by encoder and decoder.
+// recon = prediction + IDCT(q * step) (paper) or + the neighbour-predicted residual (best):
+// the one reconstruction shared by encoder and decoder.
 void reconstruct_frame(FrameWork& w, const double* prediction, double step, double* recon) {
     size_t n = w.q.size();
-    dequantize(w.a.data(), w.q.data(), n, step);
-    w.dct.inverse(w.b.data(), w.a.data());
+    if (w.mesh.active()) {
+        mesh_inverse(w.mesh, w.b.data(), w.q.data(), step);
+    } else {
+        dequantize(w.a.data(), w.q.data(), n, step);
+        w.dct.inverse(w.b.data(), w.a.data());
+    }
     for (size_t i = 0; i < n; ++i)
         recon[i] = prediction[i] + w.b[i];
 }
@@ -116,8 +123,11 @@ hdmc_result parse_header(hdmc_stream_info* info, ByteReader& r, const uint8_t* d
     info->ltr_period = r.u32();
     uint32_t crc = r.u32();
     if (crc != crc32(data, format::kHeaderBytes - 4)) return HDMC_ERROR_CHECKSUM;
-    if (mode != format::kModePaper || !structure_valid(int(structure)) ||
-        (flags & ~format::kFlagsKnown))
+    // Version 1 knows paper mode only; best mode needs the connectivity it predicts along.
+    bool mode_ok =
+        mode == format::kModePaper ||
+        (version >= format::kVersion2 && mode == format::kModeBest && info->triangle_count > 0);
+    if (!mode_ok || !structure_valid(int(structure)) || (flags & ~format::kFlagsKnown))
         return HDMC_ERROR_CORRUPT;
     if (!(info->step > 0) || !std::isfinite(info->step)) return HDMC_ERROR_CORRUPT;
     if (info->vertex_count == 0 || info->frame_count == 0) return HDMC_ERROR_CORRUPT;
@@ -421,12 +431,14 @@ extern "C" hdmc_result hdmc_encode(unsigned char* destination, size_t destinatio
         triangle_count > HDMC_MAX_TRIANGLES)
         return HDMC_ERROR_LIMIT;
     if (!(o.step > 0) || !std::isfinite(o.step) || !structure_valid(o.structure) ||
-        o.mode != HDMC_MODE_PAPER || o.b_frames < 1 || o.b_frames > 0xffff || o.ltr_period < 1 ||
-        o.ltr_period > 0xffff ||
+        (o.mode != HDMC_MODE_PAPER && o.mode != HDMC_MODE_BEST) || o.b_frames < 1 ||
+        o.b_frames > 0xffff || o.ltr_period < 1 || o.ltr_period > 0xffff ||
         (o.predictor != HDMC_PREDICTOR_ZERO_ORDER && o.predictor != HDMC_PREDICTOR_FIRST_ORDER) ||
         (o.k_source != HDMC_K_FROM_INDICES && o.k_source != HDMC_K_FROM_VALUES) ||
         (o.bipred != HDMC_BIPRED_AVERAGE && o.bipred != HDMC_BIPRED_DISTANCE))
         return HDMC_ERROR_INVALID_ARGUMENT;
+    // Best mode predicts along the connectivity: a stream without triangles cannot use it.
+    if (o.mode == HDMC_MODE_BEST && triangle_count == 0) return HDMC_ERROR_INVALID_ARGUMENT;
     for (size_t i = 0; i < triangle_count * 3; ++i)
         if (indices[i] >= vertex_count) return HDMC_ERROR_INVALID_ARGUMENT;
     for (size_t i = 0; i < vertex_count * frame_count * 3; ++i)
@@ -437,7 +449,8 @@ extern "C" hdmc_result hdmc_encode(unsigned char* destination, size_t destinatio
         std::vector<uint8_t> out;
         ByteWriter w(out);
         out.insert(out.end(), format::kMagic, format::kMagic + 4);
-        w.u8(format::kVersion1);
+        // Paper-mode streams stay version 1, byte for byte; best mode needs version 2.
+        w.u8(o.mode == HDMC_MODE_PAPER ? format::kVersion1 : format::kVersion2);
         w.u8(uint8_t(o.mode));
         w.u8(uint8_t(o.structure));
         w.u8(header_flags(o.predictor, o.k_source, o.bipred, o.separate_remainder_model));
@@ -462,6 +475,8 @@ extern "C" hdmc_result hdmc_encode(unsigned char* destination, size_t destinatio
         std::vector<double> recon(frame_count * n);
         std::vector<uint64_t> frame_sum(frame_count, 0);
         FrameWork work(n);
+        if (o.mode == HDMC_MODE_BEST)
+            build_mesh_predictor(work.mesh, indices, triangle_count, uint32_t(vertex_count));
         std::vector<double> input(n), prediction(n);
         EntropyModels models(!carries_models(o.structure));
         std::vector<uint8_t> payload;
@@ -476,8 +491,13 @@ extern "C" hdmc_result hdmc_encode(unsigned char* destination, size_t destinatio
                           refs, o.bipred);
             for (size_t i = 0; i < n; ++i)
                 work.a[i] = input[i] - prediction[i];
-            work.dct.forward(work.b.data(), work.a.data());
-            if (!quantize(work.q.data(), work.b.data(), n, o.step)) return HDMC_ERROR_LIMIT;
+            if (work.mesh.active()) {
+                if (!mesh_forward(work.mesh, work.q.data(), work.a.data(), o.step, work.b.data()))
+                    return HDMC_ERROR_LIMIT;
+            } else {
+                work.dct.forward(work.b.data(), work.a.data());
+                if (!quantize(work.q.data(), work.b.data(), n, o.step)) return HDMC_ERROR_LIMIT;
+            }
 
             FrameCoding coding{};
             coding.write_k = f.type == HDMC_FRAME_I;
@@ -961,7 +981,18 @@ extern "C" hdmc_result hdmc_decoder_decode_frame(hdmc_decoder* decoder, uint32_t
         // 40 bytes) costs nothing until the caller commits an output buffer of that size.
         if (!d.work) {
             size_t n = size_t(info.vertex_count) * 3;
-            d.work.reset(new FrameWork(n));
+            std::unique_ptr<FrameWork> work(new FrameWork(n));
+            if (info.mode == HDMC_MODE_BEST) {
+                // The predictor's order comes from the connectivity (header checked T > 0).
+                std::vector<uint32_t> indices(size_t(info.triangle_count) * 3);
+                if (decode_connectivity(indices.data(), indices.size(), info.vertex_count,
+                                        d.data + d.stream.connectivity_offset,
+                                        d.stream.connectivity_size) != HDMC_OK)
+                    return HDMC_ERROR_CORRUPT;
+                build_mesh_predictor(work->mesh, indices.data(), info.triangle_count,
+                                     info.vertex_count);
+            }
+            d.work = std::move(work);
             d.prediction.resize(n);
         }
         if (!d.find(frame)) {

@@ -373,7 +373,9 @@ const std::vector<OptionSpec> kEncodeOptions = {
     {"structure", "NAME", "prediction structure: ipp (default), ibp, ltr, hmocc, base"},
     {"b", "N", "ibp: consecutive B frames (default 1)"},
     {"ltr-period", "N", "ltr: distance between LTR frames (default 8)"},
-    {"mode", "NAME", "coding mode: paper (default; the only one so far)"},
+    {"mode", "NAME",
+     "coding mode: paper (default, the paper's DCT) or best (neighbour prediction along the "
+     "mesh; needs triangles)"},
     {"predictor", "NAME", "P/STR predictor: zero (default, the paper's) or first"},
     {"k-source", "NAME", "eq. (2) average over: values (default, literal) or indices"},
     {"bipred", "NAME", "B-frame prediction: average (default) or distance"},
@@ -398,7 +400,12 @@ hdmc_encode_options encode_options_from(const Args& args, double default_step) {
     o.b_frames = args.count("b", 1, 1, 0xffff);
     o.ltr_period = args.count("ltr-period", 8, 1, 0xffff);
     std::string mode = args.get("mode", "paper");
-    if (mode != "paper") throw Error("unknown mode '" + mode + "' (paper)", 2);
+    if (mode == "paper")
+        o.mode = HDMC_MODE_PAPER;
+    else if (mode == "best")
+        o.mode = HDMC_MODE_BEST;
+    else
+        throw Error("unknown mode '" + mode + "' (paper, best)", 2);
     std::string pred = args.get("predictor", "zero");
     if (pred == "zero")
         o.predictor = HDMC_PREDICTOR_ZERO_ORDER;

@@ -31,7 +31,8 @@ std::vector<std::string> split(const std::string& s, char sep) {
 
 // A curve is a structure name with optional '+' modifiers, e.g. "ibp+b3+distance" or
 // "ipp+values": b<N>, ltr<N>, first (predictor), values/indices (k source), distance (bipred),
-// separate (remainder model). They override the command's own options for that curve.
+// separate (remainder model), best/paper (coding mode). They override the command's own options for
+// that curve.
 void apply_variant(Args& a, const std::string& variant) {
     std::vector<std::string> parts = split(variant, '+');
     if (parts.empty()) throw Error("empty structure name", 2);
@@ -52,6 +53,10 @@ void apply_variant(Args& a, const std::string& variant) {
             a.values["bipred"] = "distance";
         else if (m == "separate")
             a.flags["separate-remainder"] = true;
+        else if (m == "best")
+            a.values["mode"] = "best";
+        else if (m == "paper")
+            a.values["mode"] = "paper";
         else
             throw Error("unknown modifier '" + m + "' in '" + variant + "'", 2);
     }
@@ -141,7 +146,7 @@ int cmd_rd(int argc, char** argv) {
         {"steps", "A,B,...", "quantizer steps (required)"},
         {"structures", "S,...",
          "curves (default ipp,ibp,hmocc); modifiers: ibp+b3, ltr+ltr16, "
-         "ipp+first, ipp+indices, ibp+distance, ipp+separate"},
+         "ipp+first, ipp+indices, ibp+distance, ipp+separate, ipp+best"},
         {"anchor", "S", "structure the BD table is relative to (default hmocc, else the first)"},
         {"out", "DIR", "write rd.csv, bd.md and rd.svg into DIR"},
         {"title", "TEXT", "plot title (default: the folder name)"},

@@ -214,7 +214,7 @@ int cmd_info(int argc, char** argv) {
     json j{
         {"file", args.positional[0]},
         {"version", info.version},
-        {"mode", "paper"},
+        {"mode", info.mode == HDMC_MODE_BEST ? "best" : "paper"},
         {"vertices", info.vertex_count},
         {"frames", info.frame_count},
         {"triangles", info.triangle_count},

@@ -1,0 +1,40 @@
+// Mode 1 (best): connectivity-guided neighbour prediction of the temporal residual, replacing
+// the paper's 1D DCT (docs/FORMAT.md, "Mode 1 (best): neighbour prediction").
+//
+// Vertices are visited in a breadth-first order computed from the triangle connectivity with
+// integers only. Each vertex's residual (per axis) is predicted by the mean of the decoded
+// residuals of its already-visited neighbours, and the prediction error is quantized in closed
+// loop. The quantization indices are laid out x of all vertices in visit order, then y, then z,
+// and coded by the unchanged frame payload coder.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace hdmc {
+
+struct MeshPredictor {
+    uint32_t vertex_count = 0;
+    std::vector<uint32_t> order;  // visit rank -> vertex
+    std::vector<uint32_t> start;  // visit rank -> first entry in `before` (vertex_count + 1)
+    std::vector<uint32_t> before; // per rank: neighbours visited earlier, ascending vertex index
+    bool active() const { return vertex_count != 0; }
+};
+
+// Builds the predictor from triangle_count * 3 indices (each < vertex_count, vertex_count >= 1).
+// Throws std::bad_alloc when memory runs out.
+void build_mesh_predictor(MeshPredictor& m, const uint32_t* indices, size_t triangle_count,
+                          uint32_t vertex_count);
+
+// Encoder: residual (axis-reordered, 3 * V doubles, vertex-indexed) -> indices q (3 * V, axis
+// then visit rank). scratch: 3 * V doubles (receives the decoded residual). Returns false when
+// an index would reach 2^62 (see quantize).
+bool mesh_forward(const MeshPredictor& m, int64_t* q, const double* residual, double step,
+                  double* scratch);
+
+// Decoder (and the encoder's reconstruction): indices q -> decoded residual (axis-reordered,
+// vertex-indexed, 3 * V doubles).
+void mesh_inverse(const MeshPredictor& m, double* residual, const int64_t* q, double step);
+
+} // namespace hdmc

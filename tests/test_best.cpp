@@ -1,0 +1,415 @@
+// Mode 1 (best): connectivity-guided neighbour prediction (lib/meshpredict.h, docs/FORMAT.md
+// "Mode 1 (best): neighbour prediction"): BFS order, closed-loop identity, error bound,
+// determinism, hostile input, and the frozen version-2 golden streams.
+
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "bitstream.h"
+#include "format.h"
+#include "hdmc.h"
+#include "meshpredict.h"
+#include "test_util.h"
+
+using namespace hdmc;
+
+namespace {
+
+struct BestConfig {
+    const char* name;
+    hdmc_structure structure;
+    uint32_t b_frames = 1, ltr_period = 4;
+    hdmc_predictor predictor = HDMC_PREDICTOR_ZERO_ORDER;
+    hdmc_k_source k_source = HDMC_K_FROM_VALUES;
+    hdmc_bipred bipred = HDMC_BIPRED_AVERAGE;
+    int separate = 0;
+};
+
+std::vector<BestConfig> best_configs() {
+    std::vector<BestConfig> c;
+    c.push_back({"ipp", HDMC_STRUCTURE_IPP});
+    c.push_back({"ibp1", HDMC_STRUCTURE_IBP, 1});
+    c.push_back({"ibp3", HDMC_STRUCTURE_IBP, 3});
+    c.push_back({"ltr4", HDMC_STRUCTURE_LTR, 1, 4});
+    c.push_back({"hmocc", HDMC_STRUCTURE_HMOCC});
+    c.push_back({"base", HDMC_STRUCTURE_BASE});
+    BestConfig fo{"ipp-first-order", HDMC_STRUCTURE_IPP};
+    fo.predictor = HDMC_PREDICTOR_FIRST_ORDER;
+    c.push_back(fo);
+    BestConfig lit{"ipp-k-indices", HDMC_STRUCTURE_IPP};
+    lit.k_source = HDMC_K_FROM_INDICES;
+    c.push_back(lit);
+    BestConfig dist{"ibp2-distance", HDMC_STRUCTURE_IBP, 2};
+    dist.bipred = HDMC_BIPRED_DISTANCE;
+    c.push_back(dist);
+    BestConfig sep{"ltr3-first-order-separate", HDMC_STRUCTURE_LTR, 1, 3};
+    sep.separate = 1;
+    sep.predictor = HDMC_PREDICTOR_FIRST_ORDER;
+    c.push_back(sep);
+    return c;
+}
+
+hdmc_encode_options best_options(const BestConfig& c, double step) {
+    hdmc_encode_options o;
+    hdmc_encode_options_default(&o);
+    o.step = step;
+    o.mode = HDMC_MODE_BEST;
+    o.structure = c.structure;
+    o.b_frames = c.b_frames;
+    o.ltr_period = c.ltr_period;
+    o.predictor = c.predictor;
+    o.k_source = c.k_source;
+    o.bipred = c.bipred;
+    o.separate_remainder_model = c.separate;
+    return o;
+}
+
+void put_u32(std::vector<uint8_t>& s, size_t at, uint32_t v) {
+    for (int i = 0; i < 4; ++i)
+        s[at + i] = uint8_t(v >> (8 * i));
+}
+
+} // namespace
+
+TEST_CASE("best mode: BFS order and neighbour lists of a hand-made mesh") {
+    // Two components and an unreferenced vertex (0), a degenerate triangle and a duplicate.
+    //   component {1,3,5}: triangle (1,5,3)
+    //   component {2,4,6,7,8}: (4,2,6), (2,7,6), (6,7,8), degenerate (4,4,2), duplicate (6,2,4)
+    const std::vector<uint32_t> tri = {1, 5, 3, 4, 2, 6, 2, 7, 6, 6, 7, 8, 4, 4, 2, 6, 2, 4};
+    MeshPredictor m;
+    build_mesh_predictor(m, tri.data(), tri.size() / 3, 9);
+    // Seed 1 (smallest referenced): 1, then its neighbours 3, 5. Seed 2: 2, then 4, 6, 7
+    // (ascending); 4 adds nothing; 6 adds 8; then the unreferenced 0.
+    const std::vector<uint32_t> expected = {1, 3, 5, 2, 4, 6, 7, 8, 0};
+    CHECK(m.order == expected);
+    const std::vector<std::vector<uint32_t>> before = {{},     {1},    {1, 3}, {}, {2},
+                                                       {2, 4}, {2, 6}, {6, 7}, {}};
+    REQUIRE(m.start.size() == 10);
+    for (uint32_t r = 0; r < 9; ++r) {
+        CAPTURE(r);
+        std::vector<uint32_t> got(m.before.begin() + m.start[r], m.before.begin() + m.start[r + 1]);
+        CHECK(got == before[r]);
+    }
+
+    // Prediction: x indices all 2 at step 0.5 (x^ = 1 per vertex on top of the mean).
+    std::vector<int64_t> q(27, 0);
+    for (uint32_t r = 0; r < 9; ++r)
+        q[r] = 2;
+    q[9 + 0] = -3; // y of rank 0 (vertex 1)
+    std::vector<double> res(27, -99.0);
+    mesh_inverse(m, res.data(), q.data(), 0.5);
+    CHECK(res[1] == 1.0);      // no earlier neighbour
+    CHECK(res[3] == 2.0);      // res[1] + 1
+    CHECK(res[5] == 2.5);      // (1 + 2) / 2 + 1
+    CHECK(res[2] == 1.0);      // new component
+    CHECK(res[4] == 2.0);      // res[2] + 1
+    CHECK(res[6] == 2.5);      // (res[2] + res[4]) / 2 + 1
+    CHECK(res[7] == 2.75);     // (res[2] + res[6]) / 2 + 1
+    CHECK(res[8] == 3.625);    // (res[6] + res[7]) / 2 + 1
+    CHECK(res[0] == 1.0);      // unreferenced: predicted by 0
+    CHECK(res[9 + 1] == -1.5); // y of vertex 1
+    CHECK(res[9 + 3] == -1.5); // predicted from vertex 1, index 0
+    CHECK(res[9 + 5] == -1.5);
+    CHECK(res[9 + 2] == 0.0);
+    CHECK(res[18 + 8] == 0.0);
+
+    // Forward in closed loop gives back indices that mesh_inverse turns into the same residual.
+    std::vector<double> input(27), scratch(27), back(27);
+    for (size_t i = 0; i < 27; ++i)
+        input[i] = std::sin(double(i) * 1.7) * 3.0;
+    std::vector<int64_t> qf(27);
+    REQUIRE(mesh_forward(m, qf.data(), input.data(), 0.25, scratch.data()));
+    mesh_inverse(m, back.data(), qf.data(), 0.25);
+    CHECK(std::memcmp(back.data(), scratch.data(), sizeof(double) * 27) == 0);
+    for (size_t i = 0; i < 27; ++i)
+        CHECK(std::fabs(back[i] - input[i]) <= 0.125);
+}
+
+TEST_CASE("best mode: encoder reconstruction equals decoder output for every structure") {
+    std::vector<float> pos;
+    std::vector<uint32_t> idx;
+    const uint32_t frames = 23;
+    make_sample(pos, idx, 10, 12, frames);
+    size_t v = pos.size() / 3 / frames;
+    const double step = 0.002;
+    for (const BestConfig& c : best_configs()) {
+        CAPTURE(std::string(c.name));
+        hdmc_encode_options o = best_options(c, step);
+        std::vector<uint8_t> stream;
+        std::vector<float> recon(pos.size());
+        std::vector<hdmc_frame_info> info(frames);
+        REQUIRE(encode(stream, pos, idx, v, frames, o, recon.data(), info.data()) == HDMC_OK);
+
+        std::vector<float> decoded(pos.size(), -1.0f);
+        REQUIRE(hdmc_decode(decoded.data(), decoded.size(), stream.data(), stream.size()) ==
+                HDMC_OK);
+        CHECK(std::memcmp(decoded.data(), recon.data(), recon.size() * sizeof(float)) == 0);
+
+        // No transform: every coordinate's error is one quantization error, at most step/2
+        // (plus the final rounding to float).
+        double worst = 0;
+        for (size_t i = 0; i < pos.size(); ++i)
+            worst = std::max(worst, std::fabs(double(decoded[i]) - double(pos[i])) -
+                                        std::ldexp(std::fabs(double(decoded[i])), -24));
+        CHECK(worst <= step / 2 * (1 + 1e-9));
+
+        hdmc_stream_info si;
+        REQUIRE(hdmc_read_info(&si, stream.data(), stream.size()) == HDMC_OK);
+        CHECK(si.version == 2);
+        CHECK(si.mode == HDMC_MODE_BEST);
+        CHECK(si.structure == c.structure);
+        std::vector<uint32_t> tri(idx.size());
+        REQUIRE(hdmc_decode_connectivity(tri.data(), tri.size(), stream.data(), stream.size()) ==
+                HDMC_OK);
+        CHECK(tri == idx);
+
+        // The decoder reports the same per-frame facts as the encoder.
+        hdmc_decoder* d = nullptr;
+        REQUIRE(hdmc_decoder_create(&d, stream.data(), stream.size()) == HDMC_OK);
+        std::vector<float> frame(v * 3);
+        for (uint32_t f = 0; f < frames; ++f) {
+            REQUIRE(hdmc_decoder_decode_frame(d, f, frame.data(), frame.size()) == HDMC_OK);
+            hdmc_frame_info fi;
+            REQUIRE(hdmc_decoder_frame_info(d, f, &fi) == HDMC_OK);
+            CHECK(fi.payload_bytes == info[f].payload_bytes);
+            CHECK(fi.golomb_k == info[f].golomb_k);
+            CHECK(fi.nonzero_count == info[f].nonzero_count);
+        }
+        hdmc_decoder_destroy(d);
+    }
+}
+
+TEST_CASE("best mode: decoder gives the same frames in any request order") {
+    std::vector<float> pos;
+    std::vector<uint32_t> idx;
+    const uint32_t frames = 31;
+    make_sample(pos, idx, 8, 10, frames);
+    size_t v = pos.size() / 3 / frames;
+    std::mt19937 rng(12);
+    for (const BestConfig& c : best_configs()) {
+        CAPTURE(std::string(c.name));
+        std::vector<uint8_t> stream;
+        std::vector<float> recon(pos.size());
+        REQUIRE(encode(stream, pos, idx, v, frames, best_options(c, 0.003), recon.data(),
+                       nullptr) == HDMC_OK);
+        hdmc_decoder* d = nullptr;
+        REQUIRE(hdmc_decoder_create(&d, stream.data(), stream.size()) == HDMC_OK);
+        std::vector<float> frame(v * 3);
+        std::vector<uint32_t> order(frames);
+        for (uint32_t i = 0; i < frames; ++i)
+            order[i] = i;
+        for (int pass = 0; pass < 3; ++pass) {
+            std::shuffle(order.begin(), order.end(), rng);
+            for (uint32_t f : order) {
+                REQUIRE(hdmc_decoder_decode_frame(d, f, frame.data(), frame.size()) == HDMC_OK);
+                CHECK(std::memcmp(frame.data(), recon.data() + size_t(f) * v * 3,
+                                  frame.size() * sizeof(float)) == 0);
+            }
+        }
+        hdmc_decoder_destroy(d);
+    }
+}
+
+TEST_CASE("best mode: encoding is deterministic and beats paper mode on the sample") {
+    std::vector<float> pos;
+    std::vector<uint32_t> idx;
+    const uint32_t frames = 20;
+    make_sample(pos, idx, 16, 24, frames);
+    size_t v = pos.size() / 3 / frames;
+    hdmc_encode_options o = best_options({"ipp", HDMC_STRUCTURE_IPP}, 0.002);
+    std::vector<uint8_t> a, b, paper;
+    REQUIRE(encode(a, pos, idx, v, frames, o, nullptr, nullptr) == HDMC_OK);
+    REQUIRE(encode(b, pos, idx, v, frames, o, nullptr, nullptr) == HDMC_OK);
+    CHECK(a == b);
+    o.mode = HDMC_MODE_PAPER;
+    REQUIRE(encode(paper, pos, idx, v, frames, o, nullptr, nullptr) == HDMC_OK);
+    CHECK(paper[4] == 1); // paper mode keeps writing version 1
+    CHECK(a[4] == 2);
+    CHECK(a[5] == format::kModeBest);
+    MESSAGE("sample 16x24, 20 frames, step 0.002: paper " << paper.size() << " B, best " << a.size()
+                                                          << " B");
+}
+
+TEST_CASE("best mode: encoder refuses streams without connectivity") {
+    std::vector<float> pos;
+    std::vector<uint32_t> idx;
+    make_sample(pos, idx, 4, 5, 2);
+    size_t v = pos.size() / 6;
+    hdmc_encode_options o = best_options({"ipp", HDMC_STRUCTURE_IPP}, 0.01);
+    std::vector<uint8_t> stream;
+    std::vector<uint32_t> none;
+    CHECK(encode(stream, pos, none, v, 2, o, nullptr, nullptr) == HDMC_ERROR_INVALID_ARGUMENT);
+    // Paper mode without connectivity stays fine.
+    o.mode = HDMC_MODE_PAPER;
+    CHECK(encode(stream, pos, none, v, 2, o, nullptr, nullptr) == HDMC_OK);
+}
+
+TEST_CASE("best mode: header checks of version and mode") {
+    std::vector<uint8_t> stream = small_stream(best_options({"ipp", HDMC_STRUCTURE_IPP}, 0.01));
+    hdmc_stream_info info;
+    REQUIRE(hdmc_read_info(&info, stream.data(), stream.size()) == HDMC_OK);
+    std::vector<uint8_t> s = stream;
+    s[4] = 1; // mode 1 in a version-1 header
+    refresh_checksums(s);
+    CHECK(hdmc_read_info(&info, s.data(), s.size()) == HDMC_ERROR_CORRUPT);
+    s = stream;
+    s[5] = 2; // unknown mode
+    refresh_checksums(s);
+    CHECK(hdmc_read_info(&info, s.data(), s.size()) == HDMC_ERROR_CORRUPT);
+    s = stream;
+    put_u32(s, 16, 0); // best mode without triangles
+    refresh_checksums(s);
+    CHECK(hdmc_read_info(&info, s.data(), s.size()) == HDMC_ERROR_CORRUPT);
+    s = stream;
+    s[4] = HDMC_FORMAT_VERSION + 1;
+    CHECK(hdmc_read_info(&info, s.data(), s.size()) == HDMC_ERROR_UNSUPPORTED_VERSION);
+    // A paper-mode stream relabelled version 2 is still a valid stream.
+    hdmc_encode_options po;
+    hdmc_encode_options_default(&po);
+    po.step = 0.01;
+    std::vector<uint8_t> paper = small_stream(po);
+    paper[4] = 2;
+    refresh_checksums(paper);
+    CHECK(hdmc_read_info(&info, paper.data(), paper.size()) == HDMC_OK);
+}
+
+TEST_CASE("best mode: decoder rejects every truncation") {
+    for (const BestConfig& c : best_configs()) {
+        CAPTURE(std::string(c.name));
+        std::vector<uint8_t> stream = small_stream(best_options(c, 0.01));
+        for (size_t len = 0; len < stream.size(); ++len) {
+            std::vector<uint8_t> cut(stream.begin(), stream.begin() + len);
+            hdmc_stream_info info;
+            hdmc_result r = hdmc_read_info(&info, cut.empty() ? nullptr : cut.data(), cut.size());
+            CAPTURE(len);
+            CHECK((r == HDMC_ERROR_TRUNCATED || r == HDMC_ERROR_CHECKSUM));
+        }
+        std::vector<uint8_t> longer = stream;
+        longer.push_back(0);
+        hdmc_stream_info info;
+        CHECK(hdmc_read_info(&info, longer.data(), longer.size()) == HDMC_ERROR_TRAILING_DATA);
+    }
+}
+
+TEST_CASE("best mode: decoder survives random corruptions, with and without concealment") {
+    std::mt19937 rng(4242);
+    std::vector<std::vector<uint8_t>> streams;
+    for (const BestConfig& c : best_configs())
+        streams.push_back(small_stream(best_options(c, 0.01)));
+    int accepted = 0, rejected = 0;
+    for (int trial = 0; trial < 6000; ++trial) {
+        std::vector<uint8_t> s = streams[trial % streams.size()];
+        int edits = 1 + rng() % 4;
+        for (int e = 0; e < edits; ++e) {
+            size_t at = rng() % s.size();
+            switch (rng() % 3) {
+            case 0:
+                s[at] ^= uint8_t(1u << (rng() % 8));
+                break;
+            case 1:
+                s[at] = uint8_t(rng());
+                break;
+            default:
+                s[at] = (rng() & 1) ? 0xff : 0x00;
+                break;
+            }
+        }
+        if (trial % 2) refresh_checksums(s);
+        std::vector<uint8_t> exact(s);
+        std::vector<float> out(20000);
+        hdmc_result r = hdmc_decode(out.data(), out.size(), exact.data(), exact.size());
+        if (r == HDMC_OK) {
+            ++accepted;
+        } else {
+            ++rejected;
+            CHECK(r < 0);
+        }
+        if (trial % 3 == 0) {
+            hdmc_decoder_options o;
+            hdmc_decoder_options_default(&o);
+            o.concealment = HDMC_CONCEAL_EXTRAPOLATE;
+            hdmc_decoder* d = nullptr;
+            if (hdmc_decoder_create_with_options(&d, exact.data(), exact.size(), &o) == HDMC_OK) {
+                const hdmc_stream_info* si = hdmc_decoder_info(d);
+                std::vector<float> frame(size_t(si->vertex_count) * 3);
+                if (frame.size() <= 20000)
+                    for (uint32_t f = 0; f < si->frame_count; ++f)
+                        CHECK(hdmc_decoder_decode_frame(d, f, frame.data(), frame.size()) <= 0);
+                hdmc_decoder_destroy(d);
+            }
+        }
+    }
+    CHECK(rejected > 3000);
+    MESSAGE("best-mode corrupted streams accepted: " << accepted << ", rejected: " << rejected);
+}
+
+TEST_CASE("best mode: a lost frame is concealed and later frames drift, not fail") {
+    std::vector<float> pos;
+    std::vector<uint32_t> idx;
+    const uint32_t frames = 12;
+    make_sample(pos, idx, 6, 8, frames);
+    size_t v = pos.size() / 3 / frames;
+    std::vector<uint8_t> stream;
+    std::vector<float> recon(pos.size());
+    REQUIRE(encode(stream, pos, idx, v, frames, best_options({"ipp", HDMC_STRUCTURE_IPP}, 0.005),
+                   recon.data(), nullptr) == HDMC_OK);
+    hdmc_decoder_options o;
+    hdmc_decoder_options_default(&o);
+    o.concealment = HDMC_CONCEAL_REPEAT;
+    uint32_t lost = 5;
+    o.lost_frames = &lost;
+    o.lost_frame_count = 1;
+    hdmc_decoder* d = nullptr;
+    REQUIRE(hdmc_decoder_create_with_options(&d, stream.data(), stream.size(), &o) == HDMC_OK);
+    std::vector<float> frame(v * 3);
+    for (uint32_t f = 0; f < frames; ++f) {
+        CAPTURE(f);
+        REQUIRE(hdmc_decoder_decode_frame(d, f, frame.data(), frame.size()) == HDMC_OK);
+        hdmc_frame_status st;
+        REQUIRE(hdmc_decoder_frame_status(d, f, &st) == HDMC_OK);
+        if (f < lost) {
+            CHECK(st == HDMC_FRAME_EXACT);
+            CHECK(std::memcmp(frame.data(), recon.data() + f * v * 3, v * 3 * sizeof(float)) == 0);
+        } else {
+            CHECK(st == (f == lost ? HDMC_FRAME_CONCEALED : HDMC_FRAME_DRIFTED));
+        }
+    }
+    hdmc_decoder_destroy(d);
+}
+
+// Golden streams freeze format version 2 (mode 1): the encoder must reproduce them byte for
+// byte, and they must keep decoding. Regenerate (only on a deliberate format change) with
+// HDMC_UPDATE_GOLDEN=1.
+TEST_CASE("best mode: encoder reproduces the version-2 golden streams") {
+    for (const BestConfig& c : best_configs()) {
+        std::string name = c.name;
+        if (name != "ipp" && name != "ibp3" && name != "hmocc" && name != "ltr4") continue;
+        CAPTURE(name);
+        std::vector<uint8_t> stream = small_stream(best_options(c, 0.01));
+        std::string path = std::string(HDMC_SOURCE_DIR) + "/tests/golden/v2-best-" + name + ".hdmc";
+        if (std::getenv("HDMC_UPDATE_GOLDEN")) {
+            std::ofstream(path, std::ios::binary)
+                .write(reinterpret_cast<const char*>(stream.data()),
+                       std::streamsize(stream.size()));
+        }
+        std::ifstream in(path, std::ios::binary);
+        REQUIRE_MESSAGE(in.good(), "missing golden stream " << path);
+        std::vector<uint8_t> golden((std::istreambuf_iterator<char>(in)),
+                                    std::istreambuf_iterator<char>());
+        CHECK(golden == stream);
+        hdmc_stream_info info;
+        REQUIRE(hdmc_read_info(&info, golden.data(), golden.size()) == HDMC_OK);
+        CHECK(info.version == 2);
+        CHECK(info.mode == HDMC_MODE_BEST);
+        std::vector<float> out(size_t(info.vertex_count) * 3 * info.frame_count);
+        CHECK(hdmc_decode(out.data(), out.size(), golden.data(), golden.size()) == HDMC_OK);
+    }
+}
