@@ -15,6 +15,7 @@ hdmc_encode_options encode_options(const AppState& state) {
     hdmc_encode_options_default(&o);
     o.step = state.step;
     o.structure = state.structure;
+    o.mode = state.mode;
     o.b_frames = uint32_t(std::max(1, state.b_frames));
     o.ltr_period = uint32_t(std::max(1, state.ltr_period));
     return o;

@@ -41,6 +41,7 @@ const char* kUsage =
     "  --sample              open the built-in sample (a twisting, waving tube)\n"
     "  --step S              quantizer step (default: bounding-box diagonal / 1000)\n"
     "  --structure NAME      ipp (default), ibp, ltr, hmocc, base\n"
+    "  --mode NAME           paper (default) or best\n"
     "  --frame N             frame to show first (0-based)\n"
     "  --heatmap             per-vertex error heat map\n"
     "  --heat-scale E        error shown as the hottest colour (default: the stream's max)\n"
@@ -61,6 +62,7 @@ struct Options {
     double step = 0;
     bool step_given = false;
     hdmc_structure structure = HDMC_STRUCTURE_IPP;
+    hdmc_mode mode = HDMC_MODE_PAPER;
     bool heatmap = false, wireframe = false, no_ui = false, bench = false;
     float heat_scale = 0; // 0: fit to the stream
     std::vector<uint32_t> drop_frames;
@@ -100,7 +102,7 @@ int parse(int argc, char** argv, Options& o) {
         } else if (a == "--bench") {
             o.bench = true;
         } else if (a == "--screenshot" || a == "--frame" || a == "--step" || a == "--size" ||
-                   a == "--structure" || a == "--view" || a == "--heat-scale" ||
+                   a == "--structure" || a == "--mode" || a == "--view" || a == "--heat-scale" ||
                    a == "--drop-frames" || a == "--conceal") {
             const char* v = value(a.c_str());
             if (!v) return fail(a + " needs a value");
@@ -140,6 +142,14 @@ int parse(int argc, char** argv, Options& o) {
                     o.structure = HDMC_STRUCTURE_BASE;
                 else
                     return fail("unknown --structure " + s);
+            } else if (a == "--mode") {
+                std::string s = v;
+                if (s == "paper")
+                    o.mode = HDMC_MODE_PAPER;
+                else if (s == "best")
+                    o.mode = HDMC_MODE_BEST;
+                else
+                    return fail("unknown --mode " + s);
             } else if (a == "--drop-frames") {
                 std::string error;
                 if (!parse_frame_list(v, o.drop_frames, error))
@@ -199,6 +209,7 @@ int run_bench(const Options& o) {
     AppState state;
     state.step = o.step_given ? o.step : default_step(*seq);
     state.structure = o.structure;
+    state.mode = o.mode;
     hdmc_encode_options options = encode_options(state);
     double best_encode = 1e30;
     std::shared_ptr<EncodedStream> stream;
@@ -323,6 +334,7 @@ int main(int argc, char** argv) {
             state.keep_step_on_load = true;
         }
         state.structure = opt.structure;
+        state.mode = opt.mode;
         state.heatmap = opt.heatmap;
         state.wireframe = opt.wireframe;
         state.show_ui = !opt.no_ui;

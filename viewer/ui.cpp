@@ -193,6 +193,14 @@ void section_encoding(AppState& state) {
         state.structure = hdmc_structure(structure);
         state.encode_requested = true;
     }
+    int mode = int(state.mode);
+    bool mode_changed = ImGui::RadioButton("paper", &mode, HDMC_MODE_PAPER);
+    ImGui::SameLine();
+    mode_changed |= ImGui::RadioButton("best (neighbour prediction)", &mode, HDMC_MODE_BEST);
+    if (mode_changed && mode != int(state.mode)) {
+        state.mode = hdmc_mode(mode);
+        state.encode_requested = true;
+    }
     if (state.structure == HDMC_STRUCTURE_IBP) {
         ImGui::SetNextItemWidth(-70);
         if (ImGui::SliderInt("B frames", &state.b_frames, 1, 8)) state.encode_requested = true;
@@ -208,7 +216,8 @@ void section_encoding(AppState& state) {
         float f = state.job.total ? float(state.job.done) / float(state.job.total) : 0.0f;
         ImGui::ProgressBar(f, ImVec2(-1, 0), text);
     } else if (state.stream) {
-        ImGui::TextDisabled("encoded in %.0f ms (mode paper)", state.stream->encode_seconds * 1e3);
+        ImGui::TextDisabled("encoded in %.0f ms (mode %s)", state.stream->encode_seconds * 1e3,
+                            state.mode == HDMC_MODE_BEST ? "best" : "paper");
     }
 }
 
