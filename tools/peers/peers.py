@@ -42,7 +42,7 @@ DEFAULT_SEQUENCES = ["chickenCrossing", "pcow", "horse-gallop"]
 # KHR_mesh_quantization node scale), RMS about sqrt(2) * R * 2^-N / 2: N = k + log2(sqrt(2) R / E).
 FULL = {"hdmc_k": [6, 7, 8, 9, 10, 11, 12]}
 QUICK = {"hdmc_k": [7, 9, 11]}
-CODECS = ["HDMC-IPP", "HDMC-IBP", "gltfpack+gzip", "Draco per frame"]
+CODECS = ["HDMC-IPP", "HDMC-IBP", "HDMC-best-IPP", "HDMC-best-IBP", "gltfpack+gzip", "Draco per frame"]
 
 
 def log(msg):
@@ -116,9 +116,9 @@ def strip_obj(src, dst):
 
 # ------------------------------------------------------------------------------------------------
 
-def hdmc_point(seq_dir, tmp, structure, step):
-    stream = os.path.join(tmp, f"{structure}-{step:.6g}.hdmc")
-    run([HDMC, "encode", seq_dir, stream, "--mode", "paper", "--structure", structure, "--step", repr(step), "--json"])
+def hdmc_point(seq_dir, tmp, structure, step, mode="paper"):
+    stream = os.path.join(tmp, f"{mode}-{structure}-{step:.6g}.hdmc")
+    run([HDMC, "encode", seq_dir, stream, "--mode", mode, "--structure", structure, "--step", repr(step), "--json"])
     m = run_json([HDMC, "eval", seq_dir, stream, "--json"])
     size = os.path.getsize(stream)
     return {"param": f"step {step:.4g}", "step": step, "bytes": size, "rms": m["rms"], "psnr": m["psnr"],
@@ -193,7 +193,9 @@ def run_sequence(seq, params, pool):
            "points": {c: [] for c in CODECS}}
 
     steps = [extent * 2.0 ** -k for k in params["hdmc_k"]]
-    jobs = [(c, s, pool.submit(hdmc_point, seq_dir, tmp, s_, st)) for c, s_ in (("HDMC-IPP", "ipp"), ("HDMC-IBP", "ibp"))
+    jobs = [(c, s, pool.submit(hdmc_point, seq_dir, tmp, s_, st, mode_))
+            for c, s_, mode_ in (("HDMC-IPP", "ipp", "paper"), ("HDMC-IBP", "ibp", "paper"),
+                                 ("HDMC-best-IPP", "ipp", "best"), ("HDMC-best-IBP", "ibp", "best"))
             for s, st in enumerate(steps)]
     for c, _, j in jobs:
         out["points"][c].append(j.result())
@@ -256,7 +258,8 @@ def run_sequence(seq, params, pool):
 
 # ------------------------------------------------------------------------------------------------
 
-COLOURS = {"HDMC-IPP": "#1f77b4", "HDMC-IBP": "#2ca02c", "gltfpack+gzip": "#d62728", "Draco per frame": "#ff7f0e"}
+COLOURS = {"HDMC-IPP": "#1f77b4", "HDMC-IBP": "#2ca02c", "HDMC-best-IPP": "#9467bd", "HDMC-best-IBP": "#17becf",
+           "gltfpack+gzip": "#d62728", "Draco per frame": "#ff7f0e"}
 
 
 def svg_plot(r):
@@ -360,6 +363,15 @@ def markdown(results, params, seconds, command):
         o.append(f"| {r['sequence']} | {r['frames']} × {r['vertices']} | {fmt_bd(r, 'HDMC-IPP', 'gltfpack+gzip')} | "
                  f"{fmt_bd(r, 'HDMC-IPP', 'Draco per frame')} | {fmt_bd(r, 'HDMC-IBP', 'gltfpack+gzip')} | "
                  f"{fmt_bd(r, 'HDMC-IBP', 'Draco per frame')} |")
+    o.append("\n**Best mode v1** (`--mode best`: neighbour prediction instead of the DCT; not yet the default) "
+             "against the better of the two peers and against paper-mode IPP (negative: HDMC is smaller; "
+             "the goal of the best-mode issue is ≤ −40 % against the better peer and ≤ −50 % against paper IPP).\n")
+    o.append("| Sequence | best-IPP vs gltfpack+gzip | best-IPP vs Draco | best-IBP vs gltfpack+gzip | best-IBP vs Draco | best-IPP vs paper IPP | best-IBP vs paper IPP |")
+    o.append("|---|---|---|---|---|---|---|")
+    for r in results:
+        o.append(f"| {r['sequence']} | {fmt_bd(r, 'HDMC-best-IPP', 'gltfpack+gzip')} | {fmt_bd(r, 'HDMC-best-IPP', 'Draco per frame')} | "
+                 f"{fmt_bd(r, 'HDMC-best-IBP', 'gltfpack+gzip')} | {fmt_bd(r, 'HDMC-best-IBP', 'Draco per frame')} | "
+                 f"{fmt_bd(r, 'HDMC-best-IPP', 'HDMC-IPP')} | {fmt_bd(r, 'HDMC-best-IBP', 'HDMC-IPP')} |")
     o.append("\nThe same, read the other way (the issue's phrasing): each peer relative to paper-mode HDMC-IPP "
              "(negative: the peer is smaller).\n")
     o.append("| Sequence | gltfpack+gzip vs IPP | Draco per frame vs IPP | gltfpack+gzip vs IBP | Draco per frame vs IBP | Draco vs gltfpack+gzip |")
