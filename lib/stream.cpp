@@ -55,11 +55,12 @@ bool carries_models(hdmc_structure s) {
 
 // The working buffers of one frame's transform and reconstruction.
 struct FrameWork {
-    DctPlan dct;
-    std::vector<double> a, b; // scratch
+    std::unique_ptr<DctPlan> dct; // paper mode only: a plan costs milliseconds and megabytes
+    std::vector<double> a, b;     // scratch
     std::vector<int64_t> q;
     MeshPredictor mesh; // mode 1 (best): used instead of the DCT when active
-    explicit FrameWork(size_t n) : dct(n), a(n), b(n), q(n) {}
+    FrameWork(size_t n, bool transform)
+        : dct(transform ? new DctPlan(n) : nullptr), a(n), b(n), q(n) {}
 };
 
 // recon = prediction + IDCT(q * step) (paper) or + the neighbour-predicted residual (best):
@@ -70,7 +71,7 @@ void reconstruct_frame(FrameWork& w, const double* prediction, double step, doub
         mesh_inverse(w.mesh, w.b.data(), w.q.data(), step);
     } else {
         dequantize(w.a.data(), w.q.data(), n, step);
-        w.dct.inverse(w.b.data(), w.a.data());
+        w.dct->inverse(w.b.data(), w.a.data());
     }
     for (size_t i = 0; i < n; ++i)
         recon[i] = prediction[i] + w.b[i];
@@ -474,7 +475,7 @@ extern "C" hdmc_result hdmc_encode(unsigned char* destination, size_t destinatio
         // the closed loop simple. The decoder is the one that must stream.
         std::vector<double> recon(frame_count * n);
         std::vector<uint64_t> frame_sum(frame_count, 0);
-        FrameWork work(n);
+        FrameWork work(n, o.mode != HDMC_MODE_BEST);
         if (o.mode == HDMC_MODE_BEST)
             build_mesh_predictor(work.mesh, indices, triangle_count, uint32_t(vertex_count));
         std::vector<double> input(n), prediction(n);
@@ -495,7 +496,7 @@ extern "C" hdmc_result hdmc_encode(unsigned char* destination, size_t destinatio
                 if (!mesh_forward(work.mesh, work.q.data(), work.a.data(), o.step, work.b.data()))
                     return HDMC_ERROR_LIMIT;
             } else {
-                work.dct.forward(work.b.data(), work.a.data());
+                work.dct->forward(work.b.data(), work.a.data());
                 if (!quantize(work.q.data(), work.b.data(), n, o.step)) return HDMC_ERROR_LIMIT;
             }
 
@@ -981,7 +982,7 @@ extern "C" hdmc_result hdmc_decoder_decode_frame(hdmc_decoder* decoder, uint32_t
         // 40 bytes) costs nothing until the caller commits an output buffer of that size.
         if (!d.work) {
             size_t n = size_t(info.vertex_count) * 3;
-            std::unique_ptr<FrameWork> work(new FrameWork(n));
+            std::unique_ptr<FrameWork> work(new FrameWork(n, info.mode != HDMC_MODE_BEST));
             if (info.mode == HDMC_MODE_BEST) {
                 // The predictor's order comes from the connectivity (header checked T > 0).
                 std::vector<uint32_t> indices(size_t(info.triangle_count) * 3);
