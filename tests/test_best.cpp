@@ -23,55 +23,6 @@ using namespace hdmc;
 
 namespace {
 
-struct BestConfig {
-    const char* name;
-    hdmc_structure structure;
-    uint32_t b_frames = 1, ltr_period = 4;
-    hdmc_predictor predictor = HDMC_PREDICTOR_ZERO_ORDER;
-    hdmc_k_source k_source = HDMC_K_FROM_VALUES;
-    hdmc_bipred bipred = HDMC_BIPRED_AVERAGE;
-    int separate = 0;
-};
-
-std::vector<BestConfig> best_configs() {
-    std::vector<BestConfig> c;
-    c.push_back({"ipp", HDMC_STRUCTURE_IPP});
-    c.push_back({"ibp1", HDMC_STRUCTURE_IBP, 1});
-    c.push_back({"ibp3", HDMC_STRUCTURE_IBP, 3});
-    c.push_back({"ltr4", HDMC_STRUCTURE_LTR, 1, 4});
-    c.push_back({"hmocc", HDMC_STRUCTURE_HMOCC});
-    c.push_back({"base", HDMC_STRUCTURE_BASE});
-    BestConfig fo{"ipp-first-order", HDMC_STRUCTURE_IPP};
-    fo.predictor = HDMC_PREDICTOR_FIRST_ORDER;
-    c.push_back(fo);
-    BestConfig lit{"ipp-k-indices", HDMC_STRUCTURE_IPP};
-    lit.k_source = HDMC_K_FROM_INDICES;
-    c.push_back(lit);
-    BestConfig dist{"ibp2-distance", HDMC_STRUCTURE_IBP, 2};
-    dist.bipred = HDMC_BIPRED_DISTANCE;
-    c.push_back(dist);
-    BestConfig sep{"ltr3-first-order-separate", HDMC_STRUCTURE_LTR, 1, 3};
-    sep.separate = 1;
-    sep.predictor = HDMC_PREDICTOR_FIRST_ORDER;
-    c.push_back(sep);
-    return c;
-}
-
-hdmc_encode_options best_options(const BestConfig& c, double step) {
-    hdmc_encode_options o;
-    hdmc_encode_options_default(&o);
-    o.step = step;
-    o.mode = HDMC_MODE_BEST;
-    o.structure = c.structure;
-    o.b_frames = c.b_frames;
-    o.ltr_period = c.ltr_period;
-    o.predictor = c.predictor;
-    o.k_source = c.k_source;
-    o.bipred = c.bipred;
-    o.separate_remainder_model = c.separate;
-    return o;
-}
-
 void put_u32(std::vector<uint8_t>& s, size_t at, uint32_t v) {
     for (int i = 0; i < 4; ++i)
         s[at + i] = uint8_t(v >> (8 * i));
@@ -140,9 +91,9 @@ TEST_CASE("best mode: encoder reconstruction equals decoder output for every str
     make_sample(pos, idx, 10, 12, frames);
     size_t v = pos.size() / 3 / frames;
     const double step = 0.002;
-    for (const BestConfig& c : best_configs()) {
+    for (const Config& c : all_configs()) {
         CAPTURE(std::string(c.name));
-        hdmc_encode_options o = best_options(c, step);
+        hdmc_encode_options o = options_for(c, step, HDMC_MODE_BEST);
         std::vector<uint8_t> stream;
         std::vector<float> recon(pos.size());
         std::vector<hdmc_frame_info> info(frames);
@@ -194,12 +145,12 @@ TEST_CASE("best mode: decoder gives the same frames in any request order") {
     make_sample(pos, idx, 8, 10, frames);
     size_t v = pos.size() / 3 / frames;
     std::mt19937 rng(12);
-    for (const BestConfig& c : best_configs()) {
+    for (const Config& c : all_configs()) {
         CAPTURE(std::string(c.name));
         std::vector<uint8_t> stream;
         std::vector<float> recon(pos.size());
-        REQUIRE(encode(stream, pos, idx, v, frames, best_options(c, 0.003), recon.data(),
-                       nullptr) == HDMC_OK);
+        REQUIRE(encode(stream, pos, idx, v, frames, options_for(c, 0.003, HDMC_MODE_BEST),
+                       recon.data(), nullptr) == HDMC_OK);
         hdmc_decoder* d = nullptr;
         REQUIRE(hdmc_decoder_create(&d, stream.data(), stream.size()) == HDMC_OK);
         std::vector<float> frame(v * 3);
@@ -224,7 +175,7 @@ TEST_CASE("best mode: encoding is deterministic and beats paper mode on the samp
     const uint32_t frames = 20;
     make_sample(pos, idx, 16, 24, frames);
     size_t v = pos.size() / 3 / frames;
-    hdmc_encode_options o = best_options({"ipp", HDMC_STRUCTURE_IPP}, 0.002);
+    hdmc_encode_options o = options_for({"ipp", HDMC_STRUCTURE_IPP}, 0.002, HDMC_MODE_BEST);
     std::vector<uint8_t> a, b, paper;
     REQUIRE(encode(a, pos, idx, v, frames, o, nullptr, nullptr) == HDMC_OK);
     REQUIRE(encode(b, pos, idx, v, frames, o, nullptr, nullptr) == HDMC_OK);
@@ -243,7 +194,7 @@ TEST_CASE("best mode: encoder refuses streams without connectivity") {
     std::vector<uint32_t> idx;
     make_sample(pos, idx, 4, 5, 2);
     size_t v = pos.size() / 6;
-    hdmc_encode_options o = best_options({"ipp", HDMC_STRUCTURE_IPP}, 0.01);
+    hdmc_encode_options o = options_for({"ipp", HDMC_STRUCTURE_IPP}, 0.01, HDMC_MODE_BEST);
     std::vector<uint8_t> stream;
     std::vector<uint32_t> none;
     CHECK(encode(stream, pos, none, v, 2, o, nullptr, nullptr) == HDMC_ERROR_INVALID_ARGUMENT);
@@ -253,7 +204,8 @@ TEST_CASE("best mode: encoder refuses streams without connectivity") {
 }
 
 TEST_CASE("best mode: header checks of version and mode") {
-    std::vector<uint8_t> stream = small_stream(best_options({"ipp", HDMC_STRUCTURE_IPP}, 0.01));
+    std::vector<uint8_t> stream =
+        small_stream(options_for({"ipp", HDMC_STRUCTURE_IPP}, 0.01, HDMC_MODE_BEST));
     hdmc_stream_info info;
     REQUIRE(hdmc_read_info(&info, stream.data(), stream.size()) == HDMC_OK);
     std::vector<uint8_t> s = stream;
@@ -282,9 +234,9 @@ TEST_CASE("best mode: header checks of version and mode") {
 }
 
 TEST_CASE("best mode: decoder rejects every truncation") {
-    for (const BestConfig& c : best_configs()) {
+    for (const Config& c : all_configs()) {
         CAPTURE(std::string(c.name));
-        std::vector<uint8_t> stream = small_stream(best_options(c, 0.01));
+        std::vector<uint8_t> stream = small_stream(options_for(c, 0.01, HDMC_MODE_BEST));
         for (size_t len = 0; len < stream.size(); ++len) {
             std::vector<uint8_t> cut(stream.begin(), stream.begin() + len);
             hdmc_stream_info info;
@@ -302,8 +254,8 @@ TEST_CASE("best mode: decoder rejects every truncation") {
 TEST_CASE("best mode: decoder survives random corruptions, with and without concealment") {
     std::mt19937 rng(4242);
     std::vector<std::vector<uint8_t>> streams;
-    for (const BestConfig& c : best_configs())
-        streams.push_back(small_stream(best_options(c, 0.01)));
+    for (const Config& c : all_configs())
+        streams.push_back(small_stream(options_for(c, 0.01, HDMC_MODE_BEST)));
     int accepted = 0, rejected = 0;
     for (int trial = 0; trial < 6000; ++trial) {
         std::vector<uint8_t> s = streams[trial % streams.size()];
@@ -359,8 +311,9 @@ TEST_CASE("best mode: a lost frame is concealed and later frames drift, not fail
     size_t v = pos.size() / 3 / frames;
     std::vector<uint8_t> stream;
     std::vector<float> recon(pos.size());
-    REQUIRE(encode(stream, pos, idx, v, frames, best_options({"ipp", HDMC_STRUCTURE_IPP}, 0.005),
-                   recon.data(), nullptr) == HDMC_OK);
+    REQUIRE(encode(stream, pos, idx, v, frames,
+                   options_for({"ipp", HDMC_STRUCTURE_IPP}, 0.005, HDMC_MODE_BEST), recon.data(),
+                   nullptr) == HDMC_OK);
     hdmc_decoder_options o;
     hdmc_decoder_options_default(&o);
     o.concealment = HDMC_CONCEAL_REPEAT;
@@ -389,11 +342,11 @@ TEST_CASE("best mode: a lost frame is concealed and later frames drift, not fail
 // byte, and they must keep decoding. Regenerate (only on a deliberate format change) with
 // HDMC_UPDATE_GOLDEN=1.
 TEST_CASE("best mode: encoder reproduces the version-2 golden streams") {
-    for (const BestConfig& c : best_configs()) {
+    for (const Config& c : all_configs()) {
         std::string name = c.name;
         if (name != "ipp" && name != "ibp3" && name != "hmocc" && name != "ltr4") continue;
         CAPTURE(name);
-        std::vector<uint8_t> stream = small_stream(best_options(c, 0.01));
+        std::vector<uint8_t> stream = small_stream(options_for(c, 0.01, HDMC_MODE_BEST));
         std::string path = std::string(HDMC_SOURCE_DIR) + "/tests/golden/v2-best-" + name + ".hdmc";
         if (std::getenv("HDMC_UPDATE_GOLDEN")) {
             std::ofstream(path, std::ios::binary)

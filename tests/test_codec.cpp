@@ -212,58 +212,6 @@ TEST_CASE("connectivity round-trips") {
           HDMC_ERROR_CORRUPT);
 }
 
-namespace {
-
-struct Config {
-    const char* name;
-    hdmc_structure structure;
-    uint32_t b_frames = 1, ltr_period = 4;
-    hdmc_predictor predictor = HDMC_PREDICTOR_ZERO_ORDER;
-    hdmc_k_source k_source = HDMC_K_FROM_VALUES;
-    hdmc_bipred bipred = HDMC_BIPRED_AVERAGE;
-    int separate = 0;
-};
-
-std::vector<Config> all_configs() {
-    std::vector<Config> c;
-    c.push_back({"ipp", HDMC_STRUCTURE_IPP});
-    c.push_back({"ibp1", HDMC_STRUCTURE_IBP, 1});
-    c.push_back({"ibp3", HDMC_STRUCTURE_IBP, 3});
-    c.push_back({"ltr4", HDMC_STRUCTURE_LTR, 1, 4});
-    c.push_back({"hmocc", HDMC_STRUCTURE_HMOCC});
-    c.push_back({"base", HDMC_STRUCTURE_BASE});
-    Config fo{"ipp-first-order", HDMC_STRUCTURE_IPP};
-    fo.predictor = HDMC_PREDICTOR_FIRST_ORDER;
-    c.push_back(fo);
-    Config lit{"ipp-k-indices", HDMC_STRUCTURE_IPP};
-    lit.k_source = HDMC_K_FROM_INDICES;
-    c.push_back(lit);
-    Config dist{"ibp2-distance", HDMC_STRUCTURE_IBP, 2};
-    dist.bipred = HDMC_BIPRED_DISTANCE;
-    c.push_back(dist);
-    Config sep{"ltr3-first-order-separate", HDMC_STRUCTURE_LTR, 1, 3};
-    sep.separate = 1;
-    sep.predictor = HDMC_PREDICTOR_FIRST_ORDER;
-    c.push_back(sep);
-    return c;
-}
-
-hdmc_encode_options options_for(const Config& c, double step) {
-    hdmc_encode_options o;
-    hdmc_encode_options_default(&o);
-    o.step = step;
-    o.structure = c.structure;
-    o.b_frames = c.b_frames;
-    o.ltr_period = c.ltr_period;
-    o.predictor = c.predictor;
-    o.k_source = c.k_source;
-    o.bipred = c.bipred;
-    o.separate_remainder_model = c.separate;
-    return o;
-}
-
-} // namespace
-
 TEST_CASE("encoder reconstruction equals decoder output for every structure") {
     std::vector<float> pos;
     std::vector<uint32_t> idx;
