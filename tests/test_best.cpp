@@ -259,21 +259,7 @@ TEST_CASE("best mode: decoder survives random corruptions, with and without conc
     int accepted = 0, rejected = 0;
     for (int trial = 0; trial < 6000; ++trial) {
         std::vector<uint8_t> s = streams[trial % streams.size()];
-        int edits = 1 + rng() % 4;
-        for (int e = 0; e < edits; ++e) {
-            size_t at = rng() % s.size();
-            switch (rng() % 3) {
-            case 0:
-                s[at] ^= uint8_t(1u << (rng() % 8));
-                break;
-            case 1:
-                s[at] = uint8_t(rng());
-                break;
-            default:
-                s[at] = (rng() & 1) ? 0xff : 0x00;
-                break;
-            }
-        }
+        damage_bytes(s, rng);
         if (trial % 2) refresh_checksums(s);
         std::vector<uint8_t> exact(s);
         std::vector<float> out(20000);

@@ -386,21 +386,7 @@ TEST_CASE("decoder survives 10000 random corruptions, checksums repaired or not"
     int accepted = 0, rejected = 0;
     for (int trial = 0; trial < 10000; ++trial) {
         std::vector<uint8_t> s = streams[trial % streams.size()];
-        int edits = 1 + rng() % 4;
-        for (int e = 0; e < edits; ++e) {
-            size_t at = rng() % s.size();
-            switch (rng() % 3) {
-            case 0:
-                s[at] ^= uint8_t(1u << (rng() % 8));
-                break;
-            case 1:
-                s[at] = uint8_t(rng());
-                break;
-            default:
-                s[at] = (rng() & 1) ? 0xff : 0x00;
-                break;
-            }
-        }
+        damage_bytes(s, rng);
         // Half the trials repair every CRC so that the payload decoders see the damage.
         if (trial % 2) refresh_checksums(s);
         std::vector<uint8_t> exact(s); // exact-size allocation for AddressSanitizer

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdint>
+#include <random>
 #include <vector>
 
 #include "bitstream.h"
@@ -85,6 +86,25 @@ inline std::vector<uint8_t> small_stream(const hdmc_encode_options& o) {
     std::vector<uint8_t> s;
     encode(s, pos, idx, pos.size() / 3 / 12, 12, o, nullptr, nullptr);
     return s;
+}
+
+// 1 to 4 random edits: a flipped bit, a random byte, or a byte set to 0x00 / 0xff.
+inline void damage_bytes(std::vector<uint8_t>& s, std::mt19937& rng) {
+    int edits = 1 + rng() % 4;
+    for (int e = 0; e < edits; ++e) {
+        size_t at = rng() % s.size();
+        switch (rng() % 3) {
+        case 0:
+            s[at] ^= uint8_t(1u << (rng() % 8));
+            break;
+        case 1:
+            s[at] = uint8_t(rng());
+            break;
+        default:
+            s[at] = (rng() & 1) ? 0xff : 0x00;
+            break;
+        }
+    }
 }
 
 // Recomputes every CRC of a stream (as far as its framing still parses), so that tests can
