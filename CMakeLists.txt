@@ -37,6 +37,7 @@ add_library(hdmc STATIC
   lib/meshpredict.cpp
   lib/predict.cpp
   lib/framecodec.cpp
+  lib/contexts.cpp
   lib/connectivity.cpp
   lib/stream.cpp
   lib/conceal.cpp

@@ -10,6 +10,7 @@ namespace hdmc::format {
 constexpr uint8_t kMagic[4] = {'H', 'D', 'M', 'C'};
 constexpr uint8_t kVersion1 = 1;
 constexpr uint8_t kVersion2 = 2; // adds mode 1 (best); paper-mode streams are still written as 1
+constexpr uint8_t kVersion3 = 3; // best mode: traversal connectivity, context coding
 
 // Stream header: fixed size, little-endian, CRC-32 over the bytes before the CRC.
 constexpr uint32_t kHeaderBytes = 40;
@@ -19,7 +20,9 @@ constexpr uint8_t kFlagFirstOrderPredictor = 1u << 0;
 constexpr uint8_t kFlagKFromValues = 1u << 1;
 constexpr uint8_t kFlagBipredDistance = 1u << 2;
 constexpr uint8_t kFlagSeparateRemainderModel = 1u << 3;
-constexpr uint8_t kFlagsKnown = 0x0f;
+constexpr uint8_t kFlagsKnown = 0x0f;           // versions 1 and 2
+constexpr uint8_t kFlagContextCoding = 1u << 4; // version 3, best mode
+constexpr uint8_t kFlagsKnownV3 = 0x1f;
 
 // Values of hdmc_mode, hdmc_structure and hdmc_frame_type (mirrored in hdmc.h).
 constexpr uint8_t kModePaper = 0;
@@ -27,6 +30,19 @@ constexpr uint8_t kModeBest = 1; // version 2 and later only
 constexpr uint8_t kStructureIpp = 0, kStructureIbp = 1, kStructureLtr = 2, kStructureHmocc = 3;
 constexpr uint8_t kStructureBase = 4;
 constexpr uint8_t kFrameI = 0, kFrameP = 1, kFrameB = 2, kFrameLtr = 3, kFrameStr = 4;
+
+// Connectivity block, byte 0: how the triangles are coded.
+constexpr uint8_t kConnectivityDelta = 0;     // index deltas, Exp-Golomb, range coded
+constexpr uint8_t kConnectivityRaw = 1;       // little-endian u32 indices
+constexpr uint8_t kConnectivityTraversal = 2; // version 3: triangle traversal (FORMAT.md 4.2)
+// Traversal: neighbours remembered per vertex for the candidate list of a known vertex.
+constexpr uint32_t kTraversalRecent = 8;
+
+// Context coding (version 3): unary positions with their own model per context (later positions
+// share the last one), and the ones after which the rest of a magnitude is Exp-Golomb coded.
+constexpr uint32_t kContextPositions = 8;
+constexpr uint32_t kContextEscape = 24;
+constexpr uint32_t kContextSpatialClasses = 7, kContextAxisClasses = 4;
 
 // Frame payload, byte 0.
 constexpr uint8_t kPayloadNonzero = 1u << 0; // the paper's first bit: some index is non-zero

@@ -4,6 +4,7 @@
 #include <cstring>
 
 #include "bitstream.h"
+#include "contexts.h"
 #include "format.h"
 #include "golomb.h"
 #include "quantizer.h"
@@ -132,7 +133,8 @@ FrameCounts encode_frame_payload(std::vector<uint8_t>& out, const int64_t* q, si
     size_t last = count; // one past the last non-zero index
     while (last > 0 && q[last - 1] == 0)
         --last;
-    uint8_t kbits = coding.write_k ? uint8_t(coding.k << format::kPayloadKShift) : 0;
+    uint8_t kbits =
+        coding.write_k && !coding.contexts ? uint8_t(coding.k << format::kPayloadKShift) : 0;
     if (last == 0) {
         out.push_back(kbits); // the one-bit all-zero frame, padded to a byte
         return counts;
@@ -144,17 +146,22 @@ FrameCounts encode_frame_payload(std::vector<uint8_t>& out, const int64_t* q, si
 
     std::vector<uint8_t> coded;
     RangeEncoder rc(coded);
-    GolombModels gm{&models.symbols, coding.separate_remainder ? &models.remainder : nullptr};
     size_t nonzero = 0;
-    for (size_t i = 0; i < last; ++i) {
-        uint64_t mag = q[i] < 0 ? uint64_t(0) - uint64_t(q[i]) : uint64_t(q[i]);
-        golomb_encode(rc, gm, mag, coding.k);
-        nonzero += mag != 0;
-        counts.symbols += golomb_symbols(mag, coding.k);
+    for (size_t i = 0; i < last; ++i)
+        nonzero += q[i] != 0;
+    if (coding.contexts) {
+        counts.symbols = encode_context_magnitudes(rc, q, *coding.contexts);
+    } else {
+        GolombModels gm{&models.symbols, coding.separate_remainder ? &models.remainder : nullptr};
+        for (size_t i = 0; i < last; ++i) {
+            uint64_t mag = q[i] < 0 ? uint64_t(0) - uint64_t(q[i]) : uint64_t(q[i]);
+            golomb_encode(rc, gm, mag, coding.k);
+            counts.symbols += golomb_symbols(mag, coding.k);
+        }
+        counts.symbols += 1; // EOF
+        rc.encode(models.symbols, format::kSymbolEof);
     }
-    counts.symbols += 1; // EOF
     counts.nonzero = uint32_t(nonzero);
-    rc.encode(models.symbols, format::kSymbolEof);
     rc.finish();
 
     size_t raw_size = 0;
@@ -188,7 +195,7 @@ hdmc_result decode_frame_payload(int64_t* q, size_t count, const uint8_t* payloa
     if (size < 1) return HDMC_ERROR_CORRUPT;
     uint8_t flags = payload[0];
     uint32_t k = coding.k;
-    if (coding.write_k) {
+    if (coding.write_k && !coding.contexts) {
         k = flags >> format::kPayloadKShift;
         if (k > format::kMaxGolombK) return HDMC_ERROR_CORRUPT;
     } else if (flags >> format::kPayloadKShift) {
@@ -226,15 +233,26 @@ hdmc_result decode_frame_payload(int64_t* q, size_t count, const uint8_t* payloa
     GolombModels gm{&symbols, coding.separate_remainder ? &remainder : nullptr};
     uint64_t* mags = reinterpret_cast<uint64_t*>(q); // magnitudes first, signs applied below
     MagnitudeCounts mc;
-    bool ok = k != 0            ? decode_golomb_magnitudes(rc, gm, k, mags, count, &mc)
-              : symbols.rescale ? decode_unary_magnitudes<true>(rc, symbols, mags, count, &mc)
-                                : decode_unary_magnitudes<false>(rc, symbols, mags, count, &mc);
-    if (!ok) return HDMC_ERROR_CORRUPT;
-    models.symbols = symbols;
-    models.remainder = remainder;
+    if (coding.contexts) {
+        if (!decode_context_magnitudes(rc, mags, *coding.contexts, &mc.symbols))
+            return HDMC_ERROR_CORRUPT;
+        mc.decoded = count;
+        for (size_t i = 0; i < count; ++i)
+            mc.nonzero += mags[i] != 0;
+        // The flags byte said some index is non-zero.
+        if (!mc.nonzero || !rc.consistent()) return HDMC_ERROR_CORRUPT;
+    } else {
+        bool ok = k != 0            ? decode_golomb_magnitudes(rc, gm, k, mags, count, &mc)
+                  : symbols.rescale ? decode_unary_magnitudes<true>(rc, symbols, mags, count, &mc)
+                                    : decode_unary_magnitudes<false>(rc, symbols, mags, count, &mc);
+        if (!ok) return HDMC_ERROR_CORRUPT;
+        models.symbols = symbols;
+        models.remainder = remainder;
+        // The encoder puts EOF right after the last non-zero index; anything else is not ours.
+        if (mc.decoded == 0 || mags[mc.decoded - 1] == 0 || !rc.consistent())
+            return HDMC_ERROR_CORRUPT;
+    }
     const size_t last = mc.decoded;
-    // The encoder puts EOF right after the last non-zero index; anything else is not ours.
-    if (last == 0 || mags[last - 1] == 0 || !rc.consistent()) return HDMC_ERROR_CORRUPT;
 
     size_t sign_bytes = (mc.nonzero + 7) / 8;
     if (r.remaining() != sign_bytes) return HDMC_ERROR_CORRUPT;

@@ -27,10 +27,15 @@ struct EntropyModels {
     }
 };
 
+struct MeshPredictor;
+
 struct FrameCoding {
     uint32_t k;              // Golomb-Rice parameter
     bool write_k;            // I frames carry their own k in the flags byte
     bool separate_remainder; // remainder bits use models.remainder
+    // Context coding (lib/contexts.h) along this mesh instead of Golomb-Rice with EOF: k,
+    // write_k, separate_remainder and models are then unused.
+    const MeshPredictor* contexts = nullptr;
 };
 
 struct FrameCounts {

@@ -86,4 +86,37 @@ inline bool golomb_decode(RangeDecoder& rc, const GolombModels& m, uint32_t firs
     return true;
 }
 
+// Exp-Golomb order 0 of e >= 1 with one adaptive binary model per prefix position and one per
+// suffix bit position. Prefixes longer than kMaxExpGolombPrefix - 1 are rejected by get(), so
+// every decoded value fits 64 bits.
+constexpr uint32_t kMaxExpGolombPrefix = 64;
+struct ExpGolombModels {
+    FrequencyModel prefix[kMaxExpGolombPrefix + 1];
+    FrequencyModel suffix[kMaxExpGolombPrefix];
+    ExpGolombModels() {
+        for (auto& m : prefix)
+            m = FrequencyModel(2);
+        for (auto& m : suffix)
+            m = FrequencyModel(2);
+    }
+    void put(RangeEncoder& rc, uint64_t e) {
+        uint32_t len = 63 - uint32_t(__builtin_clzll(e));
+        for (uint32_t b = 0; b < len; ++b)
+            rc.encode(prefix[b], 1);
+        rc.encode(prefix[len], 0);
+        for (uint32_t b = len; b-- > 0;)
+            rc.encode(suffix[b], uint32_t(e >> b) & 1);
+    }
+    bool get(RangeDecoder& rc, uint64_t* e) {
+        uint32_t len = 0;
+        while (rc.decode(prefix[len]) == 1)
+            if (++len > kMaxExpGolombPrefix - 1) return false;
+        uint64_t v = 1;
+        for (uint32_t b = len; b-- > 0;)
+            v = (v << 1) | rc.decode(suffix[b]);
+        *e = v;
+        return true;
+    }
+};
+
 } // namespace hdmc

@@ -28,8 +28,8 @@ extern "C" {
 #endif
 
 /* Newest bitstream version this library writes and reads. Paper-mode streams are written as
- * version 1 (unchanged); best-mode streams as version 2. Versions 1 and 2 are read. */
-#define HDMC_FORMAT_VERSION 2
+ * version 1 (unchanged); best-mode streams as version 3. Versions 1, 2 and 3 are read. */
+#define HDMC_FORMAT_VERSION 3
 
 /* ------------------------------------------------------------------------------------------ */
 /* Results                                                                                    */
@@ -78,9 +78,20 @@ typedef enum hdmc_structure {
 typedef enum hdmc_mode {
     HDMC_MODE_PAPER = 0, /* exactly the paper's tools */
     HDMC_MODE_BEST = 1   /* temporal prediction as paper mode, then connectivity-guided neighbour
-                            prediction in BFS order instead of the DCT (format version 2; needs
-                            triangle_count >= 1, else HDMC_ERROR_INVALID_ARGUMENT) */
+                            prediction in BFS order instead of the DCT, plus the tools of
+                            hdmc_best_tool (format version 3; needs triangle_count >= 1, else
+                            HDMC_ERROR_INVALID_ARGUMENT) */
 } hdmc_mode;
+
+/* Best-mode tools, as bits of hdmc_encode_options.best_tools; each can be switched off to
+ * measure what it contributes. Paper mode ignores them. */
+typedef enum hdmc_best_tool {
+    HDMC_TOOL_TRAVERSAL_CONNECTIVITY = 1u << 0, /* triangles coded by a mesh traversal; the
+                                                   decoder may return them reordered and rotated
+                                                   (orientation kept) */
+    HDMC_TOOL_CONTEXTS = 1u << 1,               /* context-adaptive coding of the residual */
+    HDMC_BEST_TOOLS_ALL = 0x3
+} hdmc_best_tool;
 
 /* Temporal predictor of P/STR frames. */
 typedef enum hdmc_predictor {
@@ -113,6 +124,7 @@ typedef struct hdmc_encode_options {
     hdmc_k_source k_source;       /* eq. (2) reading */
     hdmc_bipred bipred;           /* B-frame combination */
     int separate_remainder_model; /* non-zero: Golomb remainder bits get their own 0/1 model */
+    uint32_t best_tools;          /* best mode: hdmc_best_tool bits (default HDMC_BEST_TOOLS_ALL) */
     hdmc_progress_fn progress;    /* optional, may be NULL */
     void* progress_user;          /* passed to progress */
 } hdmc_encode_options;
@@ -147,7 +159,7 @@ typedef struct hdmc_frame_info {
     uint32_t reference_count; /* 0, 1 or 2 */
     uint32_t references[2];   /* display indices of the references */
     uint32_t payload_bytes;   /* bytes of the packet payload (excluding the packet header) */
-    uint32_t golomb_k;        /* Golomb-Rice parameter used for the frame */
+    uint32_t golomb_k;        /* Golomb-Rice parameter used for the frame (0 with context coding) */
     uint32_t nonzero_count;   /* number of non-zero quantization indices */
     uint64_t symbol_count;    /* binary symbols (EOF included) through the range coder */
 } hdmc_frame_info;
@@ -192,6 +204,7 @@ typedef struct hdmc_stream_info {
     hdmc_k_source k_source;       /* eq. (2) reading */
     hdmc_bipred bipred;           /* B-frame combination */
     int separate_remainder_model; /* remainder model flag */
+    uint32_t best_tools;          /* hdmc_best_tool bits the stream uses (0 in paper mode) */
     size_t header_bytes;          /* bytes of the stream header */
     size_t connectivity_bytes;    /* bytes of the connectivity block, its header included */
     size_t total_bytes;           /* bytes of the whole stream */

@@ -80,12 +80,16 @@ void build_mesh_predictor(MeshPredictor& m, const uint32_t* indices, size_t tria
             total += rank[adj[i]] < r;
     }
     m.before.resize(total);
+    m.before_rank.resize(total);
     size_t k = 0;
     for (uint32_t r = 0; r < V; ++r) {
         m.start[r] = uint32_t(k);
         uint32_t v = m.order[r];
         for (size_t i = first[v]; i < end[v]; ++i)
-            if (rank[adj[i]] < r) m.before[k++] = adj[i];
+            if (rank[adj[i]] < r) {
+                m.before_rank[k] = rank[adj[i]];
+                m.before[k++] = adj[i];
+            }
     }
     m.start[V] = uint32_t(k);
 }

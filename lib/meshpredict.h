@@ -19,6 +19,7 @@ struct MeshPredictor {
     std::vector<uint32_t> order;  // visit rank -> vertex
     std::vector<uint32_t> start;  // visit rank -> first entry in `before` (vertex_count + 1)
     std::vector<uint32_t> before; // per rank: neighbours visited earlier, ascending vertex index
+    std::vector<uint32_t> before_rank; // the same neighbours' ranks
     bool active() const { return vertex_count != 0; }
 };
 

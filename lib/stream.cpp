@@ -128,8 +128,10 @@ hdmc_result parse_header(hdmc_stream_info* info, ByteReader& r, const uint8_t* d
     bool mode_ok =
         mode == format::kModePaper ||
         (version >= format::kVersion2 && mode == format::kModeBest && info->triangle_count > 0);
-    if (!mode_ok || !structure_valid(int(structure)) || (flags & ~format::kFlagsKnown))
-        return HDMC_ERROR_CORRUPT;
+    uint8_t known = version >= format::kVersion3 && mode == format::kModeBest
+                        ? format::kFlagsKnownV3
+                        : format::kFlagsKnown;
+    if (!mode_ok || !structure_valid(int(structure)) || (flags & ~known)) return HDMC_ERROR_CORRUPT;
     if (!(info->step > 0) || !std::isfinite(info->step)) return HDMC_ERROR_CORRUPT;
     if (info->vertex_count == 0 || info->frame_count == 0) return HDMC_ERROR_CORRUPT;
     if (info->vertex_count > HDMC_MAX_VERTICES || info->frame_count > HDMC_MAX_FRAMES ||
@@ -143,6 +145,7 @@ hdmc_result parse_header(hdmc_stream_info* info, ByteReader& r, const uint8_t* d
     info->bipred =
         (flags & format::kFlagBipredDistance) ? HDMC_BIPRED_DISTANCE : HDMC_BIPRED_AVERAGE;
     info->separate_remainder_model = (flags & format::kFlagSeparateRemainderModel) ? 1 : 0;
+    info->best_tools = (flags & format::kFlagContextCoding) ? HDMC_TOOL_CONTEXTS : 0;
     info->header_bytes = format::kHeaderBytes;
     return HDMC_OK;
 }
@@ -170,6 +173,8 @@ hdmc_result parse_prefix(ParsedStream& s, ByteReader& r, const uint8_t* data, si
     if (!connectivity || r.remaining() < 4) return HDMC_ERROR_TRUNCATED;
     if (r.u32() != crc32(connectivity, connectivity_size)) return HDMC_ERROR_CHECKSUM;
     s.connectivity_size = connectivity_size;
+    if (connectivity_size && connectivity[0] == format::kConnectivityTraversal)
+        info.best_tools |= HDMC_TOOL_TRAVERSAL_CONNECTIVITY;
     info.connectivity_bytes = r.position() - format::kHeaderBytes;
     return HDMC_OK;
 }
@@ -405,6 +410,7 @@ extern "C" void hdmc_encode_options_default(hdmc_encode_options* o) {
     o->predictor = HDMC_PREDICTOR_ZERO_ORDER;
     o->k_source = HDMC_K_FROM_VALUES;
     o->bipred = HDMC_BIPRED_AVERAGE;
+    o->best_tools = HDMC_BEST_TOOLS_ALL;
 }
 
 // -------------------------------------------------------------------------------------------------
@@ -436,7 +442,8 @@ extern "C" hdmc_result hdmc_encode(unsigned char* destination, size_t destinatio
         o.b_frames > 0xffff || o.ltr_period < 1 || o.ltr_period > 0xffff ||
         (o.predictor != HDMC_PREDICTOR_ZERO_ORDER && o.predictor != HDMC_PREDICTOR_FIRST_ORDER) ||
         (o.k_source != HDMC_K_FROM_INDICES && o.k_source != HDMC_K_FROM_VALUES) ||
-        (o.bipred != HDMC_BIPRED_AVERAGE && o.bipred != HDMC_BIPRED_DISTANCE))
+        (o.bipred != HDMC_BIPRED_AVERAGE && o.bipred != HDMC_BIPRED_DISTANCE) ||
+        (o.best_tools & ~uint32_t(HDMC_BEST_TOOLS_ALL)))
         return HDMC_ERROR_INVALID_ARGUMENT;
     // Best mode predicts along the connectivity: a stream without triangles cannot use it.
     if (o.mode == HDMC_MODE_BEST && triangle_count == 0) return HDMC_ERROR_INVALID_ARGUMENT;
@@ -450,11 +457,16 @@ extern "C" hdmc_result hdmc_encode(unsigned char* destination, size_t destinatio
         std::vector<uint8_t> out;
         ByteWriter w(out);
         out.insert(out.end(), format::kMagic, format::kMagic + 4);
-        // Paper-mode streams stay version 1, byte for byte; best mode needs version 2.
-        w.u8(o.mode == HDMC_MODE_PAPER ? format::kVersion1 : format::kVersion2);
+        // Paper-mode streams stay version 1, byte for byte, and best mode without its version-3
+        // tools stays version 2.
+        const bool best = o.mode == HDMC_MODE_BEST;
+        const uint32_t tools = best ? o.best_tools : 0;
+        w.u8(!best ? format::kVersion1 : (tools ? format::kVersion3 : format::kVersion2));
         w.u8(uint8_t(o.mode));
         w.u8(uint8_t(o.structure));
-        w.u8(header_flags(o.predictor, o.k_source, o.bipred, o.separate_remainder_model));
+        uint8_t flags = header_flags(o.predictor, o.k_source, o.bipred, o.separate_remainder_model);
+        if (tools & HDMC_TOOL_CONTEXTS) flags |= format::kFlagContextCoding;
+        w.u8(flags);
         w.u32(uint32_t(vertex_count));
         w.u32(uint32_t(frame_count));
         w.u32(uint32_t(triangle_count));
@@ -464,7 +476,8 @@ extern "C" hdmc_result hdmc_encode(unsigned char* destination, size_t destinatio
         w.u32(crc32(out.data(), out.size()));
 
         std::vector<uint8_t> connectivity;
-        encode_connectivity(connectivity, indices, triangle_count * 3);
+        encode_connectivity(connectivity, indices, triangle_count * 3, uint32_t(vertex_count),
+                            (tools & HDMC_TOOL_TRAVERSAL_CONNECTIVITY) != 0);
         w.varint(connectivity.size());
         w.bytes(connectivity.data(), connectivity.size());
         w.u32(crc32(connectivity.data(), connectivity.size()));
@@ -503,6 +516,7 @@ extern "C" hdmc_result hdmc_encode(unsigned char* destination, size_t destinatio
             FrameCoding coding{};
             coding.write_k = f.type == HDMC_FRAME_I;
             coding.separate_remainder = o.separate_remainder_model != 0;
+            if (tools & HDMC_TOOL_CONTEXTS) coding.contexts = &work.mesh;
             uint64_t own_sum = sum_abs(work.q.data(), n);
             coding.k = golomb_k(coding.write_k ? own_sum : frame_sum[f.references[0]], n, o.step,
                                 o.k_source);
@@ -532,7 +546,7 @@ extern "C" hdmc_result hdmc_encode(unsigned char* destination, size_t destinatio
                 fi.references[0] = f.references[0];
                 fi.references[1] = f.references[1];
                 fi.payload_bytes = uint32_t(payload.size());
-                fi.golomb_k = coding.k;
+                fi.golomb_k = coding.contexts ? 0 : coding.k; // context coding has no k
                 fi.nonzero_count = counts.nonzero;
                 fi.symbol_count = counts.symbols;
             }
@@ -579,7 +593,8 @@ extern "C" hdmc_result hdmc_decode_connectivity(uint32_t* indices, size_t index_
         if (index_count < needed) return HDMC_ERROR_BUFFER_TOO_SMALL;
         assert(indices || needed == 0);
         return decode_connectivity(indices, needed, s.info.vertex_count,
-                                   data + s.connectivity_offset, s.connectivity_size);
+                                   data + s.connectivity_offset, s.connectivity_size,
+                                   s.info.version >= format::kVersion3);
     } catch (const std::bad_alloc&) {
         return HDMC_ERROR_OUT_OF_MEMORY;
     }
@@ -660,9 +675,10 @@ hdmc_result decode_indices(hdmc_decoder& d, uint32_t p) {
     FrameCoding coding{};
     coding.write_k = e.type == HDMC_FRAME_I;
     coding.separate_remainder = info.separate_remainder_model != 0;
+    if (info.best_tools & HDMC_TOOL_CONTEXTS) coding.contexts = &d.work->mesh;
     coding.k =
         coding.write_k ? 0 : golomb_k(d.frame_sum[e.references[0]], n, info.step, info.k_source);
-    bool search = d.concealment != HDMC_CONCEAL_NONE && !coding.write_k &&
+    bool search = d.concealment != HDMC_CONCEAL_NONE && !coding.write_k && !coding.contexts &&
                   d.sum_guessed[e.references[0]] && !carries_models(info.structure);
     uint32_t guess = coding.k;
     uint32_t k = coding.k;
@@ -682,7 +698,7 @@ hdmc_result decode_indices(hdmc_decoder& d, uint32_t p) {
     if (res != HDMC_OK) return res;
     d.frame_sum[e.index] = sum_abs(d.work->q.data(), n);
     d.sum_guessed[e.index] = 0;
-    d.frame_k[e.index] = k;
+    d.frame_k[e.index] = coding.contexts ? 0 : k;
     d.frame_counts[e.index] = counts;
     return HDMC_OK;
 }
@@ -988,7 +1004,8 @@ extern "C" hdmc_result hdmc_decoder_decode_frame(hdmc_decoder* decoder, uint32_t
                 std::vector<uint32_t> indices(size_t(info.triangle_count) * 3);
                 if (decode_connectivity(indices.data(), indices.size(), info.vertex_count,
                                         d.data + d.stream.connectivity_offset,
-                                        d.stream.connectivity_size) != HDMC_OK)
+                                        d.stream.connectivity_size,
+                                        info.version >= format::kVersion3) != HDMC_OK)
                     return HDMC_ERROR_CORRUPT;
                 build_mesh_predictor(work->mesh, indices.data(), info.triangle_count,
                                      info.vertex_count);

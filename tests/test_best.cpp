@@ -114,13 +114,13 @@ TEST_CASE("best mode: encoder reconstruction equals decoder output for every str
 
         hdmc_stream_info si;
         REQUIRE(hdmc_read_info(&si, stream.data(), stream.size()) == HDMC_OK);
-        CHECK(si.version == 2);
+        CHECK(si.version == 3);
         CHECK(si.mode == HDMC_MODE_BEST);
         CHECK(si.structure == c.structure);
         std::vector<uint32_t> tri(idx.size());
         REQUIRE(hdmc_decode_connectivity(tri.data(), tri.size(), stream.data(), stream.size()) ==
                 HDMC_OK);
-        CHECK(tri == idx);
+        CHECK(same_triangles(tri, idx));
 
         // The decoder reports the same per-frame facts as the encoder.
         hdmc_decoder* d = nullptr;
@@ -183,7 +183,7 @@ TEST_CASE("best mode: encoding is deterministic and beats paper mode on the samp
     o.mode = HDMC_MODE_PAPER;
     REQUIRE(encode(paper, pos, idx, v, frames, o, nullptr, nullptr) == HDMC_OK);
     CHECK(paper[4] == 1); // paper mode keeps writing version 1
-    CHECK(a[4] == 2);
+    CHECK(a[4] == 3);
     CHECK(a[5] == format::kModeBest);
     MESSAGE("sample 16x24, 20 frames, step 0.002: paper " << paper.size() << " B, best " << a.size()
                                                           << " B");
@@ -327,28 +327,35 @@ TEST_CASE("best mode: a lost frame is concealed and later frames drift, not fail
 // Golden streams freeze format version 2 (mode 1): the encoder must reproduce them byte for
 // byte, and they must keep decoding. Regenerate (only on a deliberate format change) with
 // HDMC_UPDATE_GOLDEN=1.
-TEST_CASE("best mode: encoder reproduces the version-2 golden streams") {
-    for (const Config& c : all_configs()) {
-        std::string name = c.name;
-        if (name != "ipp" && name != "ibp3" && name != "hmocc" && name != "ltr4") continue;
-        CAPTURE(name);
-        std::vector<uint8_t> stream = small_stream(options_for(c, 0.01, HDMC_MODE_BEST));
-        std::string path = std::string(HDMC_SOURCE_DIR) + "/tests/golden/v2-best-" + name + ".hdmc";
-        if (std::getenv("HDMC_UPDATE_GOLDEN")) {
-            std::ofstream(path, std::ios::binary)
-                .write(reinterpret_cast<const char*>(stream.data()),
-                       std::streamsize(stream.size()));
+TEST_CASE("best mode: encoder reproduces the version-2 and version-3 golden streams") {
+    for (uint32_t version : {2u, 3u})
+        for (const Config& c : all_configs()) {
+            std::string name = c.name;
+            if (name != "ipp" && name != "ibp3" && name != "hmocc" && name != "ltr4") continue;
+            CAPTURE(name);
+            CAPTURE(version);
+            hdmc_encode_options o = options_for(c, 0.01, HDMC_MODE_BEST);
+            // Version 2 is best mode without the tools version 3 added.
+            if (version == 2) o.best_tools = 0;
+            std::vector<uint8_t> stream = small_stream(o);
+            std::string path = std::string(HDMC_SOURCE_DIR) + "/tests/golden/v" +
+                               std::to_string(version) + "-best-" + name + ".hdmc";
+            if (std::getenv("HDMC_UPDATE_GOLDEN")) {
+                std::ofstream(path, std::ios::binary)
+                    .write(reinterpret_cast<const char*>(stream.data()),
+                           std::streamsize(stream.size()));
+            }
+            std::ifstream in(path, std::ios::binary);
+            REQUIRE_MESSAGE(in.good(), "missing golden stream " << path);
+            std::vector<uint8_t> golden((std::istreambuf_iterator<char>(in)),
+                                        std::istreambuf_iterator<char>());
+            CHECK(golden == stream);
+            hdmc_stream_info info;
+            REQUIRE(hdmc_read_info(&info, golden.data(), golden.size()) == HDMC_OK);
+            CHECK(info.version == version);
+            CHECK(info.mode == HDMC_MODE_BEST);
+            CHECK(info.best_tools == o.best_tools);
+            std::vector<float> out(size_t(info.vertex_count) * 3 * info.frame_count);
+            CHECK(hdmc_decode(out.data(), out.size(), golden.data(), golden.size()) == HDMC_OK);
         }
-        std::ifstream in(path, std::ios::binary);
-        REQUIRE_MESSAGE(in.good(), "missing golden stream " << path);
-        std::vector<uint8_t> golden((std::istreambuf_iterator<char>(in)),
-                                    std::istreambuf_iterator<char>());
-        CHECK(golden == stream);
-        hdmc_stream_info info;
-        REQUIRE(hdmc_read_info(&info, golden.data(), golden.size()) == HDMC_OK);
-        CHECK(info.version == 2);
-        CHECK(info.mode == HDMC_MODE_BEST);
-        std::vector<float> out(size_t(info.vertex_count) * 3 * info.frame_count);
-        CHECK(hdmc_decode(out.data(), out.size(), golden.data(), golden.size()) == HDMC_OK);
-    }
 }

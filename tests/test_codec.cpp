@@ -201,15 +201,70 @@ TEST_CASE("connectivity round-trips") {
     std::vector<float> pos;
     std::vector<uint32_t> idx;
     make_sample(pos, idx, 12, 16, 1);
-    std::vector<uint8_t> out;
-    encode_connectivity(out, idx.data(), idx.size());
-    CHECK(out.size() < idx.size() * 4 / 2); // modelling pays on a real mesh
-    std::vector<uint32_t> back(idx.size());
     uint32_t v = uint32_t(pos.size() / 3);
-    REQUIRE(decode_connectivity(back.data(), back.size(), v, out.data(), out.size()) == HDMC_OK);
+    std::vector<uint8_t> delta, traversal;
+    encode_connectivity(delta, idx.data(), idx.size(), v, false);
+    encode_connectivity(traversal, idx.data(), idx.size(), v, true);
+    CHECK(delta[0] == hdmc::format::kConnectivityDelta);
+    CHECK(traversal[0] == hdmc::format::kConnectivityTraversal);
+    CHECK(delta.size() < idx.size() * 4 / 2); // modelling pays on a real mesh
+    CHECK(traversal.size() * 3 < delta.size());
+    std::vector<uint32_t> back(idx.size());
+    REQUIRE(decode_connectivity(back.data(), back.size(), v, delta.data(), delta.size(), false) ==
+            HDMC_OK);
     CHECK(back == idx);
-    CHECK(decode_connectivity(back.data(), back.size(), v - 1, out.data(), out.size()) ==
+    CHECK(decode_connectivity(back.data(), back.size(), v - 1, delta.data(), delta.size(), false) ==
           HDMC_ERROR_CORRUPT);
+    REQUIRE(decode_connectivity(back.data(), back.size(), v, traversal.data(), traversal.size(),
+                                true) == HDMC_OK);
+    CHECK(same_triangles(back, idx));
+    CHECK(back != idx); // the traversal does reorder, which is why same_triangles exists
+    // Versions before 3 do not know the method.
+    CHECK(decode_connectivity(back.data(), back.size(), v, traversal.data(), traversal.size(),
+                              false) == HDMC_ERROR_CORRUPT);
+}
+
+TEST_CASE("traversal connectivity keeps awkward meshes") {
+    // Two components, a degenerate and a repeated triangle, a non-manifold edge shared by three
+    // triangles, a flipped neighbour, an isolated vertex (9) and a boundary everywhere.
+    const std::vector<uint32_t> idx = {0, 1, 2, 2, 1, 3, 1, 0, 4,  5, 6, 7,  7, 6, 8,  6, 5, 8,
+                                       2, 2, 3, 0, 1, 2, 1, 2, 10, 1, 3, 11, 2, 1, 12, 3, 4, 0};
+    const uint32_t v = 13;
+    std::vector<uint8_t> out;
+    encode_connectivity(out, idx.data(), idx.size(), v, true);
+    REQUIRE(out[0] == hdmc::format::kConnectivityTraversal);
+    std::vector<uint32_t> back(idx.size());
+    REQUIRE(decode_connectivity(back.data(), back.size(), v, out.data(), out.size(), true) ==
+            HDMC_OK);
+    CHECK(same_triangles(back, idx));
+    CHECK(!same_triangles(back, {0, 2, 1, 2, 1, 3, 1, 0, 4,  5, 6, 7,  7, 6, 8,  6, 5, 8,
+                                 2, 2, 3, 0, 1, 2, 1, 2, 10, 1, 3, 11, 2, 1, 12, 3, 4, 0}));
+}
+
+TEST_CASE("traversal connectivity decoder survives hostile payloads") {
+    std::vector<float> pos;
+    std::vector<uint32_t> idx;
+    make_sample(pos, idx, 6, 8, 1);
+    uint32_t v = uint32_t(pos.size() / 3);
+    std::vector<uint8_t> good;
+    encode_connectivity(good, idx.data(), idx.size(), v, true);
+    std::vector<uint32_t> back(idx.size());
+    for (size_t n = 0; n < good.size(); ++n) // every truncation
+        decode_connectivity(back.data(), back.size(), v, good.data(), n, true);
+    std::mt19937 rng(7);
+    size_t rejected = 0;
+    for (int i = 0; i < 3000; ++i) {
+        std::vector<uint8_t> bad = good;
+        bad[1 + rng() % (bad.size() - 1)] ^= uint8_t(1 + rng() % 255);
+        hdmc_result r =
+            decode_connectivity(back.data(), back.size(), v, bad.data(), bad.size(), true);
+        REQUIRE((r == HDMC_OK || r == HDMC_ERROR_CORRUPT));
+        if (r == HDMC_OK)
+            for (uint32_t x : back)
+                REQUIRE(x < v);
+        rejected += r != HDMC_OK;
+    }
+    CHECK(rejected > 0);
 }
 
 TEST_CASE("encoder reconstruction equals decoder output for every structure") {

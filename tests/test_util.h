@@ -1,6 +1,8 @@
 // Helpers shared by the test files.
 #pragma once
 
+#include <algorithm>
+#include <array>
 #include <cstdint>
 #include <random>
 #include <vector>
@@ -58,6 +60,23 @@ inline hdmc_encode_options options_for(const Config& c, double step,
     o.bipred = c.bipred;
     o.separate_remainder_model = c.separate;
     return o;
+}
+
+// Whether two index lists hold the same triangles, as traversal-coded connectivity promises:
+// any order, each triangle possibly rotated but never mirrored.
+inline bool same_triangles(const std::vector<uint32_t>& a, const std::vector<uint32_t>& b) {
+    if (a.size() != b.size() || a.size() % 3) return false;
+    auto canonical = [](const std::vector<uint32_t>& v) {
+        std::vector<std::array<uint32_t, 3>> t(v.size() / 3);
+        for (size_t i = 0; i < t.size(); ++i) {
+            const uint32_t* p = &v[i * 3];
+            int r = p[0] <= p[1] && p[0] <= p[2] ? 0 : (p[1] <= p[2] ? 1 : 2);
+            t[i] = {p[r], p[(r + 1) % 3], p[(r + 2) % 3]};
+        }
+        std::sort(t.begin(), t.end());
+        return t;
+    };
+    return canonical(a) == canonical(b);
 }
 
 inline void make_sample(std::vector<float>& pos, std::vector<uint32_t>& idx, uint32_t rings,

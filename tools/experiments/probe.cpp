@@ -321,7 +321,7 @@ int main(int argc, char** argv) {
         for (uint32_t w : adj[v]) if (rank[w] < rank[v]) before[v].push_back(w);
 
     std::vector<uint8_t> conn;
-    encode_connectivity(conn, s.faces.data(), s.faces.size());
+    encode_connectivity(conn, s.faces.data(), s.faces.size(), uint32_t(s.V), false);
     const size_t fixed = 40 + varint_len(conn.size()) + conn.size() + 4;
 
     printf("variant,step,bytes,rms,est_a,est_b,est_band,est_ref,est_prev,est_refprev,first_frames\n");
