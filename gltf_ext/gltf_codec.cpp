@@ -1012,8 +1012,11 @@ int progress_relay(void* user, size_t done, size_t) {
 }
 
 // Encodes frames with the requested structure, or the smallest of all structures.
+// Best mode predicts along the primitive's triangles, so its streams carry them (traversal
+// coded, a few bits per triangle); paper-mode streams carry none.
 std::vector<uint8_t> encode_frames(const std::vector<float>& frames, size_t V, size_t F,
-                                   double step, const EncodeOptions& o, Progress& progress,
+                                   const std::vector<uint32_t>& indices, double step,
+                                   const EncodeOptions& o, Progress& progress,
                                    std::vector<float>& recon, hdmc_structure& chosen,
                                    const std::string& where, const std::string& file) {
     std::vector<hdmc_structure> candidates;
@@ -1022,7 +1025,8 @@ std::vector<uint8_t> encode_frames(const std::vector<float>& frames, size_t V, s
                       HDMC_STRUCTURE_HMOCC, HDMC_STRUCTURE_BASE};
     else
         candidates = {o.codec.structure};
-    std::vector<uint8_t> best, stream(hdmc_encode_bound(V, F, 0));
+    const size_t T = o.codec.mode == HDMC_MODE_BEST ? indices.size() / 3 : 0;
+    std::vector<uint8_t> best, stream(hdmc_encode_bound(V, F, T));
     std::vector<float> r(frames.size());
     for (hdmc_structure s : candidates) {
         hdmc_encode_options c = o.codec;
@@ -1032,7 +1036,7 @@ std::vector<uint8_t> encode_frames(const std::vector<float>& frames, size_t V, s
         c.progress_user = &progress;
         size_t written = 0;
         hdmc_result res = hdmc_encode(stream.data(), stream.size(), &written, frames.data(), V, F,
-                                      nullptr, 0, &c, r.data(), nullptr);
+                                      T ? indices.data() : nullptr, T, &c, r.data(), nullptr);
         progress.done += F;
         if (res != HDMC_OK) throw Error(file + ": " + where + ": " + hdmc_result_message(res));
         if (best.empty() || written < best.size()) {
@@ -1211,8 +1215,8 @@ FileReport compress_doc(Doc& d, const EncodeOptions& o) {
         double step = mesh_step[r.mesh];
         std::vector<float> recon;
         hdmc_structure chosen = HDMC_STRUCTURE_IPP;
-        std::vector<uint8_t> stream = encode_frames(frames[i], r.V, r.T + 1, step, o, progress,
-                                                    recon, chosen, r.where, d.file);
+        std::vector<uint8_t> stream = encode_frames(frames[i], r.V, r.T + 1, r.indices, step, o,
+                                                    progress, recon, chosen, r.where, d.file);
         // Targets: decoded frame minus the base the file carries.
         std::vector<float> deltas(r.V * 3);
         PrimitiveReport pr;

@@ -48,6 +48,11 @@ constexpr uint32_t kContextSpatialClasses = 7, kContextAxisClasses = 4;
 constexpr uint8_t kPayloadNonzero = 1u << 0; // the paper's first bit: some index is non-zero
 constexpr uint8_t kPayloadRaw = 1u << 1;     // indices stored as zigzag varints (see FORMAT.md)
 constexpr unsigned kPayloadKShift = 2;       // I frames: Golomb-Rice k in bits 2..7
+// Context coding (version 3) has no k: bits 2..7 hold the frame's step code c instead, the
+// frame quantizing with step * 2^(c/4) (exactly: step * kStepScale[c % 4] * 2^(c / 4)).
+constexpr unsigned kPayloadStepShift = 2;
+constexpr uint32_t kMaxStepCode = 63;
+constexpr double kStepScale[4] = {1.0, 1.189207115002721, 1.4142135623730951, 1.681792830507429};
 
 // Golomb-Rice binarisation.
 constexpr uint32_t kMaxGolombK = 62;

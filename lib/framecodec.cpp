@@ -1,6 +1,7 @@
 #include "framecodec.h"
 
 #include <algorithm>
+#include <cassert>
 #include <cstring>
 
 #include "bitstream.h"
@@ -133,8 +134,10 @@ FrameCounts encode_frame_payload(std::vector<uint8_t>& out, const int64_t* q, si
     size_t last = count; // one past the last non-zero index
     while (last > 0 && q[last - 1] == 0)
         --last;
-    uint8_t kbits =
-        coding.write_k && !coding.contexts ? uint8_t(coding.k << format::kPayloadKShift) : 0;
+    assert(coding.step_code <= format::kMaxStepCode && (coding.contexts || !coding.step_code));
+    uint8_t kbits = coding.contexts  ? uint8_t(coding.step_code << format::kPayloadStepShift)
+                    : coding.write_k ? uint8_t(coding.k << format::kPayloadKShift)
+                                     : 0;
     if (last == 0) {
         out.push_back(kbits); // the one-bit all-zero frame, padded to a byte
         return counts;
@@ -195,14 +198,16 @@ hdmc_result decode_frame_payload(int64_t* q, size_t count, const uint8_t* payloa
     if (size < 1) return HDMC_ERROR_CORRUPT;
     uint8_t flags = payload[0];
     uint32_t k = coding.k;
-    if (coding.write_k && !coding.contexts) {
+    *counts = FrameCounts();
+    if (coding.contexts) {
+        counts->step_code = flags >> format::kPayloadStepShift; // every 6-bit value is valid
+    } else if (coding.write_k) {
         k = flags >> format::kPayloadKShift;
         if (k > format::kMaxGolombK) return HDMC_ERROR_CORRUPT;
     } else if (flags >> format::kPayloadKShift) {
         return HDMC_ERROR_CORRUPT;
     }
     if (k_out) *k_out = k;
-    *counts = FrameCounts();
 
     if (!(flags & format::kPayloadNonzero)) {
         if ((flags & format::kPayloadRaw) || size != 1) return HDMC_ERROR_CORRUPT;

@@ -36,10 +36,12 @@ struct FrameCoding {
     // Context coding (lib/contexts.h) along this mesh instead of Golomb-Rice with EOF: k,
     // write_k, separate_remainder and models are then unused.
     const MeshPredictor* contexts = nullptr;
+    uint32_t step_code = 0; // context coding: written in the flags byte (format::kStepScale)
 };
 
 struct FrameCounts {
-    uint32_t nonzero = 0; // non-zero indices
+    uint32_t step_code = 0; // decoded: the frame's step code (context coding)
+    uint32_t nonzero = 0;   // non-zero indices
     uint64_t symbols = 0; // binary symbols through the range coder, EOF included
 };
 

@@ -90,7 +90,10 @@ typedef enum hdmc_best_tool {
                                                    decoder may return them reordered and rotated
                                                    (orientation kept) */
     HDMC_TOOL_CONTEXTS = 1u << 1,               /* context-adaptive coding of the residual */
-    HDMC_BEST_TOOLS_ALL = 0x3
+    HDMC_TOOL_ADAPTIVE_PREDICTOR = 1u << 2,     /* IPP/IBP with the zero-order predictor: each P
+                                                   frame takes the smaller of zero- and first-order
+                                                   prediction (an encoder choice, no header bit) */
+    HDMC_BEST_TOOLS_ALL = 0x7
 } hdmc_best_tool;
 
 /* Temporal predictor of P/STR frames. */
@@ -125,6 +128,8 @@ typedef struct hdmc_encode_options {
     hdmc_bipred bipred;           /* B-frame combination */
     int separate_remainder_model; /* non-zero: Golomb remainder bits get their own 0/1 model */
     uint32_t best_tools;          /* best mode: hdmc_best_tool bits (default HDMC_BEST_TOOLS_ALL) */
+    uint32_t b_step_code;         /* best mode with HDMC_TOOL_CONTEXTS: B frames quantize with
+                                     step * 2^(b_step_code / 4), <= 63; ignored otherwise */
     hdmc_progress_fn progress;    /* optional, may be NULL */
     void* progress_user;          /* passed to progress */
 } hdmc_encode_options;
@@ -132,8 +137,9 @@ typedef struct hdmc_encode_options {
 /* Returns the lower-case name of a structure ("ipp", "ibp", "ltr", "hmocc", "base"), or "?". */
 const char* hdmc_structure_name(hdmc_structure structure);
 
-/* Fills options with the defaults: step 0.001, IPP, paper mode, b_frames 1, ltr_period 8,
- * zero-order predictor, k from values (eq. 2 literally), average bi-prediction, shared model. */
+/* Fills options with the defaults: step 0.001, IBP, best mode with every tool and b_step_code 2,
+ * b_frames 1, ltr_period 8, zero-order predictor, k from values (eq. 2 literally), average
+ * bi-prediction, shared model. */
 void hdmc_encode_options_default(hdmc_encode_options* options);
 
 /* ------------------------------------------------------------------------------------------ */

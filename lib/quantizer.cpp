@@ -1,6 +1,9 @@
 #include "quantizer.h"
 
+#include <cassert>
 #include <cmath>
+
+#include "format.h"
 
 namespace hdmc {
 
@@ -18,6 +21,11 @@ bool quantize(int64_t* q, const double* x, size_t count, double step) {
 void dequantize(double* x, const int64_t* q, size_t count, double step) {
     for (size_t i = 0; i < count; ++i)
         x[i] = double(q[i]) * step;
+}
+
+double frame_step(double step, uint32_t code) {
+    assert(code <= format::kMaxStepCode);
+    return std::ldexp(step * format::kStepScale[code % 4], int(code / 4));
 }
 
 } // namespace hdmc

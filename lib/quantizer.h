@@ -17,4 +17,8 @@ bool quantize(int64_t* q, const double* x, size_t count, double step);
 // x^ = q * step.
 void dequantize(double* x, const int64_t* q, size_t count, double step);
 
+// The step of a frame with step code c (format::kPayloadStepShift): step * 2^(c/4), from a table
+// and an exact power of two so that every platform computes the same value.
+double frame_step(double step, uint32_t code);
+
 } // namespace hdmc

@@ -403,14 +403,15 @@ extern "C" void hdmc_encode_options_default(hdmc_encode_options* o) {
     assert(o);
     std::memset(o, 0, sizeof(*o));
     o->step = 0.001;
-    o->structure = HDMC_STRUCTURE_IPP;
-    o->mode = HDMC_MODE_PAPER;
+    o->structure = HDMC_STRUCTURE_IBP;
+    o->mode = HDMC_MODE_BEST;
     o->b_frames = 1;
     o->ltr_period = 8;
     o->predictor = HDMC_PREDICTOR_ZERO_ORDER;
     o->k_source = HDMC_K_FROM_VALUES;
     o->bipred = HDMC_BIPRED_AVERAGE;
     o->best_tools = HDMC_BEST_TOOLS_ALL;
+    o->b_step_code = 2; // B frames at step * sqrt(2): docs/RESULTS.md, "best mode v3"
 }
 
 // -------------------------------------------------------------------------------------------------
@@ -443,7 +444,7 @@ extern "C" hdmc_result hdmc_encode(unsigned char* destination, size_t destinatio
         (o.predictor != HDMC_PREDICTOR_ZERO_ORDER && o.predictor != HDMC_PREDICTOR_FIRST_ORDER) ||
         (o.k_source != HDMC_K_FROM_INDICES && o.k_source != HDMC_K_FROM_VALUES) ||
         (o.bipred != HDMC_BIPRED_AVERAGE && o.bipred != HDMC_BIPRED_DISTANCE) ||
-        (o.best_tools & ~uint32_t(HDMC_BEST_TOOLS_ALL)))
+        (o.best_tools & ~uint32_t(HDMC_BEST_TOOLS_ALL)) || o.b_step_code > format::kMaxStepCode)
         return HDMC_ERROR_INVALID_ARGUMENT;
     // Best mode predicts along the connectivity: a stream without triangles cannot use it.
     if (o.mode == HDMC_MODE_BEST && triangle_count == 0) return HDMC_ERROR_INVALID_ARGUMENT;
@@ -495,8 +496,19 @@ extern "C" hdmc_result hdmc_encode(unsigned char* destination, size_t destinatio
         EntropyModels models(!carries_models(o.structure));
         std::vector<uint8_t> payload;
 
-        for (size_t p = 0; p < plan.size(); ++p) {
-            const FramePlan& f = plan[p];
+        // One frame through the closed loop: payload, coding facts, reconstruction into r.
+        // False when an index would overflow.
+        auto code_frame = [&](const FramePlan& f, std::vector<uint8_t>& payload,
+                              FrameCoding& coding, FrameCounts& counts, uint64_t& own_sum,
+                              double* r) {
+            coding = FrameCoding{};
+            coding.write_k = f.type == HDMC_FRAME_I;
+            coding.separate_remainder = o.separate_remainder_model != 0;
+            if (tools & HDMC_TOOL_CONTEXTS) {
+                coding.contexts = &work.mesh;
+                if (f.type == HDMC_FRAME_B) coding.step_code = o.b_step_code;
+            }
+            const double step = frame_step(o.step, coding.step_code);
             reorder_axes(input.data(), positions + size_t(f.index) * n, vertex_count);
             const double* refs[2] = {nullptr, nullptr};
             for (uint32_t i = 0; i < f.reference_count; ++i)
@@ -506,26 +518,55 @@ extern "C" hdmc_result hdmc_encode(unsigned char* destination, size_t destinatio
             for (size_t i = 0; i < n; ++i)
                 work.a[i] = input[i] - prediction[i];
             if (work.mesh.active()) {
-                if (!mesh_forward(work.mesh, work.q.data(), work.a.data(), o.step, work.b.data()))
-                    return HDMC_ERROR_LIMIT;
+                if (!mesh_forward(work.mesh, work.q.data(), work.a.data(), step, work.b.data()))
+                    return false;
             } else {
                 work.dct->forward(work.b.data(), work.a.data());
-                if (!quantize(work.q.data(), work.b.data(), n, o.step)) return HDMC_ERROR_LIMIT;
+                if (!quantize(work.q.data(), work.b.data(), n, step)) return false;
             }
-
-            FrameCoding coding{};
-            coding.write_k = f.type == HDMC_FRAME_I;
-            coding.separate_remainder = o.separate_remainder_model != 0;
-            if (tools & HDMC_TOOL_CONTEXTS) coding.contexts = &work.mesh;
-            uint64_t own_sum = sum_abs(work.q.data(), n);
+            own_sum = sum_abs(work.q.data(), n);
             coding.k = golomb_k(coding.write_k ? own_sum : frame_sum[f.references[0]], n, o.step,
                                 o.k_source);
             if (!carries_models(o.structure)) models.reset();
             payload.clear();
-            FrameCounts counts = encode_frame_payload(payload, work.q.data(), n, coding, models);
+            counts = encode_frame_payload(payload, work.q.data(), n, coding, models);
+            reconstruct_frame(work, prediction.data(), step, r);
+            return true;
+        };
+        // Adaptive predictor: a P frame whose reference has its own reference may also be
+        // coded first-order (two references); the smaller payload is kept. The decoder needs
+        // nothing new: a P packet's reference count says which predictor it used.
+        std::vector<FramePlan> first_order;
+        if ((tools & HDMC_TOOL_ADAPTIVE_PREDICTOR) && o.predictor == HDMC_PREDICTOR_ZERO_ORDER &&
+            (o.structure == HDMC_STRUCTURE_IPP || o.structure == HDMC_STRUCTURE_IBP))
+            first_order = plan_frames(o.structure, uint32_t(frame_count), o.b_frames,
+                                      o.ltr_period, HDMC_PREDICTOR_FIRST_ORDER);
+        std::vector<uint8_t> alt_payload;
+        std::vector<double> alt_recon(first_order.empty() ? 0 : n);
 
+        for (size_t p = 0; p < plan.size(); ++p) {
+            FramePlan f = plan[p];
+            FrameCoding coding;
+            FrameCounts counts;
+            uint64_t own_sum;
             double* r = recon.data() + size_t(f.index) * n;
-            reconstruct_frame(work, prediction.data(), o.step, r);
+            if (!code_frame(f, payload, coding, counts, own_sum, r)) return HDMC_ERROR_LIMIT;
+            if (!first_order.empty() && first_order[p].reference_count > f.reference_count) {
+                FrameCoding alt_coding;
+                FrameCounts alt_counts;
+                uint64_t alt_sum;
+                if (!code_frame(first_order[p], alt_payload, alt_coding, alt_counts, alt_sum,
+                                alt_recon.data()))
+                    return HDMC_ERROR_LIMIT;
+                if (alt_payload.size() < payload.size()) {
+                    f = first_order[p];
+                    payload.swap(alt_payload);
+                    coding = alt_coding;
+                    counts = alt_counts;
+                    own_sum = alt_sum;
+                    std::memcpy(r, alt_recon.data(), n * sizeof(double));
+                }
+            }
             frame_sum[f.index] = own_sum;
 
             size_t start = out.size();
@@ -767,7 +808,8 @@ hdmc_result decode_step(hdmc_decoder& d, uint32_t s, std::vector<double>& recon)
     d.models_next = s + 1;
     predict_frame(d.prediction.data(), n, e.index, e.type, e.reference_count, e.references, refs,
                   info.bipred);
-    reconstruct_frame(*d.work, d.prediction.data(), info.step, recon.data());
+    reconstruct_frame(*d.work, d.prediction.data(),
+                      frame_step(info.step, d.frame_counts[e.index].step_code), recon.data());
     d.status[e.index] = exact ? HDMC_FRAME_EXACT : HDMC_FRAME_DRIFTED;
     return HDMC_OK;
 }

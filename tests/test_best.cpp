@@ -104,13 +104,18 @@ TEST_CASE("best mode: encoder reconstruction equals decoder output for every str
                 HDMC_OK);
         CHECK(std::memcmp(decoded.data(), recon.data(), recon.size() * sizeof(float)) == 0);
 
-        // No transform: every coordinate's error is one quantization error, at most step/2
-        // (plus the final rounding to float).
+        // No transform: every coordinate's error is one quantization error, at most half the
+        // frame's step (B frames: step * 2^(b_step_code / 4)), plus the final rounding to float.
         double worst = 0;
-        for (size_t i = 0; i < pos.size(); ++i)
-            worst = std::max(worst, std::fabs(double(decoded[i]) - double(pos[i])) -
-                                        std::ldexp(std::fabs(double(decoded[i])), -24));
-        CHECK(worst <= step / 2 * (1 + 1e-9));
+        for (size_t i = 0; i < pos.size(); ++i) {
+            double frame_step = info[i / (v * 3)].type == HDMC_FRAME_B
+                                    ? step * hdmc::format::kStepScale[o.b_step_code]
+                                    : step;
+            worst = std::max(worst, (std::fabs(double(decoded[i]) - double(pos[i])) -
+                                     std::ldexp(std::fabs(double(decoded[i])), -24)) /
+                                        frame_step);
+        }
+        CHECK(worst <= 0.5 * (1 + 1e-9));
 
         hdmc_stream_info si;
         REQUIRE(hdmc_read_info(&si, stream.data(), stream.size()) == HDMC_OK);
@@ -221,12 +226,19 @@ TEST_CASE("best mode: header checks of version and mode") {
     refresh_checksums(s);
     CHECK(hdmc_read_info(&info, s.data(), s.size()) == HDMC_ERROR_CORRUPT);
     s = stream;
+    REQUIRE(s[4] == 3);
+    REQUIRE((s[7] & format::kFlagContextCoding) != 0);
+    s[4] = 2; // the context-coding flag is not a version-2 flag
+    refresh_checksums(s);
+    CHECK(hdmc_read_info(&info, s.data(), s.size()) == HDMC_ERROR_CORRUPT);
+    s = stream;
     s[4] = HDMC_FORMAT_VERSION + 1;
     CHECK(hdmc_read_info(&info, s.data(), s.size()) == HDMC_ERROR_UNSUPPORTED_VERSION);
     // A paper-mode stream relabelled version 2 is still a valid stream.
     hdmc_encode_options po;
     hdmc_encode_options_default(&po);
     po.step = 0.01;
+    po.mode = HDMC_MODE_PAPER;
     std::vector<uint8_t> paper = small_stream(po);
     paper[4] = 2;
     refresh_checksums(paper);
@@ -354,8 +366,52 @@ TEST_CASE("best mode: encoder reproduces the version-2 and version-3 golden stre
             REQUIRE(hdmc_read_info(&info, golden.data(), golden.size()) == HDMC_OK);
             CHECK(info.version == version);
             CHECK(info.mode == HDMC_MODE_BEST);
-            CHECK(info.best_tools == o.best_tools);
+            // The adaptive predictor is an encoder choice the header does not record.
+        CHECK(info.best_tools == (o.best_tools & ~uint32_t(HDMC_TOOL_ADAPTIVE_PREDICTOR)));
             std::vector<float> out(size_t(info.vertex_count) * 3 * info.frame_count);
             CHECK(hdmc_decode(out.data(), out.size(), golden.data(), golden.size()) == HDMC_OK);
+        }
+}
+
+TEST_CASE("best mode: every subset of the best-mode tools round-trips bit-exactly") {
+    std::vector<float> pos;
+    std::vector<uint32_t> idx;
+    const uint32_t frames = 17;
+    make_sample(pos, idx, 8, 10, frames);
+    size_t v = pos.size() / 3 / frames;
+    size_t previous_size = 0;
+    for (uint32_t tools = 0; tools <= HDMC_BEST_TOOLS_ALL; ++tools)
+        for (hdmc_structure s : {HDMC_STRUCTURE_IPP, HDMC_STRUCTURE_IBP, HDMC_STRUCTURE_LTR}) {
+            CAPTURE(tools);
+            CAPTURE(int(s));
+            hdmc_encode_options o;
+            hdmc_encode_options_default(&o);
+            o.mode = HDMC_MODE_BEST;
+            o.structure = s;
+            o.best_tools = tools;
+            o.step = 0.0005;
+            std::vector<uint8_t> stream;
+            std::vector<float> recon(pos.size());
+            std::vector<hdmc_frame_info> info(frames);
+            REQUIRE(encode(stream, pos, idx, v, frames, o, recon.data(), info.data()) == HDMC_OK);
+            std::vector<float> decoded(pos.size(), -1.0f);
+            REQUIRE(hdmc_decode(decoded.data(), decoded.size(), stream.data(), stream.size()) ==
+                    HDMC_OK);
+            CHECK(std::memcmp(decoded.data(), recon.data(), recon.size() * sizeof(float)) == 0);
+            hdmc_stream_info si;
+            REQUIRE(hdmc_read_info(&si, stream.data(), stream.size()) == HDMC_OK);
+            CHECK(si.version == (tools ? 3u : 2u));
+            // The adaptive predictor shows as P frames with two references, and only with it.
+            uint32_t two_ref_p = 0;
+            for (const hdmc_frame_info& f : info)
+                two_ref_p += f.type == HDMC_FRAME_P && f.reference_count == 2;
+            if (!(tools & HDMC_TOOL_ADAPTIVE_PREDICTOR)) CHECK(two_ref_p == 0);
+            if (s == HDMC_STRUCTURE_IPP && tools == HDMC_BEST_TOOLS_ALL) {
+                // The sample's smooth motion is where first-order prediction wins.
+                CHECK(two_ref_p > 0);
+                CHECK(stream.size() < previous_size);
+            }
+            if (s == HDMC_STRUCTURE_IPP && tools == HDMC_BEST_TOOLS_ALL - HDMC_TOOL_ADAPTIVE_PREDICTOR)
+                previous_size = stream.size();
         }
 }

@@ -23,7 +23,7 @@ run() { # sequence structure
     ltr*) opts="--structure ltr --ltr-period ${v#ltr}" ;;
   esac
   # shellcheck disable=SC2086
-  "$hdmc" encode "$work/$s" "$work/$s-$v.hdmc" --step $step $opts --json >"$work/$s-$v-encode.json"
+  "$hdmc" encode "$work/$s" "$work/$s-$v.hdmc" --mode paper --step $step $opts --json >"$work/$s-$v-encode.json"
   "$hdmc" info "$work/$s-$v.hdmc" --json >"$work/$s-$v-info.json"
   "$hdmc" simulate-loss "$work/$s-$v.hdmc" --loss-rate $rates --trials $trials --seed 1 \
     --original "$work/$s" --json >"$work/$s-$v-loss.json"

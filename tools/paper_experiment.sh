@@ -12,13 +12,13 @@ mkdir -p "$work" docs/results
 for s in chickenCrossing pcow horse-gallop; do
   [ -d "$work/$s" ] || tar xJf "$shared/data/sequences/$s.tar.xz" -C "$work"
   echo "== $s" >&2
-  "$hdmc" rd "$work/$s" --steps "$steps" --structures ipp,ibp,hmocc --json \
+  "$hdmc" rd "$work/$s" --mode paper --steps "$steps" --structures ipp,ibp,hmocc --json \
     --out "docs/results/$s" >"$work/$s-paper.json"
-  "$hdmc" rd "$work/$s" --steps "$steps" --anchor ipp --json \
+  "$hdmc" rd "$work/$s" --mode paper --steps "$steps" --anchor ipp --json \
     --structures ipp,ipp+indices,ipp+separate,ipp+first,ltr+ltr8,ltr+ltr32 >"$work/$s-ipp.json"
-  "$hdmc" rd "$work/$s" --steps "$steps" --anchor ipp+indices --json \
+  "$hdmc" rd "$work/$s" --mode paper --steps "$steps" --anchor ipp+indices --json \
     --structures ipp+indices,ipp+indices+separate >"$work/$s-indices.json"
-  "$hdmc" rd "$work/$s" --steps "$steps" --anchor ibp --json \
+  "$hdmc" rd "$work/$s" --mode paper --steps "$steps" --anchor ibp --json \
     --structures ibp,ibp+distance,ibp+b2,ibp+b3,ibp+b3+distance >"$work/$s-ibp.json"
 done
 python3 tools/results_md.py "$work" docs/RESULTS.md

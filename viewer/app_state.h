@@ -126,8 +126,8 @@ struct AppState {
 
     // Encoding parameters; the UI sets encode_requested when one changes.
     double step = 0.001;
-    hdmc_structure structure = HDMC_STRUCTURE_IPP;
-    hdmc_mode mode = HDMC_MODE_PAPER;
+    hdmc_structure structure = HDMC_STRUCTURE_IBP;
+    hdmc_mode mode = HDMC_MODE_BEST;
     int b_frames = 1;
     int ltr_period = 8;
     bool encode_requested = false;

@@ -40,8 +40,8 @@ const char* kUsage =
     "options:\n"
     "  --sample              open the built-in sample (a twisting, waving tube)\n"
     "  --step S              quantizer step (default: bounding-box diagonal / 1000)\n"
-    "  --structure NAME      ipp (default), ibp, ltr, hmocc, base\n"
-    "  --mode NAME           paper (default) or best\n"
+    "  --structure NAME      ibp (default), ipp, ltr, hmocc, base\n"
+    "  --mode NAME           best (default) or paper\n"
     "  --frame N             frame to show first (0-based)\n"
     "  --heatmap             per-vertex error heat map\n"
     "  --heat-scale E        error shown as the hottest colour (default: the stream's max)\n"
@@ -61,8 +61,8 @@ struct Options {
     int frame = 0;
     double step = 0;
     bool step_given = false;
-    hdmc_structure structure = HDMC_STRUCTURE_IPP;
-    hdmc_mode mode = HDMC_MODE_PAPER;
+    hdmc_structure structure = HDMC_STRUCTURE_IBP;
+    hdmc_mode mode = HDMC_MODE_BEST;
     bool heatmap = false, wireframe = false, no_ui = false, bench = false;
     float heat_scale = 0; // 0: fit to the stream
     std::vector<uint32_t> drop_frames;

@@ -191,7 +191,8 @@ void Progress::update(size_t done) {
     double t = now_seconds();
     if (done < total_ && t - last_ < 0.1) return;
     last_ = t;
-    std::fprintf(stderr, "\r%s %zu/%zu", label_, done, total_);
+    // Erase to the end of the line: the text can shrink when set_total lowers the total.
+    std::fprintf(stderr, "\r%s %zu/%zu\033[K", label_, done, total_);
     std::fflush(stderr);
 }
 
@@ -361,6 +362,13 @@ double bounding_box_diagonal(const Sequence& s) {
     return std::sqrt(d);
 }
 
+double max_abs_coordinate(const std::vector<float>& positions) {
+    double m = 0;
+    for (float v : positions)
+        m = std::max(m, std::fabs(double(v)));
+    return m;
+}
+
 size_t raw_bytes(const Sequence& s) {
     return s.positions.size() * 4 + s.indices.size() * 4;
 }
@@ -370,16 +378,20 @@ size_t raw_bytes(const Sequence& s) {
 
 const std::vector<OptionSpec> kEncodeOptions = {
     {"step", "S", "quantizer step size (default: bounding-box diagonal / 1000)"},
-    {"structure", "NAME", "prediction structure: ipp (default), ibp, ltr, hmocc, base"},
+    {"structure", "NAME", "prediction structure: ibp (default), ipp (zero delay), ltr, hmocc, base"},
     {"b", "N", "ibp: consecutive B frames (default 1)"},
     {"ltr-period", "N", "ltr: distance between LTR frames (default 8)"},
     {"mode", "NAME",
-     "coding mode: paper (default, the paper's DCT) or best (neighbour prediction along the "
-     "mesh; needs triangles)"},
+     "coding mode: best (default: neighbour prediction along the mesh, needs triangles) or "
+     "paper (exactly the paper's tools, 1D DCT)"},
     {"predictor", "NAME", "P/STR predictor: zero (default, the paper's) or first"},
     {"k-source", "NAME", "eq. (2) average over: values (default, literal) or indices"},
     {"bipred", "NAME", "B-frame prediction: average (default) or distance"},
     {"separate-remainder", nullptr, "code Golomb remainder bits with their own 0/1 model"},
+    {"b-step-code", "C", "best mode: B frames quantize with step * 2^(C/4) (default 2, 0..63)"},
+    {"no-traversal", nullptr, "best mode: code triangles as index deltas (for ablation)"},
+    {"no-contexts", nullptr, "best mode: paper entropy coding of the residual (for ablation)"},
+    {"no-adaptive-predictor", nullptr, "best mode: zero-order prediction only (for ablation)"},
 };
 
 hdmc_structure parse_structure(const std::string& name) {
@@ -396,10 +408,10 @@ hdmc_encode_options encode_options_from(const Args& args, double default_step) {
     hdmc_encode_options_default(&o);
     o.step = args.number("step", default_step);
     if (!(o.step > 0)) throw Error("--step must be > 0", 2);
-    o.structure = parse_structure(args.get("structure", "ipp"));
+    o.structure = parse_structure(args.get("structure", hdmc_structure_name(o.structure)));
     o.b_frames = args.count("b", 1, 1, 0xffff);
     o.ltr_period = args.count("ltr-period", 8, 1, 0xffff);
-    std::string mode = args.get("mode", "paper");
+    std::string mode = args.get("mode", "best");
     if (mode == "paper")
         o.mode = HDMC_MODE_PAPER;
     else if (mode == "best")
@@ -428,6 +440,11 @@ hdmc_encode_options encode_options_from(const Args& args, double default_step) {
     else
         throw Error("unknown bipred '" + bp + "' (average, distance)", 2);
     o.separate_remainder_model = args.flags.count("separate-remainder") ? 1 : 0;
+    o.b_step_code = args.count("b-step-code", o.b_step_code, 0, 63);
+    if (args.flags.count("no-traversal")) o.best_tools &= ~uint32_t(HDMC_TOOL_TRAVERSAL_CONNECTIVITY);
+    if (args.flags.count("no-contexts")) o.best_tools &= ~uint32_t(HDMC_TOOL_CONTEXTS);
+    if (args.flags.count("no-adaptive-predictor"))
+        o.best_tools &= ~uint32_t(HDMC_TOOL_ADAPTIVE_PREDICTOR);
     return o;
 }
 
@@ -445,6 +462,165 @@ Sequence decode_stream(const std::vector<uint8_t>& stream) {
         r = hdmc_decode(s.positions.data(), s.positions.size(), stream.data(), stream.size());
     if (r != HDMC_OK) throw Error(hdmc_result_message(r));
     return s;
+}
+
+// ------------------------------------------------------------------------------------------------
+// Rate control
+
+const std::vector<OptionSpec> kRateOptions = {
+    {"rms", "R", "rate control: the largest step whose RMS error is <= R"},
+    {"bitrate", "B", "rate control: the smallest step whose stream is <= B bits/vertex/frame"},
+    {"size", "BYTES", "rate control: the smallest step whose stream is <= BYTES"},
+};
+
+const char* RateTarget::option() const {
+    switch (kind) {
+    case kRms:
+        return "rms";
+    case kBitrate:
+        return "bitrate";
+    case kSize:
+        return "size";
+    default:
+        return "";
+    }
+}
+
+RateTarget rate_target_from(const Args& args) {
+    RateTarget t;
+    const std::pair<const char*, RateTarget::Kind> kinds[] = {
+        {"rms", RateTarget::kRms}, {"bitrate", RateTarget::kBitrate}, {"size", RateTarget::kSize}};
+    for (const auto& k : kinds) {
+        if (!args.has(k.first)) continue;
+        if (t)
+            throw Error(std::string("--") + t.option() + " and --" + k.first +
+                            " are mutually exclusive",
+                        2);
+        t.kind = k.second;
+        t.value = args.number(k.first, 0);
+        if (!(t.value > 0)) throw Error(std::string("--") + k.first + " must be > 0", 2);
+    }
+    if (t && args.has("step"))
+        throw Error(std::string("--") + t.option() +
+                        " and --step are mutually exclusive (rate control chooses the step)",
+                    2);
+    return t;
+}
+
+namespace {
+
+bool meets(const RateTarget& t, const RateTrial& r) {
+    switch (t.kind) {
+    case RateTarget::kRms:
+        return r.rms <= t.value;
+    case RateTarget::kBitrate:
+        return r.bpvf <= t.value;
+    default:
+        return double(r.bytes) <= t.value;
+    }
+}
+
+} // namespace
+
+RateResult search_step(const RateSearch& s) {
+    // Factor 8 while bracketing: the whole range below is bracketed in at most 15 encodes, and
+    // bisecting a factor of 8 down to 0.5 % takes 9 more, the same as a factor of 4 would.
+    const double kFactor = 8, kTolerance = 1.005;
+    const size_t kMaxTrials = 30;
+    // Below 2^-26 of the largest coordinate the step is finer than float32 resolves there, so
+    // the error hardly falls any more; above 8 sqrt(3V) times it every quantization index is
+    // zero (an orthonormal transform of 3V residuals, each at most a few times the largest
+    // coordinate, stays below step / 2), so the stream is as small as it gets.
+    const double scale = s.max_abs > 0 ? s.max_abs : 1;
+    const double lo = std::ldexp(scale, -26);
+    const double hi = 8 * std::sqrt(3.0 * double(std::max<size_t>(s.vertex_count, 1))) * scale;
+    const bool rms = s.target.kind == RateTarget::kRms;
+    // The midtread quantizer's error is step^2 / 12 per coordinate, so RMS ~ step / 2.
+    double guess = rms ? 2 * s.target.value : s.default_step;
+    if (!(guess > 0)) guess = std::sqrt(lo * hi);
+    guess = std::min(std::max(guess, lo), hi);
+
+    RateResult r;
+    double t0 = now_seconds();
+    Progress progress("rate control", kMaxTrials, s.quiet);
+    double good = 0, bad = 0; // steps that meet / miss the target, closest to each other
+    RateTrial last_bad;
+    auto trial = [&](double step) {
+        RateTrial t = s.encode(step);
+        progress.update(++r.trials);
+        bool ok = meets(s.target, t);
+        if (ok) {
+            good = step;
+            r.chosen = t;
+            s.keep();
+        } else {
+            bad = step;
+            last_bad = t;
+        }
+        return ok;
+    };
+
+    // Bracket: walk from the guess toward the side not seen yet until the outcome flips. A step
+    // that meets an RMS target lies on the fine side; one that meets a size target, coarse.
+    bool coarser = trial(guess) == rms;
+    double step = guess;
+    while (!(good > 0 && bad > 0) && r.trials < kMaxTrials) {
+        double end = coarser ? hi : lo;
+        if (step == end) break;
+        step = coarser ? std::min(step * kFactor, hi) : std::max(step / kFactor, lo);
+        trial(step);
+    }
+    if (!(good > 0)) {
+        char buf[256];
+        if (rms)
+            std::snprintf(buf, sizeof buf,
+                          "--rms %g cannot be met: the finest step searched (%.6g) gives RMS %.6g",
+                          s.target.value, last_bad.step, last_bad.rms);
+        else if (s.target.kind == RateTarget::kBitrate)
+            std::snprintf(buf, sizeof buf,
+                          "--bitrate %g cannot be met: the smallest stream (step %.6g) takes "
+                          "%.6g bits per vertex per frame",
+                          s.target.value, last_bad.step, last_bad.bpvf);
+        else
+            std::snprintf(buf, sizeof buf,
+                          "--size %.0f cannot be met: the smallest output (step %.6g) is %zu bytes",
+                          s.target.value, last_bad.step, last_bad.bytes);
+        throw Error(buf);
+    }
+    // Bisection assumes RMS and size are monotone in the step. They are only nearly so: the
+    // chosen step meets the target and missed_step (0.5 % away) does not, but a coarser step
+    // (for --rms) or a finer one (for a size) elsewhere may meet it too.
+    while (bad > 0 && std::max(good, bad) / std::min(good, bad) > kTolerance &&
+           r.trials < kMaxTrials)
+        trial(std::sqrt(good * bad));
+    r.missed_step = bad;
+    r.seconds = now_seconds() - t0;
+    progress.set_total(r.trials);
+    progress.update(r.trials);
+    return r;
+}
+
+json rate_json(const RateTarget& target, const RateResult& r) {
+    return json{{"target", target.option()},
+                {"value", target.value},
+                {"step", r.chosen.step},
+                {"rms", r.chosen.rms},
+                {"bytes", r.chosen.bytes},
+                {"bpvf", r.chosen.bpvf},
+                {"trials", r.trials},
+                {"missed_step", r.missed_step > 0 ? json(r.missed_step) : json(nullptr)},
+                {"seconds", r.seconds}};
+}
+
+void print_rate_summary(const RateTarget& target, const RateResult& r) {
+    std::printf("rate control: --%s %g met at step %.6g (RMS %.6g, %zu bytes, %.3f bpvf); ",
+                target.option(), target.value, r.chosen.step, r.chosen.rms, r.chosen.bytes,
+                r.chosen.bpvf);
+    if (r.missed_step > 0)
+        std::printf("step %.6g misses it", r.missed_step);
+    else
+        std::printf("end of the step range searched");
+    std::printf("; %zu encodes in %.2f s\n", r.trials, r.seconds);
 }
 
 } // namespace hdmc::cli

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <stdexcept>
 #include <string>
@@ -66,6 +67,8 @@ class Progress {
     Progress(const char* label, size_t total, bool quiet = false);
     ~Progress();
     void update(size_t done);
+    // For work whose size is only known at its end (a search that stops when it converges).
+    void set_total(size_t total) { total_ = total; }
     void finish();
     static int callback(void* self, size_t done, size_t total); // for hdmc_progress_fn
 
@@ -98,6 +101,7 @@ std::string extension_lower(const std::string& path); // ".glb"
 
 // Quantities every command reports.
 double bounding_box_diagonal(const Sequence& s);
+double max_abs_coordinate(const std::vector<float>& positions);
 // Uncompressed size the ratio refers to: float32 positions of every frame + uint32 indices.
 size_t raw_bytes(const Sequence& s);
 
@@ -108,5 +112,51 @@ hdmc_structure parse_structure(const std::string& name);
 
 // Decodes a whole stream (throws Error with the library's message).
 Sequence decode_stream(const std::vector<uint8_t>& stream);
+
+// ------------------------------------------------------------------------------------------------
+// Rate control: --rms, --bitrate or --size chooses the quantizer step instead of --step.
+
+extern const std::vector<OptionSpec> kRateOptions;
+
+struct RateTarget {
+    enum Kind { kNone, kRms, kBitrate, kSize } kind = kNone;
+    double value = 0; // RMS in position units, bits per vertex per frame, or bytes
+    explicit operator bool() const { return kind != kNone; }
+    const char* option() const; // "rms", "bitrate", "size"
+};
+
+// Reads --rms / --bitrate / --size. Throws Error (exit code 2) when more than one of them is
+// given, when one comes with --step, or when the value is not > 0.
+RateTarget rate_target_from(const Args& args);
+
+// What one encode at `step` achieved.
+struct RateTrial {
+    double step = 0, rms = 0, bpvf = 0;
+    size_t bytes = 0;
+};
+
+struct RateSearch {
+    RateTarget target;
+    double default_step = 0;                 // the encoder's default (diagonal / 1000): first guess
+    double max_abs = 0;                      // largest |coordinate| of the input: bounds the search
+    size_t vertex_count = 0;                 // vertices of one frame (all primitives for glTF)
+    std::function<RateTrial(double)> encode; // one encode, quiet
+    std::function<void()> keep; // called right after the encode whose output is the new choice
+    bool quiet = false;
+};
+
+struct RateResult {
+    RateTrial chosen;
+    double missed_step = 0; // the step at the other end of the final bracket (0: none, the
+                            // chosen step is the end of the range searched)
+    size_t trials = 0;
+    double seconds = 0;
+};
+
+// Bisection on log(step) for the largest step that meets an RMS target, or the smallest that
+// meets a bitrate or size target. Throws Error when no step in the range searched meets it.
+RateResult search_step(const RateSearch& search);
+json rate_json(const RateTarget& target, const RateResult& result);
+void print_rate_summary(const RateTarget& target, const RateResult& result);
 
 } // namespace hdmc::cli

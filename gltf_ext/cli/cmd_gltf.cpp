@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <memory>
 
 #include "cli.h"
@@ -45,6 +46,14 @@ std::vector<OptionSpec> gltf_encode_options() {
     o.push_back({"draco-bits", "N", "--draco-base: position quantisation bits (default 14)"});
     o.push_back({"fallback", nullptr,
                  "keep plain (decoded) target data: files play without the extension"});
+    // kRateOptions' names, with what they measure in a glTF file.
+    o.push_back({"rms", "R",
+                 "rate control: the largest step (one for all primitives) whose RMS over the "
+                 "target frames is <= R"});
+    o.push_back({"bitrate", "B",
+                 "rate control: the smallest step whose HDMC streams are <= B bits/vertex/frame "
+                 "(frames: base + targets)"});
+    o.push_back({"size", "BYTES", "rate control: the smallest step whose output file is <= BYTES"});
     return o;
 }
 
@@ -58,6 +67,45 @@ gltf::EncodeOptions gltf_options_from(const Args& args) {
     o.fallback = args.flags.count("fallback") > 0;
     o.quiet = args.json;
     return o;
+}
+
+// Runs the search of --rms / --bitrate / --size over whole glTF encodes: one step for every
+// primitive, the RMS of what a player shows (the report's), the size of the output file.
+gltf::Output encode_to_target(const RateTarget& target, const gltf::EncodeOptions& options,
+                              double default_step, double max_abs, size_t vertex_count,
+                              const std::function<gltf::Output(const gltf::EncodeOptions&)>& run,
+                              RateResult& result) {
+    gltf::Output out, kept;
+    RateSearch search;
+    search.target = target;
+    search.default_step = default_step;
+    search.max_abs = max_abs;
+    search.vertex_count = vertex_count;
+    search.quiet = options.quiet;
+    search.encode = [&](double step) {
+        gltf::EncodeOptions o = options;
+        o.step = step;
+        o.quiet = true;
+        o.codec.progress = nullptr;
+        try {
+            out = run(o);
+        } catch (const gltf::Error& e) {
+            throw Error(e.what());
+        }
+        if (out.report.primitives.empty())
+            throw Error("no POSITION morph targets to compress, so no step to choose");
+        size_t stream_bytes = 0;
+        double vertex_frames = 0;
+        for (const gltf::PrimitiveReport& p : out.report.primitives) {
+            stream_bytes += p.stream_bytes;
+            vertex_frames += double(p.vertices) * double(p.targets + 1);
+        }
+        return RateTrial{step, out.report.rms, 8.0 * double(stream_bytes) / vertex_frames,
+                         out.bytes.size()};
+    };
+    search.keep = [&]() { kept = std::move(out); };
+    result = search_step(search);
+    return kept;
 }
 
 json primitives_json(const gltf::FileReport& r) {
@@ -128,7 +176,9 @@ int cmd_encode_gltf(int argc, char** argv) {
                      "Compresses the POSITION morph targets of every triangle primitive into "
                      "EXT_hdmc_morph_compression streams; everything else passes through. Inputs "
                      "may use external or data-URI buffers, KHR_draco_mesh_compression and "
-                     "KHR_mesh_quantization. A .gltf output embeds its buffer as a data URI.",
+                     "KHR_mesh_quantization. A .gltf output embeds its buffer as a data URI. "
+                     "--rms, --bitrate or --size choose one step for every primitive by bisection "
+                     "on log(step), within 0.5 %, assuming error and size are monotone in it.",
                      gltf_encode_options(),
                      2,
                      2};
@@ -136,24 +186,53 @@ int cmd_encode_gltf(int argc, char** argv) {
     if (!parse_args(spec, argc, argv, args)) return 0;
     check_gltf_output(args.positional[1]);
     gltf::EncodeOptions o = gltf_options_from(args);
-    LazyProgress progress{args.json, nullptr};
-    o.codec.progress = &LazyProgress::callback;
-    o.codec.progress_user = &progress;
+    RateTarget target = rate_target_from(args);
+    const std::string& in = args.positional[0];
+    const bool glb = is_glb(args.positional[1]);
     gltf::Output out;
-    try {
-        out = gltf::encode_file(args.positional[0], is_glb(args.positional[1]), o);
-    } catch (const gltf::Error& e) {
+    RateResult rate;
+    if (target) {
+        // The search's range and first guess come from the frames it will compress.
+        gltf::MorphDocument doc;
+        try {
+            doc = gltf::load_morph_document(in, false);
+        } catch (const gltf::Error& e) {
+            throw Error(e.what());
+        }
+        Sequence frames;
+        for (const gltf::MorphPrimitive& p : doc.primitives) {
+            if (p.compressed) continue;
+            frames.vertex_count += p.vertex_count;
+            frames.positions.insert(frames.positions.end(), p.base.begin(), p.base.end());
+            for (size_t i = 0; i < p.targets.size(); ++i)
+                frames.positions.push_back(p.base[i % p.base.size()] + p.targets[i]);
+        }
+        double diagonal = bounding_box_diagonal(frames);
+        out = encode_to_target(
+            target, o, diagonal > 0 ? diagonal / 1000 : 1e-3, max_abs_coordinate(frames.positions),
+            frames.vertex_count,
+            [&](const gltf::EncodeOptions& t) { return gltf::encode_file(in, glb, t); }, rate);
+    } else {
+        LazyProgress progress{args.json, nullptr};
+        o.codec.progress = &LazyProgress::callback;
+        o.codec.progress_user = &progress;
+        try {
+            out = gltf::encode_file(in, glb, o);
+        } catch (const gltf::Error& e) {
+            progress.finish();
+            throw Error(e.what());
+        }
         progress.finish();
-        throw Error(e.what());
     }
-    progress.finish();
     write_file_atomic(args.positional[1], out.bytes.data(), out.bytes.size());
-    if (args.json)
-        std::printf(
-            "%s\n",
-            report_json(args.positional[0], args.positional[1], out.report).dump(2).c_str());
-    else
+    if (args.json) {
+        json j = report_json(in, args.positional[1], out.report);
+        if (target) j["rate_control"] = rate_json(target, rate);
+        std::printf("%s\n", j.dump(2).c_str());
+    } else {
         print_summary(args.positional[1], out.report, "compressed");
+        if (target) print_rate_summary(target, rate);
+    }
     return 0;
 }
 
@@ -228,21 +307,27 @@ int cmd_convert(int argc, char** argv) {
     options.insert(options.begin(),
                    {"fps", "N", "frames per second of the animation (default 30)"});
     options.push_back({"no-compress", nullptr, "write plain float morph targets"});
-    CommandSpec spec{"convert",
-                     "FRAMES_DIR OUT.glb|OUT.gltf [--fps 30] [--step S] [--no-compress]",
-                     "Turns an OBJ sequence (natural sort order, constant faces) into a mesh-cache "
-                     "glTF: base = frame 0, one morph target per later frame, one `weights` "
-                     "animation with one LINEAR key per frame and one-hot weights. The targets are "
-                     "compressed with EXT_hdmc_morph_compression unless --no-compress.",
-                     options,
-                     2,
-                     2};
+    CommandSpec spec{
+        "convert",
+        "FRAMES_DIR OUT.glb|OUT.gltf [--fps 30] [--step S | --rms R | --bitrate B | --size "
+        "BYTES] [--no-compress]",
+        "Turns an OBJ sequence (natural sort order, constant faces) into a mesh-cache "
+        "glTF: base = frame 0, one morph target per later frame, one `weights` "
+        "animation with one LINEAR key per frame and one-hot weights. The targets are "
+        "compressed with EXT_hdmc_morph_compression unless --no-compress.",
+        options,
+        2,
+        2};
     Args args;
     if (!parse_args(spec, argc, argv, args)) return 0;
     check_gltf_output(args.positional[1]);
     double fps = args.number("fps", 30);
     if (!(fps > 0)) throw Error("--fps must be > 0", 2);
     gltf::EncodeOptions o = gltf_options_from(args);
+    RateTarget target = rate_target_from(args);
+    if (target && args.flags.count("no-compress"))
+        throw Error(
+            std::string("--") + target.option() + " and --no-compress are mutually exclusive", 2);
     Sequence s = read_obj_sequence(args.positional[0], args.json);
     if (s.frame_count < 2)
         throw Error(args.positional[0] + ": a mesh cache needs at least 2 frames");
@@ -251,20 +336,30 @@ int cmd_convert(int argc, char** argv) {
         std::string n = f.substr(f.find_last_of('/') + 1);
         names.push_back(n.substr(0, n.find_last_of('.')));
     }
-    LazyProgress progress{args.json, nullptr};
-    o.codec.progress = &LazyProgress::callback;
-    o.codec.progress_user = &progress;
+    auto build = [&](const gltf::EncodeOptions* options) {
+        return gltf::build_mesh_cache(s.positions.data(), s.vertex_count, s.frame_count,
+                                      s.indices.data(), s.indices.size() / 3, fps, names,
+                                      is_glb(args.positional[1]), options);
+    };
     gltf::Output out;
-    try {
-        out = gltf::build_mesh_cache(s.positions.data(), s.vertex_count, s.frame_count,
-                                     s.indices.data(), s.indices.size() / 3, fps, names,
-                                     is_glb(args.positional[1]),
-                                     args.flags.count("no-compress") ? nullptr : &o);
-    } catch (const gltf::Error& e) {
+    RateResult rate;
+    if (target) {
+        double diagonal = bounding_box_diagonal(s);
+        out = encode_to_target(
+            target, o, diagonal > 0 ? diagonal / 1000 : 1e-3, max_abs_coordinate(s.positions),
+            s.vertex_count, [&](const gltf::EncodeOptions& t) { return build(&t); }, rate);
+    } else {
+        LazyProgress progress{args.json, nullptr};
+        o.codec.progress = &LazyProgress::callback;
+        o.codec.progress_user = &progress;
+        try {
+            out = build(args.flags.count("no-compress") ? nullptr : &o);
+        } catch (const gltf::Error& e) {
+            progress.finish();
+            throw Error(e.what());
+        }
         progress.finish();
-        throw Error(e.what());
     }
-    progress.finish();
     write_file_atomic(args.positional[1], out.bytes.data(), out.bytes.size());
     if (args.json) {
         json j = report_json(args.positional[0], args.positional[1], out.report);
@@ -272,6 +367,7 @@ int cmd_convert(int argc, char** argv) {
         j["vertices"] = s.vertex_count;
         j["triangles"] = s.indices.size() / 3;
         j["fps"] = fps;
+        if (target) j["rate_control"] = rate_json(target, rate);
         std::printf("%s\n", j.dump(2).c_str());
     } else if (args.flags.count("no-compress")) {
         std::printf("%s: mesh cache (plain), %zu frames x %zu vertices, %zu -> %zu bytes\n",
@@ -279,6 +375,7 @@ int cmd_convert(int argc, char** argv) {
                     out.report.out_bytes);
     } else {
         print_summary(args.positional[1], out.report, "mesh cache,");
+        if (target) print_rate_summary(target, rate);
     }
     return 0;
 }

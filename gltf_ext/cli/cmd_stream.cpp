@@ -86,41 +86,85 @@ int cmd_sample(int argc, char** argv) {
 
 int cmd_encode(int argc, char** argv) {
     if (argc >= 1 && is_gltf(argv[0])) return cmd_encode_gltf(argc, argv);
+    std::vector<OptionSpec> options = kEncodeOptions;
+    options.insert(options.end(), kRateOptions.begin(), kRateOptions.end());
     CommandSpec spec{"encode",
                      "FRAMES_DIR OUT.hdmc [options]   (or IN.glb OUT.glb, see below)",
                      "Compresses a folder of OBJ frames (natural order, constant faces) into one "
                      "HDMC stream. With a .glb/.gltf input it compresses the file's morph targets "
-                     "(EXT_hdmc_morph_compression) instead.",
-                     kEncodeOptions,
+                     "(EXT_hdmc_morph_compression) instead. --rms, --bitrate or --size (instead of "
+                     "--step) choose the step by bisection on log(step), within 0.5 %, which "
+                     "assumes error and size are monotone in the step (nearly, not strictly, "
+                     "true); the values reached are reported.",
+                     options,
                      2,
                      2};
     Args args;
     if (!parse_args(spec, argc, argv, args)) return 0;
     hdmc_encode_options o = encode_options_from(args, 1.0); // option errors before any reading
+    RateTarget target = rate_target_from(args);
     Sequence s = read_obj_sequence(args.positional[0], args.json);
     double diagonal = bounding_box_diagonal(s);
-    if (!args.has("step")) o.step = diagonal > 0 ? diagonal / 1000 : 1e-3;
+    double default_step = diagonal > 0 ? diagonal / 1000 : 1e-3;
+    if (!args.has("step")) o.step = default_step;
 
     std::vector<uint8_t> stream(
         hdmc_encode_bound(s.vertex_count, s.frame_count, s.indices.size() / 3));
     std::vector<float> recon(s.positions.size());
-    Progress progress("encoding", s.frame_count, args.json);
-    o.progress = &Progress::callback;
-    o.progress_user = &progress;
     size_t written = 0;
-    double t0 = now_seconds();
-    hdmc_result r = hdmc_encode(stream.data(), stream.size(), &written, s.positions.data(),
-                                s.vertex_count, s.frame_count, s.indices.data(),
-                                s.indices.size() / 3, &o, recon.data(), nullptr);
-    double seconds = now_seconds() - t0;
-    progress.finish();
-    if (r != HDMC_OK) throw Error(hdmc_result_message(r));
+    double seconds = 0;
+    hdmc_error_metrics m{};
+    // The encoder's reconstruction is exactly what a decoder outputs (tested), so the error
+    // measured is that of the stream, with no decode.
+    auto encode = [&](const hdmc_encode_options& c) {
+        double t0 = now_seconds();
+        hdmc_result r = hdmc_encode(stream.data(), stream.size(), &written, s.positions.data(),
+                                    s.vertex_count, s.frame_count, s.indices.data(),
+                                    s.indices.size() / 3, &c, recon.data(), nullptr);
+        seconds = now_seconds() - t0;
+        if (r != HDMC_OK) throw Error(hdmc_result_message(r));
+        hdmc_measure_error(&m, s.positions.data(), recon.data(), s.vertex_count, s.frame_count);
+    };
+
+    RateResult rate;
+    if (target) {
+        std::vector<uint8_t> kept_stream;
+        hdmc_error_metrics kept_metrics{};
+        double kept_seconds = 0;
+        RateSearch search;
+        search.target = target;
+        search.default_step = default_step;
+        search.max_abs = max_abs_coordinate(s.positions);
+        search.vertex_count = s.vertex_count;
+        search.quiet = args.json;
+        search.encode = [&](double step) {
+            hdmc_encode_options c = o;
+            c.step = step;
+            encode(c);
+            return RateTrial{step, m.rms,
+                             hdmc_bits_per_vertex_frame(written, s.vertex_count, s.frame_count),
+                             written};
+        };
+        search.keep = [&]() {
+            kept_stream.assign(stream.begin(), stream.begin() + long(written));
+            kept_metrics = m;
+            kept_seconds = seconds;
+        };
+        rate = search_step(search);
+        stream = std::move(kept_stream);
+        written = stream.size();
+        m = kept_metrics;
+        seconds = kept_seconds;
+        o.step = rate.chosen.step;
+    } else {
+        Progress progress("encoding", s.frame_count, args.json);
+        o.progress = &Progress::callback;
+        o.progress_user = &progress;
+        encode(o);
+        progress.finish();
+    }
     write_file_atomic(args.positional[1], stream.data(), written);
 
-    // The encoder's reconstruction is exactly what a decoder outputs (tested), so the
-    // reported error is that of the written file.
-    hdmc_error_metrics m;
-    hdmc_measure_error(&m, s.positions.data(), recon.data(), s.vertex_count, s.frame_count);
     size_t raw = raw_bytes(s);
     double bpvf = hdmc_bits_per_vertex_frame(written, s.vertex_count, s.frame_count);
     if (args.json) {
@@ -137,6 +181,7 @@ int cmd_encode(int argc, char** argv) {
                {"bpvf", bpvf},
                {"encode_seconds", seconds}};
         j.update(metrics_json(m));
+        if (target) j["rate_control"] = rate_json(target, rate);
         std::printf("%s\n", j.dump(2).c_str());
     } else {
         std::printf("%s: %zu frames x %zu vertices, %s, step %.6g: %zu -> %zu bytes (%.1f:1), "
@@ -144,6 +189,7 @@ int cmd_encode(int argc, char** argv) {
                     args.positional[1].c_str(), s.frame_count, s.vertex_count,
                     hdmc_structure_name(o.structure), o.step, raw, written,
                     double(raw) / double(written), bpvf, m.rms, m.kg);
+        if (target) print_rate_summary(target, rate);
     }
     return 0;
 }

@@ -52,6 +52,94 @@ for c in sample encode decode info eval rd bench convert compare-iframe simulate
   "$hdmc" "$c" --help >/dev/null 2>&1 && ok "$c --help" || bad "$c --help"
 done
 
+# Rate control: --rms, --bitrate and --size choose the step. Each target must be met by the
+# file written (measured by eval/info, not by the search's report), and the search must be
+# tight: a step 5 % past the chosen one (coarser for --rms, finer for a size) misses the target.
+field() { sed -n "s/^  \"$2\": \([^,]*\),\{0,1\}\$/\1/p" "$1"; } # FILE KEY: a top-level JSON number
+times() { awk -v x="$1" -v f="$2" 'BEGIN { printf "%.17g\n", x * f }'; }
+rate_rms() { # NAME RMS [ENCODE OPTIONS...]
+  local n=$1 r=$2 d="encode --rms $2${3:+ ${*:3}}"; shift 2
+  if ! "$hdmc" encode "$work/frames" "$work/$n.hdmc" --rms "$r" "$@" --json >"$work/$n.json" 2>"$work/err.txt"; then
+    bad "$d (exit)"; cat "$work/err.txt"; return
+  fi
+  "$hdmc" eval "$work/frames" "$work/$n.hdmc" --json >"$work/$n-eval.json"
+  "$hdmc" info "$work/$n.hdmc" --json >"$work/$n-info.json"
+  "$hdmc" encode "$work/frames" "$work/$n-coarser.hdmc" --step "$(times "$(field "$work/$n-info.json" step)" 1.05)" \
+    "$@" --json >"$work/$n-coarser.json" 2>/dev/null
+  check "$d: met, step x 1.05 misses it, the report is the file's" python3 -c "
+import json; l=lambda f: json.load(open('$work/$n' + f + '.json'))
+e, v, i, c = l(''), l('-eval'), l('-info'), l('-coarser'); rc = e['rate_control']
+assert v['rms'] <= $r, ('file', v['rms'])
+assert c['rms'] > $r, ('coarser step', c['step'], c['rms'])
+assert rc['target'] == 'rms' and rc['value'] == $r and 1 < rc['trials'] <= 30, rc
+assert rc['step'] == e['step'] == i['step'] and rc['bytes'] == e['bytes'] == i['total_bytes'], (rc, i)
+assert abs(rc['rms'] - v['rms']) <= 1e-12 * v['rms'] and rc['missed_step'] > rc['step'], (rc, v)"
+}
+rate_rms rms1 0.003
+rate_rms rms2 0.002 --mode best --structure ibp
+rate_rms rms3 0.01 --structure ltr --predictor first
+check "encode --rms keeps the other options" grep -q '"mode": "best"' "$work/rms2-info.json"
+check "encode --rms keeps the structure" grep -q '"structure": "ibp"' "$work/rms2-info.json"
+rate_size() { # NAME OPTION VALUE QUANTITY [ENCODE OPTIONS...]; QUANTITY: bpvf or bytes
+  local n=$1 opt=$2 v=$3 q=$4 d="encode --$2 $3${5:+ ${*:5}}"; shift 4
+  if ! "$hdmc" encode "$work/frames" "$work/$n.hdmc" "--$opt" "$v" "$@" --json >"$work/$n.json" 2>"$work/err.txt"; then
+    bad "$d (exit)"; cat "$work/err.txt"; return
+  fi
+  "$hdmc" info "$work/$n.hdmc" --json >"$work/$n-info.json"
+  "$hdmc" encode "$work/frames" "$work/$n-finer.hdmc" --step "$(times "$(field "$work/$n-info.json" step)" 0.95)" \
+    "$@" --json >"$work/$n-finer.json" 2>/dev/null
+  check "$d: met, step x 0.95 misses it" python3 -c "
+import json; l=lambda f: json.load(open('$work/$n' + f + '.json'))
+i, f = l('-info'), l('-finer'); i['bytes'] = i['total_bytes']
+assert i['$q'] <= $v and i['total_bytes'] == $(stat -c %s "$work/$n.hdmc"), ('file', i['$q'])
+assert f['$q'] > $v, ('finer step', f['step'], f['$q'])"
+}
+rate_size bitrate1 bitrate 4 bpvf
+rate_size bitrate2 bitrate 6.5 bpvf --mode best --structure hmocc
+size_target=$(( $(field "$work/enc.json" bytes) * 7 / 10 )) # 70 % of the step-0.004 IBP stream
+rate_size size1 size "$size_target" bytes --structure ibp
+rate_size size2 size "$size_target" bytes --mode best --structure base
+"$hdmc" encode "$work/frames" "$work/text.hdmc" --size "$size_target" >"$work/text.txt" 2>"$work/err.txt"
+check "encode --size prints the search's summary" grep -q "^rate control: --size $size_target met at step" "$work/text.txt"
+check "encode --size shows its progress" grep -q "^rate control [0-9]*/[0-9]* in" "$work/err.txt"
+
+# glTF: the same search over whole-file encodes (RMS of what a player shows, size of the file).
+"$hdmc" convert "$work/frames" "$work/plain.glb" --no-compress >/dev/null 2>&1
+"$hdmc" encode "$work/plain.glb" "$work/rc.glb" --rms 0.003 --structure ipp --json >"$work/rc-glb.json" 2>/dev/null
+# (the first "step" in the report is primitive 0's)
+"$hdmc" encode "$work/plain.glb" "$work/rc-coarser.glb" --structure ipp --json \
+  --step "$(times "$(sed -n 's/^ *"step": \([^,]*\),$/\1/p' "$work/rc-glb.json" | head -1)" 1.05)" >"$work/rc-glb-coarser.json" 2>/dev/null
+glb_size=$(( $(field "$work/rc-glb.json" out_bytes) * 11 / 10 ))
+"$hdmc" convert "$work/frames" "$work/rc-conv.glb" --size "$glb_size" --json >"$work/rc-conv.json" 2>/dev/null
+check "glTF encode --rms: met, step x 1.05 misses it" python3 -c "
+import json; j=json.load(open('$work/rc-glb.json')); c=json.load(open('$work/rc-glb-coarser.json'))
+assert j['rms'] <= 0.003 and j['out_bytes'] == $(stat -c %s "$work/rc.glb" 2>/dev/null || echo -1), j
+s = j['primitives'][0]['step']; assert j['rate_control']['step'] == s and abs(c['primitives'][0]['step'] - 1.05 * s) <= 1e-12 * s, (j, c)
+assert c['rms'] > 0.003, c"
+check "convert --size: met, reported" python3 -c "
+import json; j=json.load(open('$work/rc-conv.json')); rc=j['rate_control']
+assert j['out_bytes'] == $(stat -c %s "$work/rc-conv.glb" 2>/dev/null || echo -1) <= $glb_size, j
+assert rc['target'] == 'size' and rc['bytes'] == j['out_bytes'], rc"
+
+# Rate-control errors (with --json, so the error is the only line on stderr).
+fails_cleanly "encode: --rms with --step" "$work/e1.hdmc" "$hdmc" encode "$work/frames" "$work/e1.hdmc" --rms 0.01 --step 0.01
+grep -q "mutually exclusive" "$work/err.txt" && ok "the error says why" || bad "the error says why"
+fails_cleanly "encode: --rms with --size" "$work/e2.hdmc" "$hdmc" encode "$work/frames" "$work/e2.hdmc" --rms 0.01 --size 1000
+fails_cleanly "encode: --bitrate with --size" "$work/e2.hdmc" "$hdmc" encode "$work/frames" "$work/e2.hdmc" --bitrate 2 --size 1000
+fails_cleanly "encode: --rms 0" "$work/e3.hdmc" "$hdmc" encode "$work/frames" "$work/e3.hdmc" --rms 0
+fails_cleanly "encode: --rms -1" "$work/e3.hdmc" "$hdmc" encode "$work/frames" "$work/e3.hdmc" --rms -1
+fails_cleanly "encode: --bitrate 0" "$work/e3.hdmc" "$hdmc" encode "$work/frames" "$work/e3.hdmc" --bitrate 0
+fails_cleanly "encode: --size abc" "$work/e3.hdmc" "$hdmc" encode "$work/frames" "$work/e3.hdmc" --size abc
+fails_cleanly "encode: --size below the smallest stream" "$work/e4.hdmc" "$hdmc" encode "$work/frames" "$work/e4.hdmc" --size 10 --json
+grep -q "cannot be met" "$work/err.txt" && ok "the error says the target cannot be met" || bad "the error says the target cannot be met"
+fails_cleanly "encode: --bitrate below the smallest stream" "$work/e4.hdmc" "$hdmc" encode "$work/frames" "$work/e4.hdmc" --bitrate 0.001 --json
+fails_cleanly "encode: --rms below float32 precision" "$work/e5.hdmc" "$hdmc" encode "$work/frames" "$work/e5.hdmc" --rms 1e-15 --mode best --json
+fails_cleanly "convert: --rms with --no-compress" "$work/e6.glb" "$hdmc" convert "$work/frames" "$work/e6.glb" --rms 0.01 --no-compress
+fails_cleanly "glTF encode: --size below the smallest file" "$work/e7.glb" "$hdmc" encode "$work/plain.glb" "$work/e7.glb" --size 100 --json
+fails_cleanly "glTF encode: --rms with --step" "$work/e8.glb" "$hdmc" encode "$work/plain.glb" "$work/e8.glb" --rms 0.01 --step 0.01
+"$hdmc" encode --help >"$work/help.txt" 2>&1
+check "encode --help describes rate control" grep -q -- "--rms R" "$work/help.txt"
+
 check "rd writes CSV, BD table and plot" "$hdmc" rd "$work/frames" --steps 0.002,0.004,0.008,0.016 --out "$work/rd"
 check "rd outputs" test -s "$work/rd/rd.csv" -a -s "$work/rd/bd.md" -a -s "$work/rd/rd.svg"
 python3 - "$work/pts.csv" <<'PY'
