@@ -6,9 +6,9 @@
 // After neighbour prediction the residual's magnitude is spatially clustered (moving limbs,
 // creases), which a single model cannot see.
 //
-// The frame codec (framecodec.h) frames the result as in paper mode: flags byte, varint size,
-// range-coded magnitudes, sign bits. Models start afresh in every frame, so packets stay
-// independent of each other's statistics.
+// The frame codec (framecodec.h) frames the result as in paper mode (flags byte, varint size,
+// range-coded body) but without separate sign bits: signs are context coded too. Models start
+// afresh in every frame, so packets stay independent of each other's statistics.
 #pragma once
 
 #include <cstddef>
@@ -20,12 +20,12 @@
 
 namespace hdmc {
 
-// Range codes the magnitudes of the frame's 3 * V indices q (axis, then visit rank), every one
-// of them (no EOF). Returns the binary symbols coded.
-uint64_t encode_context_magnitudes(RangeEncoder& rc, const int64_t* q, const MeshPredictor& m);
+// Range codes the frame's 3 * V indices q (axis, then visit rank), every one of them (no EOF):
+// magnitude, then the sign of a non-zero one. Returns the binary symbols coded.
+uint64_t encode_context_indices(RangeEncoder& rc, const int64_t* q, const MeshPredictor& m);
 
-// Decodes 3 * V magnitudes into mags. Returns false on a code the encoder cannot produce.
-bool decode_context_magnitudes(RangeDecoder& rc, uint64_t* mags, const MeshPredictor& m,
-                               uint64_t* symbols);
+// Decodes 3 * V indices into q. Returns false on a code the encoder cannot produce.
+bool decode_context_indices(RangeDecoder& rc, int64_t* q, const MeshPredictor& m,
+                            uint64_t* symbols);
 
 } // namespace hdmc

@@ -20,9 +20,10 @@ constexpr uint8_t kFlagFirstOrderPredictor = 1u << 0;
 constexpr uint8_t kFlagKFromValues = 1u << 1;
 constexpr uint8_t kFlagBipredDistance = 1u << 2;
 constexpr uint8_t kFlagSeparateRemainderModel = 1u << 3;
-constexpr uint8_t kFlagsKnown = 0x0f;           // versions 1 and 2
-constexpr uint8_t kFlagContextCoding = 1u << 4; // version 3, best mode
-constexpr uint8_t kFlagsKnownV3 = 0x1f;
+constexpr uint8_t kFlagsKnown = 0x0f;            // versions 1 and 2
+constexpr uint8_t kFlagContextCoding = 1u << 4;  // version 3, best mode
+constexpr uint8_t kFlagParallelograms = 1u << 5; // version 3, best mode
+constexpr uint8_t kFlagsKnownV3 = 0x3f;
 
 // Values of hdmc_mode, hdmc_structure and hdmc_frame_type (mirrored in hdmc.h).
 constexpr uint8_t kModePaper = 0;

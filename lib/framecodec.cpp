@@ -153,7 +153,7 @@ FrameCounts encode_frame_payload(std::vector<uint8_t>& out, const int64_t* q, si
     for (size_t i = 0; i < last; ++i)
         nonzero += q[i] != 0;
     if (coding.contexts) {
-        counts.symbols = encode_context_magnitudes(rc, q, *coding.contexts);
+        counts.symbols = encode_context_indices(rc, q, *coding.contexts);
     } else {
         GolombModels gm{&models.symbols, coding.separate_remainder ? &models.remainder : nullptr};
         for (size_t i = 0; i < last; ++i) {
@@ -170,15 +170,18 @@ FrameCounts encode_frame_payload(std::vector<uint8_t>& out, const int64_t* q, si
     size_t raw_size = 0;
     for (size_t i = 0; i < count; ++i)
         raw_size += varint_size(zigzag(q[i]));
-    size_t coded_size = varint_size(coded.size()) + coded.size() + (nonzero + 7) / 8;
+    size_t sign_bytes = coding.contexts ? 0 : (nonzero + 7) / 8; // context coding codes signs
+    size_t coded_size = varint_size(coded.size()) + coded.size() + sign_bytes;
     if (coded_size <= raw_size) {
         ByteWriter w(out);
         w.varint(coded.size());
         w.bytes(coded.data(), coded.size());
-        BitWriter signs(out);
-        for (size_t i = 0; i < last; ++i)
-            if (q[i]) signs.bit(q[i] < 0);
-        signs.finish();
+        if (!coding.contexts) {
+            BitWriter signs(out);
+            for (size_t i = 0; i < last; ++i)
+                if (q[i]) signs.bit(q[i] < 0);
+            signs.finish();
+        }
     } else {
         // Only inputs far outside what the range coder is shaped for get here (the bound of
         // hdmc_encode_bound relies on it): store the indices themselves.
@@ -239,13 +242,15 @@ hdmc_result decode_frame_payload(int64_t* q, size_t count, const uint8_t* payloa
     uint64_t* mags = reinterpret_cast<uint64_t*>(q); // magnitudes first, signs applied below
     MagnitudeCounts mc;
     if (coding.contexts) {
-        if (!decode_context_magnitudes(rc, mags, *coding.contexts, &mc.symbols))
+        if (!decode_context_indices(rc, q, *coding.contexts, &counts->symbols))
             return HDMC_ERROR_CORRUPT;
-        mc.decoded = count;
+        size_t nonzero = 0;
         for (size_t i = 0; i < count; ++i)
-            mc.nonzero += mags[i] != 0;
-        // The flags byte said some index is non-zero.
-        if (!mc.nonzero || !rc.consistent()) return HDMC_ERROR_CORRUPT;
+            nonzero += q[i] != 0;
+        // The flags byte said some index is non-zero; the body ends the payload.
+        if (!nonzero || !rc.consistent() || r.remaining()) return HDMC_ERROR_CORRUPT;
+        counts->nonzero = uint32_t(nonzero);
+        return HDMC_OK;
     } else {
         bool ok = k != 0            ? decode_golomb_magnitudes(rc, gm, k, mags, count, &mc)
                   : symbols.rescale ? decode_unary_magnitudes<true>(rc, symbols, mags, count, &mc)

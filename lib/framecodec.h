@@ -42,7 +42,7 @@ struct FrameCoding {
 struct FrameCounts {
     uint32_t step_code = 0; // decoded: the frame's step code (context coding)
     uint32_t nonzero = 0;   // non-zero indices
-    uint64_t symbols = 0; // binary symbols through the range coder, EOF included
+    uint64_t symbols = 0;   // binary symbols through the range coder, EOF included
 };
 
 // Appends the payload of q[0..count) to out. models are used as they are (reset them first for

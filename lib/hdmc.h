@@ -93,7 +93,9 @@ typedef enum hdmc_best_tool {
     HDMC_TOOL_ADAPTIVE_PREDICTOR = 1u << 2,     /* IPP/IBP with the zero-order predictor: each P
                                                    frame takes the smaller of zero- and first-order
                                                    prediction (an encoder choice, no header bit) */
-    HDMC_BEST_TOOLS_ALL = 0x7
+    HDMC_TOOL_PARALLELOGRAMS = 1u << 3,         /* spatial prediction blends the neighbour mean
+                                                   with parallelograms (large motion) */
+    HDMC_BEST_TOOLS_ALL = 0xf
 } hdmc_best_tool;
 
 /* Temporal predictor of P/STR frames. */

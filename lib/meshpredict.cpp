@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cassert>
+#include <cmath>
 
 #include "quantizer.h"
 
@@ -79,68 +80,159 @@ void build_mesh_predictor(MeshPredictor& m, const uint32_t* indices, size_t tria
         for (size_t i = first[v]; i < end[v]; ++i)
             total += rank[adj[i]] < r;
     }
-    m.before.resize(total);
     m.before_rank.resize(total);
     size_t k = 0;
     for (uint32_t r = 0; r < V; ++r) {
         m.start[r] = uint32_t(k);
         uint32_t v = m.order[r];
         for (size_t i = first[v]; i < end[v]; ++i)
-            if (rank[adj[i]] < r) {
-                m.before_rank[k] = rank[adj[i]];
-                m.before[k++] = adj[i];
-            }
+            if (rank[adj[i]] < r) m.before_rank[k++] = rank[adj[i]];
     }
     m.start[V] = uint32_t(k);
+
+    // Parallelograms: for each triangle (v, a, b), with a and b visited before v, the first
+    // (smallest index) vertex c != v opposite the edge {a, b} in another triangle, visited
+    // before v.
+    std::vector<std::pair<uint64_t, uint32_t>> opposite; // sorted edge {lo, hi} -> third vertex
+    opposite.reserve(triangle_count * 3);
+    for (size_t t = 0; t < triangle_count; ++t) {
+        const uint32_t* x = indices + t * 3;
+        if (x[0] == x[1] || x[1] == x[2] || x[2] == x[0]) continue;
+        for (int e = 0; e < 3; ++e) {
+            uint32_t a = x[e], b = x[(e + 1) % 3], c = x[(e + 2) % 3];
+            opposite.push_back({(uint64_t(std::min(a, b)) << 32) | std::max(a, b), c});
+        }
+    }
+    std::sort(opposite.begin(), opposite.end());
+    std::vector<std::vector<uint32_t>> per(V);
+    for (const auto& o : opposite) {
+        uint32_t a = uint32_t(o.first >> 32), b = uint32_t(o.first), v = o.second;
+        uint32_t r = rank[v];
+        if (rank[a] >= r || rank[b] >= r) continue;
+        auto it = std::lower_bound(opposite.begin(), opposite.end(),
+                                   std::make_pair(o.first, uint32_t(0)));
+        for (; it != opposite.end() && it->first == o.first; ++it)
+            if (it->second != v && rank[it->second] < r) {
+                per[r].insert(per[r].end(), {rank[a], rank[b], rank[it->second]});
+                break;
+            }
+    }
+    m.para_start.assign(size_t(V) + 1, 0);
+    m.para.clear();
+    for (uint32_t r = 0; r < V; ++r) {
+        m.para_start[r] = uint32_t(m.para.size() / 3);
+        m.para.insert(m.para.end(), per[r].begin(), per[r].end());
+    }
+    m.para_start[V] = uint32_t(m.para.size() / 3);
 }
 
 namespace {
 
-// The prediction of rank r's residual on one axis: the mean of its earlier neighbours' decoded
-// residuals (summed in ascending vertex index, then divided once), or 0 without any.
-inline double predict_one(const MeshPredictor& m, const double* axis, uint32_t r) {
-    uint32_t b = m.start[r], e = m.start[r + 1];
-    if (b == e) return 0.0;
-    double s = 0.0;
-    for (uint32_t i = b; i < e; ++i)
-        s += axis[m.before[i]];
-    return s / double(e - b);
-}
+// The closed-loop prediction of one axis, shared by encoder and decoder (every operation a
+// single IEEE-754 binary64 operation in a fixed order, so both compute the same bits).
+//
+// Two predictors of rank r's residual: the mean of its earlier neighbours' decoded residuals,
+// which averages quantization noise away and is exact for a locally constant residual
+// (translation), and the mean of its parallelograms a + b - c, exact for a locally linear one
+// (rotation, bending: large motion), but noisier. With parallelograms, they are blended with
+// weights from how well each predicted the earlier neighbours (squared sums of absolute
+// errors; the parallelograms' square plus step^2, for their larger quantization noise), so that
+// each region of the mesh picks its own. Measured in docs/RESULTS.md.
+class AxisPredictor {
+  public:
+    AxisPredictor(const MeshPredictor& m, double step)
+        : m_(m), blend_(m.blend), noise_(step * step), decoded_(m.vertex_count),
+          mean_error_(m.blend ? m.vertex_count : 0), para_error_(m.blend ? m.vertex_count : 0) {}
+
+    double predict(uint32_t r) {
+        const double* d = decoded_.data();
+        const uint32_t* nb = m_.before_rank.data();
+        uint32_t b = m_.start[r], e = m_.start[r + 1];
+        has_para_ = false;
+        if (!blend_) {
+            mean_ = 0.0;
+            if (b == e) return mean_;
+            double s = 0.0;
+            for (uint32_t i = b; i < e; ++i)
+                s += d[nb[i]];
+            return mean_ = s / double(e - b);
+        }
+        // One pass over the neighbours for the mean and both error sums.
+        double s = 0.0, em = 0.0, ep = 0.0;
+        for (uint32_t i = b; i < e; ++i) {
+            s += d[nb[i]];
+            em += mean_error_[nb[i]];
+            ep += para_error_[nb[i]];
+        }
+        mean_ = b == e ? 0.0 : s / double(e - b);
+        uint32_t pb = m_.para_start[r], pe = m_.para_start[r + 1];
+        if (pb == pe) return mean_;
+        has_para_ = true;
+        double sp = 0.0;
+        for (uint32_t i = pb; i < pe; ++i) {
+            const uint32_t* t = &m_.para[3 * size_t(i)];
+            sp += d[t[0]] + d[t[1]] - d[t[2]];
+        }
+        para_ = sp / double(pe - pb);
+        em *= em;
+        ep = ep * ep + noise_;
+        if (em + ep == 0.0) return mean_; // only when step^2 underflows
+        return (mean_ * ep + para_ * em) / (em + ep);
+    }
+
+    // Rank r decoded to value.
+    void update(uint32_t r, double value) {
+        decoded_[r] = value;
+        if (!blend_) return;
+        mean_error_[r] = std::fabs(value - mean_);
+        para_error_[r] = has_para_ ? std::fabs(value - para_) : mean_error_[r];
+    }
+
+    // The decoded residual of the axis, vertex-indexed.
+    void scatter(double* out) const {
+        for (uint32_t r = 0; r < m_.vertex_count; ++r)
+            out[m_.order[r]] = decoded_[r];
+    }
+
+  private:
+    const MeshPredictor& m_;
+    bool blend_;
+    double noise_;
+    std::vector<double> decoded_;                 // per rank
+    std::vector<double> mean_error_, para_error_; // per rank
+    double mean_ = 0.0, para_ = 0.0;
+    bool has_para_ = false;
+};
 
 } // namespace
 
 bool mesh_forward(const MeshPredictor& m, int64_t* q, const double* residual, double step,
                   double* scratch) {
     const uint32_t V = m.vertex_count;
+    AxisPredictor predictor(m, step); // each rank is written before any later rank reads it
     for (size_t a = 0; a < 3; ++a) {
         const double* in = residual + a * V;
-        double* rh = scratch + a * V;
         int64_t* qa = q + a * V;
         for (uint32_t r = 0; r < V; ++r) {
-            uint32_t v = m.order[r];
-            double p = predict_one(m, rh, r);
-            double e = in[v] - p;
-            if (!quantize(&qa[r], &e, 1, step)) return false;
-            double d;
-            dequantize(&d, &qa[r], 1, step);
-            rh[v] = p + d;
+            double p = predictor.predict(r);
+            if (!quantize_one(&qa[r], in[m.order[r]] - p, step)) return false;
+            predictor.update(r, p + dequantize_one(qa[r], step));
         }
+        predictor.scatter(scratch + a * V);
     }
     return true;
 }
 
 void mesh_inverse(const MeshPredictor& m, double* residual, const int64_t* q, double step) {
     const uint32_t V = m.vertex_count;
+    AxisPredictor predictor(m, step); // each rank is written before any later rank reads it
     for (size_t a = 0; a < 3; ++a) {
-        double* rh = residual + a * V;
         const int64_t* qa = q + a * V;
         for (uint32_t r = 0; r < V; ++r) {
-            uint32_t v = m.order[r];
-            double p = predict_one(m, rh, r);
-            double d;
-            dequantize(&d, &qa[r], 1, step);
-            rh[v] = p + d;
+            double p = predictor.predict(r);
+            predictor.update(r, p + dequantize_one(qa[r], step));
         }
+        predictor.scatter(residual + a * V);
     }
 }
 

@@ -16,10 +16,19 @@ namespace hdmc {
 
 struct MeshPredictor {
     uint32_t vertex_count = 0;
-    std::vector<uint32_t> order;  // visit rank -> vertex
-    std::vector<uint32_t> start;  // visit rank -> first entry in `before` (vertex_count + 1)
-    std::vector<uint32_t> before; // per rank: neighbours visited earlier, ascending vertex index
-    std::vector<uint32_t> before_rank; // the same neighbours' ranks
+    std::vector<uint32_t> order; // visit rank -> vertex
+    std::vector<uint32_t> start; // visit rank -> first entry in before_rank (vertex_count + 1)
+    // Per rank: the ranks of the neighbours visited earlier, in ascending vertex index (the
+    // summation order). Ranks rather than vertices: the predictor works in visit order, so
+    // that neighbours are close in memory.
+    std::vector<uint32_t> before_rank;
+    // Per rank: parallelograms (a, b, c) completing the vertex across the edge (a, b) of an
+    // earlier triangle (a, b, c), all three visited earlier; prediction a + b - c. As ranks.
+    std::vector<uint32_t> para_start; // vertex_count + 1
+    std::vector<uint32_t> para;       // 3 ranks per parallelogram
+    // Version 3 (HDMC_TOOL_PARALLELOGRAMS): the neighbour mean blended with the parallelograms;
+    // otherwise the neighbour mean alone.
+    bool blend = false;
     bool active() const { return vertex_count != 0; }
 };
 

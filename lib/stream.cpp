@@ -146,6 +146,7 @@ hdmc_result parse_header(hdmc_stream_info* info, ByteReader& r, const uint8_t* d
         (flags & format::kFlagBipredDistance) ? HDMC_BIPRED_DISTANCE : HDMC_BIPRED_AVERAGE;
     info->separate_remainder_model = (flags & format::kFlagSeparateRemainderModel) ? 1 : 0;
     info->best_tools = (flags & format::kFlagContextCoding) ? HDMC_TOOL_CONTEXTS : 0;
+    if (flags & format::kFlagParallelograms) info->best_tools |= HDMC_TOOL_PARALLELOGRAMS;
     info->header_bytes = format::kHeaderBytes;
     return HDMC_OK;
 }
@@ -467,6 +468,7 @@ extern "C" hdmc_result hdmc_encode(unsigned char* destination, size_t destinatio
         w.u8(uint8_t(o.structure));
         uint8_t flags = header_flags(o.predictor, o.k_source, o.bipred, o.separate_remainder_model);
         if (tools & HDMC_TOOL_CONTEXTS) flags |= format::kFlagContextCoding;
+        if (tools & HDMC_TOOL_PARALLELOGRAMS) flags |= format::kFlagParallelograms;
         w.u8(flags);
         w.u32(uint32_t(vertex_count));
         w.u32(uint32_t(frame_count));
@@ -492,6 +494,7 @@ extern "C" hdmc_result hdmc_encode(unsigned char* destination, size_t destinatio
         FrameWork work(n, o.mode != HDMC_MODE_BEST);
         if (o.mode == HDMC_MODE_BEST)
             build_mesh_predictor(work.mesh, indices, triangle_count, uint32_t(vertex_count));
+        work.mesh.blend = (tools & HDMC_TOOL_PARALLELOGRAMS) != 0;
         std::vector<double> input(n), prediction(n);
         EntropyModels models(!carries_models(o.structure));
         std::vector<uint8_t> payload;
@@ -539,8 +542,8 @@ extern "C" hdmc_result hdmc_encode(unsigned char* destination, size_t destinatio
         std::vector<FramePlan> first_order;
         if ((tools & HDMC_TOOL_ADAPTIVE_PREDICTOR) && o.predictor == HDMC_PREDICTOR_ZERO_ORDER &&
             (o.structure == HDMC_STRUCTURE_IPP || o.structure == HDMC_STRUCTURE_IBP))
-            first_order = plan_frames(o.structure, uint32_t(frame_count), o.b_frames,
-                                      o.ltr_period, HDMC_PREDICTOR_FIRST_ORDER);
+            first_order = plan_frames(o.structure, uint32_t(frame_count), o.b_frames, o.ltr_period,
+                                      HDMC_PREDICTOR_FIRST_ORDER);
         std::vector<uint8_t> alt_payload;
         std::vector<double> alt_recon(first_order.empty() ? 0 : n);
 
@@ -1051,6 +1054,7 @@ extern "C" hdmc_result hdmc_decoder_decode_frame(hdmc_decoder* decoder, uint32_t
                     return HDMC_ERROR_CORRUPT;
                 build_mesh_predictor(work->mesh, indices.data(), info.triangle_count,
                                      info.vertex_count);
+                work->mesh.blend = (info.best_tools & HDMC_TOOL_PARALLELOGRAMS) != 0;
             }
             d.work = std::move(work);
             d.prediction.resize(n);

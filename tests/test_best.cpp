@@ -46,7 +46,9 @@ TEST_CASE("best mode: BFS order and neighbour lists of a hand-made mesh") {
     REQUIRE(m.start.size() == 10);
     for (uint32_t r = 0; r < 9; ++r) {
         CAPTURE(r);
-        std::vector<uint32_t> got(m.before.begin() + m.start[r], m.before.begin() + m.start[r + 1]);
+        std::vector<uint32_t> got;
+        for (uint32_t i = m.start[r]; i < m.start[r + 1]; ++i)
+            got.push_back(m.order[m.before_rank[i]]);
         CHECK(got == before[r]);
     }
 
@@ -367,10 +369,59 @@ TEST_CASE("best mode: encoder reproduces the version-2 and version-3 golden stre
             CHECK(info.version == version);
             CHECK(info.mode == HDMC_MODE_BEST);
             // The adaptive predictor is an encoder choice the header does not record.
-        CHECK(info.best_tools == (o.best_tools & ~uint32_t(HDMC_TOOL_ADAPTIVE_PREDICTOR)));
+            CHECK(info.best_tools == (o.best_tools & ~uint32_t(HDMC_TOOL_ADAPTIVE_PREDICTOR)));
             std::vector<float> out(size_t(info.vertex_count) * 3 * info.frame_count);
             CHECK(hdmc_decode(out.data(), out.size(), golden.data(), golden.size()) == HDMC_OK);
         }
+}
+
+TEST_CASE("best mode: parallelograms and the blended predictor") {
+    // A grid of n x n vertices, two triangles per cell.
+    const uint32_t n = 12, V = n * n;
+    std::vector<uint32_t> tri;
+    for (uint32_t y = 0; y + 1 < n; ++y)
+        for (uint32_t x = 0; x + 1 < n; ++x) {
+            uint32_t a = y * n + x, b = a + 1, c = a + n, d = c + 1;
+            tri.insert(tri.end(), {a, b, d, a, d, c});
+        }
+    MeshPredictor m;
+    build_mesh_predictor(m, tri.data(), tri.size() / 3, V);
+    // Every parallelogram (a, b, c) of rank r: all visited earlier, a-b an edge of a triangle
+    // with the vertex, a-b-c another triangle.
+    std::vector<uint32_t> rank(V);
+    for (uint32_t r = 0; r < V; ++r)
+        rank[m.order[r]] = r;
+    size_t with = 0;
+    for (uint32_t r = 0; r < V; ++r) {
+        for (uint32_t i = m.para_start[r]; i < m.para_start[r + 1]; ++i) {
+            const uint32_t* t = &m.para[3 * i];
+            CHECK(t[0] < r);
+            CHECK(t[1] < r);
+            CHECK(t[2] < r);
+        }
+        with += m.para_start[r + 1] > m.para_start[r];
+    }
+    CHECK(with > V / 2);
+
+    // A residual linear in the grid position (a rotation's displacement, locally) is predicted
+    // exactly by parallelograms; the blend learns that from the first vertices and then needs
+    // almost no non-zero index, while the neighbour mean keeps paying for the slope.
+    std::vector<double> input(3 * V), scratch(3 * V), back(3 * V);
+    for (uint32_t v = 0; v < V; ++v)
+        for (uint32_t a = 0; a < 3; ++a)
+            input[a * V + v] = 0.3 * double(v % n) - 0.7 * double(v / n) + 0.1 * a;
+    size_t nonzero[2] = {0, 0};
+    for (int blend = 0; blend < 2; ++blend) {
+        m.blend = blend != 0;
+        std::vector<int64_t> q(3 * V);
+        REQUIRE(mesh_forward(m, q.data(), input.data(), 0.01, scratch.data()));
+        mesh_inverse(m, back.data(), q.data(), 0.01);
+        CHECK(std::memcmp(back.data(), scratch.data(), sizeof(double) * 3 * V) == 0);
+        for (int64_t x : q)
+            nonzero[blend] += x != 0;
+    }
+    MESSAGE("non-zero indices on a linear field: mean " << nonzero[0] << ", blend " << nonzero[1]);
+    CHECK(nonzero[1] * 2 < nonzero[0]);
 }
 
 TEST_CASE("best mode: every subset of the best-mode tools round-trips bit-exactly") {
@@ -411,7 +462,8 @@ TEST_CASE("best mode: every subset of the best-mode tools round-trips bit-exactl
                 CHECK(two_ref_p > 0);
                 CHECK(stream.size() < previous_size);
             }
-            if (s == HDMC_STRUCTURE_IPP && tools == HDMC_BEST_TOOLS_ALL - HDMC_TOOL_ADAPTIVE_PREDICTOR)
+            if (s == HDMC_STRUCTURE_IPP &&
+                tools == HDMC_BEST_TOOLS_ALL - HDMC_TOOL_ADAPTIVE_PREDICTOR)
                 previous_size = stream.size();
         }
 }

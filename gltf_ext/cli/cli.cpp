@@ -378,7 +378,8 @@ size_t raw_bytes(const Sequence& s) {
 
 const std::vector<OptionSpec> kEncodeOptions = {
     {"step", "S", "quantizer step size (default: bounding-box diagonal / 1000)"},
-    {"structure", "NAME", "prediction structure: ibp (default), ipp (zero delay), ltr, hmocc, base"},
+    {"structure", "NAME",
+     "prediction structure: ibp (default), ipp (zero delay), ltr, hmocc, base"},
     {"b", "N", "ibp: consecutive B frames (default 1)"},
     {"ltr-period", "N", "ltr: distance between LTR frames (default 8)"},
     {"mode", "NAME",
@@ -392,6 +393,7 @@ const std::vector<OptionSpec> kEncodeOptions = {
     {"no-traversal", nullptr, "best mode: code triangles as index deltas (for ablation)"},
     {"no-contexts", nullptr, "best mode: paper entropy coding of the residual (for ablation)"},
     {"no-adaptive-predictor", nullptr, "best mode: zero-order prediction only (for ablation)"},
+    {"no-parallelograms", nullptr, "best mode: neighbour-mean spatial prediction only (ablation)"},
 };
 
 hdmc_structure parse_structure(const std::string& name) {
@@ -441,8 +443,10 @@ hdmc_encode_options encode_options_from(const Args& args, double default_step) {
         throw Error("unknown bipred '" + bp + "' (average, distance)", 2);
     o.separate_remainder_model = args.flags.count("separate-remainder") ? 1 : 0;
     o.b_step_code = args.count("b-step-code", o.b_step_code, 0, 63);
-    if (args.flags.count("no-traversal")) o.best_tools &= ~uint32_t(HDMC_TOOL_TRAVERSAL_CONNECTIVITY);
+    if (args.flags.count("no-traversal"))
+        o.best_tools &= ~uint32_t(HDMC_TOOL_TRAVERSAL_CONNECTIVITY);
     if (args.flags.count("no-contexts")) o.best_tools &= ~uint32_t(HDMC_TOOL_CONTEXTS);
+    if (args.flags.count("no-parallelograms")) o.best_tools &= ~uint32_t(HDMC_TOOL_PARALLELOGRAMS);
     if (args.flags.count("no-adaptive-predictor"))
         o.best_tools &= ~uint32_t(HDMC_TOOL_ADAPTIVE_PREDICTOR);
     return o;

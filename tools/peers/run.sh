@@ -1,11 +1,15 @@
 #!/usr/bin/env bash
-# Peer comparison, measured side by side in one run (issue 5): HDMC paper mode (IPP, IBP) against
-# gltfpack -cc + gzip -9 (npm `gltfpack`, decoded by npm `meshoptimizer`'s MeshoptDecoder) and
-# Draco per frame (Debian `draco`: draco_encoder -cl 10 -qp N / draco_decoder), on the shared
-# sequences. Writes RD plots and BD tables into docs/results/peers/ and the section between
+# Peer comparison, measured side by side in one run (issue 5): the HDMC variants of HDMC_VARIANTS in
+# peers.py (paper and best mode, IPP and IBP, ablation variants) against gltfpack -cc + gzip -9
+# (npm `gltfpack`, decoded by npm `meshoptimizer`'s MeshoptDecoder) and Draco per frame (Debian
+# `draco`: draco_encoder -cl 10 -qp N / draco_decoder), on the shared sequences and the generated
+# synthetic-creature (synth.py: 40 000 vertices, large articulated motion). Writes RD plots and BD
+# tables (with the ablation table) into docs/results/peers/ and the section between
 # <!-- peers:begin --> and <!-- peers:end --> of docs/RESULTS.md.
 #
 # usage: tools/peers/run.sh [--quick] [SEQUENCE ...]     (after building build/hdmc)
+#   SEQUENCE: chickenCrossing, pcow, horse-gallop, synthetic-creature (default: all of them);
+#   a full run of some of them rewrites the docs section with those only.
 #   HDMC=path/to/hdmc   (default build/hdmc)    HDMC_SHARED_DIR=../shared    WORK=build/peers
 #   --quick: three points per curve, for a smoke test; does not touch docs/.
 #   --render: rewrite docs/ from the last run (WORK/peers.json) without measuring.
