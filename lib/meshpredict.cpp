@@ -138,69 +138,85 @@ namespace {
 // weights from how well each predicted the earlier neighbours (squared sums of absolute
 // errors; the parallelograms' square plus step^2, for their larger quantization noise), so that
 // each region of the mesh picks its own. Measured in docs/RESULTS.md.
-class AxisPredictor {
+//
+// The three axes are independent; they are processed side by side, rank by rank, so that their
+// dependency chains (each prediction waits for the neighbours just decoded) overlap.
+class Predictor {
   public:
-    AxisPredictor(const MeshPredictor& m, double step)
-        : m_(m), blend_(m.blend), noise_(step * step), decoded_(m.vertex_count),
-          mean_error_(m.blend ? m.vertex_count : 0), para_error_(m.blend ? m.vertex_count : 0) {}
+    Predictor(const MeshPredictor& m, double step)
+        : m_(m), blend_(m.blend), noise_(step * step), decoded_(size_t(m.vertex_count) * 3),
+          mean_error_(m.blend ? size_t(m.vertex_count) * 3 : 0),
+          para_error_(m.blend ? size_t(m.vertex_count) * 3 : 0) {}
 
-    double predict(uint32_t r) {
+    // The predictions of rank r on the three axes.
+    void predict(uint32_t r, double* p) {
         const double* d = decoded_.data();
         const uint32_t* nb = m_.before_rank.data();
         uint32_t b = m_.start[r], e = m_.start[r + 1];
         has_para_ = false;
+        double s[3] = {0.0, 0.0, 0.0};
         if (!blend_) {
-            mean_ = 0.0;
-            if (b == e) return mean_;
-            double s = 0.0;
             for (uint32_t i = b; i < e; ++i)
-                s += d[nb[i]];
-            return mean_ = s / double(e - b);
+                for (int a = 0; a < 3; ++a)
+                    s[a] += d[size_t(nb[i]) * 3 + a];
+            for (int a = 0; a < 3; ++a)
+                p[a] = mean_[a] = b == e ? 0.0 : s[a] / double(e - b);
+            return;
         }
         // One pass over the neighbours for the mean and both error sums.
-        double s = 0.0, em = 0.0, ep = 0.0;
-        for (uint32_t i = b; i < e; ++i) {
-            s += d[nb[i]];
-            em += mean_error_[nb[i]];
-            ep += para_error_[nb[i]];
-        }
-        mean_ = b == e ? 0.0 : s / double(e - b);
+        double em[3] = {0.0, 0.0, 0.0}, ep[3] = {0.0, 0.0, 0.0};
+        for (uint32_t i = b; i < e; ++i)
+            for (int a = 0; a < 3; ++a) {
+                size_t k = size_t(nb[i]) * 3 + a;
+                s[a] += d[k];
+                em[a] += mean_error_[k];
+                ep[a] += para_error_[k];
+            }
+        for (int a = 0; a < 3; ++a)
+            p[a] = mean_[a] = b == e ? 0.0 : s[a] / double(e - b);
         uint32_t pb = m_.para_start[r], pe = m_.para_start[r + 1];
-        if (pb == pe) return mean_;
+        if (pb == pe) return;
         has_para_ = true;
-        double sp = 0.0;
+        double sp[3] = {0.0, 0.0, 0.0};
         for (uint32_t i = pb; i < pe; ++i) {
             const uint32_t* t = &m_.para[3 * size_t(i)];
-            sp += d[t[0]] + d[t[1]] - d[t[2]];
+            for (int a = 0; a < 3; ++a)
+                sp[a] +=
+                    d[size_t(t[0]) * 3 + a] + d[size_t(t[1]) * 3 + a] - d[size_t(t[2]) * 3 + a];
         }
-        para_ = sp / double(pe - pb);
-        em *= em;
-        ep = ep * ep + noise_;
-        if (em + ep == 0.0) return mean_; // only when step^2 underflows
-        return (mean_ * ep + para_ * em) / (em + ep);
+        for (int a = 0; a < 3; ++a) {
+            para_[a] = sp[a] / double(pe - pb);
+            double wm = em[a] * em[a];
+            double wp = ep[a] * ep[a] + noise_;
+            // wm + wp is 0 only when step^2 underflows.
+            if (wm + wp != 0.0) p[a] = (mean_[a] * wp + para_[a] * wm) / (wm + wp);
+        }
     }
 
-    // Rank r decoded to value.
-    void update(uint32_t r, double value) {
-        decoded_[r] = value;
+    // Rank r decoded to value on axis a.
+    void update(uint32_t r, int a, double value) {
+        size_t k = size_t(r) * 3 + a;
+        decoded_[k] = value;
         if (!blend_) return;
-        mean_error_[r] = std::fabs(value - mean_);
-        para_error_[r] = has_para_ ? std::fabs(value - para_) : mean_error_[r];
+        mean_error_[k] = std::fabs(value - mean_[a]);
+        para_error_[k] = has_para_ ? std::fabs(value - para_[a]) : mean_error_[k];
     }
 
-    // The decoded residual of the axis, vertex-indexed.
+    // The decoded residual, axis-major and vertex-indexed.
     void scatter(double* out) const {
-        for (uint32_t r = 0; r < m_.vertex_count; ++r)
-            out[m_.order[r]] = decoded_[r];
+        const uint32_t V = m_.vertex_count;
+        for (uint32_t r = 0; r < V; ++r)
+            for (int a = 0; a < 3; ++a)
+                out[size_t(a) * V + m_.order[r]] = decoded_[size_t(r) * 3 + a];
     }
 
   private:
     const MeshPredictor& m_;
     bool blend_;
     double noise_;
-    std::vector<double> decoded_;                 // per rank
-    std::vector<double> mean_error_, para_error_; // per rank
-    double mean_ = 0.0, para_ = 0.0;
+    std::vector<double> decoded_;                 // rank-major, 3 axes
+    std::vector<double> mean_error_, para_error_; // rank-major, 3 axes
+    double mean_[3] = {0.0, 0.0, 0.0}, para_[3] = {0.0, 0.0, 0.0};
     bool has_para_ = false;
 };
 
@@ -209,31 +225,31 @@ class AxisPredictor {
 bool mesh_forward(const MeshPredictor& m, int64_t* q, const double* residual, double step,
                   double* scratch) {
     const uint32_t V = m.vertex_count;
-    AxisPredictor predictor(m, step); // each rank is written before any later rank reads it
-    for (size_t a = 0; a < 3; ++a) {
-        const double* in = residual + a * V;
-        int64_t* qa = q + a * V;
-        for (uint32_t r = 0; r < V; ++r) {
-            double p = predictor.predict(r);
-            if (!quantize_one(&qa[r], in[m.order[r]] - p, step)) return false;
-            predictor.update(r, p + dequantize_one(qa[r], step));
+    Predictor predictor(m, step);
+    double p[3];
+    for (uint32_t r = 0; r < V; ++r) {
+        predictor.predict(r, p);
+        for (int a = 0; a < 3; ++a) {
+            int64_t* qa = q + size_t(a) * V;
+            if (!quantize_one(&qa[r], residual[size_t(a) * V + m.order[r]] - p[a], step))
+                return false;
+            predictor.update(r, a, p[a] + dequantize_one(qa[r], step));
         }
-        predictor.scatter(scratch + a * V);
     }
+    predictor.scatter(scratch);
     return true;
 }
 
 void mesh_inverse(const MeshPredictor& m, double* residual, const int64_t* q, double step) {
     const uint32_t V = m.vertex_count;
-    AxisPredictor predictor(m, step); // each rank is written before any later rank reads it
-    for (size_t a = 0; a < 3; ++a) {
-        const int64_t* qa = q + a * V;
-        for (uint32_t r = 0; r < V; ++r) {
-            double p = predictor.predict(r);
-            predictor.update(r, p + dequantize_one(qa[r], step));
-        }
-        predictor.scatter(residual + a * V);
+    Predictor predictor(m, step);
+    double p[3];
+    for (uint32_t r = 0; r < V; ++r) {
+        predictor.predict(r, p);
+        for (int a = 0; a < 3; ++a)
+            predictor.update(r, a, p[a] + dequantize_one(q[size_t(a) * V + r], step));
     }
+    predictor.scatter(residual);
 }
 
 } // namespace hdmc
