@@ -60,18 +60,16 @@ inline Contexts contexts_of(const MeshPredictor& m, const int64_t* q, uint32_t a
         s += std::min<uint64_t>(abs_index(x), 16);
         sum += std::max<int64_t>(-2, std::min<int64_t>(2, x));
     }
+    // Branch-free: the classes are close to random from one index to the next.
     uint64_t s4 = 4 * s, n = e - b;
-    uint32_t spatial = n == 0        ? 6
-                       : s == 0      ? 0
-                       : s4 < 3 * n  ? 1
-                       : s4 < 5 * n  ? 2
-                       : s4 < 9 * n  ? 3
-                       : s4 < 17 * n ? 4
-                                     : 5;
+    uint32_t spatial = n == 0 ? 6
+                              : uint32_t(s != 0) + uint32_t(s4 >= 3 * n) + uint32_t(s4 >= 5 * n) +
+                                    uint32_t(s4 >= 9 * n) + uint32_t(s4 >= 17 * n);
     int64_t previous = a ? q[(a - 1) * V + r] : 0;
     uint32_t axis = a == 0 ? 0 : 1 + uint32_t(std::min<uint64_t>(abs_index(previous), 2));
-    uint32_t neighbours = sum == 0 ? 0 : sum == -1 ? 1 : sum < -1 ? 2 : sum == 1 ? 3 : 4;
-    uint32_t previous_sign = previous == 0 ? 0 : previous < 0 ? 1 : 2;
+    static constexpr uint8_t kNeighbourClass[5] = {2, 1, 0, 3, 4}; // sum -2 .. 2
+    uint32_t neighbours = kNeighbourClass[std::max<int64_t>(-2, std::min<int64_t>(2, sum)) + 2];
+    uint32_t previous_sign = uint32_t(previous < 0) + 2 * uint32_t(previous > 0);
     return {spatial * format::kContextAxisClasses + axis, (neighbours * 3 + previous_sign) * 3};
 }
 
