@@ -54,12 +54,12 @@ HDMC_VARIANTS = [
     ("best IPP", ["--mode", "best", "--structure", "ipp"]),
     ("best IBP", ["--mode", "best", "--structure", "ibp"]),
     # Ablation: the default (best IBP) with one tool off.
-    ("best IBP, no parallelograms", ["--mode", "best", "--structure", "ibp", "--no-parallelograms"]),
-    ("best IBP, no context coding", ["--mode", "best", "--structure", "ibp", "--no-contexts"]),
-    ("best IBP, no traversal connectivity", ["--mode", "best", "--structure", "ibp", "--no-traversal"]),
-    ("best IBP, no adaptive predictor", ["--mode", "best", "--structure", "ibp", "--no-adaptive-predictor"]),
-    ("best IBP, B frames at the P step", ["--mode", "best", "--structure", "ibp", "--b-step-code", "0"]),
-    ("best IBP, none of the v3 tools (v2)", ["--mode", "best", "--structure", "ibp", "--no-parallelograms",
+    ("best IBP without parallelograms", ["--mode", "best", "--structure", "ibp", "--no-parallelograms"]),
+    ("best IBP without context coding", ["--mode", "best", "--structure", "ibp", "--no-contexts"]),
+    ("best IBP without traversal connectivity", ["--mode", "best", "--structure", "ibp", "--no-traversal"]),
+    ("best IBP without adaptive predictor", ["--mode", "best", "--structure", "ibp", "--no-adaptive-predictor"]),
+    ("best IBP with B frames at the P step", ["--mode", "best", "--structure", "ibp", "--b-step-code", "0"]),
+    ("best IBP without any v3 tool (v2)", ["--mode", "best", "--structure", "ibp", "--no-parallelograms",
                                              "--no-contexts", "--no-traversal", "--no-adaptive-predictor",
                                              "--b-step-code", "0"]),
 ]
