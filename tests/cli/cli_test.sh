@@ -54,9 +54,12 @@ done
 
 # Rate control: --rms, --bitrate and --size choose the step. Each target must be met by the
 # file written (measured by eval/info, not by the search's report), and the search must be
-# tight: a step 5 % past the chosen one (coarser for --rms, finer for a size) misses the target.
+# tight: the step it reports as missing the target (coarser for --rms, finer for a size) is
+# within 0.6 % of the chosen one and does miss it. (Not "any step 5 % past": error and size are
+# only nearly monotone in the step, e.g. best mode's RMS on the sample dips from step 0.00595 to
+# 0.006.)
+missed() { python3 -c "import json; print(repr(json.load(open('$1'))['rate_control']['missed_step']))"; }
 field() { sed -n "s/^  \"$2\": \([^,]*\),\{0,1\}\$/\1/p" "$1"; } # FILE KEY: a top-level JSON number
-times() { awk -v x="$1" -v f="$2" 'BEGIN { printf "%.17g\n", x * f }'; }
 rate_rms() { # NAME RMS [ENCODE OPTIONS...]
   local n=$1 r=$2 d="encode --rms $2${3:+ ${*:3}}"; shift 2
   if ! "$hdmc" encode "$work/frames" "$work/$n.hdmc" --rms "$r" "$@" --json >"$work/$n.json" 2>"$work/err.txt"; then
@@ -64,14 +67,15 @@ rate_rms() { # NAME RMS [ENCODE OPTIONS...]
   fi
   "$hdmc" eval "$work/frames" "$work/$n.hdmc" --json >"$work/$n-eval.json"
   "$hdmc" info "$work/$n.hdmc" --json >"$work/$n-info.json"
-  "$hdmc" encode "$work/frames" "$work/$n-coarser.hdmc" --step "$(times "$(field "$work/$n-info.json" step)" 1.05)" \
+  "$hdmc" encode "$work/frames" "$work/$n-coarser.hdmc" --step "$(missed "$work/$n.json")" \
     "$@" --json >"$work/$n-coarser.json" 2>/dev/null
-  check "$d: met, step x 1.05 misses it, the report is the file's" python3 -c "
+  check "$d: met, the bracket's other end misses it, the report is the file's" python3 -c "
 import json; l=lambda f: json.load(open('$work/$n' + f + '.json'))
 e, v, i, c = l(''), l('-eval'), l('-info'), l('-coarser'); rc = e['rate_control']
 assert v['rms'] <= $r, ('file', v['rms'])
 assert c['rms'] > $r, ('coarser step', c['step'], c['rms'])
 assert rc['target'] == 'rms' and rc['value'] == $r and 1 < rc['trials'] <= 30, rc
+assert rc['step'] < rc['missed_step'] <= rc['step'] * 1.006, rc
 assert rc['step'] == e['step'] == i['step'] and rc['bytes'] == e['bytes'] == i['total_bytes'], (rc, i)
 assert abs(rc['rms'] - v['rms']) <= 1e-12 * v['rms'] and rc['missed_step'] > rc['step'], (rc, v)"
 }
@@ -86,11 +90,12 @@ rate_size() { # NAME OPTION VALUE QUANTITY [ENCODE OPTIONS...]; QUANTITY: bpvf o
     bad "$d (exit)"; cat "$work/err.txt"; return
   fi
   "$hdmc" info "$work/$n.hdmc" --json >"$work/$n-info.json"
-  "$hdmc" encode "$work/frames" "$work/$n-finer.hdmc" --step "$(times "$(field "$work/$n-info.json" step)" 0.95)" \
+  "$hdmc" encode "$work/frames" "$work/$n-finer.hdmc" --step "$(missed "$work/$n.json")" \
     "$@" --json >"$work/$n-finer.json" 2>/dev/null
-  check "$d: met, step x 0.95 misses it" python3 -c "
+  check "$d: met, the bracket's other end misses it" python3 -c "
 import json; l=lambda f: json.load(open('$work/$n' + f + '.json'))
-i, f = l('-info'), l('-finer'); i['bytes'] = i['total_bytes']
+i, f, rc = l('-info'), l('-finer'), l('')['rate_control']; i['bytes'] = i['total_bytes']
+assert rc['step'] / 1.006 <= rc['missed_step'] < rc['step'], rc
 assert i['$q'] <= $v and i['total_bytes'] == $(stat -c %s "$work/$n.hdmc"), ('file', i['$q'])
 assert f['$q'] > $v, ('finer step', f['step'], f['$q'])"
 }
@@ -106,15 +111,15 @@ check "encode --size shows its progress" grep -q "^rate control [0-9]*/[0-9]* in
 # glTF: the same search over whole-file encodes (RMS of what a player shows, size of the file).
 "$hdmc" convert "$work/frames" "$work/plain.glb" --no-compress >/dev/null 2>&1
 "$hdmc" encode "$work/plain.glb" "$work/rc.glb" --rms 0.003 --structure ipp --json >"$work/rc-glb.json" 2>/dev/null
-# (the first "step" in the report is primitive 0's)
 "$hdmc" encode "$work/plain.glb" "$work/rc-coarser.glb" --structure ipp --json \
-  --step "$(times "$(sed -n 's/^ *"step": \([^,]*\),$/\1/p' "$work/rc-glb.json" | head -1)" 1.05)" >"$work/rc-glb-coarser.json" 2>/dev/null
+  --step "$(missed "$work/rc-glb.json")" >"$work/rc-glb-coarser.json" 2>/dev/null
 glb_size=$(( $(field "$work/rc-glb.json" out_bytes) * 11 / 10 ))
 "$hdmc" convert "$work/frames" "$work/rc-conv.glb" --size "$glb_size" --json >"$work/rc-conv.json" 2>/dev/null
-check "glTF encode --rms: met, step x 1.05 misses it" python3 -c "
+check "glTF encode --rms: met, the bracket's other end misses it" python3 -c "
 import json; j=json.load(open('$work/rc-glb.json')); c=json.load(open('$work/rc-glb-coarser.json'))
 assert j['rms'] <= 0.003 and j['out_bytes'] == $(stat -c %s "$work/rc.glb" 2>/dev/null || echo -1), j
-s = j['primitives'][0]['step']; assert j['rate_control']['step'] == s and abs(c['primitives'][0]['step'] - 1.05 * s) <= 1e-12 * s, (j, c)
+s = j['primitives'][0]['step']; m = j['rate_control']['missed_step']
+assert j['rate_control']['step'] == s and s < m <= 1.006 * s and c['primitives'][0]['step'] == m, (j, c)
 assert c['rms'] > 0.003, c"
 check "convert --size: met, reported" python3 -c "
 import json; j=json.load(open('$work/rc-conv.json')); rc=j['rate_control']
