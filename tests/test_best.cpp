@@ -352,17 +352,8 @@ TEST_CASE("best mode: encoder reproduces the version-2 and version-3 golden stre
             // Version 2 is best mode without the tools version 3 added.
             if (version == 2) o.best_tools = 0;
             std::vector<uint8_t> stream = small_stream(o);
-            std::string path = std::string(HDMC_SOURCE_DIR) + "/tests/golden/v" +
-                               std::to_string(version) + "-best-" + name + ".hdmc";
-            if (std::getenv("HDMC_UPDATE_GOLDEN")) {
-                std::ofstream(path, std::ios::binary)
-                    .write(reinterpret_cast<const char*>(stream.data()),
-                           std::streamsize(stream.size()));
-            }
-            std::ifstream in(path, std::ios::binary);
-            REQUIRE_MESSAGE(in.good(), "missing golden stream " << path);
-            std::vector<uint8_t> golden((std::istreambuf_iterator<char>(in)),
-                                        std::istreambuf_iterator<char>());
+            std::vector<uint8_t> golden =
+                golden_stream("v" + std::to_string(version) + "-best-" + name, stream);
             CHECK(golden == stream);
             hdmc_stream_info info;
             REQUIRE(hdmc_read_info(&info, golden.data(), golden.size()) == HDMC_OK);

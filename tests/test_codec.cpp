@@ -466,16 +466,7 @@ TEST_CASE("encoder reproduces the version-1 golden streams") {
     for (const Config& c : all_configs()) {
         CAPTURE(c.name);
         std::vector<uint8_t> stream = small_stream(options_for(c, 0.01));
-        std::string path = std::string(HDMC_SOURCE_DIR) + "/tests/golden/v1-" + c.name + ".hdmc";
-        if (std::getenv("HDMC_UPDATE_GOLDEN")) {
-            std::ofstream(path, std::ios::binary)
-                .write(reinterpret_cast<const char*>(stream.data()),
-                       std::streamsize(stream.size()));
-        }
-        std::ifstream in(path, std::ios::binary);
-        REQUIRE_MESSAGE(in.good(), "missing golden stream " << path);
-        std::vector<uint8_t> golden((std::istreambuf_iterator<char>(in)),
-                                    std::istreambuf_iterator<char>());
+        std::vector<uint8_t> golden = golden_stream(std::string("v1-") + c.name, stream);
         CHECK(golden == stream);
         hdmc_stream_info info;
         REQUIRE(hdmc_read_info(&info, golden.data(), golden.size()) == HDMC_OK);

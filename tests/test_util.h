@@ -4,8 +4,14 @@
 #include <algorithm>
 #include <array>
 #include <cstdint>
+#include <cstdlib>
+#include <fstream>
+#include <iterator>
 #include <random>
+#include <string>
 #include <vector>
+
+#include <doctest/doctest.h>
 
 #include "bitstream.h"
 #include "format.h"
@@ -77,6 +83,20 @@ inline bool same_triangles(const std::vector<uint32_t>& a, const std::vector<uin
         return t;
     };
     return canonical(a) == canonical(b);
+}
+
+// The golden stream tests/golden/NAME.hdmc (rewritten from `stream` first when
+// HDMC_UPDATE_GOLDEN is set: only for a deliberate format change, with a new version).
+inline std::vector<uint8_t> golden_stream(const std::string& name,
+                                          const std::vector<uint8_t>& stream) {
+    std::string path = std::string(HDMC_SOURCE_DIR) + "/tests/golden/" + name + ".hdmc";
+    if (std::getenv("HDMC_UPDATE_GOLDEN"))
+        std::ofstream(path, std::ios::binary)
+            .write(reinterpret_cast<const char*>(stream.data()), std::streamsize(stream.size()));
+    std::ifstream in(path, std::ios::binary);
+    REQUIRE_MESSAGE(in.good(), "missing golden stream " << path);
+    return std::vector<uint8_t>((std::istreambuf_iterator<char>(in)),
+                                std::istreambuf_iterator<char>());
 }
 
 inline void make_sample(std::vector<float>& pos, std::vector<uint32_t>& idx, uint32_t rings,
