@@ -475,7 +475,7 @@ def markdown(results, params, seconds, command):
         o.append(f"| {r['sequence']} | {r['frames']} × {r['vertices']} | {fmt_bd(r, PAPER_IPP, 'gltfpack+gzip')} | "
                  f"{fmt_bd(r, PAPER_IPP, 'Draco per frame')} | {fmt_bd(r, PAPER_IBP, 'gltfpack+gzip')} | "
                  f"{fmt_bd(r, PAPER_IBP, 'Draco per frame')} |")
-    o.append("\n**Best mode** (`--mode best`: prediction along the mesh instead of the DCT; not yet the default) "
+    o.append("\n**Best mode** (`--mode best`: the default: prediction along the mesh instead of the DCT, context coding, traversal-coded connectivity) "
              "against the better of the two peers and against paper-mode IPP (negative: HDMC is smaller; "
              "the goal of the best-mode issue is ≤ −40 % against the better peer and ≤ −50 % against paper IPP).\n")
     o.append("| Sequence | best-IPP vs gltfpack+gzip | best-IPP vs Draco | best-IBP vs gltfpack+gzip | best-IBP vs Draco | best-IPP vs paper IPP | best-IBP vs paper IPP |")
