@@ -212,7 +212,8 @@ typedef struct hdmc_stream_info {
     hdmc_k_source k_source;       /* eq. (2) reading */
     hdmc_bipred bipred;           /* B-frame combination */
     int separate_remainder_model; /* remainder model flag */
-    uint32_t best_tools;          /* hdmc_best_tool bits the stream uses (0 in paper mode) */
+    uint32_t best_tools;          /* hdmc_best_tool bits the stream shows (0 in paper mode; the
+                                     adaptive predictor leaves no trace in the header) */
     size_t header_bytes;          /* bytes of the stream header */
     size_t connectivity_bytes;    /* bytes of the connectivity block, its header included */
     size_t total_bytes;           /* bytes of the whole stream */
