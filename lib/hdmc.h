@@ -90,12 +90,9 @@ typedef enum hdmc_best_tool {
                                                    decoder may return them reordered and rotated
                                                    (orientation kept) */
     HDMC_TOOL_CONTEXTS = 1u << 1,               /* context-adaptive coding of the residual */
-    HDMC_TOOL_ADAPTIVE_PREDICTOR = 1u << 2,     /* IPP/IBP with the zero-order predictor: each P
-                                                   frame takes the smaller of zero- and first-order
-                                                   prediction (an encoder choice, no header bit) */
-    HDMC_TOOL_PARALLELOGRAMS = 1u << 3,         /* spatial prediction blends the neighbour mean
+    HDMC_TOOL_PARALLELOGRAMS = 1u << 2,         /* spatial prediction blends the neighbour mean
                                                    with parallelograms (large motion) */
-    HDMC_BEST_TOOLS_ALL = 0xf
+    HDMC_BEST_TOOLS_ALL = 0x7
 } hdmc_best_tool;
 
 /* Temporal predictor of P/STR frames. */
@@ -212,8 +209,7 @@ typedef struct hdmc_stream_info {
     hdmc_k_source k_source;       /* eq. (2) reading */
     hdmc_bipred bipred;           /* B-frame combination */
     int separate_remainder_model; /* remainder model flag */
-    uint32_t best_tools;          /* hdmc_best_tool bits the stream shows (0 in paper mode; the
-                                     adaptive predictor leaves no trace in the header) */
+    uint32_t best_tools;          /* hdmc_best_tool bits the stream uses (0 in paper mode) */
     size_t header_bytes;          /* bytes of the stream header */
     size_t connectivity_bytes;    /* bytes of the connectivity block, its header included */
     size_t total_bytes;           /* bytes of the whole stream */

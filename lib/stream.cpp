@@ -500,7 +500,8 @@ extern "C" hdmc_result hdmc_encode(unsigned char* destination, size_t destinatio
         std::vector<uint8_t> payload;
 
         // One frame through the closed loop: payload, coding facts, reconstruction into r.
-        // False when an index would overflow.
+        // False when an index would overflow. (A per-frame choice between zero- and first-order
+        // prediction, coding each P frame twice, measured 0.0-0.1 BD points: removed.)
         auto code_frame = [&](const FramePlan& f, std::vector<uint8_t>& payload,
                               FrameCoding& coding, FrameCounts& counts, uint64_t& own_sum,
                               double* r) {
@@ -536,40 +537,13 @@ extern "C" hdmc_result hdmc_encode(unsigned char* destination, size_t destinatio
             reconstruct_frame(work, prediction.data(), step, r);
             return true;
         };
-        // Adaptive predictor: a P frame whose reference has its own reference may also be
-        // coded first-order (two references); the smaller payload is kept. The decoder needs
-        // nothing new: a P packet's reference count says which predictor it used.
-        std::vector<FramePlan> first_order;
-        if ((tools & HDMC_TOOL_ADAPTIVE_PREDICTOR) && o.predictor == HDMC_PREDICTOR_ZERO_ORDER &&
-            (o.structure == HDMC_STRUCTURE_IPP || o.structure == HDMC_STRUCTURE_IBP))
-            first_order = plan_frames(o.structure, uint32_t(frame_count), o.b_frames, o.ltr_period,
-                                      HDMC_PREDICTOR_FIRST_ORDER);
-        std::vector<uint8_t> alt_payload;
-        std::vector<double> alt_recon(first_order.empty() ? 0 : n);
-
         for (size_t p = 0; p < plan.size(); ++p) {
-            FramePlan f = plan[p];
+            const FramePlan& f = plan[p];
             FrameCoding coding;
             FrameCounts counts;
             uint64_t own_sum;
             double* r = recon.data() + size_t(f.index) * n;
             if (!code_frame(f, payload, coding, counts, own_sum, r)) return HDMC_ERROR_LIMIT;
-            if (!first_order.empty() && first_order[p].reference_count > f.reference_count) {
-                FrameCoding alt_coding;
-                FrameCounts alt_counts;
-                uint64_t alt_sum;
-                if (!code_frame(first_order[p], alt_payload, alt_coding, alt_counts, alt_sum,
-                                alt_recon.data()))
-                    return HDMC_ERROR_LIMIT;
-                if (alt_payload.size() < payload.size()) {
-                    f = first_order[p];
-                    payload.swap(alt_payload);
-                    coding = alt_coding;
-                    counts = alt_counts;
-                    own_sum = alt_sum;
-                    std::memcpy(r, alt_recon.data(), n * sizeof(double));
-                }
-            }
             frame_sum[f.index] = own_sum;
 
             size_t start = out.size();

@@ -359,8 +359,7 @@ TEST_CASE("best mode: encoder reproduces the version-2 and version-3 golden stre
             REQUIRE(hdmc_read_info(&info, golden.data(), golden.size()) == HDMC_OK);
             CHECK(info.version == version);
             CHECK(info.mode == HDMC_MODE_BEST);
-            // The adaptive predictor is an encoder choice the header does not record.
-            CHECK(info.best_tools == (o.best_tools & ~uint32_t(HDMC_TOOL_ADAPTIVE_PREDICTOR)));
+            CHECK(info.best_tools == o.best_tools);
             std::vector<float> out(size_t(info.vertex_count) * 3 * info.frame_count);
             CHECK(hdmc_decode(out.data(), out.size(), golden.data(), golden.size()) == HDMC_OK);
         }
@@ -421,7 +420,6 @@ TEST_CASE("best mode: every subset of the best-mode tools round-trips bit-exactl
     const uint32_t frames = 17;
     make_sample(pos, idx, 8, 10, frames);
     size_t v = pos.size() / 3 / frames;
-    size_t previous_size = 0;
     for (uint32_t tools = 0; tools <= HDMC_BEST_TOOLS_ALL; ++tools)
         for (hdmc_structure s : {HDMC_STRUCTURE_IPP, HDMC_STRUCTURE_IBP, HDMC_STRUCTURE_LTR}) {
             CAPTURE(tools);
@@ -443,18 +441,6 @@ TEST_CASE("best mode: every subset of the best-mode tools round-trips bit-exactl
             hdmc_stream_info si;
             REQUIRE(hdmc_read_info(&si, stream.data(), stream.size()) == HDMC_OK);
             CHECK(si.version == (tools ? 3u : 2u));
-            // The adaptive predictor shows as P frames with two references, and only with it.
-            uint32_t two_ref_p = 0;
-            for (const hdmc_frame_info& f : info)
-                two_ref_p += f.type == HDMC_FRAME_P && f.reference_count == 2;
-            if (!(tools & HDMC_TOOL_ADAPTIVE_PREDICTOR)) CHECK(two_ref_p == 0);
-            if (s == HDMC_STRUCTURE_IPP && tools == HDMC_BEST_TOOLS_ALL) {
-                // The sample's smooth motion is where first-order prediction wins.
-                CHECK(two_ref_p > 0);
-                CHECK(stream.size() < previous_size);
-            }
-            if (s == HDMC_STRUCTURE_IPP &&
-                tools == HDMC_BEST_TOOLS_ALL - HDMC_TOOL_ADAPTIVE_PREDICTOR)
-                previous_size = stream.size();
+            CHECK(si.best_tools == tools);
         }
 }

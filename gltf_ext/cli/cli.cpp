@@ -392,7 +392,6 @@ const std::vector<OptionSpec> kEncodeOptions = {
     {"b-step-code", "C", "best mode: B frames quantize with step * 2^(C/4) (default 2, 0..63)"},
     {"no-traversal", nullptr, "best mode: code triangles as index deltas (for ablation)"},
     {"no-contexts", nullptr, "best mode: paper entropy coding of the residual (for ablation)"},
-    {"no-adaptive-predictor", nullptr, "best mode: zero-order prediction only (for ablation)"},
     {"no-parallelograms", nullptr, "best mode: neighbour-mean spatial prediction only (ablation)"},
 };
 
@@ -447,8 +446,6 @@ hdmc_encode_options encode_options_from(const Args& args, double default_step) {
         o.best_tools &= ~uint32_t(HDMC_TOOL_TRAVERSAL_CONNECTIVITY);
     if (args.flags.count("no-contexts")) o.best_tools &= ~uint32_t(HDMC_TOOL_CONTEXTS);
     if (args.flags.count("no-parallelograms")) o.best_tools &= ~uint32_t(HDMC_TOOL_PARALLELOGRAMS);
-    if (args.flags.count("no-adaptive-predictor"))
-        o.best_tools &= ~uint32_t(HDMC_TOOL_ADAPTIVE_PREDICTOR);
     return o;
 }
 

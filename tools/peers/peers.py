@@ -57,10 +57,9 @@ HDMC_VARIANTS = [
     ("best IBP without parallelograms", ["--mode", "best", "--structure", "ibp", "--no-parallelograms"]),
     ("best IBP without context coding", ["--mode", "best", "--structure", "ibp", "--no-contexts"]),
     ("best IBP without traversal connectivity", ["--mode", "best", "--structure", "ibp", "--no-traversal"]),
-    ("best IBP without adaptive predictor", ["--mode", "best", "--structure", "ibp", "--no-adaptive-predictor"]),
     ("best IBP with B frames at the P step", ["--mode", "best", "--structure", "ibp", "--b-step-code", "0"]),
     ("best IBP without any v3 tool (v2)", ["--mode", "best", "--structure", "ibp", "--no-parallelograms",
-                                             "--no-contexts", "--no-traversal", "--no-adaptive-predictor",
+                                             "--no-contexts", "--no-traversal",
                                              "--b-step-code", "0"]),
 ]
 PEERS = ["gltfpack+gzip", "Draco per frame"]
