@@ -10,6 +10,14 @@
 
 namespace hdmc {
 
+// Signed <-> unsigned with small magnitudes kept small: 0, -1, 1, -2, ... -> 0, 1, 2, 3, ...
+inline uint64_t zigzag(int64_t v) {
+    return (uint64_t(v) << 1) ^ uint64_t(v >> 63);
+}
+inline int64_t unzigzag(uint64_t u) {
+    return int64_t(u >> 1) ^ -int64_t(u & 1);
+}
+
 uint32_t crc32(const uint8_t* data, size_t size, uint32_t crc = 0);
 
 class ByteWriter {

@@ -12,12 +12,12 @@ namespace hdmc {
 
 namespace {
 
+// Exp-Golomb codes values >= 1.
 uint64_t zigzag_plus_one(int64_t d) {
-    return ((uint64_t(d) << 1) ^ uint64_t(d >> 63)) + 1;
+    return zigzag(d) + 1;
 }
 int64_t from_zigzag_plus_one(uint64_t e) {
-    uint64_t z = e - 1;
-    return int64_t(z >> 1) ^ -int64_t(z & 1);
+    return unzigzag(e - 1);
 }
 
 uint64_t edge_key(uint32_t a, uint32_t b) {

@@ -11,11 +11,10 @@ namespace hdmc {
 namespace {
 
 constexpr uint32_t kContexts = format::kContextSpatialClasses * format::kContextAxisClasses;
-constexpr uint32_t kSignContexts = 5 * 3 * 3;
 
 struct ContextModels {
     FrequencyModel unary[kContexts][format::kContextPositions];
-    FrequencyModel sign[kSignContexts];
+    FrequencyModel sign[format::kSignContexts];
     ExpGolombModels escape;
     ContextModels() {
         for (auto& c : unary)

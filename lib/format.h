@@ -44,6 +44,7 @@ constexpr uint32_t kTraversalRecent = 8;
 constexpr uint32_t kContextPositions = 8;
 constexpr uint32_t kContextEscape = 24;
 constexpr uint32_t kContextSpatialClasses = 7, kContextAxisClasses = 4;
+constexpr uint32_t kSignContexts = 5 * 3 * 3; // neighbour sum x previous axis x magnitude
 
 // Frame payload, byte 0.
 constexpr uint8_t kPayloadNonzero = 1u << 0; // the paper's first bit: some index is non-zero

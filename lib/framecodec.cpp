@@ -14,13 +14,6 @@ namespace hdmc {
 
 namespace {
 
-uint64_t zigzag(int64_t v) {
-    return (uint64_t(v) << 1) ^ uint64_t(v >> 63);
-}
-int64_t unzigzag(uint64_t u) {
-    return int64_t(u >> 1) ^ -int64_t(u & 1);
-}
-
 size_t varint_size(uint64_t v) {
     size_t n = 1;
     while (v >= 0x80) {

@@ -3,9 +3,9 @@
 //
 // Vertices are visited in a breadth-first order computed from the triangle connectivity with
 // integers only. Each vertex's residual (per axis) is predicted by the mean of the decoded
-// residuals of its already-visited neighbours, and the prediction error is quantized in closed
-// loop. The quantization indices are laid out x of all vertices in visit order, then y, then z,
-// and coded by the unchanged frame payload coder.
+// residuals of its already-visited neighbours (version 3: blended with parallelograms,
+// FORMAT.md 5.8), and the prediction error is quantized in closed loop. The quantization
+// indices are laid out x of all vertices in visit order, then y, then z, for the frame codec.
 #pragma once
 
 #include <cstddef>

@@ -499,13 +499,9 @@ extern "C" hdmc_result hdmc_encode(unsigned char* destination, size_t destinatio
         EntropyModels models(!carries_models(o.structure));
         std::vector<uint8_t> payload;
 
-        // One frame through the closed loop: payload, coding facts, reconstruction into r.
-        // False when an index would overflow. (A per-frame choice between zero- and first-order
-        // prediction, coding each P frame twice, measured 0.0-0.1 BD points: removed.)
-        auto code_frame = [&](const FramePlan& f, std::vector<uint8_t>& payload,
-                              FrameCoding& coding, FrameCounts& counts, uint64_t& own_sum,
-                              double* r) {
-            coding = FrameCoding{};
+        for (size_t p = 0; p < plan.size(); ++p) {
+            const FramePlan& f = plan[p];
+            FrameCoding coding{};
             coding.write_k = f.type == HDMC_FRAME_I;
             coding.separate_remainder = o.separate_remainder_model != 0;
             if (tools & HDMC_TOOL_CONTEXTS) {
@@ -523,27 +519,18 @@ extern "C" hdmc_result hdmc_encode(unsigned char* destination, size_t destinatio
                 work.a[i] = input[i] - prediction[i];
             if (work.mesh.active()) {
                 if (!mesh_forward(work.mesh, work.q.data(), work.a.data(), step, work.b.data()))
-                    return false;
+                    return HDMC_ERROR_LIMIT;
             } else {
                 work.dct->forward(work.b.data(), work.a.data());
-                if (!quantize(work.q.data(), work.b.data(), n, step)) return false;
+                if (!quantize(work.q.data(), work.b.data(), n, step)) return HDMC_ERROR_LIMIT;
             }
-            own_sum = sum_abs(work.q.data(), n);
+            uint64_t own_sum = sum_abs(work.q.data(), n);
             coding.k = golomb_k(coding.write_k ? own_sum : frame_sum[f.references[0]], n, o.step,
                                 o.k_source);
             if (!carries_models(o.structure)) models.reset();
             payload.clear();
-            counts = encode_frame_payload(payload, work.q.data(), n, coding, models);
-            reconstruct_frame(work, prediction.data(), step, r);
-            return true;
-        };
-        for (size_t p = 0; p < plan.size(); ++p) {
-            const FramePlan& f = plan[p];
-            FrameCoding coding;
-            FrameCounts counts;
-            uint64_t own_sum;
-            double* r = recon.data() + size_t(f.index) * n;
-            if (!code_frame(f, payload, coding, counts, own_sum, r)) return HDMC_ERROR_LIMIT;
+            FrameCounts counts = encode_frame_payload(payload, work.q.data(), n, coding, models);
+            reconstruct_frame(work, prediction.data(), step, recon.data() + size_t(f.index) * n);
             frame_sum[f.index] = own_sum;
 
             size_t start = out.size();
