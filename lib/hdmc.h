@@ -129,6 +129,9 @@ typedef struct hdmc_encode_options {
     uint32_t best_tools;          /* best mode: hdmc_best_tool bits (default HDMC_BEST_TOOLS_ALL) */
     uint32_t b_step_code;         /* best mode with HDMC_TOOL_CONTEXTS: B frames quantize with
                                      step * 2^(b_step_code / 4), <= 63; ignored otherwise */
+    double deadzone;              /* best mode: rounding offset of the quantizer, in [0, 0.5]:
+                                     |x| / step - deadzone rounds to nearest (0 = plain
+                                     rounding); encoder only, the stream does not record it */
     hdmc_progress_fn progress;    /* optional, may be NULL */
     void* progress_user;          /* passed to progress */
 } hdmc_encode_options;
@@ -136,9 +139,9 @@ typedef struct hdmc_encode_options {
 /* Returns the lower-case name of a structure ("ipp", "ibp", "ltr", "hmocc", "base"), or "?". */
 const char* hdmc_structure_name(hdmc_structure structure);
 
-/* Fills options with the defaults: step 0.001, IBP, best mode with every tool and b_step_code 2,
- * b_frames 1, ltr_period 8, zero-order predictor, k from values (eq. 2 literally), average
- * bi-prediction, shared model. */
+/* Fills options with the defaults: step 0.001, IBP, best mode with every tool, b_step_code 2 and
+ * deadzone 0.3, b_frames 1, ltr_period 8, zero-order predictor, k from values (eq. 2 literally),
+ * average bi-prediction, shared model. */
 void hdmc_encode_options_default(hdmc_encode_options* options);
 
 /* ------------------------------------------------------------------------------------------ */

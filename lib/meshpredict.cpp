@@ -223,7 +223,7 @@ class Predictor {
 } // namespace
 
 bool mesh_forward(const MeshPredictor& m, int64_t* q, const double* residual, double step,
-                  double* scratch) {
+                  double deadzone, double* scratch) {
     const uint32_t V = m.vertex_count;
     Predictor predictor(m, step);
     double p[3];
@@ -231,7 +231,8 @@ bool mesh_forward(const MeshPredictor& m, int64_t* q, const double* residual, do
         predictor.predict(r, p);
         for (int a = 0; a < 3; ++a) {
             int64_t* qa = q + size_t(a) * V;
-            if (!quantize_one(&qa[r], residual[size_t(a) * V + m.order[r]] - p[a], step))
+            if (!quantize_deadzone(&qa[r], residual[size_t(a) * V + m.order[r]] - p[a], step,
+                                   deadzone))
                 return false;
             predictor.update(r, a, p[a] + dequantize_one(qa[r], step));
         }

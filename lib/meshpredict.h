@@ -38,10 +38,11 @@ void build_mesh_predictor(MeshPredictor& m, const uint32_t* indices, size_t tria
                           uint32_t vertex_count);
 
 // Encoder: residual (axis-reordered, 3 * V doubles, vertex-indexed) -> indices q (3 * V, axis
-// then visit rank). scratch: 3 * V doubles (receives the decoded residual). Returns false when
-// an index would reach 2^62 (see quantize).
+// then visit rank). deadzone: the rounding offset in [0, 0.5] (quantize_deadzone). scratch: 3 * V
+// doubles (receives the decoded residual). Returns false when an index would reach 2^62 (see
+// quantize).
 bool mesh_forward(const MeshPredictor& m, int64_t* q, const double* residual, double step,
-                  double* scratch);
+                  double deadzone, double* scratch);
 
 // Decoder (and the encoder's reconstruction): indices q -> decoded residual (axis-reordered,
 // vertex-indexed, 3 * V doubles).

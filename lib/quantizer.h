@@ -18,12 +18,16 @@ bool quantize(int64_t* q, const double* x, size_t count, double step);
 // x^ = q * step.
 void dequantize(double* x, const int64_t* q, size_t count, double step);
 
-// One index (inline: the best-mode predictor quantizes index by index in closed loop).
-inline bool quantize_one(int64_t* q, double x, double step) {
+// Rate-distortion optimised rounding for the closed-loop predictor (best mode): the index of
+// |x| / step - deadzone rounded to nearest, floored at 0, so values just above a midpoint go to
+// the smaller, cheaper index. Each quantization error is at most (0.5 + deadzone) * step;
+// deadzone 0 is eq. (1). Inline: the predictor quantizes index by index in closed loop. The decoder
+// does not need to know (it only multiplies by step).
+inline bool quantize_deadzone(int64_t* q, double x, double step, double deadzone) {
     double a = std::fabs(x) / step;
     if (!(a < kMaxQuantizationIndex)) return false;
-    int64_t m = int64_t(std::floor(a + 0.5));
-    *q = x < 0 ? -m : m;
+    double m = std::floor(a + 0.5 - deadzone);
+    *q = m <= 0 ? 0 : (x < 0 ? -int64_t(m) : int64_t(m));
     return true;
 }
 inline double dequantize_one(int64_t q, double step) {

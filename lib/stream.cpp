@@ -413,6 +413,7 @@ extern "C" void hdmc_encode_options_default(hdmc_encode_options* o) {
     o->bipred = HDMC_BIPRED_AVERAGE;
     o->best_tools = HDMC_BEST_TOOLS_ALL;
     o->b_step_code = 2; // B frames at step * sqrt(2): docs/RESULTS.md, "best mode v3"
+    o->deadzone = 0.3;  // docs/RESULTS.md, "Rate-distortion optimised quantization"
 }
 
 // -------------------------------------------------------------------------------------------------
@@ -445,7 +446,8 @@ extern "C" hdmc_result hdmc_encode(unsigned char* destination, size_t destinatio
         (o.predictor != HDMC_PREDICTOR_ZERO_ORDER && o.predictor != HDMC_PREDICTOR_FIRST_ORDER) ||
         (o.k_source != HDMC_K_FROM_INDICES && o.k_source != HDMC_K_FROM_VALUES) ||
         (o.bipred != HDMC_BIPRED_AVERAGE && o.bipred != HDMC_BIPRED_DISTANCE) ||
-        (o.best_tools & ~uint32_t(HDMC_BEST_TOOLS_ALL)) || o.b_step_code > format::kMaxStepCode)
+        (o.best_tools & ~uint32_t(HDMC_BEST_TOOLS_ALL)) || o.b_step_code > format::kMaxStepCode ||
+        !(o.deadzone >= 0 && o.deadzone <= 0.5))
         return HDMC_ERROR_INVALID_ARGUMENT;
     // Best mode predicts along the connectivity: a stream without triangles cannot use it.
     if (o.mode == HDMC_MODE_BEST && triangle_count == 0) return HDMC_ERROR_INVALID_ARGUMENT;
@@ -518,7 +520,8 @@ extern "C" hdmc_result hdmc_encode(unsigned char* destination, size_t destinatio
             for (size_t i = 0; i < n; ++i)
                 work.a[i] = input[i] - prediction[i];
             if (work.mesh.active()) {
-                if (!mesh_forward(work.mesh, work.q.data(), work.a.data(), step, work.b.data()))
+                if (!mesh_forward(work.mesh, work.q.data(), work.a.data(), step, o.deadzone,
+                                  work.b.data()))
                     return HDMC_ERROR_LIMIT;
             } else {
                 work.dct->forward(work.b.data(), work.a.data());

@@ -79,11 +79,11 @@ TEST_CASE("best mode: BFS order and neighbour lists of a hand-made mesh") {
     for (size_t i = 0; i < 27; ++i)
         input[i] = std::sin(double(i) * 1.7) * 3.0;
     std::vector<int64_t> qf(27);
-    REQUIRE(mesh_forward(m, qf.data(), input.data(), 0.25, scratch.data()));
+    REQUIRE(mesh_forward(m, qf.data(), input.data(), 0.25, 0.3, scratch.data()));
     mesh_inverse(m, back.data(), qf.data(), 0.25);
     CHECK(std::memcmp(back.data(), scratch.data(), sizeof(double) * 27) == 0);
     for (size_t i = 0; i < 27; ++i)
-        CHECK(std::fabs(back[i] - input[i]) <= 0.125);
+        CHECK(std::fabs(back[i] - input[i]) <= (0.5 + 0.3) * 0.25);
 }
 
 TEST_CASE("best mode: encoder reconstruction equals decoder output for every structure") {
@@ -106,8 +106,9 @@ TEST_CASE("best mode: encoder reconstruction equals decoder output for every str
                 HDMC_OK);
         CHECK(std::memcmp(decoded.data(), recon.data(), recon.size() * sizeof(float)) == 0);
 
-        // No transform: every coordinate's error is one quantization error, at most half the
-        // frame's step (B frames: step * 2^(b_step_code / 4)), plus the final rounding to float.
+        // No transform: every coordinate's error is one quantization error, at most
+        // (0.5 + deadzone) times the frame's step (B frames: step * 2^(b_step_code / 4)), plus
+        // the final rounding to float.
         double worst = 0;
         for (size_t i = 0; i < pos.size(); ++i) {
             double frame_step = info[i / (v * 3)].type == HDMC_FRAME_B
@@ -117,7 +118,7 @@ TEST_CASE("best mode: encoder reconstruction equals decoder output for every str
                                      std::ldexp(std::fabs(double(decoded[i])), -24)) /
                                         frame_step);
         }
-        CHECK(worst <= 0.5 * (1 + 1e-9));
+        CHECK(worst <= (0.5 + o.deadzone) * (1 + 1e-9));
 
         hdmc_stream_info si;
         REQUIRE(hdmc_read_info(&si, stream.data(), stream.size()) == HDMC_OK);
@@ -349,6 +350,8 @@ TEST_CASE("best mode: encoder reproduces the version-2 and version-3 golden stre
             CAPTURE(name);
             CAPTURE(version);
             hdmc_encode_options o = options_for(c, 0.01, HDMC_MODE_BEST);
+            // Written with plain rounding; the deadzone changes only the encoder's choices.
+            o.deadzone = 0;
             // Version 2 is best mode without the tools version 3 added.
             if (version == 2) o.best_tools = 0;
             std::vector<uint8_t> stream = small_stream(o);
@@ -363,6 +366,60 @@ TEST_CASE("best mode: encoder reproduces the version-2 and version-3 golden stre
             std::vector<float> out(size_t(info.vertex_count) * 3 * info.frame_count);
             CHECK(hdmc_decode(out.data(), out.size(), golden.data(), golden.size()) == HDMC_OK);
         }
+}
+
+TEST_CASE("best mode: the deadzone trades a bounded error for fewer bits") {
+    std::vector<float> pos;
+    std::vector<uint32_t> idx;
+    const uint32_t frames = 12;
+    make_sample(pos, idx, 10, 12, frames);
+    size_t v = pos.size() / 3 / frames;
+    const double step = 0.002;
+    size_t bytes[2];
+    double worst[2];
+    const double deadzones[2] = {0.0, 0.4};
+    for (int d = 0; d < 2; ++d) {
+        CAPTURE(deadzones[d]);
+        hdmc_encode_options o;
+        hdmc_encode_options_default(&o);
+        o.step = step;
+        o.structure = HDMC_STRUCTURE_IPP;
+        o.deadzone = deadzones[d];
+        std::vector<uint8_t> stream;
+        std::vector<float> recon(pos.size());
+        REQUIRE(encode(stream, pos, idx, v, frames, o, recon.data(), nullptr) == HDMC_OK);
+        std::vector<float> decoded(pos.size(), -1.0f);
+        REQUIRE(hdmc_decode(decoded.data(), decoded.size(), stream.data(), stream.size()) ==
+                HDMC_OK);
+        CHECK(std::memcmp(decoded.data(), recon.data(), recon.size() * sizeof(float)) == 0);
+        bytes[d] = stream.size();
+        worst[d] = 0;
+        for (size_t i = 0; i < pos.size(); ++i)
+            worst[d] = std::max(worst[d], (std::fabs(double(decoded[i]) - double(pos[i])) -
+                                           std::ldexp(std::fabs(double(decoded[i])), -24)) /
+                                              step);
+    }
+    CHECK(worst[0] <= 0.5 * (1 + 1e-9));
+    CHECK(worst[1] > 0.5);
+    CHECK(worst[1] <= 0.9 * (1 + 1e-9));
+    CHECK(bytes[1] < bytes[0]);
+
+    // Out of range, and paper mode ignores it.
+    std::vector<uint8_t> stream, paper[2];
+    hdmc_encode_options o;
+    hdmc_encode_options_default(&o);
+    o.step = step;
+    for (double bad : {-0.01, 0.51, std::nan("")}) {
+        o.deadzone = bad;
+        CHECK(encode(stream, pos, idx, v, frames, o, nullptr, nullptr) ==
+              HDMC_ERROR_INVALID_ARGUMENT);
+    }
+    o.mode = HDMC_MODE_PAPER;
+    for (int d = 0; d < 2; ++d) {
+        o.deadzone = deadzones[d];
+        REQUIRE(encode(paper[d], pos, idx, v, frames, o, nullptr, nullptr) == HDMC_OK);
+    }
+    CHECK(paper[0] == paper[1]);
 }
 
 TEST_CASE("best mode: parallelograms and the blended predictor") {
@@ -404,7 +461,7 @@ TEST_CASE("best mode: parallelograms and the blended predictor") {
     for (int blend = 0; blend < 2; ++blend) {
         m.blend = blend != 0;
         std::vector<int64_t> q(3 * V);
-        REQUIRE(mesh_forward(m, q.data(), input.data(), 0.01, scratch.data()));
+        REQUIRE(mesh_forward(m, q.data(), input.data(), 0.01, 0.0, scratch.data()));
         mesh_inverse(m, back.data(), q.data(), 0.01);
         CHECK(std::memcmp(back.data(), scratch.data(), sizeof(double) * 3 * V) == 0);
         for (int64_t x : q)

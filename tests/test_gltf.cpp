@@ -110,11 +110,11 @@ bool contains(const std::string& s, const std::string& part) {
     return s.find(part) != std::string::npos;
 }
 
-// Per target: RMS per coordinate of (base + delta) against the original is at most step / 2
-// (each DCT coefficient errs by at most step / 2; the transform is orthonormal), plus float
-// rounding of positions of magnitude `scale`.
+// Per target: RMS per coordinate of (base + delta) against the original is at most
+// (0.5 + deadzone) * step (best mode quantizes every coordinate's prediction error once, with
+// that rounding offset), plus float rounding of positions of magnitude `scale`.
 void check_targets_within_step(const gltf::MorphPrimitive& a, const gltf::MorphPrimitive& b,
-                               double step, double scale) {
+                               double step, double scale, double deadzone) {
     REQUIRE(a.vertex_count == b.vertex_count);
     REQUIRE(a.target_count == b.target_count);
     size_t n = a.vertex_count * 3;
@@ -125,7 +125,7 @@ void check_targets_within_step(const gltf::MorphPrimitive& a, const gltf::MorphP
             s += e * e;
         }
         double rms_coordinate = std::sqrt(s / double(n));
-        CHECK(rms_coordinate <= step / 2 * (1 + 1e-6) + 4e-7 * scale);
+        CHECK(rms_coordinate <= (0.5 + deadzone) * step * (1 + 1e-6) + 4e-7 * scale);
     }
 }
 
@@ -147,7 +147,7 @@ TEST_CASE("glTF: a quad with two targets round-trips within the step and keeps e
     REQUIRE(comp.primitives.size() == 1);
     CHECK(comp.primitives[0].compressed);
     CHECK(comp.primitives[0].target_names == std::vector<std::string>{"a", "b"});
-    check_targets_within_step(orig.primitives[0], comp.primitives[0], 0.01, 1.0);
+    check_targets_within_step(orig.primitives[0], comp.primitives[0], 0.01, 1.0, o.codec.deadzone);
 
     gltf::Output dec = gltf::decode_file(packed, false);
     std::string plain = temp_dir() + "/quad.dec.gltf";
@@ -346,7 +346,7 @@ TEST_CASE("glTF: mesh cache from the built-in sample") {
     orig.target_count = frames - 1;
     for (size_t i = V * 3; i < pos.size(); ++i)
         orig.targets.push_back(pos[i] - pos[i % (V * 3)]);
-    check_targets_within_step(orig, d.primitives[0], 0.002, 2.0);
+    check_targets_within_step(orig, d.primitives[0], 0.002, 2.0, o.codec.deadzone);
 }
 
 TEST_CASE("glTF: shared real assets round-trip within the step") {
@@ -375,7 +375,8 @@ TEST_CASE("glTF: shared real assets round-trip within the step") {
             for (float v : a.primitives[p].base)
                 scale = std::max(scale, double(std::fabs(v)));
             check_targets_within_step(a.primitives[p], b.primitives[p],
-                                      enc.report.primitives[p].step, scale);
+                                      enc.report.primitives[p].step, scale,
+                                      gltf::EncodeOptions().codec.deadzone);
         }
         gltf::Output dec = gltf::decode_file(packed, true);
         std::string plain = temp_dir() + "/" + name + ".dec.glb";

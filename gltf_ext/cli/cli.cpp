@@ -390,6 +390,9 @@ const std::vector<OptionSpec> kEncodeOptions = {
     {"bipred", "NAME", "B-frame prediction: average (default) or distance"},
     {"separate-remainder", nullptr, "code Golomb remainder bits with their own 0/1 model"},
     {"b-step-code", "C", "best mode: B frames quantize with step * 2^(C/4) (default 2, 0..63)"},
+    {"deadzone", "T",
+     "best mode: the quantizer rounds |x|/step - T to nearest, 0 (plain rounding) to 0.5 "
+     "(default 0.3: cheaper indices, measured to pay)"},
     {"no-traversal", nullptr, "best mode: code triangles as index deltas (for ablation)"},
     {"no-contexts", nullptr, "best mode: paper entropy coding of the residual (for ablation)"},
     {"no-parallelograms", nullptr, "best mode: neighbour-mean spatial prediction only (ablation)"},
@@ -442,6 +445,8 @@ hdmc_encode_options encode_options_from(const Args& args, double default_step) {
         throw Error("unknown bipred '" + bp + "' (average, distance)", 2);
     o.separate_remainder_model = args.flags.count("separate-remainder") ? 1 : 0;
     o.b_step_code = args.count("b-step-code", o.b_step_code, 0, 63);
+    o.deadzone = args.number("deadzone", o.deadzone);
+    if (!(o.deadzone >= 0 && o.deadzone <= 0.5)) throw Error("--deadzone must be in [0, 0.5]", 2);
     if (args.flags.count("no-traversal"))
         o.best_tools &= ~uint32_t(HDMC_TOOL_TRAVERSAL_CONNECTIVITY);
     if (args.flags.count("no-contexts")) o.best_tools &= ~uint32_t(HDMC_TOOL_CONTEXTS);
