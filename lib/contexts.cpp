@@ -1,6 +1,7 @@
 #include "contexts.h"
 
 #include <algorithm>
+#include <memory>
 
 #include "format.h"
 #include "golomb.h"
@@ -108,39 +109,151 @@ uint64_t encode_context_indices(RangeEncoder& rc, const int64_t* q, const MeshPr
     return symbols;
 }
 
+namespace {
+
+// The decoder's side of the models above, in a form built for speed: a rescaled binary model
+// in two 32-bit counts (the count of ones is total - c0; rescaled totals stay below 2^17, inside
+// the reciprocal table), decoded with the arithmetic of RangeDecoder::decode_as<2, true>.
+struct BitModel {
+    uint32_t c0 = 1, total = 2;
+};
+
+struct DecoderModels {
+    BitModel unary[kContexts][format::kContextPositions];
+    BitModel sign[format::kSignContexts];
+    BitModel prefix[kMaxExpGolombPrefix + 1], suffix[kMaxExpGolombPrefix]; // ExpGolombModels
+};
+
+class BitDecoder {
+  public:
+    explicit BitDecoder(const RangeDecoder::State& s)
+        : next_(s.next), end_(s.end), code_(s.code), range_(s.range), reciprocals_(kReciprocals) {}
+    RangeDecoder::State state() const { return {next_, end_, code_, range_}; }
+
+    uint32_t decode(BitModel& m) {
+        uint64_t r = uint64_t((unsigned __int128)range_ * reciprocals_[m.total] >> 64);
+        uint64_t b0 = r * m.c0;
+        // The compiler makes a branch of this (measured faster than masks: most frames are
+        // nearly all zeros, their symbols predictable).
+        uint32_t one = code_ >= b0;
+        code_ -= one ? b0 : 0;
+        range_ = one ? range_ - b0 : b0;
+        while (range_ < kBottom) {
+            range_ <<= 8;
+            code_ = ((code_ << 8) | (next_ == end_ ? 0 : *next_++)) & kMask;
+        }
+        m.c0 += one ^ 1;
+        ++m.total;
+        if (__builtin_expect(m.c0 >= 0xffff || m.total - m.c0 >= 0xffff, 0)) {
+            uint32_t c1 = m.total - m.c0;
+            m.c0 = m.c0 / 2 ? m.c0 / 2 : 1;
+            c1 = c1 / 2 ? c1 / 2 : 1;
+            m.total = m.c0 + c1;
+        }
+        return one;
+    }
+
+  private:
+    static constexpr uint64_t kBottom = uint64_t(1) << 48;
+    static constexpr uint64_t kMask = (uint64_t(1) << 56) - 1;
+    const uint8_t* next_;
+    const uint8_t* end_;
+    uint64_t code_, range_;
+    const uint64_t* reciprocals_;
+};
+
+// ExpGolombModels::get.
+__attribute__((noinline)) bool decode_escape(BitDecoder& d, DecoderModels& models, uint64_t* e) {
+    uint32_t len = 0;
+    while (d.decode(models.prefix[len]) == 1)
+        if (++len > kMaxExpGolombPrefix - 1) return false;
+    uint64_t v = 1;
+    for (uint32_t b = len; b-- > 0;)
+        v = (v << 1) | d.decode(models.suffix[b]);
+    *e = v;
+    return true;
+}
+
+// One axis of decode_context_indices. contexts_of() restated over w, the indices of the axis
+// decoded so far packed as min(|q|, 16) + (clamp(q, -2, 2) + 2) * 2^16 per rank (w[V] = 0 for
+// the padding), so that the first MeshPredictor::kPadded neighbours are summed without a loop.
+template <uint32_t A>
+bool decode_axis(BitDecoder& d, DecoderModels& models, int64_t* q, const MeshPredictor& m,
+                 uint32_t* w, uint64_t* symbols) {
+    constexpr uint32_t kPadded = MeshPredictor::kPadded;
+    static_assert(kPadded == 4, "the sum below");
+    const uint32_t V = m.vertex_count;
+    int64_t* qa = q + size_t(A) * V;
+    const int64_t* qp = q + size_t(A ? A - 1 : 0) * V;
+    const uint32_t* padded = m.before_padded.data();
+    const uint32_t* start = m.start.data();
+    uint64_t count = 0;
+    for (uint32_t r = 0; r < V; ++r) {
+        const uint32_t* nb = padded + size_t(r) * kPadded;
+        uint32_t acc = (w[nb[0]] + w[nb[1]]) + (w[nb[2]] + w[nb[3]]);
+        uint32_t b = start[r], e = start[r + 1];
+        uint64_t n = e - b;
+        uint64_t s = acc & 0xffff;
+        int64_t sum = int64_t(acc >> 16) - 2 * int64_t(std::min<uint64_t>(n, kPadded));
+        if (__builtin_expect(n > kPadded, 0))
+            for (uint32_t i = b + kPadded; i < e; ++i) {
+                int64_t x = qa[m.before_rank[i]];
+                s += std::min<uint64_t>(abs_index(x), 16);
+                sum += std::max<int64_t>(-2, std::min<int64_t>(2, x));
+            }
+        uint64_t s4 = 4 * s;
+        uint32_t spatial = n == 0
+                               ? 6
+                               : uint32_t(s != 0) + uint32_t(s4 >= 3 * n) + uint32_t(s4 >= 5 * n) +
+                                     uint32_t(s4 >= 9 * n) + uint32_t(s4 >= 17 * n);
+        int64_t previous = A ? qp[r] : 0;
+        uint32_t axis = A == 0 ? 0 : 1 + uint32_t(std::min<uint64_t>(abs_index(previous), 2));
+        static constexpr uint8_t kNeighbourClass[5] = {2, 1, 0, 3, 4}; // sum -2 .. 2
+        uint32_t neighbours = kNeighbourClass[std::max<int64_t>(-2, std::min<int64_t>(2, sum)) + 2];
+        uint32_t previous_sign = uint32_t(previous < 0) + 2 * uint32_t(previous > 0);
+
+        BitModel* unary = models.unary[spatial * format::kContextAxisClasses + axis];
+        uint64_t mag = 0;
+        while (mag < format::kContextEscape &&
+               d.decode(unary[std::min<uint64_t>(mag, format::kContextPositions - 1)]))
+            ++mag;
+        count += mag + (mag < format::kContextEscape);
+        if (mag == format::kContextEscape) {
+            uint64_t x;
+            if (!decode_escape(d, models, &x) || x >= uint64_t(kMaxQuantizationIndex)) return false;
+            mag += x - 1;
+            if (mag >= uint64_t(kMaxQuantizationIndex)) return false;
+            count += 2 * uint64_t(63 - __builtin_clzll(x)) + 1;
+        }
+        int64_t v = int64_t(mag);
+        if (mag) {
+            uint32_t c =
+                (neighbours * 3 + previous_sign) * 3 + uint32_t(std::min<uint64_t>(mag - 1, 2));
+            if (d.decode(models.sign[c])) v = -v;
+            ++count;
+        }
+        qa[r] = v;
+        w[r] = uint32_t(std::min<uint64_t>(mag, 16)) +
+               (uint32_t(std::max<int64_t>(-2, std::min<int64_t>(2, v)) + 2) << 16);
+    }
+    *symbols += count;
+    return true;
+}
+
+} // namespace
+
 bool decode_context_indices(RangeDecoder& coder, int64_t* q, const MeshPredictor& m,
                             uint64_t* symbols) {
-    ContextModels models;
-    // A copy whose address never escapes, so that the coder state stays in registers.
-    RangeDecoder rc = coder;
-    const uint32_t V = m.vertex_count;
+    DecoderModels models;
+    BitDecoder d(coder.state());
+    std::unique_ptr<uint32_t[]> w(new uint32_t[size_t(m.vertex_count) + 1]);
+    w[m.vertex_count] = 0;
     uint64_t count = 0;
-    for (uint32_t a = 0; a < 3; ++a)
-        for (uint32_t r = 0; r < V; ++r) {
-            const Contexts c = contexts_of(m, q, a, r);
-            FrequencyModel* unary = models.unary[c.magnitude];
-            uint64_t mag = 0;
-            while (mag < format::kContextEscape &&
-                   rc.decode_as<2, true>(
-                       unary[std::min<uint64_t>(mag, format::kContextPositions - 1)]))
-                ++mag;
-            count += mag + (mag < format::kContextEscape);
-            if (mag == format::kContextEscape) {
-                uint64_t e;
-                if (!models.escape.get(rc, &e) || e >= uint64_t(kMaxQuantizationIndex))
-                    return false;
-                mag += e - 1;
-                if (mag >= uint64_t(kMaxQuantizationIndex)) return false;
-                count += 2 * uint64_t(63 - __builtin_clzll(e)) + 1;
-            }
-            int64_t v = int64_t(mag);
-            if (mag) {
-                if (rc.decode_as<2, true>(models.sign[sign_context(c, mag)])) v = -v;
-                ++count;
-            }
-            q[size_t(a) * V + r] = v;
-        }
-    coder = rc;
+    if (!decode_axis<0>(d, models, q, m, w.get(), &count) ||
+        !decode_axis<1>(d, models, q, m, w.get(), &count) ||
+        !decode_axis<2>(d, models, q, m, w.get(), &count))
+        return false;
+    coder.set_state(d.state());
     *symbols = count;
     return true;
 }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <memory>
 
 #include "quantizer.h"
 
@@ -89,6 +90,11 @@ void build_mesh_predictor(MeshPredictor& m, const uint32_t* indices, size_t tria
             if (rank[adj[i]] < r) m.before_rank[k++] = rank[adj[i]];
     }
     m.start[V] = uint32_t(k);
+    m.before_padded.assign(size_t(V) * MeshPredictor::kPadded, V);
+    for (uint32_t r = 0; r < V; ++r)
+        for (uint32_t i = m.start[r], j = 0; i < m.start[r + 1] && j < MeshPredictor::kPadded;
+             ++i, ++j)
+            m.before_padded[size_t(r) * MeshPredictor::kPadded + j] = m.before_rank[i];
 
     // Parallelograms: for each triangle (v, a, b), with a and b visited before v, the first
     // (smallest index) vertex c != v opposite the edge {a, b} in another triangle, visited
@@ -144,13 +150,16 @@ namespace {
 class Predictor {
   public:
     Predictor(const MeshPredictor& m, double step)
-        : m_(m), blend_(m.blend), noise_(step * step), decoded_(size_t(m.vertex_count) * 3),
-          mean_error_(m.blend ? size_t(m.vertex_count) * 3 : 0),
-          para_error_(m.blend ? size_t(m.vertex_count) * 3 : 0) {}
+        // Not zeroed (a memset of 9 V doubles per frame, 2-3 % of best-mode decoding): a rank is
+        // only read once it is decoded, as an earlier neighbour.
+        : m_(m), blend_(m.blend), noise_(step * step),
+          decoded_(new double[size_t(m.vertex_count) * 3]),
+          mean_error_(new double[m.blend ? size_t(m.vertex_count) * 3 : 0]),
+          para_error_(new double[m.blend ? size_t(m.vertex_count) * 3 : 0]) {}
 
     // The predictions of rank r on the three axes.
     void predict(uint32_t r, double* p) {
-        const double* d = decoded_.data();
+        const double* d = decoded_.get();
         const uint32_t* nb = m_.before_rank.data();
         uint32_t b = m_.start[r], e = m_.start[r + 1];
         has_para_ = false;
@@ -214,8 +223,8 @@ class Predictor {
     const MeshPredictor& m_;
     bool blend_;
     double noise_;
-    std::vector<double> decoded_;                 // rank-major, 3 axes
-    std::vector<double> mean_error_, para_error_; // rank-major, 3 axes
+    std::unique_ptr<double[]> decoded_;                 // rank-major, 3 axes
+    std::unique_ptr<double[]> mean_error_, para_error_; // rank-major, 3 axes
     double mean_[3] = {0.0, 0.0, 0.0}, para_[3] = {0.0, 0.0, 0.0};
     bool has_para_ = false;
 };

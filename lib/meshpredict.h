@@ -22,6 +22,11 @@ struct MeshPredictor {
     // summation order). Ranks rather than vertices: the predictor works in visit order, so
     // that neighbours are close in memory.
     std::vector<uint32_t> before_rank;
+    // Per rank: its first kPadded entries of before_rank, padded with vertex_count (a rank that
+    // reads as zero in the context decoder's table), so that its hot loop runs a fixed number of
+    // times instead of mispredicting its exit on the varying neighbour count.
+    static constexpr uint32_t kPadded = 4;
+    std::vector<uint32_t> before_padded; // kPadded * vertex_count
     // Per rank: parallelograms (a, b, c) completing the vertex across the edge (a, b) of an
     // earlier triangle (a, b, c), all three visited earlier; prediction a + b - c. As ranks.
     std::vector<uint32_t> para_start; // vertex_count + 1

@@ -164,6 +164,21 @@ class RangeDecoder {
     // the encoder (a decoder symptom of corruption; cheap to check once per block).
     bool consistent() const { return code_ < range_; }
 
+    // The coder state, for a decoding loop with its own binary models that keeps the state in
+    // registers (lib/contexts.cpp); it must follow normalize() to the letter.
+    struct State {
+        const uint8_t* next;
+        const uint8_t* end;
+        uint64_t code, range;
+    };
+    State state() const { return {next_, end_, code_, range_}; }
+    void set_state(const State& s) {
+        next_ = s.next;
+        end_ = s.end;
+        code_ = s.code;
+        range_ = s.range;
+    }
+
   private:
     static constexpr uint64_t kBottom = uint64_t(1) << 48;
     static constexpr uint64_t kMask = (uint64_t(1) << 56) - 1;

@@ -14,9 +14,11 @@
 #include <vector>
 
 #include "bitstream.h"
+#include "contexts.h"
 #include "format.h"
 #include "hdmc.h"
 #include "meshpredict.h"
+#include "rangecoder.h"
 #include "test_util.h"
 
 using namespace hdmc;
@@ -500,4 +502,51 @@ TEST_CASE("best mode: every subset of the best-mode tools round-trips bit-exactl
             CHECK(si.version == (tools ? 3u : 2u));
             CHECK(si.best_tools == tools);
         }
+}
+
+TEST_CASE("best mode: context coding round-trips escapes, rescaled models and long lists") {
+    // The decoder has its own models and neighbour sums (lib/contexts.cpp): check them against
+    // the encoder where the streams of real meshes rarely go. An 80 x 80 grid: 19200 indices of
+    // magnitude >= 24 put 17 symbols each into few unary models, past the rescaling limit; a
+    // hub vertex has far more earlier neighbours than MeshPredictor::kPadded.
+    const uint32_t side = 80, V = side * side + 1;
+    std::vector<uint32_t> tri;
+    for (uint32_t y = 0; y + 1 < side; ++y)
+        for (uint32_t x = 0; x + 1 < side; ++x) {
+            uint32_t v = y * side + x;
+            tri.insert(tri.end(), {v, v + 1, v + side, v + 1, v + side + 1, v + side});
+        }
+    // The hub joins the anti-diagonal x + y = 40, which the breadth-first order has queued
+    // before the hub, so that it is visited after all of them.
+    for (uint32_t x = 0; x < 40; ++x)
+        tri.insert(tri.end(), {V - 1, (40 - x) * side + x, (39 - x) * side + x + 1});
+    MeshPredictor m;
+    build_mesh_predictor(m, tri.data(), tri.size() / 3, V);
+    uint32_t most = 0;
+    for (uint32_t r = 0; r < V; ++r)
+        most = std::max(most, m.start[r + 1] - m.start[r]);
+    REQUIRE(most > 30);
+    std::mt19937_64 rng(7);
+    for (int pattern = 0; pattern < 3; ++pattern) {
+        CAPTURE(pattern);
+        std::vector<int64_t> q(size_t(V) * 3);
+        for (int64_t& x : q) {
+            uint64_t u = rng();
+            x = pattern == 0   ? int64_t(24 + u % 8)                          // escapes everywhere
+                : pattern == 1 ? int64_t(u % 5) - 2                           // small, both signs
+                               : (u % 64 ? 0 : int64_t(u >> 40) - (1 << 23)); // rare and huge
+            if (pattern == 0 && (u >> 32) % 2) x = -x;
+        }
+        std::vector<uint8_t> bytes;
+        RangeEncoder enc(bytes);
+        uint64_t coded = encode_context_indices(enc, q.data(), m);
+        enc.finish();
+        RangeDecoder dec(bytes.data(), bytes.size());
+        std::vector<int64_t> back(q.size(), 99);
+        uint64_t decoded = 0;
+        REQUIRE(decode_context_indices(dec, back.data(), m, &decoded));
+        CHECK(back == q);
+        CHECK(decoded == coded);
+        CHECK(dec.consistent());
+    }
 }
