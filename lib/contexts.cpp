@@ -179,7 +179,7 @@ __attribute__((noinline)) bool decode_escape(BitDecoder& d, DecoderModels& model
 // the padding), so that the first MeshPredictor::kPadded neighbours are summed without a loop.
 template <uint32_t A>
 bool decode_axis(BitDecoder& d, DecoderModels& models, int64_t* q, const MeshPredictor& m,
-                 uint32_t* w, uint64_t* symbols) {
+                 uint32_t* w, uint64_t* symbols, uint64_t* nonzero) {
     constexpr uint32_t kPadded = MeshPredictor::kPadded;
     static_assert(kPadded == 4, "the sum below");
     const uint32_t V = m.vertex_count;
@@ -187,7 +187,7 @@ bool decode_axis(BitDecoder& d, DecoderModels& models, int64_t* q, const MeshPre
     const int64_t* qp = q + size_t(A ? A - 1 : 0) * V;
     const uint32_t* padded = m.before_padded.data();
     const uint32_t* start = m.start.data();
-    uint64_t count = 0;
+    uint64_t count = 0, signs = 0;
     for (uint32_t r = 0; r < V; ++r) {
         const uint32_t* nb = padded + size_t(r) * kPadded;
         uint32_t acc = (w[nb[0]] + w[nb[1]]) + (w[nb[2]] + w[nb[3]]);
@@ -231,30 +231,33 @@ bool decode_axis(BitDecoder& d, DecoderModels& models, int64_t* q, const MeshPre
                 (neighbours * 3 + previous_sign) * 3 + uint32_t(std::min<uint64_t>(mag - 1, 2));
             if (d.decode(models.sign[c])) v = -v;
             ++count;
+            ++signs;
         }
         qa[r] = v;
         w[r] = uint32_t(std::min<uint64_t>(mag, 16)) +
                (uint32_t(std::max<int64_t>(-2, std::min<int64_t>(2, v)) + 2) << 16);
     }
     *symbols += count;
+    *nonzero += signs;
     return true;
 }
 
 } // namespace
 
 bool decode_context_indices(RangeDecoder& coder, int64_t* q, const MeshPredictor& m,
-                            uint64_t* symbols) {
+                            uint64_t* symbols, uint64_t* nonzero) {
     DecoderModels models;
     BitDecoder d(coder.state());
     std::unique_ptr<uint32_t[]> w(new uint32_t[size_t(m.vertex_count) + 1]);
     w[m.vertex_count] = 0;
-    uint64_t count = 0;
-    if (!decode_axis<0>(d, models, q, m, w.get(), &count) ||
-        !decode_axis<1>(d, models, q, m, w.get(), &count) ||
-        !decode_axis<2>(d, models, q, m, w.get(), &count))
+    uint64_t count = 0, signs = 0;
+    if (!decode_axis<0>(d, models, q, m, w.get(), &count, &signs) ||
+        !decode_axis<1>(d, models, q, m, w.get(), &count, &signs) ||
+        !decode_axis<2>(d, models, q, m, w.get(), &count, &signs))
         return false;
     coder.set_state(d.state());
     *symbols = count;
+    *nonzero = signs;
     return true;
 }
 

@@ -24,8 +24,9 @@ namespace hdmc {
 // magnitude, then the sign of a non-zero one. Returns the binary symbols coded.
 uint64_t encode_context_indices(RangeEncoder& rc, const int64_t* q, const MeshPredictor& m);
 
-// Decodes 3 * V indices into q. Returns false on a code the encoder cannot produce.
-bool decode_context_indices(RangeDecoder& rc, int64_t* q, const MeshPredictor& m,
-                            uint64_t* symbols);
+// Decodes 3 * V indices into q; *symbols receives the binary symbols decoded, *nonzero the
+// non-zero indices. Returns false on a code the encoder cannot produce.
+bool decode_context_indices(RangeDecoder& rc, int64_t* q, const MeshPredictor& m, uint64_t* symbols,
+                            uint64_t* nonzero);
 
 } // namespace hdmc

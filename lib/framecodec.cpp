@@ -235,11 +235,9 @@ hdmc_result decode_frame_payload(int64_t* q, size_t count, const uint8_t* payloa
     uint64_t* mags = reinterpret_cast<uint64_t*>(q); // magnitudes first, signs applied below
     MagnitudeCounts mc;
     if (coding.contexts) {
-        if (!decode_context_indices(rc, q, *coding.contexts, &counts->symbols))
+        uint64_t nonzero = 0;
+        if (!decode_context_indices(rc, q, *coding.contexts, &counts->symbols, &nonzero))
             return HDMC_ERROR_CORRUPT;
-        size_t nonzero = 0;
-        for (size_t i = 0; i < count; ++i)
-            nonzero += q[i] != 0;
         // The flags byte said some index is non-zero; the body ends the payload.
         if (!nonzero || !rc.consistent() || r.remaining()) return HDMC_ERROR_CORRUPT;
         counts->nonzero = uint32_t(nonzero);

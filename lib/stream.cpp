@@ -704,7 +704,8 @@ hdmc_result decode_indices(hdmc_decoder& d, uint32_t p) {
         if (res == HDMC_OK || !search) break;
     }
     if (res != HDMC_OK) return res;
-    d.frame_sum[e.index] = sum_abs(d.work->q.data(), n);
+    // Only the Golomb-Rice parameter of later frames needs the sum; context coding has none.
+    d.frame_sum[e.index] = coding.contexts ? 0 : sum_abs(d.work->q.data(), n);
     d.sum_guessed[e.index] = 0;
     d.frame_k[e.index] = coding.contexts ? 0 : k;
     d.frame_counts[e.index] = counts;

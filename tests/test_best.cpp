@@ -544,7 +544,10 @@ TEST_CASE("best mode: context coding round-trips escapes, rescaled models and lo
         RangeDecoder dec(bytes.data(), bytes.size());
         std::vector<int64_t> back(q.size(), 99);
         uint64_t decoded = 0;
-        REQUIRE(decode_context_indices(dec, back.data(), m, &decoded));
+        uint64_t nonzero = 0;
+        REQUIRE(decode_context_indices(dec, back.data(), m, &decoded, &nonzero));
+        CHECK(nonzero ==
+              size_t(std::count_if(q.begin(), q.end(), [](int64_t x) { return x != 0; })));
         CHECK(back == q);
         CHECK(decoded == coded);
         CHECK(dec.consistent());
