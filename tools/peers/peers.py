@@ -58,9 +58,12 @@ HDMC_VARIANTS = [
     ("best IBP without context coding", ["--mode", "best", "--structure", "ibp", "--no-contexts"]),
     ("best IBP without traversal connectivity", ["--mode", "best", "--structure", "ibp", "--no-traversal"]),
     ("best IBP with B frames at the P step", ["--mode", "best", "--structure", "ibp", "--b-step-code", "0"]),
-    ("best IBP without any v3 tool (v2)", ["--mode", "best", "--structure", "ibp", "--no-parallelograms",
-                                             "--no-contexts", "--no-traversal",
-                                             "--b-step-code", "0"]),
+    ("best IBP without the deadzone", ["--mode", "best", "--structure", "ibp", "--deadzone", "0"]),
+    ("best IPP without the deadzone", ["--mode", "best", "--structure", "ipp", "--deadzone", "0"]),
+    ("best IBP without any v3 tool (v2) or the deadzone", ["--mode", "best", "--structure", "ibp",
+                                                           "--no-parallelograms", "--no-contexts",
+                                                           "--no-traversal", "--b-step-code", "0",
+                                                           "--deadzone", "0"]),
 ]
 PEERS = ["gltfpack+gzip", "Draco per frame"]
 # Points are aligned in quality rather than in parameter. E = the mean over frames of the
