@@ -174,17 +174,48 @@ __attribute__((noinline)) bool decode_escape(BitDecoder& d, DecoderModels& model
     return true;
 }
 
+// contexts_of() as tables of what the decoder packs per rank (see decode_axis), so that a
+// context costs two loads instead of a dozen compares. Both hold a context's two parts side by
+// side: bits 0-7 go into the magnitude context, bits 8-15 into the sign context's base.
+struct ContextTables {
+    // Earlier neighbours: [n][sum of (clamp(q, -2, 2) + 2)][sum of min(|q|, 16)], n <= kPadded.
+    uint16_t neighbours[MeshPredictor::kPadded + 1][4 * MeshPredictor::kPadded + 1]
+                       [16 * MeshPredictor::kPadded + 1];
+    // The same vertex on the previous axis: [clamp(q, -2, 2) + 2][min(|q|, 16)].
+    uint16_t previous[5][17];
+    ContextTables() {
+        static constexpr uint8_t kNeighbourClass[5] = {2, 1, 0, 3, 4}; // sum -2 .. 2
+        for (uint32_t n = 0; n <= MeshPredictor::kPadded; ++n)
+            for (uint32_t c = 0; c <= 4 * MeshPredictor::kPadded; ++c)
+                for (uint32_t s = 0; s <= 16 * MeshPredictor::kPadded; ++s) {
+                    uint32_t spatial = n == 0 ? 6
+                                              : uint32_t(s != 0) + uint32_t(4 * s >= 3 * n) +
+                                                    uint32_t(4 * s >= 5 * n) +
+                                                    uint32_t(4 * s >= 9 * n) +
+                                                    uint32_t(4 * s >= 17 * n);
+                    int32_t sum = int32_t(c) - 2 * int32_t(n);
+                    uint32_t cls = kNeighbourClass[std::max(-2, std::min(2, sum)) + 2];
+                    neighbours[n][c][s] =
+                        uint16_t(spatial * format::kContextAxisClasses | (cls * 9) << 8);
+                }
+        for (uint32_t c = 0; c < 5; ++c)
+            for (uint32_t mag = 0; mag <= 16; ++mag) {
+                uint32_t sign = c < 2 ? 1 : (c > 2 ? 2 : 0);
+                previous[c][mag] = uint16_t((1 + std::min<uint32_t>(mag, 2)) | (sign * 3) << 8);
+            }
+    }
+};
+
 // One axis of decode_context_indices. contexts_of() restated over w, the indices of the axis
 // decoded so far packed as min(|q|, 16) + (clamp(q, -2, 2) + 2) * 2^16 per rank (w[V] = 0 for
 // the padding), so that the first MeshPredictor::kPadded neighbours are summed without a loop.
 template <uint32_t A>
 bool decode_axis(BitDecoder& d, DecoderModels& models, int64_t* q, const MeshPredictor& m,
-                 uint32_t* w, uint64_t* symbols, uint64_t* nonzero) {
+                 uint32_t* w, const ContextTables& tables, uint64_t* symbols, uint64_t* nonzero) {
     constexpr uint32_t kPadded = MeshPredictor::kPadded;
     static_assert(kPadded == 4, "the sum below");
     const uint32_t V = m.vertex_count;
     int64_t* qa = q + size_t(A) * V;
-    const int64_t* qp = q + size_t(A ? A - 1 : 0) * V;
     const uint32_t* padded = m.before_padded.data();
     const uint32_t* start = m.start.data();
     uint64_t count = 0, signs = 0;
@@ -192,27 +223,30 @@ bool decode_axis(BitDecoder& d, DecoderModels& models, int64_t* q, const MeshPre
         const uint32_t* nb = padded + size_t(r) * kPadded;
         uint32_t acc = (w[nb[0]] + w[nb[1]]) + (w[nb[2]] + w[nb[3]]);
         uint32_t b = start[r], e = start[r + 1];
-        uint64_t n = e - b;
-        uint64_t s = acc & 0xffff;
-        int64_t sum = int64_t(acc >> 16) - 2 * int64_t(std::min<uint64_t>(n, kPadded));
-        if (__builtin_expect(n > kPadded, 0))
+        uint32_t n = e - b;
+        uint32_t context;
+        if (__builtin_expect(n <= kPadded, 1)) {
+            context = tables.neighbours[n][acc >> 16][acc & 0xffff];
+        } else {
+            // More earlier neighbours than the tables cover (rare): as contexts_of().
+            uint64_t s = acc & 0xffff;
+            int64_t sum = int64_t(acc >> 16) - 2 * int64_t(kPadded);
             for (uint32_t i = b + kPadded; i < e; ++i) {
                 int64_t x = qa[m.before_rank[i]];
                 s += std::min<uint64_t>(abs_index(x), 16);
                 sum += std::max<int64_t>(-2, std::min<int64_t>(2, x));
             }
-        uint64_t s4 = 4 * s;
-        uint32_t spatial = n == 0
-                               ? 6
-                               : uint32_t(s != 0) + uint32_t(s4 >= 3 * n) + uint32_t(s4 >= 5 * n) +
-                                     uint32_t(s4 >= 9 * n) + uint32_t(s4 >= 17 * n);
-        int64_t previous = A ? qp[r] : 0;
-        uint32_t axis = A == 0 ? 0 : 1 + uint32_t(std::min<uint64_t>(abs_index(previous), 2));
-        static constexpr uint8_t kNeighbourClass[5] = {2, 1, 0, 3, 4}; // sum -2 .. 2
-        uint32_t neighbours = kNeighbourClass[std::max<int64_t>(-2, std::min<int64_t>(2, sum)) + 2];
-        uint32_t previous_sign = uint32_t(previous < 0) + 2 * uint32_t(previous > 0);
+            uint64_t s4 = 4 * s;
+            uint32_t spatial = uint32_t(s != 0) + uint32_t(s4 >= 3 * n) + uint32_t(s4 >= 5 * n) +
+                               uint32_t(s4 >= 9 * n) + uint32_t(s4 >= 17 * n);
+            int64_t c = std::max<int64_t>(-2, std::min<int64_t>(2, sum)) + 2 * kPadded;
+            context = (spatial * format::kContextAxisClasses) |
+                      (tables.neighbours[kPadded][c][0] & 0xff00);
+        }
+        // w[r] still holds the previous axis's index of this rank.
+        if (A) context += tables.previous[w[r] >> 16][w[r] & 0xffff];
 
-        BitModel* unary = models.unary[spatial * format::kContextAxisClasses + axis];
+        BitModel* unary = models.unary[context & 0xff];
         uint64_t mag = 0;
         while (mag < format::kContextEscape &&
                d.decode(unary[std::min<uint64_t>(mag, format::kContextPositions - 1)]))
@@ -227,8 +261,7 @@ bool decode_axis(BitDecoder& d, DecoderModels& models, int64_t* q, const MeshPre
         }
         int64_t v = int64_t(mag);
         if (mag) {
-            uint32_t c =
-                (neighbours * 3 + previous_sign) * 3 + uint32_t(std::min<uint64_t>(mag - 1, 2));
+            uint32_t c = (context >> 8) + uint32_t(std::min<uint64_t>(mag - 1, 2));
             if (d.decode(models.sign[c])) v = -v;
             ++count;
             ++signs;
@@ -246,14 +279,15 @@ bool decode_axis(BitDecoder& d, DecoderModels& models, int64_t* q, const MeshPre
 
 bool decode_context_indices(RangeDecoder& coder, int64_t* q, const MeshPredictor& m,
                             uint64_t* symbols, uint64_t* nonzero) {
+    static const ContextTables tables;
     DecoderModels models;
     BitDecoder d(coder.state());
     std::unique_ptr<uint32_t[]> w(new uint32_t[size_t(m.vertex_count) + 1]);
     w[m.vertex_count] = 0;
     uint64_t count = 0, signs = 0;
-    if (!decode_axis<0>(d, models, q, m, w.get(), &count, &signs) ||
-        !decode_axis<1>(d, models, q, m, w.get(), &count, &signs) ||
-        !decode_axis<2>(d, models, q, m, w.get(), &count, &signs))
+    if (!decode_axis<0>(d, models, q, m, w.get(), tables, &count, &signs) ||
+        !decode_axis<1>(d, models, q, m, w.get(), tables, &count, &signs) ||
+        !decode_axis<2>(d, models, q, m, w.get(), tables, &count, &signs))
         return false;
     coder.set_state(d.state());
     *symbols = count;
