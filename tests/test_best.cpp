@@ -30,6 +30,31 @@ void put_u32(std::vector<uint8_t>& s, size_t at, uint32_t v) {
         s[at + i] = uint8_t(v >> (8 * i));
 }
 
+// Encodes pos with o into stream and decodes it, checking that the decoder outputs the
+// encoder's reconstruction bit for bit. Returns the largest coordinate error in units of each
+// frame's step (B frames: step * 2^(b_step_code / 4)), the final rounding to float excluded.
+double round_trip(std::vector<uint8_t>& stream, std::vector<hdmc_frame_info>& info,
+                  const std::vector<float>& pos, const std::vector<uint32_t>& idx, size_t frames,
+                  const hdmc_encode_options& o) {
+    size_t v = pos.size() / 3 / frames;
+    std::vector<float> recon(pos.size());
+    info.assign(frames, hdmc_frame_info());
+    REQUIRE(encode(stream, pos, idx, v, frames, o, recon.data(), info.data()) == HDMC_OK);
+    std::vector<float> decoded(pos.size(), -1.0f);
+    REQUIRE(hdmc_decode(decoded.data(), decoded.size(), stream.data(), stream.size()) == HDMC_OK);
+    CHECK(std::memcmp(decoded.data(), recon.data(), recon.size() * sizeof(float)) == 0);
+    double worst = 0;
+    for (size_t i = 0; i < pos.size(); ++i) {
+        double frame_step = info[i / (v * 3)].type == HDMC_FRAME_B
+                                ? o.step * hdmc::format::kStepScale[o.b_step_code]
+                                : o.step;
+        worst = std::max(worst, (std::fabs(double(decoded[i]) - double(pos[i])) -
+                                 std::ldexp(std::fabs(double(decoded[i])), -24)) /
+                                    frame_step);
+    }
+    return worst;
+}
+
 } // namespace
 
 TEST_CASE("best mode: BFS order and neighbour lists of a hand-made mesh") {
@@ -99,28 +124,10 @@ TEST_CASE("best mode: encoder reconstruction equals decoder output for every str
         CAPTURE(std::string(c.name));
         hdmc_encode_options o = options_for(c, step, HDMC_MODE_BEST);
         std::vector<uint8_t> stream;
-        std::vector<float> recon(pos.size());
-        std::vector<hdmc_frame_info> info(frames);
-        REQUIRE(encode(stream, pos, idx, v, frames, o, recon.data(), info.data()) == HDMC_OK);
-
-        std::vector<float> decoded(pos.size(), -1.0f);
-        REQUIRE(hdmc_decode(decoded.data(), decoded.size(), stream.data(), stream.size()) ==
-                HDMC_OK);
-        CHECK(std::memcmp(decoded.data(), recon.data(), recon.size() * sizeof(float)) == 0);
-
+        std::vector<hdmc_frame_info> info;
         // No transform: every coordinate's error is one quantization error, at most
-        // (0.5 + deadzone) times the frame's step (B frames: step * 2^(b_step_code / 4)), plus
-        // the final rounding to float.
-        double worst = 0;
-        for (size_t i = 0; i < pos.size(); ++i) {
-            double frame_step = info[i / (v * 3)].type == HDMC_FRAME_B
-                                    ? step * hdmc::format::kStepScale[o.b_step_code]
-                                    : step;
-            worst = std::max(worst, (std::fabs(double(decoded[i]) - double(pos[i])) -
-                                     std::ldexp(std::fabs(double(decoded[i])), -24)) /
-                                        frame_step);
-        }
-        CHECK(worst <= (0.5 + o.deadzone) * (1 + 1e-9));
+        // (0.5 + deadzone) times the frame's step.
+        CHECK(round_trip(stream, info, pos, idx, frames, o) <= (0.5 + o.deadzone) * (1 + 1e-9));
 
         hdmc_stream_info si;
         REQUIRE(hdmc_read_info(&si, stream.data(), stream.size()) == HDMC_OK);
@@ -388,18 +395,9 @@ TEST_CASE("best mode: the deadzone trades a bounded error for fewer bits") {
         o.structure = HDMC_STRUCTURE_IPP;
         o.deadzone = deadzones[d];
         std::vector<uint8_t> stream;
-        std::vector<float> recon(pos.size());
-        REQUIRE(encode(stream, pos, idx, v, frames, o, recon.data(), nullptr) == HDMC_OK);
-        std::vector<float> decoded(pos.size(), -1.0f);
-        REQUIRE(hdmc_decode(decoded.data(), decoded.size(), stream.data(), stream.size()) ==
-                HDMC_OK);
-        CHECK(std::memcmp(decoded.data(), recon.data(), recon.size() * sizeof(float)) == 0);
+        std::vector<hdmc_frame_info> info;
+        worst[d] = round_trip(stream, info, pos, idx, frames, o);
         bytes[d] = stream.size();
-        worst[d] = 0;
-        for (size_t i = 0; i < pos.size(); ++i)
-            worst[d] = std::max(worst[d], (std::fabs(double(decoded[i]) - double(pos[i])) -
-                                           std::ldexp(std::fabs(double(decoded[i])), -24)) /
-                                              step);
     }
     CHECK(worst[0] <= 0.5 * (1 + 1e-9));
     CHECK(worst[1] > 0.5);
