@@ -250,13 +250,8 @@ int run_bench(const Options& o) {
     std::printf("%s: %zu frames x %zu vertices, loaded in %.2f s\n", seq->name.c_str(),
                 seq->frame_count, seq->vertex_count, load_s);
     std::printf(
-        "re-encode (step %.4g, %s, paper mode): %.0f ms (best of 3), %zu bytes, %.3f bpvf\n",
-        state.step,
-        o.structure == HDMC_STRUCTURE_IPP     ? "ipp"
-        : o.structure == HDMC_STRUCTURE_IBP   ? "ibp"
-        : o.structure == HDMC_STRUCTURE_LTR   ? "ltr"
-        : o.structure == HDMC_STRUCTURE_HMOCC ? "hmocc"
-                                              : "base",
+        "re-encode (step %.4g, %s, %s mode): %.0f ms (best of 3), %zu bytes, %.3f bpvf\n",
+        state.step, hdmc_structure_name(o.structure), o.mode == HDMC_MODE_BEST ? "best" : "paper",
         best_encode * 1e3, stream->bytes.size(),
         hdmc_bits_per_vertex_frame(stream->bytes.size(), seq->vertex_count, seq->frame_count));
     std::printf("playback decode: %.3f ms per frame (max %.3f), %.0f frames/s on one core\n", mean,
