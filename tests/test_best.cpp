@@ -32,7 +32,8 @@ void put_u32(std::vector<uint8_t>& s, size_t at, uint32_t v) {
 
 // Encodes pos with o into stream and decodes it, checking that the decoder outputs the
 // encoder's reconstruction bit for bit. Returns the largest coordinate error in units of each
-// frame's step (B frames: step * 2^(b_step_code / 4)), the final rounding to float excluded.
+// frame's step (B frames with context coding: step * 2^(b_step_code / 4)), the final rounding
+// to float excluded.
 double round_trip(std::vector<uint8_t>& stream, std::vector<hdmc_frame_info>& info,
                   const std::vector<float>& pos, const std::vector<uint32_t>& idx, size_t frames,
                   const hdmc_encode_options& o) {
@@ -45,9 +46,10 @@ double round_trip(std::vector<uint8_t>& stream, std::vector<hdmc_frame_info>& in
     CHECK(std::memcmp(decoded.data(), recon.data(), recon.size() * sizeof(float)) == 0);
     double worst = 0;
     for (size_t i = 0; i < pos.size(); ++i) {
-        double frame_step = info[i / (v * 3)].type == HDMC_FRAME_B
-                                ? o.step * hdmc::format::kStepScale[o.b_step_code]
-                                : o.step;
+        double frame_step =
+            info[i / (v * 3)].type == HDMC_FRAME_B && (o.best_tools & HDMC_TOOL_CONTEXTS)
+                ? o.step * hdmc::format::kStepScale[o.b_step_code]
+                : o.step;
         worst = std::max(worst, (std::fabs(double(decoded[i]) - double(pos[i])) -
                                  std::ldexp(std::fabs(double(decoded[i])), -24)) /
                                     frame_step);
@@ -476,7 +478,6 @@ TEST_CASE("best mode: every subset of the best-mode tools round-trips bit-exactl
     std::vector<uint32_t> idx;
     const uint32_t frames = 17;
     make_sample(pos, idx, 8, 10, frames);
-    size_t v = pos.size() / 3 / frames;
     for (uint32_t tools = 0; tools <= HDMC_BEST_TOOLS_ALL; ++tools)
         for (hdmc_structure s : {HDMC_STRUCTURE_IPP, HDMC_STRUCTURE_IBP, HDMC_STRUCTURE_LTR}) {
             CAPTURE(tools);
@@ -488,13 +489,8 @@ TEST_CASE("best mode: every subset of the best-mode tools round-trips bit-exactl
             o.best_tools = tools;
             o.step = 0.0005;
             std::vector<uint8_t> stream;
-            std::vector<float> recon(pos.size());
-            std::vector<hdmc_frame_info> info(frames);
-            REQUIRE(encode(stream, pos, idx, v, frames, o, recon.data(), info.data()) == HDMC_OK);
-            std::vector<float> decoded(pos.size(), -1.0f);
-            REQUIRE(hdmc_decode(decoded.data(), decoded.size(), stream.data(), stream.size()) ==
-                    HDMC_OK);
-            CHECK(std::memcmp(decoded.data(), recon.data(), recon.size() * sizeof(float)) == 0);
+            std::vector<hdmc_frame_info> info;
+            CHECK(round_trip(stream, info, pos, idx, frames, o) <= (0.5 + o.deadzone) * (1 + 1e-9));
             hdmc_stream_info si;
             REQUIRE(hdmc_read_info(&si, stream.data(), stream.size()) == HDMC_OK);
             CHECK(si.version == (tools ? 3u : 2u));
