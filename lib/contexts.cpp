@@ -49,6 +49,26 @@ struct Contexts {
     uint32_t sign_base; // the sign context without its magnitude class
 };
 
+// The classes above, from s = the sum of min(|q|, 16) and sum = the sum of clamp(q, -2, 2) over
+// the n earlier neighbours, and from the same vertex's index on the previous axis. Branch-free:
+// the classes are close to random from one index to the next.
+inline uint32_t spatial_class(uint64_t s, uint64_t n) {
+    uint64_t s4 = 4 * s;
+    return n == 0 ? 6
+                  : uint32_t(s != 0) + uint32_t(s4 >= 3 * n) + uint32_t(s4 >= 5 * n) +
+                        uint32_t(s4 >= 9 * n) + uint32_t(s4 >= 17 * n);
+}
+inline uint32_t neighbour_class(int64_t sum) {
+    static constexpr uint8_t kNeighbourClass[5] = {2, 1, 0, 3, 4}; // sum -2 .. 2
+    return kNeighbourClass[std::max<int64_t>(-2, std::min<int64_t>(2, sum)) + 2];
+}
+inline uint32_t axis_class(uint64_t previous_magnitude) {
+    return 1 + uint32_t(std::min<uint64_t>(previous_magnitude, 2));
+}
+inline uint32_t previous_sign_class(int64_t previous) {
+    return uint32_t(previous < 0) + 2 * uint32_t(previous > 0);
+}
+
 inline Contexts contexts_of(const MeshPredictor& m, const int64_t* q, uint32_t a, uint32_t r) {
     const size_t V = m.vertex_count;
     const int64_t* qa = q + a * V;
@@ -60,17 +80,10 @@ inline Contexts contexts_of(const MeshPredictor& m, const int64_t* q, uint32_t a
         s += std::min<uint64_t>(abs_index(x), 16);
         sum += std::max<int64_t>(-2, std::min<int64_t>(2, x));
     }
-    // Branch-free: the classes are close to random from one index to the next.
-    uint64_t s4 = 4 * s, n = e - b;
-    uint32_t spatial = n == 0 ? 6
-                              : uint32_t(s != 0) + uint32_t(s4 >= 3 * n) + uint32_t(s4 >= 5 * n) +
-                                    uint32_t(s4 >= 9 * n) + uint32_t(s4 >= 17 * n);
     int64_t previous = a ? q[(a - 1) * V + r] : 0;
-    uint32_t axis = a == 0 ? 0 : 1 + uint32_t(std::min<uint64_t>(abs_index(previous), 2));
-    static constexpr uint8_t kNeighbourClass[5] = {2, 1, 0, 3, 4}; // sum -2 .. 2
-    uint32_t neighbours = kNeighbourClass[std::max<int64_t>(-2, std::min<int64_t>(2, sum)) + 2];
-    uint32_t previous_sign = uint32_t(previous < 0) + 2 * uint32_t(previous > 0);
-    return {spatial * format::kContextAxisClasses + axis, (neighbours * 3 + previous_sign) * 3};
+    uint32_t axis = a == 0 ? 0 : axis_class(abs_index(previous));
+    return {spatial_class(s, e - b) * format::kContextAxisClasses + axis,
+            (neighbour_class(sum) * 3 + previous_sign_class(previous)) * 3};
 }
 
 inline uint32_t sign_context(const Contexts& c, uint64_t magnitude) {
@@ -177,6 +190,12 @@ __attribute__((noinline)) bool decode_escape(BitDecoder& d, DecoderModels& model
 // contexts_of() as tables of what the decoder packs per rank (see decode_axis), so that a
 // context costs two loads instead of a dozen compares. Both hold a context's two parts side by
 // side: bits 0-7 go into the magnitude context, bits 8-15 into the sign context's base.
+// The neighbours' part of a context in the tables' packing.
+inline uint16_t neighbour_context(uint64_t s, uint64_t n, int64_t sum) {
+    return uint16_t(spatial_class(s, n) * format::kContextAxisClasses | (neighbour_class(sum) * 9)
+                                                                            << 8);
+}
+
 struct ContextTables {
     // Earlier neighbours: [n][sum of (clamp(q, -2, 2) + 2)][sum of min(|q|, 16)], n <= kPadded.
     uint16_t neighbours[MeshPredictor::kPadded + 1][4 * MeshPredictor::kPadded + 1]
@@ -184,25 +203,15 @@ struct ContextTables {
     // The same vertex on the previous axis: [clamp(q, -2, 2) + 2][min(|q|, 16)].
     uint16_t previous[5][17];
     ContextTables() {
-        static constexpr uint8_t kNeighbourClass[5] = {2, 1, 0, 3, 4}; // sum -2 .. 2
         for (uint32_t n = 0; n <= MeshPredictor::kPadded; ++n)
             for (uint32_t c = 0; c <= 4 * MeshPredictor::kPadded; ++c)
-                for (uint32_t s = 0; s <= 16 * MeshPredictor::kPadded; ++s) {
-                    uint32_t spatial = n == 0 ? 6
-                                              : uint32_t(s != 0) + uint32_t(4 * s >= 3 * n) +
-                                                    uint32_t(4 * s >= 5 * n) +
-                                                    uint32_t(4 * s >= 9 * n) +
-                                                    uint32_t(4 * s >= 17 * n);
-                    int32_t sum = int32_t(c) - 2 * int32_t(n);
-                    uint32_t cls = kNeighbourClass[std::max(-2, std::min(2, sum)) + 2];
-                    neighbours[n][c][s] =
-                        uint16_t(spatial * format::kContextAxisClasses | (cls * 9) << 8);
-                }
+                for (uint32_t s = 0; s <= 16 * MeshPredictor::kPadded; ++s)
+                    neighbours[n][c][s] = neighbour_context(s, n, int64_t(c) - 2 * int64_t(n));
+        // c - 2 has the sign of the previous index.
         for (uint32_t c = 0; c < 5; ++c)
-            for (uint32_t mag = 0; mag <= 16; ++mag) {
-                uint32_t sign = c < 2 ? 1 : (c > 2 ? 2 : 0);
-                previous[c][mag] = uint16_t((1 + std::min<uint32_t>(mag, 2)) | (sign * 3) << 8);
-            }
+            for (uint32_t mag = 0; mag <= 16; ++mag)
+                previous[c][mag] =
+                    uint16_t(axis_class(mag) | (previous_sign_class(int64_t(c) - 2) * 3) << 8);
     }
 };
 
@@ -236,12 +245,7 @@ bool decode_axis(BitDecoder& d, DecoderModels& models, int64_t* q, const MeshPre
                 s += std::min<uint64_t>(abs_index(x), 16);
                 sum += std::max<int64_t>(-2, std::min<int64_t>(2, x));
             }
-            uint64_t s4 = 4 * s;
-            uint32_t spatial = uint32_t(s != 0) + uint32_t(s4 >= 3 * n) + uint32_t(s4 >= 5 * n) +
-                               uint32_t(s4 >= 9 * n) + uint32_t(s4 >= 17 * n);
-            int64_t c = std::max<int64_t>(-2, std::min<int64_t>(2, sum)) + 2 * kPadded;
-            context = (spatial * format::kContextAxisClasses) |
-                      (tables.neighbours[kPadded][c][0] & 0xff00);
+            context = neighbour_context(s, n, sum);
         }
         // w[r] still holds the previous axis's index of this rank.
         if (A) context += tables.previous[w[r] >> 16][w[r] & 0xffff];
