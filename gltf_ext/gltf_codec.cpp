@@ -1288,7 +1288,7 @@ Output encode_file(const std::string& in_path, bool glb, const EncodeOptions& op
     return out;
 }
 
-Output decode_file(const std::string& in_path, bool glb) {
+Output decode_file(const std::string& in_path, bool glb, const Limits& limits) {
     Doc d = load_doc(in_path);
     Output out;
     out.report.in_bytes = d.in_bytes;
@@ -1330,7 +1330,7 @@ Output decode_file(const std::string& in_path, bool glb) {
     return out;
 }
 
-FileReport describe_file(const std::string& path) {
+FileReport describe_file(const std::string& path, const Limits& limits) {
     Doc d = load_doc(path);
     FileReport rep;
     rep.in_bytes = d.in_bytes;
@@ -1364,7 +1364,8 @@ FileReport describe_file(const std::string& path) {
     return rep;
 }
 
-MorphDocument load_morph_document(const std::string& path, bool decode_targets) {
+MorphDocument load_morph_document(const std::string& path, bool decode_targets,
+                                  const Limits& limits) {
     Doc d = load_doc(path);
     MorphDocument out;
     for (const Prim& r : morph_prims(d)) {

@@ -33,6 +33,14 @@ struct Error : std::runtime_error {
     using std::runtime_error::runtime_error;
 };
 
+// What one conversion may cost. Every count read from a file (accessors, targets, stream headers)
+// is checked against these before anything is allocated for it, so a hostile file costs at most
+// the budget, whatever it claims.
+struct Limits {
+    size_t max_memory = size_t(1) << 30; // bytes of decoded data one call may hold (0: no limit)
+    int max_json_depth = 128;            // nesting of JSON arrays and objects
+};
+
 // ------------------------------------------------------------------------------------------------
 // Reading (the viewer's entry point)
 
@@ -72,7 +80,8 @@ struct MorphDocument {
 // morph targets, with EXT_hdmc_morph_compression targets decoded when decode_targets is true
 // (otherwise `targets` stays empty for compressed primitives and `stream` holds the bytes).
 // Throws Error.
-MorphDocument load_morph_document(const std::string& path, bool decode_targets = true);
+MorphDocument load_morph_document(const std::string& path, bool decode_targets = true,
+                                  const Limits& limits = Limits());
 
 // Decodes one EXT_hdmc_morph_compression stream into target deltas.
 // deltas: receives target_count * vertex_count * 3 floats (decoded frame t+1 minus base)
@@ -94,6 +103,7 @@ struct EncodeOptions {
     int draco_position_bits = 14, draco_normal_bits = 10, draco_texcoord_bits = 12,
         draco_generic_bits = 12;
     bool quiet = true; // no progress on stderr
+    Limits limits;
     EncodeOptions();
 };
 
@@ -125,10 +135,10 @@ struct Output {
 Output encode_file(const std::string& in_path, bool glb, const EncodeOptions& options);
 
 // Replaces every EXT_hdmc_morph_compression primitive by plain target accessors.
-Output decode_file(const std::string& in_path, bool glb);
+Output decode_file(const std::string& in_path, bool glb, const Limits& limits = Limits());
 
 // Describes the morph primitives of a file (compressed or not) without decoding the streams.
-FileReport describe_file(const std::string& path);
+FileReport describe_file(const std::string& path, const Limits& limits = Limits());
 
 // Builds a mesh-cache glTF from a dynamic mesh: base = frame 0, one morph target per later
 // frame, one `weights` animation with one LINEAR key per frame at fps and one-hot weights
