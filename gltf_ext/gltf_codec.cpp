@@ -19,9 +19,11 @@
 #include <sstream>
 
 #include <nlohmann/json.hpp>
+#include <sys/stat.h>
 #include <tiny_gltf.h>
 
 #include "draco_io.h"
+#include "gltf_validate.h"
 
 namespace hdmc::gltf {
 
@@ -47,6 +49,7 @@ std::string prim_name(size_t m, size_t p) {
 // `buffer` is -1 until the output is assembled).
 struct Doc {
     std::string file;
+    Limits limits;
     tinygltf::Model model;
     size_t in_bytes = 0;
     std::map<int, std::vector<uint8_t>> pending;
@@ -56,6 +59,11 @@ struct Doc {
 };
 
 // Images stay encoded (PNG/JPEG bytes): we never decode or re-encode them.
+bool is_directory(const std::string& path) {
+    struct stat st;
+    return stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode);
+}
+
 bool keep_image_bytes(tinygltf::Image* image, const int, std::string*, std::string*, int, int,
                       const unsigned char* bytes, int size, void*) {
     image->image.assign(bytes, bytes + size);
@@ -106,11 +114,13 @@ std::vector<uint8_t> make_glb(std::string json_text, const std::vector<uint8_t>*
 // byte positions, and it refuses index accessors without a bufferView, which every
 // KHR_draco_mesh_compression primitive has. Those `indices` are taken out here and put back
 // after tinygltf has parsed the rest.
-Doc load_doc(const std::string& path) {
+Doc load_doc(const std::string& path, const Limits& limits) {
     Doc d;
     d.file = path;
+    d.limits = limits;
     std::ifstream in(path, std::ios::binary);
     if (!in) d.fail("cannot open");
+    if (is_directory(path)) d.fail("is a folder, not a glTF file");
     std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)),
                                std::istreambuf_iterator<char>());
     d.in_bytes = bytes.size();
@@ -150,6 +160,10 @@ Doc load_doc(const std::string& path) {
         json_text.assign(bytes.begin(), bytes.end());
     }
 
+    // Before any parser recurses: the JSON parser, tinygltf and the serialiser all do.
+    int depth = detail::json_depth(json_text.data(), json_text.size(), limits.max_json_depth);
+    if (depth > limits.max_json_depth)
+        d.fail("JSON nested deeper than " + std::to_string(limits.max_json_depth) + " levels");
     nlohmann::json j;
     try {
         j = nlohmann::json::parse(json_text);
@@ -162,6 +176,9 @@ Doc load_doc(const std::string& path) {
         d.fail("asset.version missing: not a glTF 2.0 file");
     if (j["asset"]["version"].get<std::string>().compare(0, 2, "2.") != 0)
         d.fail("asset.version is " + j["asset"]["version"].get<std::string>() + ", not 2.x");
+
+    std::string problem = detail::validate_document(j, limits.max_memory);
+    if (!problem.empty()) d.fail(problem);
 
     std::map<std::pair<size_t, size_t>, int> draco_indices;
     if (j.contains("meshes") && j["meshes"].is_array()) {
@@ -352,8 +369,8 @@ std::vector<double> read_accessor(const Doc& d, int index, const std::string& wh
     if (want_type >= 0 && a.type != want_type)
         d.fail(aw + ": has " + std::to_string(n) + " components, expected " +
                std::to_string(type_components(want_type)));
-    if (a.count > (size_t(1) << 28))
-        d.fail(aw + ": count " + std::to_string(a.count) + " is too large");
+    if (d.limits.max_memory && double(a.count) * n * sizeof(double) > double(d.limits.max_memory))
+        d.fail(aw + ": " + std::to_string(a.count) + " elements are over the memory budget");
     std::vector<double> out(a.count * size_t(n), 0.0);
     if (a.bufferView >= 0)
         read_elements(d, a.bufferView, a.byteOffset, a.count, n, a.componentType, a.normalized,
@@ -698,6 +715,29 @@ void decode_morph_stream(std::vector<float>& deltas, const uint8_t* stream, size
 
 namespace {
 
+// The stream of an EXT_hdmc_morph_compression primitive: checked against the primitive's counts,
+// and decoded into target deltas unless deltas is null. Returns the stream's bytes.
+std::pair<const uint8_t*, size_t> prim_stream(const Doc& d, const Prim& r, hdmc_stream_info& info,
+                                              std::vector<float>* deltas) {
+    std::string w = r.where + ".extensions." + kExtensionName;
+    size_t length = 0;
+    const uint8_t* bytes = view_bytes(d, r.hdmc_ext.buffer_view, w, &length);
+    check_stream(d, r, bytes, length, info);
+    if (deltas) {
+        try {
+            decode_morph_stream(*deltas, bytes, length, r.base.data(), r.V, r.T, w);
+        } catch (const Error& e) {
+            d.fail(e.what());
+        }
+    }
+    return {bytes, length};
+}
+
+void decode_prim_stream(const Doc& d, const Prim& r, std::vector<float>& deltas) {
+    hdmc_stream_info info;
+    prim_stream(d, r, info, &deltas);
+}
+
 // ------------------------------------------------------------------------------------------------
 // Output assembly
 
@@ -846,15 +886,27 @@ std::vector<uint8_t> assemble(Doc& d, bool glb) {
     }
     while (data.size() % 4)
         data.push_back(0);
-    for (auto& a : m.accessors) {
-        if (a.bufferView >= 0) a.bufferView = remap[size_t(a.bufferView)];
+    // load_doc has range-checked every index; views this layer added are in range by
+    // construction. A miss here is a bug in this file, not bad input.
+    auto moved = [&](int v, const std::string& what) {
+        if (v < 0 || size_t(v) >= remap.size() || remap[size_t(v)] < 0)
+            throw Error(d.file + ": internal error: " + what + " names bufferView " +
+                        std::to_string(v) + " of " + std::to_string(remap.size()));
+        return remap[size_t(v)];
+    };
+    for (size_t i = 0; i < m.accessors.size(); ++i) {
+        tinygltf::Accessor& a = m.accessors[i];
+        std::string w = "accessors[" + std::to_string(i) + "]";
+        if (a.bufferView >= 0) a.bufferView = moved(a.bufferView, w);
         if (a.sparse.isSparse) {
-            a.sparse.indices.bufferView = remap[size_t(a.sparse.indices.bufferView)];
-            a.sparse.values.bufferView = remap[size_t(a.sparse.values.bufferView)];
+            a.sparse.indices.bufferView = moved(a.sparse.indices.bufferView, w + ".sparse.indices");
+            a.sparse.values.bufferView = moved(a.sparse.values.bufferView, w + ".sparse.values");
         }
     }
-    for (auto& img : m.images)
-        if (img.bufferView >= 0) img.bufferView = remap[size_t(img.bufferView)];
+    for (size_t i = 0; i < m.images.size(); ++i)
+        if (m.images[i].bufferView >= 0)
+            m.images[i].bufferView =
+                moved(m.images[i].bufferView, "images[" + std::to_string(i) + "]");
     for (auto& mesh : m.meshes)
         for (auto& pr : mesh.primitives)
             for (const char* name : {kDracoExtension, kExtensionName}) {
@@ -1169,8 +1221,14 @@ FileReport compress_doc(Doc& d, const EncodeOptions& o) {
     rep.in_bytes = d.in_bytes;
     std::vector<Prim> prims = morph_prims(d);
     std::vector<int> uses = accessor_uses(d.model);
+    // Streams already in the file are passed through, so they are checked as decode would.
+    for (const Prim& r : prims)
+        if (r.hdmc) {
+            std::vector<float> deltas;
+            decode_prim_stream(d, r, deltas);
+        }
     Progress progress{o};
-    size_t candidates = o.auto_structure ? 4 : 1;
+    size_t candidates = o.auto_structure ? 5 : 1;
     for (const Prim& r : prims)
         if (!r.hdmc && has_position_target(d.model.meshes[r.mesh].primitives[r.prim]))
             progress.total += (r.T + 1) * candidates;
@@ -1275,7 +1333,7 @@ FileReport compress_doc(Doc& d, const EncodeOptions& o) {
 // Public entry points
 
 Output encode_file(const std::string& in_path, bool glb, const EncodeOptions& options) {
-    Doc d = load_doc(in_path);
+    Doc d = load_doc(in_path, options.limits);
     for (const auto& bv : d.model.bufferViews)
         if (bv.extensions.count("EXT_meshopt_compression") ||
             bv.extensions.count("KHR_meshopt_compression"))
@@ -1289,25 +1347,16 @@ Output encode_file(const std::string& in_path, bool glb, const EncodeOptions& op
 }
 
 Output decode_file(const std::string& in_path, bool glb, const Limits& limits) {
-    Doc d = load_doc(in_path);
+    Doc d = load_doc(in_path, limits);
     Output out;
     out.report.in_bytes = d.in_bytes;
     std::vector<Prim> prims = morph_prims(d);
     std::vector<int> uses = accessor_uses(d.model);
     for (Prim& r : prims) {
         if (!r.hdmc) continue;
-        size_t length = 0;
-        const uint8_t* bytes = view_bytes(d, r.hdmc_ext.buffer_view,
-                                          r.where + ".extensions." + kExtensionName, &length);
         hdmc_stream_info info;
-        check_stream(d, r, bytes, length, info);
         std::vector<float> deltas;
-        try {
-            decode_morph_stream(deltas, bytes, length, r.base.data(), r.V, r.T,
-                                r.where + ".extensions." + kExtensionName);
-        } catch (const Error& e) {
-            d.fail(e.what());
-        }
+        size_t length = prim_stream(d, r, info, &deltas).second;
         PrimitiveReport pr;
         pr.where = r.where;
         pr.vertices = r.V;
@@ -1331,7 +1380,7 @@ Output decode_file(const std::string& in_path, bool glb, const Limits& limits) {
 }
 
 FileReport describe_file(const std::string& path, const Limits& limits) {
-    Doc d = load_doc(path);
+    Doc d = load_doc(path, limits);
     FileReport rep;
     rep.in_bytes = d.in_bytes;
     for (const Prim& r : morph_prims(d)) {
@@ -1343,11 +1392,8 @@ FileReport describe_file(const std::string& path, const Limits& limits) {
         for (int acc : r.target_position)
             pr.raw_bytes += acc >= 0 ? r.V * 12 : 0;
         if (r.hdmc) {
-            size_t length = 0;
-            const uint8_t* bytes = view_bytes(d, r.hdmc_ext.buffer_view,
-                                              r.where + ".extensions." + kExtensionName, &length);
             hdmc_stream_info info;
-            check_stream(d, r, bytes, length, info);
+            size_t length = prim_stream(d, r, info, nullptr).second;
             pr.structure = hdmc_structure_name(info.structure);
             pr.step = info.step;
             pr.stream_bytes = length;
@@ -1366,7 +1412,7 @@ FileReport describe_file(const std::string& path, const Limits& limits) {
 
 MorphDocument load_morph_document(const std::string& path, bool decode_targets,
                                   const Limits& limits) {
-    Doc d = load_doc(path);
+    Doc d = load_doc(path, limits);
     MorphDocument out;
     for (const Prim& r : morph_prims(d)) {
         MorphPrimitive mp;
@@ -1393,20 +1439,12 @@ MorphDocument load_morph_document(const std::string& path, bool decode_targets,
         }
         if (r.hdmc) {
             mp.compressed = true;
-            size_t length = 0;
-            const uint8_t* bytes = view_bytes(d, r.hdmc_ext.buffer_view,
-                                              r.where + ".extensions." + kExtensionName, &length);
             hdmc_stream_info info;
-            check_stream(d, r, bytes, length, info);
-            mp.stream.assign(bytes, bytes + length);
-            if (decode_targets) {
-                try {
-                    decode_morph_stream(mp.targets, bytes, length, r.base.data(), r.V, r.T,
-                                        r.where + ".extensions." + kExtensionName);
-                } catch (const Error& e) {
-                    d.fail(e.what());
-                }
-            }
+            // Decoded even when the caller decodes again (the viewer, frame by frame): a file
+            // whose stream fails anywhere is refused on load, as decode refuses it.
+            auto stream = prim_stream(d, r, info, &mp.targets);
+            mp.stream.assign(stream.first, stream.first + stream.second);
+            if (!decode_targets) std::vector<float>().swap(mp.targets);
         } else {
             std::vector<float> frames = read_frames(d, r);
             mp.targets.resize(r.T * r.V * 3);
@@ -1577,7 +1615,7 @@ Output build_mesh_cache(const float* positions, size_t V, size_t F, const uint32
 
 void load_base_mesh(const std::string& path, std::vector<float>& positions,
                     std::vector<uint32_t>& indices) {
-    Doc d = load_doc(path);
+    Doc d = load_doc(path, Limits());
     std::vector<Prim> prims = morph_prims(d);
     if (!prims.empty()) {
         positions = prims[0].base;

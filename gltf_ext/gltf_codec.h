@@ -78,8 +78,9 @@ struct MorphDocument {
 
 // Loads a .glb or .gltf (external or data-URI buffers) and returns every primitive with
 // morph targets, with EXT_hdmc_morph_compression targets decoded when decode_targets is true
-// (otherwise `targets` stays empty for compressed primitives and `stream` holds the bytes).
-// Throws Error.
+// (otherwise `targets` stays empty for compressed primitives and `stream` holds the bytes; the
+// streams are decoded once all the same, so that a damaged one is refused here). Throws Error,
+// also when the file claims more than limits allow.
 MorphDocument load_morph_document(const std::string& path, bool decode_targets = true,
                                   const Limits& limits = Limits());
 

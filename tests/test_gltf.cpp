@@ -247,7 +247,7 @@ TEST_CASE("glTF: bad input names the object and throws") {
         Fixture f;
         f.j["accessors"][3]["byteOffset"] = 40;
         CHECK(contains(error_of(f.write("past.gltf")),
-                       "targets[1].POSITION (accessors[3]): 4 elements from byte 40"));
+                       "accessors[3]: 4 elements of 12 bytes from byte 40 do not fit in bufferViews[3]"));
     }
     SUBCASE("bufferView past the end of its buffer") {
         Fixture f;
@@ -315,7 +315,8 @@ TEST_CASE("glTF: bad input names the object and throws") {
         Fixture f;
         f.j["meshes"][0]["primitives"][0]["extensions"][gltf::kExtensionName] = {
             {"bufferView", "zero"}};
-        CHECK(contains(error_of(f.write("ext.gltf")), ".bufferView: missing or not a number"));
+        CHECK(contains(error_of(f.write("ext.gltf")),
+                       "EXT_hdmc_morph_compression.bufferView: not an integer index"));
     }
 }
 
@@ -384,5 +385,180 @@ TEST_CASE("glTF: shared real assets round-trip within the step") {
         gltf::MorphDocument c = gltf::load_morph_document(plain);
         for (size_t p = 0; p < c.primitives.size(); ++p)
             CHECK(c.primitives[p].targets == b.primitives[p].targets);
+    }
+}
+
+namespace {
+
+// Every entry point that reads a file refuses it with an Error naming the file and `part`.
+void refused_everywhere(const std::string& path, const std::string& part) {
+    auto check = [&](const char* entry, auto&& call) {
+        INFO(entry << " on " << path);
+        std::string message;
+        try {
+            call();
+        } catch (const gltf::Error& e) {
+            message = e.what();
+        }
+        CHECK(contains(message, path));
+        CHECK_MESSAGE(contains(message, part), message);
+    };
+    check("encode", [&] { gltf::encode_file(path, true, gltf::EncodeOptions()); });
+    check("decode", [&] { gltf::decode_file(path, true); });
+    check("describe", [&] { gltf::describe_file(path); });
+    check("load", [&] { gltf::load_morph_document(path, false); });
+}
+
+std::string write_text(const std::string& name, const std::string& text) {
+    std::string path = temp_dir() + "/" + name;
+    write_bytes(path, std::vector<uint8_t>(text.begin(), text.end()));
+    return path;
+}
+
+} // namespace
+
+TEST_CASE("glTF: hostile files are refused by every entry point (issue 15 reproducers)") {
+    SUBCASE("bufferView index out of range, in accessors, sparse accessors and images") {
+        for (int bad : {6, 999, 1000000000}) {
+            Fixture f;
+            f.j["accessors"][2]["bufferView"] = bad;
+            refused_everywhere(f.write("bv_acc.gltf"),
+                               "accessors[2].bufferView: bufferView " + std::to_string(bad) +
+                                   " out of range");
+        }
+        Fixture f;
+        f.j["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", 0}, {"byteLength", 16}});
+        f.j["accessors"][3]["sparse"] = {{"count", 1},
+                                         {"indices", {{"bufferView", 4}, {"componentType", 5125}}},
+                                         {"values", {{"bufferView", 999}}}};
+        refused_everywhere(f.write("bv_sparse.gltf"),
+                           "accessors[3].sparse.values.bufferView: bufferView 999 out of range");
+        Fixture g;
+        g.j["images"] = json::array({{{"bufferView", 21958}, {"mimeType", "image/png"}}});
+        refused_everywhere(g.write("bv_image.gltf"), "images[0].bufferView: bufferView 21958");
+    }
+    SUBCASE("every other kind of index") {
+        std::vector<std::pair<std::string, json>> cases = {
+            {"/bufferViews/0/buffer", 3},
+            {"/meshes/0/primitives/0/indices", 40},
+            {"/meshes/0/primitives/0/material", 0},
+            {"/nodes/0/mesh", 2},
+            {"/nodes/0/skin", 0},
+            {"/nodes/0/children", json::array({5})},
+            {"/scenes/0/nodes", json::array({1})},
+            {"/scene", 1},
+            {"/textures", json::array({{{"source", 0}}})},
+            {"/materials", json::array({{{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}}})},
+            {"/skins", json::array({{{"joints", json::array({7})}}})},
+            {"/animations", json::array({{{"samplers", json::array({{{"input", 0}, {"output", 77}}})},
+                                         {"channels", json::array({{{"sampler", 0}, {"target", {{"node", 0}, {"path", "weights"}}}}})}}})},
+            {"/animations", json::array({{{"samplers", json::array({{{"input", 0}, {"output", 0}}})},
+                                         {"channels", json::array({{{"sampler", 3}, {"target", {{"node", 0}, {"path", "weights"}}}}})}}})},
+        };
+        for (const auto& c : cases) {
+            Fixture f;
+            f.j[json::json_pointer(c.first)] = c.second;
+            refused_everywhere(f.write("index.gltf"), "out of range");
+        }
+    }
+    SUBCASE("a node hierarchy with a cycle") {
+        Fixture f;
+        f.j["nodes"] = json::array({{{"mesh", 0}, {"children", {1}}}, {{"children", {0}}}});
+        refused_everywhere(f.write("cycle.gltf"), "cycle");
+    }
+    SUBCASE("deeply nested JSON: arrays, and objects in asset.extras") {
+        std::string deep = R"({"asset": {"version": "2.0"}, "extras": )" +
+                           std::string(30000, '[') + std::string(30000, ']') + "}";
+        refused_everywhere(write_text("deep_arrays.gltf", deep), "nested deeper than 128");
+        std::string objects;
+        for (int i = 0; i < 10000; ++i)
+            objects += R"({"a": )";
+        objects += "1" + std::string(10000, '}');
+        refused_everywhere(
+            write_text("deep_objects.gltf",
+                       R"({"asset": {"version": "2.0", "extras": )" + objects + "}}"),
+            "nested deeper than 128");
+        Fixture f; // within the limit: fine
+        json extras = 1;
+        for (int i = 0; i < 100; ++i)
+            extras = json{{"a", extras}};
+        f.j["asset"]["extras"] = extras;
+        CHECK(error_of(f.write("deep_ok.gltf")) == "");
+    }
+    SUBCASE("counts that claim far more than the file holds") {
+        Fixture f;
+        f.j["accessors"][2]["count"] = 1 << 28;
+        refused_everywhere(f.write("count.gltf"), "do not fit in bufferViews[2]");
+        Fixture g; // no bufferView: zeros, but 2^28 VEC3 of them
+        g.j["accessors"][2].erase("bufferView");
+        g.j["accessors"][2]["count"] = 1 << 28;
+        refused_everywhere(g.write("count_zeros.gltf"), "over the memory budget");
+        Fixture h; // 200 000 targets all naming one accessor
+        json targets = json::array();
+        for (int t = 0; t < 200000; ++t)
+            targets.push_back({{"POSITION", 2}});
+        h.j["meshes"][0]["primitives"][0]["targets"] = targets;
+        h.j["meshes"][0].erase("weights");
+        gltf::Limits small;
+        small.max_memory = 16 << 20;
+        std::string path = h.write("targets.gltf");
+        CHECK_THROWS_WITH_AS(gltf::decode_file(path, true, small),
+                             doctest::Contains("over the memory budget"), gltf::Error);
+    }
+    SUBCASE("members of the wrong type are refused, not dropped") {
+        Fixture f;
+        f.j["meshes"][0]["primitives"][0]["extensions"][gltf::kExtensionName] = 5;
+        refused_everywhere(f.write("ext_not_object.gltf"),
+                           std::string(".extensions.") + gltf::kExtensionName + ": not an object");
+        Fixture g;
+        g.j["meshes"][0]["primitives"][0]["targets"][0]["POSITION"] = "x";
+        refused_everywhere(g.write("position_x.gltf"),
+                           "targets[0].POSITION: not an integer index");
+    }
+    SUBCASE("attributes whose counts differ") {
+        Fixture f;
+        f.j["accessors"].push_back(
+            {{"bufferView", 0}, {"componentType", 5126}, {"count", 3}, {"type", "VEC3"}});
+        f.j["meshes"][0]["primitives"][0]["attributes"]["COLOR_0"] = 4;
+        refused_everywhere(f.write("color.gltf"),
+                           "attributes.COLOR_0: accessor 4 has 3 vertices, the base has 4");
+    }
+    SUBCASE("encode refuses compressed input whose streams fail their checks") {
+        Fixture f;
+        gltf::Output enc = gltf::encode_file(f.write("c.gltf"), true, gltf::EncodeOptions());
+        std::string good = temp_dir() + "/c.glb";
+        write_bytes(good, enc.bytes);
+        CHECK(error_of(good) == ""); // re-encoding a sound compressed file passes it through
+        gltf::Output text = gltf::encode_file(f.write("c2.gltf"), false, gltf::EncodeOptions());
+        json j = json::parse(std::string(text.bytes.begin(), text.bytes.end()));
+        int view = j["meshes"][0]["primitives"][0]["extensions"][gltf::kExtensionName]["bufferView"];
+        size_t length = j["bufferViews"][view]["byteLength"];
+        // Damage the stream in place: the data URI is rewritten from the decoded buffer.
+        std::string uri = j["buffers"][0]["uri"];
+        std::vector<uint8_t> bin;
+        {
+            std::string b64 = uri.substr(uri.find(',') + 1);
+            static const std::string t =
+                "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+            uint32_t acc = 0;
+            int bits = 0;
+            for (char c : b64) {
+                if (c == '=') break;
+                acc = acc << 6 | uint32_t(t.find(c));
+                if ((bits += 6) >= 8) bin.push_back(uint8_t(acc >> (bits -= 8)));
+            }
+        }
+        size_t offset = j["bufferViews"][view].value("byteOffset", size_t(0));
+        for (int kind = 0; kind < 2; ++kind) {
+            json k = j;
+            std::vector<uint8_t> b = bin;
+            if (kind == 0)
+                b[offset + length / 2] ^= 0x10; // a flipped bit: a CRC fails
+            else
+                k["bufferViews"][view]["byteLength"] = length - 3; // truncated
+            k["buffers"][0]["uri"] = "data:application/octet-stream;base64," + base64(b);
+            std::string path = write_text("damaged" + std::to_string(kind) + ".gltf", k.dump());
+            refused_everywhere(path, std::string(".extensions.") + gltf::kExtensionName);
+        }
     }
 }

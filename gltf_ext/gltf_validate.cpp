@@ -1,0 +1,508 @@
+// Structural checks of an untrusted glTF document (gltf_validate.h).
+//
+// Only what this layer relies on is checked, following the glTF 2.0 specification's rules for
+// those properties: a file that passes the Khronos validator passes here.
+
+#include "gltf_validate.h"
+
+#include <cstdint>
+#include <cstdio>
+#include <vector>
+
+namespace hdmc::gltf::detail {
+
+int json_depth(const char* text, size_t size, int limit) {
+    int depth = 0, deepest = 0;
+    bool in_string = false;
+    for (size_t i = 0; i < size; ++i) {
+        char c = text[i];
+        if (in_string) {
+            if (c == '\\')
+                ++i;
+            else if (c == '"')
+                in_string = false;
+        } else if (c == '"') {
+            in_string = true;
+        } else if (c == '[' || c == '{') {
+            if (++depth > deepest && (deepest = depth) > limit) return deepest;
+        } else if (c == ']' || c == '}') {
+            --depth;
+        }
+    }
+    return deepest;
+}
+
+namespace {
+
+using json = nlohmann::json;
+
+struct Bad {
+    std::string what;
+};
+
+[[noreturn]] void bad(const std::string& what) {
+    throw Bad{what};
+}
+
+std::string at(const std::string& where, const char* key) {
+    return where + "." + key;
+}
+
+std::string item(const std::string& array, size_t i) {
+    return array + "[" + std::to_string(i) + "]";
+}
+
+std::string human_bytes(double b) {
+    char s[32];
+    if (b >= 1e9)
+        std::snprintf(s, sizeof s, "%.1f GB", b / 1e9);
+    else
+        std::snprintf(s, sizeof s, "%.1f MB", b / 1e6);
+    return s;
+}
+
+// An integer member (glTF writes indices and counts as integers; 3.0 is taken as 3).
+bool integer(const json& v, int64_t* out) {
+    if (v.is_number_unsigned()) {
+        uint64_t u = v.get<uint64_t>();
+        if (u > uint64_t(INT64_MAX)) return false;
+        *out = int64_t(u);
+        return true;
+    }
+    if (v.is_number_integer()) {
+        *out = v.get<int64_t>();
+        return true;
+    }
+    if (v.is_number_float()) {
+        double d = v.get<double>();
+        if (!(d >= -9007199254740992.0 && d <= 9007199254740992.0) || d != double(int64_t(d)))
+            return false;
+        *out = int64_t(d);
+        return true;
+    }
+    return false;
+}
+
+struct Checker {
+    const json& doc;
+    size_t max_memory;
+    std::vector<int64_t> buffer_length, view_length, view_stride, accessor_count;
+
+    size_t size_of(const char* array) const {
+        auto it = doc.find(array);
+        return it != doc.end() && it->is_array() ? it->size() : 0;
+    }
+
+    // The value of an optional integer member in [lo, hi]; fallback when absent.
+    int64_t number(const json& o, const char* key, const std::string& where, int64_t lo, int64_t hi,
+                   int64_t fallback, bool required = false) const {
+        auto it = o.find(key);
+        if (it == o.end()) {
+            if (required) bad(at(where, key) + ": missing");
+            return fallback;
+        }
+        int64_t v = 0;
+        if (!integer(*it, &v)) bad(at(where, key) + ": not an integer");
+        if (v < lo || v > hi)
+            bad(at(where, key) + ": " + std::to_string(v) + " not in [" + std::to_string(lo) +
+                ", " + std::to_string(hi) + "]");
+        return v;
+    }
+
+    // An index into a top-level array; -1 when absent and not required.
+    int64_t index(const json& o, const char* key, const char* array, const std::string& where,
+                  bool required = false) const {
+        std::string one = array; // "accessors" -> "accessor", "meshes" -> "mesh"
+        one.erase(one.size() - (one.compare(one.size() - 4, 4, "shes") == 0 ? 2 : 1));
+        return index_value(o, key, one.c_str(), size_of(array), where, required);
+    }
+
+    int64_t index_value(const json& o, const char* key, const char* what, size_t count,
+                        const std::string& where, bool required) const {
+        auto it = o.find(key);
+        if (it == o.end()) {
+            if (required) bad(at(where, key) + ": missing");
+            return -1;
+        }
+        return check_index(*it, what, count, at(where, key));
+    }
+
+    static int64_t check_index(const json& v, const char* what, size_t count,
+                               const std::string& where) {
+        int64_t i = 0;
+        if (!integer(v, &i)) bad(where + ": not an integer index");
+        if (i < 0 || uint64_t(i) >= count)
+            bad(where + ": " + what + " " + std::to_string(i) + " out of range (the file has " +
+                std::to_string(count) + ")");
+        return i;
+    }
+
+    // A member that must be an object / array when present.
+    const json* object(const json& o, const char* key, const std::string& where,
+                       bool required = false) const {
+        auto it = o.find(key);
+        if (it == o.end()) {
+            if (required) bad(at(where, key) + ": missing");
+            return nullptr;
+        }
+        if (!it->is_object()) bad(at(where, key) + ": not an object");
+        return &*it;
+    }
+    const json* array(const json& o, const char* key, const std::string& where,
+                      bool required = false) const {
+        auto it = o.find(key);
+        if (it == o.end()) {
+            if (required) bad(at(where, key) + ": missing");
+            return nullptr;
+        }
+        if (!it->is_array()) bad(at(where, key) + ": not an array");
+        return &*it;
+    }
+
+    void top_level() const {
+        for (const char* name :
+             {"accessors", "animations", "buffers", "bufferViews", "cameras", "images", "materials",
+              "meshes", "nodes", "samplers", "scenes", "skins", "textures"}) {
+            const json* a = array(doc, name, "");
+            if (!a) continue;
+            for (size_t i = 0; i < a->size(); ++i)
+                if (!(*a)[i].is_object()) bad(item(name, i) + ": not an object");
+        }
+        for (const char* name : {"extensionsUsed", "extensionsRequired"})
+            if (const json* a = array(doc, name, ""))
+                for (size_t i = 0; i < a->size(); ++i)
+                    if (!(*a)[i].is_string()) bad(item(name, i) + ": not a string");
+        if (doc.contains("extensions") && !doc["extensions"].is_object())
+            bad("extensions: not an object");
+        index(doc, "scene", "scenes", "");
+    }
+
+    void buffers() {
+        for (size_t b = 0; b < size_of("buffers"); ++b) {
+            const json& o = doc["buffers"][b];
+            std::string w = item("buffers", b);
+            buffer_length.push_back(number(o, "byteLength", w, 1, INT64_MAX, 0, true));
+            if (o.contains("uri") && !o["uri"].is_string()) bad(w + ".uri: not a string");
+        }
+        for (size_t v = 0; v < size_of("bufferViews"); ++v) {
+            const json& o = doc["bufferViews"][v];
+            std::string w = item("bufferViews", v);
+            int64_t b = index(o, "buffer", "buffers", w, true);
+            int64_t offset = number(o, "byteOffset", w, 0, INT64_MAX, 0);
+            int64_t length = number(o, "byteLength", w, 1, INT64_MAX, 0, true);
+            if (offset > buffer_length[size_t(b)] || length > buffer_length[size_t(b)] - offset)
+                bad(w + ": bytes " + std::to_string(offset) + " .. " +
+                    std::to_string(offset + length) + " run past buffers[" + std::to_string(b) +
+                    "] (" + std::to_string(buffer_length[size_t(b)]) + " bytes)");
+            view_length.push_back(length);
+            view_stride.push_back(number(o, "byteStride", w, 4, 252, 0));
+        }
+    }
+
+    static int components(const std::string& type) {
+        if (type == "SCALAR") return 1;
+        if (type == "VEC2") return 2;
+        if (type == "VEC3") return 3;
+        if (type == "VEC4" || type == "MAT2") return 4;
+        if (type == "MAT3") return 9;
+        if (type == "MAT4") return 16;
+        return 0;
+    }
+    static int component_bytes(int64_t ct) {
+        switch (ct) {
+        case 5120:
+        case 5121:
+            return 1;
+        case 5122:
+        case 5123:
+            return 2;
+        case 5125:
+        case 5126:
+            return 4;
+        }
+        return 0;
+    }
+
+    // count elements of elem bytes at stride from offset fit in bufferView view.
+    void fits(int64_t view, int64_t offset, int64_t count, int64_t elem, int64_t stride,
+              const std::string& w) const {
+        int64_t length = view_length[size_t(view)];
+        // count <= 2^32 and stride <= 252 keep every product far below 2^63.
+        if (offset > length || (count - 1) * stride + elem > length - offset)
+            bad(w + ": " + std::to_string(count) + " elements of " + std::to_string(elem) +
+                " bytes from byte " + std::to_string(offset) + " do not fit in bufferViews[" +
+                std::to_string(view) + "] (" + std::to_string(length) + " bytes)");
+    }
+
+    void accessors() {
+        for (size_t a = 0; a < size_of("accessors"); ++a) {
+            const json& o = doc["accessors"][a];
+            std::string w = item("accessors", a);
+            int64_t ct = number(o, "componentType", w, 0, INT64_MAX, 0, true);
+            int cs = component_bytes(ct);
+            if (cs == 0) bad(w + ".componentType: " + std::to_string(ct) + " is not a glTF type");
+            if (!o.contains("type") || !o["type"].is_string()) bad(w + ".type: missing");
+            int n = components(o["type"].get<std::string>());
+            if (n == 0) bad(w + ".type: " + o["type"].get<std::string>() + " is not a glTF type");
+            int64_t count = number(o, "count", w, 1, int64_t(1) << 32, 0, true);
+            accessor_count.push_back(count);
+            int64_t elem = int64_t(cs) * n;
+            int64_t view = index(o, "bufferView", "bufferViews", w);
+            int64_t offset = number(o, "byteOffset", w, 0, INT64_MAX, 0);
+            if (view >= 0) {
+                int64_t stride = view_stride[size_t(view)] ? view_stride[size_t(view)] : elem;
+                if (stride < elem)
+                    bad(w + ": bufferViews[" + std::to_string(view) + "].byteStride " +
+                        std::to_string(stride) + " is smaller than an element (" +
+                        std::to_string(elem) + " bytes)");
+                fits(view, offset, count, elem, stride, w);
+            } else if (double(count) * n * sizeof(double) > double(max_memory) && max_memory) {
+                // Without a bufferView the accessor is zeros (plus sparse values): nothing in the
+                // file bounds its size, so the budget does.
+                bad(w + ": " + std::to_string(count) + " elements without a bufferView need " +
+                    human_bytes(double(count) * n * 8) + ", over the memory budget of " +
+                    human_bytes(double(max_memory)));
+            }
+            const json* sparse = object(o, "sparse", w);
+            if (!sparse) continue;
+            std::string sw = w + ".sparse";
+            int64_t sc = number(*sparse, "count", sw, 1, count, 0, true);
+            const json* ind = object(*sparse, "indices", sw, true);
+            const json* val = object(*sparse, "values", sw, true);
+            int64_t iv = index(*ind, "bufferView", "bufferViews", sw + ".indices", true);
+            int64_t ict = number(*ind, "componentType", sw + ".indices", 0, INT64_MAX, 0, true);
+            if (ict != 5121 && ict != 5123 && ict != 5125)
+                bad(sw + ".indices.componentType: " + std::to_string(ict) +
+                    " is not an unsigned integer type");
+            int64_t ioff = number(*ind, "byteOffset", sw + ".indices", 0, INT64_MAX, 0);
+            fits(iv, ioff, sc, component_bytes(ict), component_bytes(ict), sw + ".indices");
+            int64_t vv = index(*val, "bufferView", "bufferViews", sw + ".values", true);
+            int64_t voff = number(*val, "byteOffset", sw + ".values", 0, INT64_MAX, 0);
+            fits(vv, voff, sc, elem, elem, sw + ".values");
+        }
+    }
+
+    void images_textures_materials() const {
+        for (size_t i = 0; i < size_of("images"); ++i) {
+            const json& o = doc["images"][i];
+            std::string w = item("images", i);
+            index(o, "bufferView", "bufferViews", w);
+            for (const char* key : {"uri", "mimeType"})
+                if (o.contains(key) && !o[key].is_string()) bad(at(w, key) + ": not a string");
+        }
+        for (size_t t = 0; t < size_of("textures"); ++t) {
+            const json& o = doc["textures"][t];
+            std::string w = item("textures", t);
+            index(o, "source", "images", w);
+            index(o, "sampler", "samplers", w);
+        }
+        for (size_t m = 0; m < size_of("materials"); ++m)
+            texture_refs(doc["materials"][m], item("materials", m));
+    }
+
+    // Every texture reference in a material, core or extension: an object member named
+    // "...Texture" whose "index" names a texture.
+    void texture_refs(const json& o, const std::string& w) const {
+        if (o.is_object()) {
+            for (auto it = o.begin(); it != o.end(); ++it) {
+                const std::string& k = it.key();
+                std::string kw = w + "." + k;
+                bool texture_info = k.size() >= 7 && k.compare(k.size() - 7, 7, "Texture") == 0;
+                if (texture_info) {
+                    if (!it->is_object()) bad(kw + ": not an object");
+                    index(*it, "index", "textures", kw, true);
+                }
+                texture_refs(*it, kw);
+            }
+        } else if (o.is_array()) {
+            for (size_t i = 0; i < o.size(); ++i)
+                texture_refs(o[i], item(w, i));
+        }
+    }
+
+    // Accessor indices of an attribute map; every one must have the given count (-1: the first).
+    int64_t attribute_map(const json& map, const std::string& w, int64_t count) const {
+        if (!map.is_object()) bad(w + ": not an object");
+        for (auto it = map.begin(); it != map.end(); ++it) {
+            std::string aw = w + "." + it.key();
+            int64_t a = check_index(*it, "accessor", accessor_count.size(), aw);
+            if (count < 0) count = accessor_count[size_t(a)];
+            if (accessor_count[size_t(a)] != count)
+                bad(aw + ": accessor " + std::to_string(a) + " has " +
+                    std::to_string(accessor_count[size_t(a)]) + " vertices, the base has " +
+                    std::to_string(count));
+        }
+        return count;
+    }
+
+    void meshes() const {
+        double claimed = 0; // bytes of frames the morph primitives decode to
+        std::string largest;
+        for (size_t m = 0; m < size_of("meshes"); ++m) {
+            const json& mesh = doc["meshes"][m];
+            std::string mw = item("meshes", m);
+            const json* prims = array(mesh, "primitives", mw, true);
+            if (prims->empty()) bad(mw + ".primitives: empty");
+            if (const json* wt = array(mesh, "weights", mw))
+                for (size_t i = 0; i < wt->size(); ++i)
+                    if (!(*wt)[i].is_number()) bad(item(mw + ".weights", i) + ": not a number");
+            for (size_t p = 0; p < prims->size(); ++p) {
+                const json& prim = (*prims)[p];
+                std::string pw = item(mw + ".primitives", p);
+                if (!prim.is_object()) bad(pw + ": not an object");
+                const json* attrs = object(prim, "attributes", pw, true);
+                int64_t V = -1;
+                if (attrs->contains("POSITION"))
+                    V = accessor_count[size_t(check_index((*attrs)["POSITION"], "accessor",
+                                                          accessor_count.size(),
+                                                          pw + ".attributes.POSITION"))];
+                V = attribute_map(*attrs, pw + ".attributes", V);
+                int64_t ind = index(prim, "indices", "accessors", pw);
+                if (ind >= 0) {
+                    const json& ia = doc["accessors"][size_t(ind)];
+                    int64_t ct = ia.value("componentType", int64_t(0));
+                    if (ia.value("type", std::string()) != "SCALAR" ||
+                        (ct != 5121 && ct != 5123 && ct != 5125))
+                        bad(pw + ".indices: accessor " + std::to_string(ind) +
+                            " is not a SCALAR of unsigned integers");
+                }
+                index(prim, "material", "materials", pw);
+                number(prim, "mode", pw, 0, 6, 4);
+                const json* targets = array(prim, "targets", pw);
+                size_t T = targets ? targets->size() : 0;
+                for (size_t t = 0; t < T; ++t)
+                    attribute_map((*targets)[t], item(pw + ".targets", t), V);
+                if (const json* ext = object(prim, "extensions", pw)) {
+                    std::string ew = pw + ".extensions";
+                    if (const json* h = object(*ext, "EXT_hdmc_morph_compression", ew))
+                        index(*h, "bufferView", "bufferViews", ew + ".EXT_hdmc_morph_compression",
+                              true);
+                    if (const json* d = object(*ext, "KHR_draco_mesh_compression", ew)) {
+                        std::string dw = ew + ".KHR_draco_mesh_compression";
+                        index(*d, "bufferView", "bufferViews", dw, true);
+                        const json* da = object(*d, "attributes", dw, true);
+                        for (auto it = da->begin(); it != da->end(); ++it)
+                            number(*da, it.key().c_str(), dw + ".attributes", 0, INT32_MAX, 0);
+                    }
+                }
+                // Converting holds a few copies of every frame of a morph primitive.
+                double bytes = double(T + 1) * double(V > 0 ? V : 0) * 12 * 4;
+                claimed += bytes;
+                if (T && largest.empty()) largest = pw;
+                if (max_memory && claimed > double(max_memory))
+                    bad(pw + ": " + std::to_string(T) + " morph targets of " + std::to_string(V) +
+                        " vertices need about " + human_bytes(claimed) +
+                        " in all, over the memory budget of " + human_bytes(double(max_memory)));
+            }
+        }
+    }
+
+    void nodes() const {
+        size_t N = size_of("nodes");
+        std::vector<int64_t> parent(N, -1);
+        for (size_t n = 0; n < N; ++n) {
+            const json& o = doc["nodes"][n];
+            std::string w = item("nodes", n);
+            index(o, "mesh", "meshes", w);
+            index(o, "skin", "skins", w);
+            index(o, "camera", "cameras", w);
+            if (const json* ch = array(o, "children", w))
+                for (size_t c = 0; c < ch->size(); ++c) {
+                    int64_t k = check_index((*ch)[c], "node", N, item(w + ".children", c));
+                    if (parent[size_t(k)] >= 0 || size_t(k) == n)
+                        bad(item(w + ".children", c) + ": node " + std::to_string(k) +
+                            " already has a parent (the node hierarchy must be a forest)");
+                    parent[size_t(k)] = int64_t(n);
+                }
+            if (const json* ext = object(o, "extensions", w))
+                if (const json* inst = object(*ext, "EXT_mesh_gpu_instancing", w + ".extensions"))
+                    if (const json* at =
+                            object(*inst, "attributes", w + ".extensions.EXT_mesh_gpu_instancing"))
+                        attribute_map(*at, w + ".extensions.EXT_mesh_gpu_instancing.attributes",
+                                      -1);
+        }
+        // With one parent each, a cycle is a walk up that comes back: colour the walks.
+        std::vector<uint8_t> state(N, 0); // 0 unseen, 1 on the current walk, 2 known to end
+        for (size_t n = 0; n < N; ++n) {
+            size_t k = n;
+            bool loop = false;
+            for (;;) {
+                if (state[k] != 0) {
+                    loop = state[k] == 1;
+                    break;
+                }
+                state[k] = 1;
+                if (parent[k] < 0) break;
+                k = size_t(parent[k]);
+            }
+            for (size_t j = n; state[j] == 1; j = size_t(parent[j])) {
+                state[j] = 2;
+                if (parent[j] < 0) break;
+            }
+            if (loop) bad(item("nodes", k) + ": the node hierarchy has a cycle");
+        }
+        for (size_t s = 0; s < size_of("scenes"); ++s) {
+            std::string w = item("scenes", s);
+            if (const json* ns = array(doc["scenes"][s], "nodes", w))
+                for (size_t i = 0; i < ns->size(); ++i)
+                    check_index((*ns)[i], "node", N, item(w + ".nodes", i));
+        }
+        for (size_t s = 0; s < size_of("skins"); ++s) {
+            const json& o = doc["skins"][s];
+            std::string w = item("skins", s);
+            index(o, "inverseBindMatrices", "accessors", w);
+            index(o, "skeleton", "nodes", w);
+            const json* joints = array(o, "joints", w, true);
+            for (size_t j = 0; j < joints->size(); ++j)
+                check_index((*joints)[j], "node", N, item(w + ".joints", j));
+        }
+    }
+
+    void animations() const {
+        for (size_t a = 0; a < size_of("animations"); ++a) {
+            const json& o = doc["animations"][a];
+            std::string w = item("animations", a);
+            const json* samplers = array(o, "samplers", w, true);
+            for (size_t s = 0; s < samplers->size(); ++s) {
+                std::string sw = item(w + ".samplers", s);
+                const json& so = (*samplers)[s];
+                if (!so.is_object()) bad(sw + ": not an object");
+                index(so, "input", "accessors", sw, true);
+                index(so, "output", "accessors", sw, true);
+                if (so.contains("interpolation") && !so["interpolation"].is_string())
+                    bad(sw + ".interpolation: not a string");
+            }
+            const json* channels = array(o, "channels", w, true);
+            for (size_t c = 0; c < channels->size(); ++c) {
+                std::string cw = item(w + ".channels", c);
+                const json& co = (*channels)[c];
+                if (!co.is_object()) bad(cw + ": not an object");
+                index_value(co, "sampler", "sampler", samplers->size(), cw, true);
+                const json* target = object(co, "target", cw, true);
+                index(*target, "node", "nodes", cw + ".target");
+                if (!target->contains("path") || !(*target)["path"].is_string())
+                    bad(cw + ".target.path: missing or not a string");
+            }
+        }
+    }
+};
+
+} // namespace
+
+std::string validate_document(const nlohmann::json& doc, size_t max_memory) {
+    Checker c{doc, max_memory, {}, {}, {}, {}};
+    try {
+        c.top_level();
+        c.buffers();
+        c.accessors();
+        c.images_textures_materials();
+        c.meshes();
+        c.nodes();
+        c.animations();
+    } catch (const Bad& b) {
+        return b.what;
+    }
+    return std::string();
+}
+
+} // namespace hdmc::gltf::detail
