@@ -159,6 +159,7 @@ Doc load_doc(const std::string& path, const Limits& limits) {
     } else {
         json_text.assign(bytes.begin(), bytes.end());
     }
+    std::vector<uint8_t>().swap(bytes); // a large file is not held three times while parsing
 
     // Before any parser recurses: the JSON parser, tinygltf and the serialiser all do.
     int depth = detail::json_depth(json_text.data(), json_text.size(), limits.max_json_depth);
