@@ -8,7 +8,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <dirent.h>
-#include <fstream>
+#include <fcntl.h>
 #include <limits>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -106,13 +106,89 @@ bool parse_args(const CommandSpec& spec, int argc, char** argv, Args& args) {
 // ------------------------------------------------------------------------------------------------
 // Files
 
-std::vector<uint8_t> read_file(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw Error(path + ": cannot open: " + std::strerror(errno));
-    std::vector<uint8_t> data((std::istreambuf_iterator<char>(in)),
-                              std::istreambuf_iterator<char>());
-    if (in.bad()) throw Error(path + ": read error");
+std::vector<uint8_t> read_file(const std::string& path, size_t max_bytes) {
+    int fd = open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) throw Error(path + ": cannot open: " + std::strerror(errno));
+    struct Closer {
+        int fd;
+        ~Closer() { close(fd); }
+    } closer{fd};
+    struct stat st;
+    if (fstat(fd, &st) != 0) throw Error(path + ": cannot open: " + std::strerror(errno));
+    if (S_ISDIR(st.st_mode)) throw Error(path + ": is a folder, not a file");
+    auto too_big = [&](double size) {
+        return Error(path + ": the file has " + bytes_text(size) + ", " + over_budget(max_bytes));
+    };
+    std::vector<uint8_t> data;
+    if (S_ISREG(st.st_mode)) {
+        if (max_bytes && uint64_t(st.st_size) > max_bytes) throw too_big(double(st.st_size));
+        data.reserve(size_t(st.st_size));
+    }
+    // Pipes and devices have no size up front: read in chunks and check as the data grows.
+    uint8_t chunk[1 << 16];
+    for (;;) {
+        ssize_t n = read(fd, chunk, sizeof chunk);
+        if (n < 0 && errno == EINTR) continue;
+        if (n < 0) throw Error(path + ": read error: " + std::strerror(errno));
+        if (n == 0) break;
+        if (max_bytes && data.size() + size_t(n) > max_bytes)
+            throw too_big(double(data.size() + size_t(n)));
+        data.insert(data.end(), chunk, chunk + n);
+    }
     return data;
+}
+
+const OptionSpec kMaxMemoryOption = {
+    "max-memory", "BYTES",
+    "memory budget for the data read (e.g. 512M, 2G; default 1G, 0 = no limit): inputs that "
+    "would need more are refused before they are loaded"};
+
+size_t max_memory_from(const Args& args) {
+    auto it = args.values.find("max-memory");
+    if (it == args.values.end()) return kDefaultMaxMemory;
+    const std::string& t = it->second;
+    auto bad = [&]() {
+        return Error("--max-memory: expected bytes with an optional K, M, G or T suffix (512M, "
+                     "2G; 0 = no limit), got '" +
+                         t + "'",
+                     2);
+    };
+    size_t i = 0;
+    uint64_t v = 0;
+    while (i < t.size() && std::isdigit((unsigned char)t[i])) {
+        if (v > (UINT64_MAX - 9) / 10) throw bad();
+        v = v * 10 + uint64_t(t[i++] - '0');
+    }
+    if (i == 0) throw bad();
+    int shift = 0;
+    if (i < t.size()) {
+        const char* units = "KMGT";
+        const char* u = std::strchr(units, std::toupper((unsigned char)t[i]));
+        if (!u || !*u) throw bad();
+        shift = 10 * int(u - units + 1);
+        ++i;
+        // Accept 2G, 2GB and 2GiB alike: all mean 2^31 bytes.
+        if (i < t.size() && (t[i] == 'i' || t[i] == 'I')) ++i;
+        if (i < t.size() && (t[i] == 'b' || t[i] == 'B')) ++i;
+    }
+    if (i != t.size() || (shift && v > (UINT64_MAX >> shift))) throw bad();
+    v <<= shift;
+    return v > SIZE_MAX ? SIZE_MAX : size_t(v);
+}
+
+std::string bytes_text(double bytes) {
+    const char* units[] = {"bytes", "KiB", "MiB", "GiB", "TiB", "PiB", "EiB"};
+    int u = 0;
+    while (bytes >= 1024 && u < 6)
+        bytes /= 1024, ++u;
+    char buf[48];
+    std::snprintf(buf, sizeof buf, u ? "%.3g %s" : "%.0f %s", bytes, units[u]);
+    return buf;
+}
+
+std::string over_budget(size_t max_memory) {
+    return "more than the memory budget (--max-memory " + bytes_text(double(max_memory)) +
+           "; raise it to accept this input)";
 }
 
 void write_file_atomic(const std::string& path, const void* data, size_t size) {
@@ -173,6 +249,13 @@ bool natural_less(const std::string& a, const std::string& b) {
 // ------------------------------------------------------------------------------------------------
 // Progress
 
+namespace {
+std::string& progress_log() {
+    static std::string log;
+    return log;
+}
+} // namespace
+
 double now_seconds() {
     using namespace std::chrono;
     return duration<double>(steady_clock::now().time_since_epoch()).count();
@@ -202,10 +285,18 @@ void Progress::finish() {
     if (tty_) {
         if (last_ >= 0) std::fprintf(stderr, "\n");
     } else if (done_ == total_) {
-        // Logs and pipes get one line when the work is done instead of redraws.
-        std::fprintf(stderr, "%s %zu/%zu in %.2f s\n", label_, done_, total_,
-                     now_seconds() - start_);
+        // Logs and pipes get one line when the work is done instead of redraws, held back so
+        // that a later stage's error stays the only line.
+        char buf[160];
+        std::snprintf(buf, sizeof buf, "%s %zu/%zu in %.2f s\n", label_, done_, total_,
+                      now_seconds() - start_);
+        progress_log() += buf;
     }
+}
+
+void flush_progress_log() {
+    std::fputs(progress_log().c_str(), stderr);
+    progress_log().clear();
 }
 
 int Progress::callback(void* self, size_t done, size_t) {
@@ -223,54 +314,81 @@ struct ObjMesh {
     std::vector<uint32_t> indices;
 };
 
-// A small, strict OBJ reader: v and f records, everything else ignored.
-ObjMesh parse_obj(const std::string& path) {
-    std::vector<uint8_t> bytes = read_file(path);
+// A small, strict OBJ reader: v and f records, everything else ignored. One pass over the
+// bytes: each line is scanned once, so a face line of any length costs linear time.
+// max_memory bounds the file and what it decodes to (positions and fan triangles).
+ObjMesh parse_obj(const std::string& path, size_t max_memory) {
+    std::vector<uint8_t> bytes = read_file(path, max_memory);
     bytes.push_back('\n');
     ObjMesh m;
-    const char* p = reinterpret_cast<const char*>(bytes.data());
-    const char* end = p + bytes.size();
+    char* p = reinterpret_cast<char*>(bytes.data());
+    char* end = p + bytes.size();
+    // Editors on Windows write a UTF-8 byte order mark; unskipped, it hides the first record.
+    if (end - p >= 3 && std::memcmp(p, "\xEF\xBB\xBF", 3) == 0) p += 3;
     size_t line_no = 0;
-    std::vector<long> face;
+    std::vector<uint32_t> face;
+    auto blank = [](char c) { return c == ' ' || c == '\t' || c == '\r'; };
     while (p < end) {
-        const char* eol = static_cast<const char*>(std::memchr(p, '\n', size_t(end - p)));
-        std::string line(p, eol);
+        // Lines are parsed in place, terminated where their newline was: no copy of a long line.
+        char* eol = static_cast<char*>(std::memchr(p, '\n', size_t(end - p)));
+        *eol = '\0';
+        const char* line = p;
+        const size_t length = size_t(eol - p);
         p = eol + 1;
         ++line_no;
         auto where = [&]() { return path + ":" + std::to_string(line_no) + ": "; };
-        if (line.size() >= 2 && line[0] == 'v' && (line[1] == ' ' || line[1] == '\t')) {
-            char* q = &line[2];
+        auto quoted = [&]() {
+            std::string t(line, strnlen(line, std::min<size_t>(length, 41)));
+            t.erase(t.find_last_not_of(" \t\r") + 1);
+            return "'" + (t.size() > 40 ? t.substr(0, 37) + "..." : t) + "'";
+        };
+        if (length >= 2 && line[0] == 'v' && (line[1] == ' ' || line[1] == '\t')) {
+            const char* q = line + 2;
             for (int a = 0; a < 3; ++a) {
                 char* next = nullptr;
                 float v = std::strtof(q, &next);
-                if (next == q || !std::isfinite(v)) throw Error(where() + "bad vertex");
+                // Each coordinate ends at a blank or the line's end: "1,2,3" is not three.
+                if (next == q || (*next && !blank(*next)))
+                    throw Error(where() + "a vertex needs three numbers x y z, got " + quoted());
+                if (!std::isfinite(v))
+                    throw Error(where() + "vertex coordinate out of float range in " + quoted());
                 m.positions.push_back(v);
                 q = next;
             }
-        } else if (line.size() >= 2 && line[0] == 'f' && (line[1] == ' ' || line[1] == '\t')) {
+        } else if (length >= 2 && line[0] == 'f' && (line[1] == ' ' || line[1] == '\t')) {
             face.clear();
-            char* q = &line[2];
+            const char* q = line + 2;
+            const long count = long(m.positions.size() / 3);
             for (;;) {
-                while (*q == ' ' || *q == '\t' || *q == '\r')
+                while (blank(*q))
                     ++q;
                 if (!*q) break;
                 char* next = nullptr;
+                errno = 0;
                 long idx = std::strtol(q, &next, 10);
-                if (next == q || idx == 0) throw Error(where() + "bad face index");
-                long count = long(m.positions.size() / 3);
+                if (next == q || idx == 0 || (*next && *next != '/' && !blank(*next)))
+                    throw Error(where() + "bad face index in " + quoted());
                 long zero_based = idx > 0 ? idx - 1 : count + idx;
-                if (zero_based < 0 || zero_based >= count)
-                    throw Error(where() + "face index " + std::to_string(idx) + " out of range");
-                face.push_back(zero_based);
+                if (errno || zero_based < 0 || zero_based >= count)
+                    throw Error(where() + "face index " +
+                                std::string(q, static_cast<const char*>(next)) + " out of range (" +
+                                std::to_string(count) + " vertices defined so far)");
+                face.push_back(uint32_t(zero_based));
                 q = next;
-                while (*q && *q != ' ' && *q != '\t' && *q != '\r')
+                while (*q && !blank(*q))
                     ++q; // skip /vt/vn
             }
             if (face.size() < 3) throw Error(where() + "face with fewer than 3 vertices");
+            if (max_memory &&
+                double(m.indices.size() + 3 * (face.size() - 2) + m.positions.size()) * 4 >
+                    double(max_memory))
+                throw Error(where() + "the triangles so far need " +
+                            bytes_text(double(m.indices.size() + 3 * (face.size() - 2)) * 4) +
+                            ", " + over_budget(max_memory));
             for (size_t i = 1; i + 1 < face.size(); ++i) {
-                m.indices.push_back(uint32_t(face[0]));
-                m.indices.push_back(uint32_t(face[i]));
-                m.indices.push_back(uint32_t(face[i + 1]));
+                m.indices.push_back(face[0]);
+                m.indices.push_back(face[i]);
+                m.indices.push_back(face[i + 1]);
             }
         }
     }
@@ -279,7 +397,7 @@ ObjMesh parse_obj(const std::string& path) {
 
 } // namespace
 
-Sequence read_obj_sequence(const std::string& dir, bool quiet) {
+Sequence read_obj_sequence(const std::string& dir, bool quiet, size_t max_memory) {
     DIR* d = opendir(dir.c_str());
     if (!d) throw Error(dir + ": cannot open folder: " + std::strerror(errno));
     std::vector<std::string> names;
@@ -295,10 +413,18 @@ Sequence read_obj_sequence(const std::string& dir, bool quiet) {
     Progress progress("reading", names.size(), quiet);
     for (size_t f = 0; f < names.size(); ++f) {
         std::string path = dir + "/" + names[f];
-        ObjMesh m = parse_obj(path);
+        ObjMesh m = parse_obj(path, max_memory);
         if (f == 0) {
             if (m.positions.empty()) throw Error(path + ": no vertices");
             s.vertex_count = m.positions.size() / 3;
+            // Refused before the frames are reserved: the count of files and the first frame
+            // say what the whole sequence will hold.
+            double need =
+                double(s.vertex_count) * 12 * double(names.size()) + double(m.indices.size()) * 4;
+            if (max_memory && need > double(max_memory))
+                throw Error(dir + ": " + std::to_string(names.size()) + " frames x " +
+                            std::to_string(s.vertex_count) + " vertices need " + bytes_text(need) +
+                            ", " + over_budget(max_memory));
             s.indices = std::move(m.indices);
             s.positions.reserve(s.vertex_count * 3 * names.size());
         } else {
@@ -317,36 +443,78 @@ Sequence read_obj_sequence(const std::string& dir, bool quiet) {
     return s;
 }
 
-void make_directories(const std::string& dir) {
+namespace {
+
+// mkdir -p that records the folders it created, so a failed write can take them away again.
+void make_directories(const std::string& dir, std::vector<std::string>* created) {
     for (size_t i = 1; i <= dir.size(); ++i) {
         if (i < dir.size() && dir[i] != '/') continue;
         std::string prefix = dir.substr(0, i);
-        if (!is_directory(prefix) && mkdir(prefix.c_str(), 0777) != 0 && errno != EEXIST)
-            throw Error(prefix + ": cannot create folder: " + std::strerror(errno));
+        if (is_directory(prefix)) continue;
+        if (mkdir(prefix.c_str(), 0777) != 0) {
+            if (errno == EEXIST && !is_directory(prefix))
+                throw Error(prefix + ": exists and is not a folder");
+            if (errno != EEXIST)
+                throw Error(prefix + ": cannot create folder: " + std::strerror(errno));
+        } else if (created) {
+            created->push_back(prefix);
+        }
     }
 }
 
+} // namespace
+
+void make_directories(const std::string& dir) {
+    make_directories(dir, nullptr);
+}
+
 void write_obj_sequence(const std::string& dir, const Sequence& s, bool quiet) {
-    make_directories(dir);
-    Progress progress("writing", s.frame_count, quiet);
-    std::string text;
-    char buf[96];
-    for (size_t f = 0; f < s.frame_count; ++f) {
-        text.clear();
-        const float* p = s.positions.data() + f * s.vertex_count * 3;
-        for (size_t v = 0; v < s.vertex_count; ++v) {
-            // %.9g round-trips every float exactly.
-            int n = std::snprintf(buf, sizeof buf, "v %.9g %.9g %.9g\n", p[v * 3], p[v * 3 + 1],
-                                  p[v * 3 + 2]);
-            text.append(buf, size_t(n));
+    std::vector<std::string> created, temps;
+    make_directories(dir, &created);
+    const std::string suffix = ".tmp-" + std::to_string(getpid());
+    auto undo = [&]() {
+        for (const std::string& t : temps)
+            std::remove(t.c_str());
+        for (size_t i = created.size(); i-- > 0;)
+            rmdir(created[i].c_str());
+    };
+    try {
+        Progress progress("writing", s.frame_count, quiet);
+        std::string text;
+        char buf[96];
+        for (size_t f = 0; f < s.frame_count; ++f) {
+            text.clear();
+            const float* p = s.positions.data() + f * s.vertex_count * 3;
+            for (size_t v = 0; v < s.vertex_count; ++v) {
+                // %.9g round-trips every float exactly.
+                int n = std::snprintf(buf, sizeof buf, "v %.9g %.9g %.9g\n", p[v * 3], p[v * 3 + 1],
+                                      p[v * 3 + 2]);
+                text.append(buf, size_t(n));
+            }
+            for (size_t t = 0; t + 2 < s.indices.size(); t += 3) {
+                int n = std::snprintf(buf, sizeof buf, "f %u %u %u\n", s.indices[t] + 1,
+                                      s.indices[t + 1] + 1, s.indices[t + 2] + 1);
+                text.append(buf, size_t(n));
+            }
+            std::string path = dir + "/" + std::to_string(f + 1) + ".obj";
+            temps.push_back(path + suffix);
+            FILE* out = std::fopen(temps.back().c_str(), "wb");
+            if (!out) throw Error(path + ": cannot write: " + std::strerror(errno));
+            bool ok = std::fwrite(text.data(), 1, text.size(), out) == text.size();
+            ok = std::fflush(out) == 0 && ok;
+            ok = std::fclose(out) == 0 && ok;
+            if (!ok) throw Error(path + ": cannot write: " + std::strerror(errno));
+            progress.update(f + 1);
         }
-        for (size_t t = 0; t + 2 < s.indices.size(); t += 3) {
-            int n = std::snprintf(buf, sizeof buf, "f %u %u %u\n", s.indices[t] + 1,
-                                  s.indices[t + 1] + 1, s.indices[t + 2] + 1);
-            text.append(buf, size_t(n));
+        // Only now do the frames appear, all together.
+        for (size_t f = 0; f < s.frame_count; ++f) {
+            std::string path = dir + "/" + std::to_string(f + 1) + ".obj";
+            if (std::rename(temps[f].c_str(), path.c_str()) != 0)
+                throw Error(path + ": cannot write: " + std::strerror(errno));
         }
-        write_file_atomic(dir + "/" + std::to_string(f + 1) + ".obj", text.data(), text.size());
-        progress.update(f + 1);
+    } catch (...) {
+        undo();
+        throw;
     }
 }
 
@@ -454,10 +622,43 @@ hdmc_encode_options encode_options_from(const Args& args, double default_step) {
     return o;
 }
 
-Sequence decode_stream(const std::vector<uint8_t>& stream) {
+StepRange step_range(double max_abs, size_t vertex_count) {
+    const double scale = max_abs > 0 ? max_abs : 1;
+    return StepRange{std::ldexp(scale, -32),
+                     8 * std::sqrt(3.0 * double(std::max<size_t>(vertex_count, 1))) * scale};
+}
+
+void check_step(double step, double max_abs, size_t vertex_count, const std::string& source) {
+    StepRange r = step_range(max_abs, vertex_count);
+    if (step >= r.lo && step <= r.hi) return;
+    char buf[320];
+    std::snprintf(buf, sizeof buf,
+                  "--step %g is too %s for this data (largest |coordinate| %.6g, %zu vertices "
+                  "per frame): use a step in [%.3g, %.3g]",
+                  step, step < r.lo ? "small" : "large", max_abs, vertex_count, r.lo, r.hi);
+    throw Error(source + ": " + buf);
+}
+
+void check_encodable(const Sequence& s, const hdmc_encode_options& o, bool user_step,
+                     const std::string& source) {
+    if (o.mode == HDMC_MODE_BEST && s.indices.empty())
+        throw Error(source + ": no faces ('f' lines): best mode (the default) predicts along "
+                             "the triangles; use --mode paper for points");
+    if (user_step) check_step(o.step, max_abs_coordinate(s.positions), s.vertex_count, source);
+}
+
+Sequence decode_stream(const std::vector<uint8_t>& stream, const std::string& name,
+                       size_t max_memory) {
     hdmc_stream_info info;
     hdmc_result r = hdmc_read_info(&info, stream.data(), stream.size());
-    if (r != HDMC_OK) throw Error(hdmc_result_message(r));
+    if (r != HDMC_OK) throw Error(name + ": " + hdmc_result_message(r));
+    // The header's counts are refused before the frames are sized on them.
+    double need = double(info.vertex_count) * 12 * double(info.frame_count) +
+                  double(info.triangle_count) * 12;
+    if (max_memory && need > double(max_memory))
+        throw Error(name + ": " + std::to_string(info.frame_count) + " frames x " +
+                    std::to_string(info.vertex_count) + " vertices need " + bytes_text(need) +
+                    " decoded, " + over_budget(max_memory));
     Sequence s;
     s.vertex_count = info.vertex_count;
     s.frame_count = info.frame_count;
@@ -466,7 +667,7 @@ Sequence decode_stream(const std::vector<uint8_t>& stream) {
     r = hdmc_decode_connectivity(s.indices.data(), s.indices.size(), stream.data(), stream.size());
     if (r == HDMC_OK)
         r = hdmc_decode(s.positions.data(), s.positions.size(), stream.data(), stream.size());
-    if (r != HDMC_OK) throw Error(hdmc_result_message(r));
+    if (r != HDMC_OK) throw Error(name + ": " + hdmc_result_message(r));
     return s;
 }
 

@@ -58,10 +58,23 @@ void print_usage(const CommandSpec& spec);
 // Writes through a temporary file in the same folder and renames it into place, so a reader
 // never sees a half-written file. Throws Error.
 void write_file_atomic(const std::string& path, const void* data, size_t size);
-std::vector<uint8_t> read_file(const std::string& path); // throws Error
+// Throws Error naming the path: cannot open, a folder, larger than max_bytes (0: no limit).
+std::vector<uint8_t> read_file(const std::string& path, size_t max_bytes = 0);
+
+// The memory budget of one command (--max-memory): bytes of decoded data it may hold, e.g.
+// frames x vertices x 12 for a sequence. Inputs that would need more are refused before
+// anything is allocated for them.
+constexpr size_t kDefaultMaxMemory = size_t(1) << 30;
+extern const OptionSpec kMaxMemoryOption;
+// --max-memory BYTES with an optional binary suffix (K, M, G, T: 512M, 2G); 0 means no limit.
+size_t max_memory_from(const Args& args);
+std::string bytes_text(double bytes); // "1.5 GiB"
+// "more than the memory budget (--max-memory 1 GiB)", for the messages of refused inputs.
+std::string over_budget(size_t max_memory);
 
 // Progress on stderr ("label 12/400"), redrawn at most every 100 ms on a terminal, one line at
-// the end otherwise (never on failure, so an error stays the only line); silent when quiet.
+// the end otherwise, held back until the command succeeds (flush_progress_log), so an error
+// stays the only line even when it comes after a finished stage; silent when quiet.
 class Progress {
   public:
     Progress(const char* label, size_t total, bool quiet = false);
@@ -80,6 +93,7 @@ class Progress {
 };
 
 double now_seconds();
+void flush_progress_log(); // prints the held-back lines; main calls it when a command succeeds
 
 // A dynamic mesh in memory: frame-major positions and one triangle list.
 struct Sequence {
@@ -90,9 +104,13 @@ struct Sequence {
 };
 
 // Reads a folder of OBJ files (one per frame, natural sort order: 2.obj before 10.obj).
-// Faces with more than three vertices are split into fans. Throws Error naming the file.
-Sequence read_obj_sequence(const std::string& dir, bool quiet = false);
-// Writes 1.obj ... F.obj into dir (created if missing), each atomically.
+// Faces with more than three vertices are split into fans (linear in the line's length).
+// A UTF-8 byte order mark at the start of a file is skipped. Throws Error naming the file and
+// line, or the folder when frames x vertices x 12 bytes would exceed max_memory (0: no limit).
+Sequence read_obj_sequence(const std::string& dir, bool quiet = false,
+                           size_t max_memory = kDefaultMaxMemory);
+// Writes 1.obj ... F.obj into dir (created if missing): every frame goes to a temporary file
+// first and all are renamed at the end, so a failure leaves neither frames nor a new folder.
 void write_obj_sequence(const std::string& dir, const Sequence& s, bool quiet = false);
 bool natural_less(const std::string& a, const std::string& b);
 bool is_directory(const std::string& path);
@@ -110,8 +128,25 @@ extern const std::vector<OptionSpec> kEncodeOptions;
 hdmc_encode_options encode_options_from(const Args& args, double default_step);
 hdmc_structure parse_structure(const std::string& name);
 
-// Decodes a whole stream (throws Error with the library's message).
-Sequence decode_stream(const std::vector<uint8_t>& stream);
+// The steps that make sense for data whose largest |coordinate| is max_abs and whose frames
+// have vertex_count vertices: from 2^-32 of max_abs (far finer than float32 holds; the
+// quantization indices stay far from the format's 2^62) to 8 sqrt(3V) max_abs (every index
+// is zero already: see search_step).
+struct StepRange {
+    double lo, hi;
+};
+StepRange step_range(double max_abs, size_t vertex_count);
+// Refuses with a message the user can act on what hdmc_encode would refuse with a bare code:
+// best mode without triangles, a --step outside step_range (only when user_step). source
+// names the input in the message.
+void check_encodable(const Sequence& s, const hdmc_encode_options& o, bool user_step,
+                     const std::string& source);
+void check_step(double step, double max_abs, size_t vertex_count, const std::string& source);
+
+// Decodes a whole stream. Throws Error naming `name` with the library's message, or when the
+// decoded frames (frames x vertices x 12 bytes) would exceed max_memory (0: no limit).
+Sequence decode_stream(const std::vector<uint8_t>& stream, const std::string& name,
+                       size_t max_memory = kDefaultMaxMemory);
 
 // ------------------------------------------------------------------------------------------------
 // Rate control: --rms, --bitrate or --size chooses the quantizer step instead of --step.

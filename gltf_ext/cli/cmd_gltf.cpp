@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <functional>
 #include <memory>
 
@@ -54,6 +55,7 @@ std::vector<OptionSpec> gltf_encode_options() {
                  "rate control: the smallest step whose HDMC streams are <= B bits/vertex/frame "
                  "(frames: base + targets)"});
     o.push_back({"size", "BYTES", "rate control: the smallest step whose output file is <= BYTES"});
+    o.push_back(kMaxMemoryOption);
     return o;
 }
 
@@ -66,7 +68,14 @@ gltf::EncodeOptions gltf_options_from(const Args& args) {
     o.draco_position_bits = int(args.count("draco-bits", 14, 1, 30));
     o.fallback = args.flags.count("fallback") > 0;
     o.quiet = args.json;
+    o.limits.max_memory = max_memory_from(args);
     return o;
+}
+
+gltf::Limits limits_from(const Args& args) {
+    gltf::Limits l;
+    l.max_memory = max_memory_from(args);
+    return l;
 }
 
 // Runs the search of --rms / --bitrate / --size over whole glTF encodes: one step for every
@@ -191,11 +200,12 @@ int cmd_encode_gltf(int argc, char** argv) {
     const bool glb = is_glb(args.positional[1]);
     gltf::Output out;
     RateResult rate;
-    if (target) {
-        // The search's range and first guess come from the frames it will compress.
+    if (target || args.has("step")) {
+        // The search's range and first guess, and the check of --step, come from the frames
+        // that will be compressed.
         gltf::MorphDocument doc;
         try {
-            doc = gltf::load_morph_document(in, false);
+            doc = gltf::load_morph_document(in, false, o.limits);
         } catch (const gltf::Error& e) {
             throw Error(e.what());
         }
@@ -207,12 +217,18 @@ int cmd_encode_gltf(int argc, char** argv) {
             for (size_t i = 0; i < p.targets.size(); ++i)
                 frames.positions.push_back(p.base[i % p.base.size()] + p.targets[i]);
         }
-        double diagonal = bounding_box_diagonal(frames);
-        out = encode_to_target(
-            target, o, diagonal > 0 ? diagonal / 1000 : 1e-3, max_abs_coordinate(frames.positions),
-            frames.vertex_count,
-            [&](const gltf::EncodeOptions& t) { return gltf::encode_file(in, glb, t); }, rate);
-    } else {
+        doc = gltf::MorphDocument();
+        const double max_abs = max_abs_coordinate(frames.positions);
+        if (!target) {
+            if (frames.vertex_count) check_step(o.step, max_abs, frames.vertex_count, in);
+        } else {
+            double diagonal = bounding_box_diagonal(frames);
+            out = encode_to_target(
+                target, o, diagonal > 0 ? diagonal / 1000 : 1e-3, max_abs, frames.vertex_count,
+                [&](const gltf::EncodeOptions& t) { return gltf::encode_file(in, glb, t); }, rate);
+        }
+    }
+    if (!target) {
         LazyProgress progress{args.json, nullptr};
         o.codec.progress = &LazyProgress::callback;
         o.codec.progress_user = &progress;
@@ -241,7 +257,7 @@ int cmd_decode_gltf(int argc, char** argv) {
                      "IN.glb|IN.gltf OUT.glb|OUT.gltf",
                      "Writes a plain glTF: every EXT_hdmc_morph_compression primitive gets its "
                      "morph targets back as ordinary accessors, and the extension is removed.",
-                     {},
+                     {kMaxMemoryOption},
                      2,
                      2};
     Args args;
@@ -249,7 +265,7 @@ int cmd_decode_gltf(int argc, char** argv) {
     check_gltf_output(args.positional[1]);
     gltf::Output out;
     try {
-        out = gltf::decode_file(args.positional[0], is_glb(args.positional[1]));
+        out = gltf::decode_file(args.positional[0], is_glb(args.positional[1]), limits_from(args));
     } catch (const gltf::Error& e) {
         throw Error(e.what());
     }
@@ -271,14 +287,14 @@ int cmd_info_gltf(int argc, char** argv) {
                      "Lists the primitives with morph targets: vertices, targets, and for "
                      "EXT_hdmc_morph_compression ones the structure, step, stream bytes and ratio "
                      "against float32 targets (for plain ones, the bytes of their target data).",
-                     {},
+                     {kMaxMemoryOption},
                      1,
                      1};
     Args args;
     if (!parse_args(spec, argc, argv, args)) return 0;
     gltf::FileReport r;
     try {
-        r = gltf::describe_file(args.positional[0]);
+        r = gltf::describe_file(args.positional[0], limits_from(args));
     } catch (const gltf::Error& e) {
         throw Error(e.what());
     }
@@ -328,18 +344,33 @@ int cmd_convert(int argc, char** argv) {
     if (target && args.flags.count("no-compress"))
         throw Error(
             std::string("--") + target.option() + " and --no-compress are mutually exclusive", 2);
-    Sequence s = read_obj_sequence(args.positional[0], args.json);
-    if (s.frame_count < 2)
-        throw Error(args.positional[0] + ": a mesh cache needs at least 2 frames");
+    const std::string& dir = args.positional[0];
+    const bool compress = !args.flags.count("no-compress");
+    Sequence s = read_obj_sequence(dir, args.json, o.limits.max_memory);
+    if (s.frame_count < 2) throw Error(dir + ": a mesh cache needs at least 2 frames");
+    // A glTF triangle primitive needs at least one triangle, whatever the coding mode.
+    if (s.indices.empty())
+        throw Error(dir + ": no faces ('f' lines): a mesh-cache glTF needs triangles");
+    if (compress) check_encodable(s, o.codec, args.has("step"), dir);
     std::vector<std::string> names;
     for (const std::string& f : s.files) {
         std::string n = f.substr(f.find_last_of('/') + 1);
         names.push_back(n.substr(0, n.find_last_of('.')));
     }
+    // The mesh cache is built in memory, so the library's messages name its internal mesh;
+    // the user knows the folder.
     auto build = [&](const gltf::EncodeOptions* options) {
-        return gltf::build_mesh_cache(s.positions.data(), s.vertex_count, s.frame_count,
-                                      s.indices.data(), s.indices.size() / 3, fps, names,
-                                      is_glb(args.positional[1]), options);
+        try {
+            return gltf::build_mesh_cache(s.positions.data(), s.vertex_count, s.frame_count,
+                                          s.indices.data(), s.indices.size() / 3, fps, names,
+                                          is_glb(args.positional[1]), options);
+        } catch (const gltf::Error& e) {
+            std::string what = e.what();
+            for (const char* internal : {"(mesh cache): ", "meshes[0].primitives[0]: "})
+                if (what.compare(0, std::strlen(internal), internal) == 0)
+                    what.erase(0, std::strlen(internal));
+            throw Error(dir + ": " + what);
+        }
     };
     gltf::Output out;
     RateResult rate;
@@ -353,10 +384,10 @@ int cmd_convert(int argc, char** argv) {
         o.codec.progress = &LazyProgress::callback;
         o.codec.progress_user = &progress;
         try {
-            out = build(args.flags.count("no-compress") ? nullptr : &o);
-        } catch (const gltf::Error& e) {
+            out = build(compress ? &o : nullptr);
+        } catch (const Error&) {
             progress.finish();
-            throw Error(e.what());
+            throw;
         }
         progress.finish();
     }
@@ -448,7 +479,8 @@ int cmd_compare_iframe(int argc, char** argv) {
         "connectivity; RMS is the Euclidean vertex error.",
         {{"min-bits", "N", "lowest Draco quantisation (default 8)"},
          {"max-bits", "N", "highest Draco quantisation (default 16)"},
-         {"svg", "FILE", "also write a rate-distortion plot"}},
+         {"svg", "FILE", "also write a rate-distortion plot"},
+         kMaxMemoryOption},
         1,
         1};
     Args args;
@@ -459,7 +491,7 @@ int cmd_compare_iframe(int argc, char** argv) {
     std::vector<float> pos;
     std::vector<uint32_t> idx;
     if (is_directory(in)) {
-        Sequence s = read_obj_sequence(in, true);
+        Sequence s = read_obj_sequence(in, true, max_memory_from(args));
         pos.assign(s.positions.begin(), s.positions.begin() + long(s.vertex_count * 3));
         idx = s.indices;
     } else {

@@ -92,7 +92,8 @@ int cmd_simulate_loss(int argc, char** argv) {
          {"damage", "D", "drop (remove the packet's bytes, default) or corrupt (flip one byte)"},
          {"drop-frames", "LIST", "lose exactly these display frames instead of random ones"},
          {"include-first", nullptr, "let the first (I frame) packet be lost too"},
-         {"original", "FRAMES_DIR", "OBJ frames the stream was encoded from"}},
+         {"original", "FRAMES_DIR", "OBJ frames the stream was encoded from"},
+         kMaxMemoryOption},
         1,
         1};
     Args args;
@@ -120,8 +121,9 @@ int cmd_simulate_loss(int argc, char** argv) {
     bool include_first = args.flags.count("include-first") > 0;
 
     const std::string in = args.positional[0];
-    std::vector<uint8_t> stream = read_file(in);
-    Sequence clean = decode_stream(stream);
+    const size_t max_memory = max_memory_from(args);
+    std::vector<uint8_t> stream = read_file(in, max_memory);
+    Sequence clean = decode_stream(stream, in, max_memory);
     hdmc_decoder* d = nullptr;
     hdmc_result r = hdmc_decoder_create(&d, stream.data(), stream.size());
     if (r != HDMC_OK) throw Error(in + ": " + hdmc_result_message(r));
@@ -154,7 +156,7 @@ int cmd_simulate_loss(int argc, char** argv) {
     Sequence original;
     bool have_original = args.has("original");
     if (have_original) {
-        original = read_obj_sequence(args.get("original", ""), true);
+        original = read_obj_sequence(args.get("original", ""), true, max_memory);
         if (original.vertex_count != V || original.frame_count != F)
             throw Error("--original has " + std::to_string(original.frame_count) + "x" +
                         std::to_string(original.vertex_count) + " frames x vertices, the stream " +
@@ -205,7 +207,7 @@ int cmd_simulate_loss(int argc, char** argv) {
         o.concealment = conceal;
         hdmc_decoder* dd = nullptr;
         hdmc_result res = hdmc_decoder_create_with_options(&dd, damaged.data(), damaged.size(), &o);
-        if (res != HDMC_OK) throw Error(std::string("damaged stream: ") + hdmc_result_message(res));
+        if (res != HDMC_OK) throw Error(in + ": damaged stream: " + hdmc_result_message(res));
         std::vector<float> frame(n);
         double sum_clean = 0, sum_original = 0;
         t.frame_rms_clean.assign(F, 0);
@@ -213,8 +215,7 @@ int cmd_simulate_loss(int argc, char** argv) {
         t.frame_status.assign(F, 0);
         for (uint32_t f = 0; f < F; ++f) {
             res = hdmc_decoder_decode_frame(dd, f, frame.data(), frame.size());
-            if (res != HDMC_OK)
-                throw Error(std::string("concealment: ") + hdmc_result_message(res));
+            if (res != HDMC_OK) throw Error(in + ": concealment: " + hdmc_result_message(res));
             hdmc_frame_status st;
             hdmc_decoder_frame_status(dd, f, &st);
             t.frame_status[f] = uint8_t(st);

@@ -151,6 +151,7 @@ int cmd_rd(int argc, char** argv) {
         {"out", "DIR", "write rd.csv, bd.md and rd.svg into DIR"},
         {"title", "TEXT", "plot title (default: the folder name)"},
         {"threads", "N", "parallel encodes (default 2)"},
+        kMaxMemoryOption,
     };
     for (const OptionSpec& o : kEncodeOptions)
         if (std::string(o.name) != "step" && std::string(o.name) != "structure")
@@ -189,7 +190,14 @@ int cmd_rd(int argc, char** argv) {
         throw Error("--anchor " + anchor + " is not among --structures", 2);
     unsigned threads = args.count("threads", 2, 1, 64);
 
-    Sequence seq = read_obj_sequence(args.positional[0], args.json);
+    Sequence seq = read_obj_sequence(args.positional[0], args.json, max_memory_from(args));
+    for (const std::string& st : structures) {
+        Args a = args;
+        apply_variant(a, st);
+        check_encodable(seq, encode_options_from(a, 1.0), false, args.positional[0]);
+    }
+    for (double st : steps)
+        check_step(st, max_abs_coordinate(seq.positions), seq.vertex_count, args.positional[0]);
     std::vector<RdPoint> points;
     for (const std::string& s : structures)
         for (double st : steps)
@@ -222,7 +230,7 @@ int cmd_rd(int argc, char** argv) {
                             seq.indices.size() / 3, &o, recon.data(), nullptr);
             if (r != HDMC_OK) {
                 std::lock_guard<std::mutex> lock(error_mutex);
-                error = hdmc_result_message(r);
+                error = args.positional[0] + ": " + hdmc_result_message(r);
                 return;
             }
             hdmc_measure_error(&p.m, seq.positions.data(), recon.data(), seq.vertex_count,
@@ -377,6 +385,7 @@ int cmd_bench(int argc, char** argv) {
         return memory_probe(argv[1], argv[2]);
     std::vector<OptionSpec> options = kEncodeOptions;
     options.push_back({"repeat", "N", "runs of each measurement; the fastest counts (default 3)"});
+    options.push_back(kMaxMemoryOption);
     CommandSpec spec{"bench",
                      "FRAMES_DIR [--step S] [--structure S] [--repeat N]",
                      "Measures on one core: encode and decode throughput in vertex-frames per "
@@ -389,8 +398,9 @@ int cmd_bench(int argc, char** argv) {
     Args args;
     if (!parse_args(spec, argc, argv, args)) return 0;
     unsigned repeat = args.count("repeat", 3, 1, 100);
-    Sequence s = read_obj_sequence(args.positional[0], true);
+    Sequence s = read_obj_sequence(args.positional[0], true, max_memory_from(args));
     hdmc_encode_options o = encode_options_from(args, bounding_box_diagonal(s) / 1000);
+    check_encodable(s, o, args.has("step"), args.positional[0]);
     double vf = double(s.vertex_count) * double(s.frame_count);
 
     std::vector<uint8_t> stream(
@@ -404,7 +414,7 @@ int cmd_bench(int argc, char** argv) {
                                     s.vertex_count, s.frame_count, s.indices.data(),
                                     s.indices.size() / 3, &o, nullptr, frames.data());
         encode_best = std::min(encode_best, now_seconds() - t0);
-        if (r != HDMC_OK) throw Error(hdmc_result_message(r));
+        if (r != HDMC_OK) throw Error(args.positional[0] + ": " + hdmc_result_message(r));
     }
     stream.resize(written);
     uint64_t symbols = 0;
@@ -417,7 +427,7 @@ int cmd_bench(int argc, char** argv) {
         double t0 = now_seconds();
         hdmc_result r = hdmc_decode(out.data(), out.size(), stream.data(), stream.size());
         decode_best = std::min(decode_best, now_seconds() - t0);
-        if (r != HDMC_OK) throw Error(hdmc_result_message(r));
+        if (r != HDMC_OK) throw Error(args.positional[0] + ": " + hdmc_result_message(r));
     }
 
     // Display-order playback through the streaming decoder, as the viewer does it.

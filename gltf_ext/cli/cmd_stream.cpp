@@ -16,11 +16,12 @@ bool is_gltf(const std::string& path) {
 }
 
 // Reads an OBJ folder, or decodes an .hdmc stream.
-Sequence load_sequence(const std::string& path, bool quiet, size_t* stream_bytes = nullptr) {
-    if (is_directory(path)) return read_obj_sequence(path, quiet);
-    std::vector<uint8_t> stream = read_file(path);
+Sequence load_sequence(const std::string& path, bool quiet, size_t max_memory,
+                       size_t* stream_bytes = nullptr) {
+    if (is_directory(path)) return read_obj_sequence(path, quiet, max_memory);
+    std::vector<uint8_t> stream = read_file(path, max_memory);
     if (stream_bytes) *stream_bytes = stream.size();
-    return decode_stream(stream);
+    return decode_stream(stream, path, max_memory);
 }
 
 json metrics_json(const hdmc_error_metrics& m) {
@@ -32,11 +33,12 @@ json metrics_json(const hdmc_error_metrics& m) {
                 {"bbox_diagonal", m.bounding_box_diagonal}};
 }
 
-hdmc_error_metrics measure(const Sequence& a, const Sequence& b) {
+hdmc_error_metrics measure(const Sequence& a, const Sequence& b, const std::string& a_name,
+                           const std::string& b_name) {
     if (a.vertex_count != b.vertex_count || a.frame_count != b.frame_count)
-        throw Error("sequences differ in size: " + std::to_string(a.frame_count) + "x" +
-                    std::to_string(a.vertex_count) + " vs " + std::to_string(b.frame_count) + "x" +
-                    std::to_string(b.vertex_count) + " (frames x vertices)");
+        throw Error(b_name + ": " + std::to_string(b.frame_count) + " frames x " +
+                    std::to_string(b.vertex_count) + " vertices, but " + a_name + " has " +
+                    std::to_string(a.frame_count) + " x " + std::to_string(a.vertex_count));
     hdmc_error_metrics m;
     hdmc_result r = hdmc_measure_error(&m, a.positions.data(), b.positions.data(), a.vertex_count,
                                        a.frame_count);
@@ -88,6 +90,7 @@ int cmd_encode(int argc, char** argv) {
     if (argc >= 1 && is_gltf(argv[0])) return cmd_encode_gltf(argc, argv);
     std::vector<OptionSpec> options = kEncodeOptions;
     options.insert(options.end(), kRateOptions.begin(), kRateOptions.end());
+    options.push_back(kMaxMemoryOption);
     CommandSpec spec{"encode",
                      "FRAMES_DIR OUT.hdmc [options]   (or IN.glb OUT.glb, see below)",
                      "Compresses a folder of OBJ frames (natural order, constant faces) into one "
@@ -103,7 +106,8 @@ int cmd_encode(int argc, char** argv) {
     if (!parse_args(spec, argc, argv, args)) return 0;
     hdmc_encode_options o = encode_options_from(args, 1.0); // option errors before any reading
     RateTarget target = rate_target_from(args);
-    Sequence s = read_obj_sequence(args.positional[0], args.json);
+    Sequence s = read_obj_sequence(args.positional[0], args.json, max_memory_from(args));
+    check_encodable(s, o, args.has("step"), args.positional[0]);
     double diagonal = bounding_box_diagonal(s);
     double default_step = diagonal > 0 ? diagonal / 1000 : 1e-3;
     if (!args.has("step")) o.step = default_step;
@@ -122,7 +126,7 @@ int cmd_encode(int argc, char** argv) {
                                     s.vertex_count, s.frame_count, s.indices.data(),
                                     s.indices.size() / 3, &c, recon.data(), nullptr);
         seconds = now_seconds() - t0;
-        if (r != HDMC_OK) throw Error(hdmc_result_message(r));
+        if (r != HDMC_OK) throw Error(args.positional[0] + ": " + hdmc_result_message(r));
         hdmc_measure_error(&m, s.positions.data(), recon.data(), s.vertex_count, s.frame_count);
     };
 
@@ -201,14 +205,15 @@ int cmd_decode(int argc, char** argv) {
                      "Decompresses an HDMC stream into OBJ frames 1.obj ... F.obj in the original "
                      "vertex order. Nothing is written unless the whole stream decodes. With a "
                      ".glb/.gltf input it writes a plain glTF with float morph targets.",
-                     {},
+                     {kMaxMemoryOption},
                      2,
                      2};
     Args args;
     if (!parse_args(spec, argc, argv, args)) return 0;
-    std::vector<uint8_t> stream = read_file(args.positional[0]);
+    const size_t max_memory = max_memory_from(args);
+    std::vector<uint8_t> stream = read_file(args.positional[0], max_memory);
     double t0 = now_seconds();
-    Sequence s = decode_stream(stream);
+    Sequence s = decode_stream(stream, args.positional[0], max_memory);
     double seconds = now_seconds() - t0;
     write_obj_sequence(args.positional[1], s, args.json);
     if (args.json) {
@@ -233,12 +238,12 @@ int cmd_info(int argc, char** argv) {
                      "FILE.hdmc [--json]   (or FILE.glb)",
                      "Describes a stream: header fields, block sizes, and per frame its type, "
                      "references and packet payload bytes. Checks every checksum.",
-                     {},
+                     {kMaxMemoryOption},
                      1,
                      1};
     Args args;
     if (!parse_args(spec, argc, argv, args)) return 0;
-    std::vector<uint8_t> stream = read_file(args.positional[0]);
+    std::vector<uint8_t> stream = read_file(args.positional[0], max_memory_from(args));
     hdmc_decoder* d = nullptr;
     hdmc_result r = hdmc_decoder_create(&d, stream.data(), stream.size());
     if (r != HDMC_OK) throw Error(args.positional[0] + ": " + hdmc_result_message(r));
@@ -308,16 +313,19 @@ int cmd_eval(int argc, char** argv) {
         "over frames and vertices of the squared Euclidean vertex error; "
         "rms_coordinate is the same per coordinate (RMS / sqrt 3); KG is the "
         "Karni-Gotsman error; bpvf counts the .hdmc file (or --bytes).",
-        {{"bytes", "N", "compressed size for bpvf when DECODED is not a stream"}},
+        {{"bytes", "N", "compressed size for bpvf when DECODED is not a stream"},
+         {kMaxMemoryOption.name, kMaxMemoryOption.value,
+          "memory budget for each input (e.g. 512M, 2G; default 1G, 0 = no limit)"}},
         2,
         2};
     Args args;
     if (!parse_args(spec, argc, argv, args)) return 0;
-    Sequence a = load_sequence(args.positional[0], true);
+    const size_t max_memory = max_memory_from(args);
+    Sequence a = load_sequence(args.positional[0], true, max_memory);
     size_t bytes = 0;
-    Sequence b = load_sequence(args.positional[1], true, &bytes);
+    Sequence b = load_sequence(args.positional[1], true, max_memory, &bytes);
     if (args.has("bytes")) bytes = args.count("bytes", 0, 1, 0xffffffffu);
-    hdmc_error_metrics m = measure(a, b);
+    hdmc_error_metrics m = measure(a, b, args.positional[0], args.positional[1]);
     json j{{"original", args.positional[0]},
            {"decoded", args.positional[1]},
            {"frames", a.frame_count},

@@ -51,7 +51,9 @@ int main(int argc, char** argv) {
     for (const Command& c : kCommands) {
         if (std::strcmp(argv[1], c.name) != 0) continue;
         try {
-            return c.run(argc - 2, argv + 2);
+            int rc = c.run(argc - 2, argv + 2);
+            if (rc == 0) flush_progress_log();
+            return rc;
         } catch (const Error& e) {
             std::fprintf(stderr, "hdmc %s: error: %s\n", c.name, e.what());
             return e.code;
