@@ -48,7 +48,9 @@ typedef enum hdmc_result {
     HDMC_ERROR_TRAILING_DATA = -9,       /* bytes follow the last packet */
     HDMC_ERROR_LIMIT = -10,              /* counts exceed the format limits (see HDMC_MAX_*) */
     HDMC_ERROR_FRAME_RANGE = -11,        /* a frame index is not in [0, frame_count) */
-    HDMC_ERROR_MISSING_REFERENCE = -12   /* a packet refers to a frame that cannot be decoded */
+    HDMC_ERROR_MISSING_REFERENCE = -12,  /* a packet refers to a frame that cannot be decoded */
+    HDMC_ERROR_MEMORY_LIMIT = -13        /* decoding would need more memory than the caller's
+                                            hdmc_decoder_options.max_memory allows */
 } hdmc_result;
 
 /* Returns a static one-line English description of a hdmc_result (never NULL). */
@@ -235,7 +237,9 @@ hdmc_result hdmc_decode_connectivity(uint32_t* indices, size_t index_count,
 
 /* Decodes every frame into positions (frame_count * vertex_count * 3 floats, frame-major).
  * Returns HDMC_OK or a negative hdmc_result; on error the content of positions is unspecified.
- * position_count: capacity of positions, in floats */
+ * position_count: capacity of positions, in floats; checked before the decoder allocates
+ * anything that depends on V, so its memory (hdmc_decoder_memory) is O(position_count + T).
+ * For untrusted streams prefer hdmc_decode_with_options with a max_memory. */
 hdmc_result hdmc_decode(float* positions, size_t position_count, const unsigned char* data,
                         size_t size);
 
@@ -296,10 +300,26 @@ typedef struct hdmc_decoder_options {
      * during hdmc_decoder_create_with_options only. Needs a concealment other than NONE. */
     const uint32_t* lost_frames;
     size_t lost_frame_count;
+    /* Bytes the decoder may allocate, 0 = no limit (the default, as hdmc_decoder_create). A
+     * stream for which hdmc_decoder_memory() exceeds it is refused with HDMC_ERROR_MEMORY_LIMIT
+     * before any allocation that depends on V or T. The header's counts of frames and of raw
+     * triangles are checked against the bytes that follow, but V cannot be: an all-zero frame
+     * costs one byte for any V, so 40 bytes can honestly claim 2^24 vertices (gigabytes of
+     * decoder state). A caller decoding untrusted streams should set this. */
+    size_t max_memory;
 } hdmc_decoder_options;
 
-/* Fills options with the defaults: no concealment, no frame marked lost. */
+/* Fills options with the defaults: no concealment, no frame marked lost, no memory limit. */
 void hdmc_decoder_options_default(hdmc_decoder_options* options);
+
+/* Returns an upper bound on the bytes a decoder of a stream with these header fields allocates
+ * over its whole life, with or without concealment, whatever frames are requested in whatever
+ * order: O(V + T + F). Uses vertex_count, triangle_count, frame_count, mode and best_tools of
+ * info (from hdmc_read_info, or filled by hand to plan ahead). Per vertex, about 1.1 KB in
+ * paper mode (the whole-frame DCT) and 0.6 KB in best mode, plus about 0.45 KB per triangle in
+ * best mode and 0.4 KB per frame; hdmc_decode adds nothing beyond it but the caller's output.
+ * Saturates at SIZE_MAX. */
+size_t hdmc_decoder_memory(const hdmc_stream_info* info);
 
 /* Creates a decoder as hdmc_decoder_create does, with options.
  * With HDMC_CONCEAL_NONE it is hdmc_decoder_create. Otherwise only the 40-byte header and the
@@ -309,11 +329,25 @@ void hdmc_decoder_options_default(hdmc_decoder_options* options);
  * concealed. hdmc_decoder_decode_frame then never returns a data error.
  * Returns HDMC_OK and sets *decoder, a header error, HDMC_ERROR_INVALID_ARGUMENT (unknown
  * concealment, lost frames with NONE), HDMC_ERROR_FRAME_RANGE (a lost frame >= frame_count),
- * or HDMC_ERROR_TRUNCATED (frame_count above max(4096, bytes after the connectivity block)).
+ * HDMC_ERROR_TRUNCATED (with concealment: frame_count above max(4096, bytes after the
+ * connectivity block)), HDMC_ERROR_MEMORY_LIMIT (hdmc_decoder_memory() > options->max_memory
+ * != 0), or HDMC_ERROR_LIMIT (the packets keep more than HDMC_DECODER_MAX_LIVE decoded frames
+ * referenced at once in decode order; the encoder's structures need at most 4).
  * data: must outlive the decoder (it is not copied)
  * options: may be NULL (the defaults) */
 hdmc_result hdmc_decoder_create_with_options(hdmc_decoder** decoder, const unsigned char* data,
                                              size_t size, const hdmc_decoder_options* options);
+
+/* A decoder keeps at most this many decoded frames that later packets still reference (plus
+ * the frame just returned and a few spare buffers), which is what bounds its memory. */
+#define HDMC_DECODER_MAX_LIVE 6
+
+/* hdmc_decode with options: concealment (every frame is then returned, lost ones concealed) and
+ * a memory limit. position_count is checked before anything is allocated. Returns as hdmc_decode
+ * and hdmc_decoder_create_with_options. */
+hdmc_result hdmc_decode_with_options(float* positions, size_t position_count,
+                                     const unsigned char* data, size_t size,
+                                     const hdmc_decoder_options* options);
 
 /* Returns the status of a frame: final once hdmc_decoder_decode_frame has returned that frame;
  * before, the status predicted from the packet framing (a packet that turns out undecodable

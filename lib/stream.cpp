@@ -33,6 +33,17 @@ constexpr uint8_t kPacketTypeMask = 0x0f;
 constexpr unsigned kPacketRefShift = 4;
 constexpr size_t kMaxPacketHeader = 1 + 5 + 2 * 5 + 5; // type, index, references, length
 constexpr size_t kMaxVarint64 = 10;
+// The smallest packet (docs/FORMAT.md 4): an I frame's type byte, a one-byte index varint and
+// size varint, the payload's flags byte (5.4: it is never empty) and the CRC.
+constexpr size_t kMinPacketBytes = 1 + 1 + 1 + 1 + 4;
+// A concealing decoder cannot bound F by the bytes (lost packets cost none); this floor keeps
+// short damaged streams of a few thousand frames decodable.
+constexpr size_t kConcealFrameFloor = 4096;
+// Decoded frames held across decode calls (the rest are dropped); live references are bounded
+// by HDMC_DECODER_MAX_LIVE below it, so a held slot is always free for the frame being decoded.
+constexpr size_t kMaxHeld = 8;
+constexpr size_t kMaxSpare = 2;
+static_assert(HDMC_DECODER_MAX_LIVE + 2 <= kMaxHeld, "a live set must leave room in held");
 
 bool structure_valid(int s) {
     return s >= HDMC_STRUCTURE_IPP && s <= HDMC_STRUCTURE_BASE;
@@ -174,6 +185,12 @@ hdmc_result parse_prefix(ParsedStream& s, ByteReader& r, const uint8_t* data, si
     if (!connectivity || r.remaining() < 4) return HDMC_ERROR_TRUNCATED;
     if (r.u32() != crc32(connectivity, connectivity_size)) return HDMC_ERROR_CHECKSUM;
     s.connectivity_size = connectivity_size;
+    // Raw indices have an exact size: T is checked against the block before anyone sizes a
+    // buffer from it. The range-coded methods have no useful minimum (bytes past the end read
+    // as zeros, so 2^26 repeated indices fit in one byte); the memory budget covers them.
+    if (connectivity_size && connectivity[0] == format::kConnectivityRaw &&
+        connectivity_size != 1 + 12 * uint64_t(info.triangle_count))
+        return HDMC_ERROR_CORRUPT;
     if (connectivity_size && connectivity[0] == format::kConnectivityTraversal)
         info.best_tools |= HDMC_TOOL_TRAVERSAL_CONNECTIVITY;
     info.connectivity_bytes = r.position() - format::kHeaderBytes;
@@ -202,6 +219,7 @@ hdmc_result read_packet(ByteReader& r, const uint8_t* data, PacketEntry& e) {
         e.references[i] = 0;
     uint32_t payload_size;
     if ((res = read_u32_varint(r, &payload_size)) != HDMC_OK) return res;
+    if (payload_size == 0) return HDMC_ERROR_CORRUPT; // the flags byte is always there
     e.payload_offset = r.position();
     e.payload_size = payload_size;
     if (!r.skip(payload_size) || r.remaining() < 4) return HDMC_ERROR_TRUNCATED;
@@ -212,15 +230,20 @@ hdmc_result read_packet(ByteReader& r, const uint8_t* data, PacketEntry& e) {
     return HDMC_OK;
 }
 
+// Whether F packets can follow in `remaining` bytes: exactly, for a strict decoder (every packet
+// costs kMinPacketBytes), loosely for a concealing one. Checked before anything is sized by F.
+bool frame_count_fits(uint32_t frame_count, size_t remaining, bool concealing) {
+    if (concealing) return frame_count <= std::max(kConcealFrameFloor, remaining);
+    return frame_count <= remaining / kMinPacketBytes;
+}
+
 hdmc_result parse_stream(ParsedStream& s, const uint8_t* data, size_t size) {
     ByteReader r(data, size);
     hdmc_result res = parse_prefix(s, r, data, size);
     if (res != HDMC_OK) return res;
     hdmc_stream_info& info = s.info;
 
-    // Every packet costs at least 6 bytes; refusing impossible frame counts early keeps a
-    // hostile header from making us allocate for 2^24 frames on a 50-byte input.
-    if (info.frame_count > r.remaining() / 6) return HDMC_ERROR_TRUNCATED;
+    if (!frame_count_fits(info.frame_count, r.remaining(), false)) return HDMC_ERROR_TRUNCATED;
     s.packets.resize(info.frame_count);
     s.coding_order.assign(info.frame_count, UINT32_MAX);
     for (uint32_t p = 0; p < info.frame_count; ++p) {
@@ -275,9 +298,9 @@ hdmc_result parse_stream_resilient(ParsedStream& s, const uint8_t* data, size_t 
     if (res != HDMC_OK) return res;
     hdmc_stream_info& info = s.info;
     const size_t first = r.position();
-    // Lost packets cost no bytes, so the 6-byte bound of parse_stream cannot hold; this one
+    // Lost packets cost no bytes, so the per-packet bound of parse_stream cannot hold; this one
     // still keeps a tiny hostile input from costing per-frame memory for 2^24 frames.
-    if (info.frame_count > std::max<size_t>(4096, size - first)) return HDMC_ERROR_TRUNCATED;
+    if (!frame_count_fits(info.frame_count, size - first, true)) return HDMC_ERROR_TRUNCATED;
     const uint64_t max_payload = 1 + 10 * uint64_t(info.vertex_count) * 3;
     std::vector<uint8_t> seen(info.frame_count, 0);
 
@@ -363,6 +386,8 @@ extern "C" const char* hdmc_result_message(int result) {
         return "frame index out of range";
     case HDMC_ERROR_MISSING_REFERENCE:
         return "HDMC packet refers to a frame not decoded before it";
+    case HDMC_ERROR_MEMORY_LIMIT:
+        return "decoding this HDMC stream would exceed the memory limit";
     default:
         return "unknown error";
     }
@@ -638,6 +663,11 @@ struct hdmc_decoder {
     };
     std::vector<Held> held; // reconstructions that may still be needed
     std::vector<std::vector<double>> spare;
+    // Per frame, scratch of hdmc_decoder_decode_frame, all zero between calls (made once, so
+    // that a call costs what it decodes, not O(F)): queued for the closure walk, and how many
+    // of the steps still to run read the frame.
+    std::vector<uint8_t> queued;
+    std::vector<uint32_t> pending;
     EntropyModels models{true};
     uint32_t models_next = 0; // HMOCC: step the carried models are ready for
     // HMOCC with concealment: first step after which the carried models are unknown.
@@ -647,6 +677,11 @@ struct hdmc_decoder {
         for (Held& h : held)
             if (h.frame == frame) return &h;
         return nullptr;
+    }
+    // Drops held[i], keeping its buffer for reuse while fewer than kMaxSpare are kept.
+    void release(size_t i) {
+        if (spare.size() < kMaxSpare) spare.push_back(std::move(held[i].recon));
+        held.erase(held.begin() + ptrdiff_t(i));
     }
     // The frames step s reads: its packet's references, or the sources of its concealment.
     uint32_t inputs(uint32_t s, uint32_t out[2]) const {
@@ -837,6 +872,88 @@ void schedule_damaged(hdmc_decoder& d, const std::vector<uint8_t>& marked) {
     }
 }
 
+// The most decoded frames that later steps still read, over the decode order: what a decoder
+// running every step in order must hold at once (a partial run holds a subset).
+uint32_t max_live(const hdmc_decoder& d) {
+    std::vector<int32_t> delta(d.steps.size() + 1, 0);
+    for (uint32_t f = 0; f < d.position.size(); ++f)
+        if (d.last_use[f] > d.position[f]) {
+            ++delta[d.position[f] + 1];
+            --delta[d.last_use[f] + 1];
+        }
+    int32_t live = 0, most = 0;
+    for (int32_t x : delta)
+        most = std::max(most, live += x);
+    return uint32_t(most);
+}
+
+} // namespace
+
+extern "C" size_t hdmc_decoder_memory(const hdmc_stream_info* info) {
+    assert(info);
+    // Every term is an upper bound of an allocation in this file, meshpredict.cpp,
+    // connectivity.cpp, contexts.cpp or dct.cpp, in bytes per vertex (V), triangle (T) and
+    // frame (F). Frame vectors are 3V doubles (24 bytes per vertex).
+    const uint64_t V = info->vertex_count, T = info->triangle_count, F = info->frame_count;
+    // FrameWork a, b, q and the prediction; the reconstructions: kMaxHeld held across calls,
+    // HDMC_DECODER_MAX_LIVE more that one call's remaining steps read, kMaxSpare and the one
+    // being decoded.
+    uint64_t per_vertex = 3 * 24 + 24 + (kMaxHeld + HDMC_DECODER_MAX_LIVE + kMaxSpare + 1) * 24;
+    uint64_t per_triangle = 0, fixed = 64 * 1024;
+    if (info->mode == HDMC_MODE_BEST) {
+        // MeshPredictor: order, start, padded neighbours, parallelogram starts; per triangle
+        // at most 6 earlier neighbours (u32) and 3 parallelograms of 3 u32, grown by insert (x2).
+        per_vertex += 4 + 4 + 4 * MeshPredictor::kPadded + 4;
+        per_triangle += 6 * 4 + 2 * 3 * 12;
+        // The decoded indices, alive while the predictor is built.
+        per_triangle += 12;
+        // Traversal decoding: seen, ring of kTraversalRecent, ring counts; per triangle 3
+        // directed edges in an unordered_set (32-byte nodes, 16 of buckets) and the open stack
+        // (u64, grown x2). Counted on top of the predictor's build, which follows it.
+        per_vertex += 1 + 4 * format::kTraversalRecent + 4;
+        per_triangle += 3 * 48 + 3 * 16;
+        // build_mesh_predictor's temporaries: degree, first, fill, end, rank, the per-rank
+        // parallelogram vectors (header and allocation slack); per triangle the adjacency
+        // (6 u32), the opposite-vertex table (3 x 16) and the parallelograms (3 x 12, x2).
+        per_vertex += 4 + 8 + 8 + 8 + 4 + 24 + 32;
+        per_triangle += 6 * 4 + 3 * 16 + 2 * 3 * 12;
+        // Per frame decode: the predictor's decoded residual and both blend errors; the
+        // context decoder's rank table.
+        per_vertex += 3 * 24 + 4;
+    } else {
+        // The whole-frame DCT plan of N = 3V: twiddles, FFT stages, Rader convolutions and
+        // their transients. dct.cpp has no closed form; 256 bytes per element bounds the
+        // measured peak (199 bytes at worst over 700 lengths, including N = 3p and 6p for primes
+        // p whose p - 1 is not 7-smooth) with a margin.
+        per_vertex += 3 * 256;
+    }
+    // Per frame: packets (the resilient parser's vector and the concealment's copy, each grown
+    // x2), steps (grown x2, and the concealment's per-slot lists with their headers), the
+    // structure's plan (and its copy), counts, and the u32/u64/u8 tables of the decoder, the
+    // concealment scheduler and decode_frame's scratch.
+    uint64_t per_frame = 4 * sizeof(PacketEntry) + 4 * sizeof(hdmc_decoder::Step) +
+                         sizeof(std::vector<hdmc_decoder::Step>) + 32 + 2 * sizeof(FramePlan) +
+                         sizeof(FrameCounts) + 4 * 8 + 8 + 8 * 4 + 6 * 1;
+    uint64_t total = fixed + V * per_vertex + T * per_triangle + F * per_frame;
+    return total > SIZE_MAX ? SIZE_MAX : size_t(total);
+}
+
+namespace {
+
+// Structural checks and the memory budget, from the header and connectivity block alone:
+// before anything is sized by F, V or T.
+hdmc_result check_before_allocating(const uint8_t* data, size_t size, bool concealing,
+                                    size_t max_memory) {
+    ParsedStream s;
+    ByteReader r(data, size);
+    hdmc_result res = parse_prefix(s, r, data, size);
+    if (res != HDMC_OK) return res;
+    if (!frame_count_fits(s.info.frame_count, r.remaining(), concealing))
+        return HDMC_ERROR_TRUNCATED;
+    if (max_memory && hdmc_decoder_memory(&s.info) > max_memory) return HDMC_ERROR_MEMORY_LIMIT;
+    return HDMC_OK;
+}
+
 } // namespace
 
 extern "C" void hdmc_decoder_options_default(hdmc_decoder_options* options) {
@@ -862,7 +979,9 @@ extern "C" hdmc_result hdmc_decoder_create_with_options(hdmc_decoder** decoder,
     try {
         std::unique_ptr<hdmc_decoder> d(new hdmc_decoder());
         d->concealment = o.concealment;
-        hdmc_result res;
+        hdmc_result res =
+            check_before_allocating(data, size, o.concealment != HDMC_CONCEAL_NONE, o.max_memory);
+        if (res != HDMC_OK) return res;
         if (o.concealment == HDMC_CONCEAL_NONE) {
             res = parse_stream(d->stream, data, size);
             if (res != HDMC_OK) return res;
@@ -911,6 +1030,9 @@ extern "C" hdmc_result hdmc_decoder_create_with_options(hdmc_decoder** decoder,
                                   : exact   ? HDMC_FRAME_EXACT
                                             : HDMC_FRAME_DRIFTED;
         }
+        // Legal but never written by the encoder (its structures keep at most 4 live); beyond
+        // it, the reconstructions held would no longer be bounded by hdmc_decoder_memory.
+        if (max_live(*d) > HDMC_DECODER_MAX_LIVE) return HDMC_ERROR_LIMIT;
         if (o.concealment != HDMC_CONCEAL_NONE && d->damage.lost_frames) {
             d->lost_plan.resize(frames);
             uint32_t b = std::max<uint32_t>(1, std::min<uint32_t>(info.b_frames, 0xffff));
@@ -1026,9 +1148,12 @@ extern "C" hdmc_result hdmc_decoder_decode_frame(hdmc_decoder* decoder, uint32_t
         }
         if (!d.find(frame)) {
             // The steps to run: frame's input closure, stopping at held frames.
+            if (d.queued.empty()) {
+                d.queued.assign(info.frame_count, 0);
+                d.pending.assign(info.frame_count, 0);
+            }
             std::vector<uint32_t> todo, stack{frame};
-            std::vector<uint8_t> queued(info.frame_count, 0);
-            queued[frame] = 1;
+            d.queued[frame] = 1;
             while (!stack.empty()) {
                 uint32_t f = stack.back();
                 stack.pop_back();
@@ -1038,26 +1163,44 @@ extern "C" hdmc_result hdmc_decoder_decode_frame(hdmc_decoder* decoder, uint32_t
                 uint32_t count = d.inputs(s, in);
                 for (uint32_t i = 0; i < count; ++i) {
                     uint32_t r = in[i];
-                    if (!queued[r] && !d.find(r)) {
-                        queued[r] = 1;
+                    ++d.pending[r];
+                    if (!d.queued[r] && !d.find(r)) {
+                        d.queued[r] = 1;
                         stack.push_back(r);
                     }
                 }
             }
             std::sort(todo.begin(), todo.end());
+            hdmc_result res = HDMC_OK;
             for (uint32_t s : todo) {
+                d.queued[d.steps[s].frame] = 0;
+                if (res != HDMC_OK) continue; // only the scratch is still to be cleared
+                // Make room for this step: the frames later steps read are at most
+                // HDMC_DECODER_MAX_LIVE (checked at creation), the rest can go.
+                for (size_t i = 0; d.held.size() >= kMaxHeld && i < d.held.size();) {
+                    if (d.pending[d.held[i].frame] == 0) {
+                        d.release(i);
+                    } else {
+                        ++i;
+                    }
+                }
                 std::vector<double> recon;
                 if (!d.spare.empty()) {
                     recon.swap(d.spare.back());
                     d.spare.pop_back();
                 }
-                hdmc_result res = decode_step(d, s, recon);
+                res = decode_step(d, s, recon);
+                uint32_t in[2];
+                uint32_t count = d.inputs(s, in);
+                for (uint32_t i = 0; i < count; ++i)
+                    --d.pending[in[i]];
                 if (res != HDMC_OK) {
                     d.spare.push_back(std::move(recon));
-                    return res;
+                    continue;
                 }
                 d.held.push_back({d.steps[s].frame, std::move(recon)});
             }
+            if (res != HDMC_OK) return res;
         }
         restore_axes(positions, d.find(frame)->recon.data(), info.vertex_count);
 
@@ -1070,42 +1213,54 @@ extern "C" hdmc_result hdmc_decoder_decode_frame(hdmc_decoder* decoder, uint32_t
             if (keep) {
                 ++i;
             } else {
-                d.spare.push_back(std::move(d.held[i].recon));
-                d.held.erase(d.held.begin() + i);
+                d.release(i);
             }
         }
         // Frames decoded ahead are bounded by the structure, but a caller going backwards
         // could pile them up: cap what is held.
-        while (d.held.size() > 8) {
+        while (d.held.size() > kMaxHeld) {
             auto victim =
                 std::max_element(d.held.begin(), d.held.end(),
                                  [](const hdmc_decoder::Held& a, const hdmc_decoder::Held& b) {
                                      return a.frame < b.frame;
                                  });
-            d.spare.push_back(std::move(victim->recon));
-            d.held.erase(victim);
+            d.release(size_t(victim - d.held.begin()));
         }
-        if (d.spare.size() > 2) d.spare.resize(2);
         return HDMC_OK;
     } catch (const std::bad_alloc&) {
         return HDMC_ERROR_OUT_OF_MEMORY;
     }
 }
 
-extern "C" hdmc_result hdmc_decode(float* positions, size_t position_count,
-                                   const unsigned char* data, size_t size) {
+extern "C" hdmc_result hdmc_decode_with_options(float* positions, size_t position_count,
+                                                const unsigned char* data, size_t size,
+                                                const hdmc_decoder_options* options) {
+    // The caller's buffer is checked first, so that what the decoder allocates for V is never
+    // more than a bounded multiple of what the caller already committed.
+    {
+        ParsedStream s;
+        ByteReader r(data, size);
+        hdmc_result res = parse_prefix(s, r, data, size);
+        if (res != HDMC_OK) return res;
+        if (position_count / (size_t(s.info.vertex_count) * 3) < s.info.frame_count)
+            return HDMC_ERROR_BUFFER_TOO_SMALL;
+    }
     hdmc_decoder* d = nullptr;
-    hdmc_result res = hdmc_decoder_create(&d, data, size);
+    hdmc_result res = hdmc_decoder_create_with_options(&d, data, size, options);
     if (res != HDMC_OK) return res;
     const hdmc_stream_info& info = d->stream.info;
     size_t n = size_t(info.vertex_count) * 3;
-    if (position_count / n < info.frame_count) res = HDMC_ERROR_BUFFER_TOO_SMALL;
-    // Coding order visits each packet once with every reference still held.
-    for (uint32_t p = 0; res == HDMC_OK && p < info.frame_count; ++p) {
-        uint32_t f = d->stream.packets[p].index;
+    // Decode order visits each step once with every reference still held.
+    for (uint32_t s = 0; res == HDMC_OK && s < d->steps.size(); ++s) {
+        uint32_t f = d->steps[s].frame;
         res = hdmc_decoder_decode_frame(d, f, positions + size_t(f) * n,
                                         position_count - size_t(f) * n);
     }
     hdmc_decoder_destroy(d);
     return res;
+}
+
+extern "C" hdmc_result hdmc_decode(float* positions, size_t position_count,
+                                   const unsigned char* data, size_t size) {
+    return hdmc_decode_with_options(positions, position_count, data, size, nullptr);
 }
