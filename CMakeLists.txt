@@ -62,6 +62,7 @@ if(HDMC_BUILD_TESTS)
   add_test(NAME gltf_roundtrip
            COMMAND ${PROJECT_SOURCE_DIR}/tests/gltf/roundtrip.sh $<TARGET_FILE:hdmc_tool>)
   add_test(NAME cli COMMAND ${PROJECT_SOURCE_DIR}/tests/cli/cli_test.sh $<TARGET_FILE:hdmc_tool>)
+  add_test(NAME cli_hostile COMMAND ${PROJECT_SOURCE_DIR}/tests/cli/hostile_test.sh $<TARGET_FILE:hdmc_tool>)
   # Hostile glTF files through the CLI: bounded time and memory, one-line errors, no output left.
   add_test(NAME gltf_hostile COMMAND ${PROJECT_SOURCE_DIR}/tests/gltf/hostile.sh $<TARGET_FILE:hdmc_tool>)
   # The WASM decoder and three.js plugin in headless chromium, against this build's hdmc.

@@ -3,7 +3,7 @@
 set -euo pipefail
 export DEBIAN_FRONTEND=noninteractive
 packages=(
-  cmake g++ make pkg-config git xz-utils ca-certificates
+  cmake g++ make pkg-config git xz-utils ca-certificates time
   libtinygltf-dev nlohmann-json3-dev libstb-dev libdraco-dev draco doctest-dev
   libglfw3-dev libglm-dev libimgui-dev libepoxy-dev
   xvfb xauth libgl1-mesa-dri
