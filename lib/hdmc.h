@@ -315,10 +315,11 @@ void hdmc_decoder_options_default(hdmc_decoder_options* options);
 /* Returns an upper bound on the bytes a decoder of a stream with these header fields allocates
  * over its whole life, with or without concealment, whatever frames are requested in whatever
  * order: O(V + T + F). Uses vertex_count, triangle_count, frame_count, mode and best_tools of
- * info (from hdmc_read_info, or filled by hand to plan ahead). Per vertex, about 1.1 KB in
- * paper mode (the whole-frame DCT) and 0.6 KB in best mode, plus about 0.45 KB per triangle in
- * best mode and 0.4 KB per frame; hdmc_decode adds nothing beyond it but the caller's output.
- * Saturates at SIZE_MAX. */
+ * info (from hdmc_read_info, or filled by hand to plan ahead): 64 KB plus, per vertex, 1272
+ * bytes in paper mode (the whole-frame DCT) or 733 in best mode, 444 per triangle in best mode
+ * (paper mode never decodes the connectivity) and about 500 per frame. An upper bound: about
+ * 2x and 3x the measured peak in paper and best mode (tests/test_hostile_stream.cpp).
+ * hdmc_decode adds nothing to it but the caller's output. Saturates at SIZE_MAX. */
 size_t hdmc_decoder_memory(const hdmc_stream_info* info);
 
 /* Creates a decoder as hdmc_decoder_create does, with options.

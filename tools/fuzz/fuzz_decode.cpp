@@ -7,10 +7,9 @@
 
 namespace {
 
-// Bounds the work per input: the fuzzer looks for memory errors, not big allocations.
-bool small_enough(const hdmc_stream_info& info) {
-    return size_t(info.vertex_count) * info.frame_count <= (1u << 20);
-}
+// The decoders' own memory budget bounds the work per input (a hostile V is refused with
+// HDMC_ERROR_MEMORY_LIMIT), so the fuzzer runs the budget path too.
+constexpr size_t kMaxMemory = size_t(64) << 20;
 
 void decode_all(hdmc_decoder* d, bool backwards) {
     const hdmc_stream_info& info = *hdmc_decoder_info(d);
@@ -25,11 +24,17 @@ void decode_all(hdmc_decoder* d, bool backwards) {
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     hdmc_stream_info info;
-    if (hdmc_read_info(&info, data, size) == HDMC_OK && small_enough(info)) {
-        std::vector<uint32_t> indices(size_t(info.triangle_count) * 3);
-        hdmc_decode_connectivity(indices.data(), indices.size(), data, size);
+    hdmc_decoder_options o;
+    hdmc_decoder_options_default(&o);
+    o.max_memory = kMaxMemory;
+    if (hdmc_read_info(&info, data, size) == HDMC_OK) {
+        // The index buffer is the caller's: this caller budgets it as it does the decoder.
+        if (size_t(info.triangle_count) * 12 <= kMaxMemory) {
+            std::vector<uint32_t> indices(size_t(info.triangle_count) * 3);
+            hdmc_decode_connectivity(indices.data(), indices.size(), data, size);
+        }
         hdmc_decoder* d = nullptr;
-        if (hdmc_decoder_create(&d, data, size) == HDMC_OK) {
+        if (hdmc_decoder_create_with_options(&d, data, size, &o) == HDMC_OK) {
             // Backwards, to exercise reference-chain decoding as well as sequential reuse.
             decode_all(d, true);
             hdmc_decoder_destroy(d);
@@ -37,12 +42,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     }
     // The concealing decoder takes damaged streams the strict one refuses: resynchronisation,
     // concealment and drift all run on hostile bytes here.
-    hdmc_decoder_options o;
-    hdmc_decoder_options_default(&o);
     o.concealment = (size & 1) ? HDMC_CONCEAL_EXTRAPOLATE : HDMC_CONCEAL_REPEAT;
     hdmc_decoder* d = nullptr;
     if (hdmc_decoder_create_with_options(&d, data, size, &o) == HDMC_OK) {
-        if (small_enough(*hdmc_decoder_info(d))) decode_all(d, size & 2);
+        decode_all(d, size & 2);
         hdmc_decoder_destroy(d);
     }
     return 0;
