@@ -631,11 +631,17 @@ StepRange step_range(double max_abs, size_t vertex_count) {
 void check_step(double step, double max_abs, size_t vertex_count, const std::string& source) {
     StepRange r = step_range(max_abs, vertex_count);
     if (step >= r.lo && step <= r.hi) return;
+    // Three digits, rounded inwards, so that both ends as printed are accepted.
+    auto digits3 = [](double v, bool up) {
+        double unit = std::pow(10.0, std::floor(std::log10(v)) - 2);
+        return (up ? std::ceil(v / unit) : std::floor(v / unit)) * unit;
+    };
     char buf[320];
     std::snprintf(buf, sizeof buf,
                   "--step %g is too %s for this data (largest |coordinate| %.6g, %zu vertices "
                   "per frame): use a step in [%.3g, %.3g]",
-                  step, step < r.lo ? "small" : "large", max_abs, vertex_count, r.lo, r.hi);
+                  step, step < r.lo ? "small" : "large", max_abs, vertex_count, digits3(r.lo, true),
+                  digits3(r.hi, false));
     throw Error(source + ": " + buf);
 }
 
@@ -647,26 +653,52 @@ void check_encodable(const Sequence& s, const hdmc_encode_options& o, bool user_
     if (user_step) check_step(o.step, max_abs_coordinate(s.positions), s.vertex_count, source);
 }
 
+void check_decoder_memory(const hdmc_stream_info& info, size_t output_bytes, size_t max_memory,
+                          const std::string& name) {
+    if (!max_memory) return;
+    const double decoder = double(hdmc_decoder_memory(&info));
+    if (decoder + double(output_bytes) <= double(max_memory)) return;
+    std::string what = std::to_string(info.frame_count) + " frames x " +
+                       std::to_string(info.vertex_count) + " vertices need ";
+    if (output_bytes)
+        what += bytes_text(double(output_bytes)) + " decoded and " + bytes_text(decoder) +
+                " for the decoder";
+    else
+        what += bytes_text(decoder) + " for the decoder";
+    throw Error(name + ": " + what + ", " + over_budget(max_memory));
+}
+
+hdmc_decoder_options decoder_options(size_t max_memory) {
+    hdmc_decoder_options o;
+    hdmc_decoder_options_default(&o);
+    o.max_memory = max_memory;
+    return o;
+}
+
 Sequence decode_stream(const std::vector<uint8_t>& stream, const std::string& name,
                        size_t max_memory) {
     hdmc_stream_info info;
     hdmc_result r = hdmc_read_info(&info, stream.data(), stream.size());
     if (r != HDMC_OK) throw Error(name + ": " + hdmc_result_message(r));
-    // The header's counts are refused before the frames are sized on them.
-    double need = double(info.vertex_count) * 12 * double(info.frame_count) +
-                  double(info.triangle_count) * 12;
-    if (max_memory && need > double(max_memory))
+    // The header's counts are refused before the frames are sized on them. V*F*12 saturates
+    // as a double, never wraps.
+    const double output = double(info.vertex_count) * 12 * double(info.frame_count) +
+                          double(info.triangle_count) * 12;
+    if (max_memory && output > double(max_memory))
         throw Error(name + ": " + std::to_string(info.frame_count) + " frames x " +
-                    std::to_string(info.vertex_count) + " vertices need " + bytes_text(need) +
+                    std::to_string(info.vertex_count) + " vertices need " + bytes_text(output) +
                     " decoded, " + over_budget(max_memory));
+    check_decoder_memory(info, size_t(output), max_memory, name);
     Sequence s;
     s.vertex_count = info.vertex_count;
     s.frame_count = info.frame_count;
     s.positions.resize(size_t(info.vertex_count) * 3 * info.frame_count);
     s.indices.resize(size_t(info.triangle_count) * 3);
     r = hdmc_decode_connectivity(s.indices.data(), s.indices.size(), stream.data(), stream.size());
+    hdmc_decoder_options o = decoder_options(max_memory);
     if (r == HDMC_OK)
-        r = hdmc_decode(s.positions.data(), s.positions.size(), stream.data(), stream.size());
+        r = hdmc_decode_with_options(s.positions.data(), s.positions.size(), stream.data(),
+                                     stream.size(), &o);
     if (r != HDMC_OK) throw Error(name + ": " + hdmc_result_message(r));
     return s;
 }

@@ -143,8 +143,15 @@ void check_encodable(const Sequence& s, const hdmc_encode_options& o, bool user_
                      const std::string& source);
 void check_step(double step, double max_abs, size_t vertex_count, const std::string& source);
 
+// Refuses a stream whose decoder (hdmc_decoder_memory) plus output_bytes of the caller's would
+// exceed max_memory (0: no limit), naming `name` and what each part needs.
+void check_decoder_memory(const hdmc_stream_info& info, size_t output_bytes, size_t max_memory,
+                          const std::string& name);
+// Decoder options with the budget, for hdmc_decoder_create_with_options.
+hdmc_decoder_options decoder_options(size_t max_memory);
+
 // Decodes a whole stream. Throws Error naming `name` with the library's message, or when the
-// decoded frames (frames x vertices x 12 bytes) would exceed max_memory (0: no limit).
+// decoded frames (frames x vertices x 12 bytes) and the decoder would exceed max_memory.
 Sequence decode_stream(const std::vector<uint8_t>& stream, const std::string& name,
                        size_t max_memory = kDefaultMaxMemory);
 

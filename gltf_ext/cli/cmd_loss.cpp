@@ -125,7 +125,8 @@ int cmd_simulate_loss(int argc, char** argv) {
     std::vector<uint8_t> stream = read_file(in, max_memory);
     Sequence clean = decode_stream(stream, in, max_memory);
     hdmc_decoder* d = nullptr;
-    hdmc_result r = hdmc_decoder_create(&d, stream.data(), stream.size());
+    hdmc_decoder_options budget = decoder_options(max_memory);
+    hdmc_result r = hdmc_decoder_create_with_options(&d, stream.data(), stream.size(), &budget);
     if (r != HDMC_OK) throw Error(in + ": " + hdmc_result_message(r));
     const hdmc_stream_info info = *hdmc_decoder_info(d);
     const uint32_t F = info.frame_count;
@@ -202,8 +203,7 @@ int cmd_simulate_loss(int argc, char** argv) {
                            stream.begin() + pk.offset + pk.size);
             if (lost) damaged[at + bytes.next() % pk.size] ^= uint8_t(1 + bytes.next() % 255);
         }
-        hdmc_decoder_options o;
-        hdmc_decoder_options_default(&o);
+        hdmc_decoder_options o = decoder_options(max_memory);
         o.concealment = conceal;
         hdmc_decoder* dd = nullptr;
         hdmc_result res = hdmc_decoder_create_with_options(&dd, damaged.data(), damaged.size(), &o);

@@ -243,9 +243,15 @@ int cmd_info(int argc, char** argv) {
                      1};
     Args args;
     if (!parse_args(spec, argc, argv, args)) return 0;
-    std::vector<uint8_t> stream = read_file(args.positional[0], max_memory_from(args));
+    const size_t max_memory = max_memory_from(args);
+    std::vector<uint8_t> stream = read_file(args.positional[0], max_memory);
+    hdmc_stream_info header;
+    hdmc_result r = hdmc_read_info(&header, stream.data(), stream.size());
+    if (r != HDMC_OK) throw Error(args.positional[0] + ": " + hdmc_result_message(r));
+    check_decoder_memory(header, 0, max_memory, args.positional[0]);
     hdmc_decoder* d = nullptr;
-    hdmc_result r = hdmc_decoder_create(&d, stream.data(), stream.size());
+    hdmc_decoder_options options = decoder_options(max_memory);
+    r = hdmc_decoder_create_with_options(&d, stream.data(), stream.size(), &options);
     if (r != HDMC_OK) throw Error(args.positional[0] + ": " + hdmc_result_message(r));
     const hdmc_stream_info info = *hdmc_decoder_info(d);
     json frames = json::array();

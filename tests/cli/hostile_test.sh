@@ -135,6 +135,24 @@ for s in flip cut; do
     "$hdmc" simulate-loss "$work/$s.hdmc" --loss-rate 0.1 --json
 done
 
+# A header with a valid CRC that claims 2^24 vertices over the payload of a few: V cannot be
+# checked against the bytes (an all-zero frame costs one byte for any V), so the default budget
+# must refuse it before the decoder or the output is sized on it.
+python3 - "$work/good.hdmc" "$work/hugev.hdmc" <<'PY'
+import struct, sys, zlib
+b = bytearray(open(sys.argv[1], "rb").read())
+struct.pack_into("<I", b, 8, 1 << 24)                      # vertex_count
+struct.pack_into("<I", b, 36, zlib.crc32(bytes(b[:36])))  # the header's CRC-32
+open(sys.argv[2], "wb").write(b)
+PY
+refused "decode: a header claiming 2^24 vertices" "hugev.hdmc" "$work/dec-hugev" \
+  "$hdmc" decode "$work/hugev.hdmc" "$work/dec-hugev"
+refused "info: a header claiming 2^24 vertices" "hugev.hdmc" "" "$hdmc" info "$work/hugev.hdmc"
+refused "eval: a header claiming 2^24 vertices" "hugev.hdmc" "" \
+  "$hdmc" eval "$work/frames" "$work/hugev.hdmc"
+refused "simulate-loss: a header claiming 2^24 vertices" "hugev.hdmc" "" \
+  "$hdmc" simulate-loss "$work/hugev.hdmc" --loss-rate 0.1 --json
+
 # Budgets: a sequence, a stream and a glTF file over --max-memory are refused before loading.
 refused "encode: a sequence over --max-memory 4K" "frames" "$work/o6.hdmc" \
   "$hdmc" encode "$work/frames" "$work/o6.hdmc" --max-memory 4K
@@ -142,6 +160,11 @@ grep -q -- "--max-memory" "$work/err.txt" && ok "the message names --max-memory"
   bad "the message names --max-memory"
 refused "decode: a stream over --max-memory 4K" "good.hdmc" "$work/dec-budget" \
   "$hdmc" decode "$work/good.hdmc" "$work/dec-budget" --max-memory 4K
+# Its decoded frames fit in 20K, its decoder (64 KiB of fixed tables alone) does not.
+refused "decode: a decoder over --max-memory 20K" "good.hdmc" "$work/dec-budget" \
+  "$hdmc" decode "$work/good.hdmc" "$work/dec-budget" --max-memory 20K
+refused "info: a decoder over --max-memory 20K" "good.hdmc" "" \
+  "$hdmc" info "$work/good.hdmc" --max-memory 20K
 # 1000 targets of 999 vertices, all naming the POSITION accessor: 12 MB decoded, 12 KB on disk.
 python3 - "$work/targets.gltf" <<'PY'
 import base64, json, struct, sys
