@@ -51,6 +51,16 @@ fails_cleanly "unknown option" "" "$hdmc" info "$work/s.hdmc" --frobnicate
 for c in sample encode decode info eval rd bench convert compare-iframe simulate-loss bd; do
   "$hdmc" "$c" --help >/dev/null 2>&1 && ok "$c --help" || bad "$c --help"
 done
+for c in encode decode info eval rd bench convert compare-iframe simulate-loss; do
+  "$hdmc" "$c" --help 2>&1 | grep -q -- "--max-memory BYTES" && ok "$c --help: --max-memory" ||
+    bad "$c --help: --max-memory"
+done
+"$hdmc" encode "$work/frames" "$work/mm.hdmc" --step 0.004 --max-memory 64M --json >/dev/null 2>&1 &&
+  cmp -s "$work/mm.hdmc" "$work/s.hdmc" && ok "encode --max-memory 64M: the same stream" ||
+  bad "encode --max-memory 64M: the same stream"
+"$hdmc" decode "$work/s.hdmc" "$work/mm-out" --max-memory 0 --json >/dev/null 2>&1 &&
+  cmp -s "$work/mm-out/20.obj" "$work/out/20.obj" && ok "decode --max-memory 0 (no limit)" ||
+  bad "decode --max-memory 0 (no limit)"
 
 # Rate control: --rms, --bitrate and --size choose the step. Each target must be met by the
 # file written (measured by eval/info, not by the search's report), and the search must be
