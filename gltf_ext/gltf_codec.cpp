@@ -471,6 +471,16 @@ void set_min_max(tinygltf::Accessor& a, const std::vector<double>& stored, int n
     if (stored.empty()) a.minValues.clear(), a.maxValues.clear();
 }
 
+// v rounded to 4 significant decimal digits, away from the bounded values (up or down).
+double round_outward(double v, bool up) {
+    if (v == 0 || !std::isfinite(v)) return v;
+    double scale = std::pow(10.0, 3 - std::floor(std::log10(std::fabs(v))));
+    double r = (up ? std::ceil(v * scale) : std::floor(v * scale)) / scale;
+    // The division can land a hair inside v; step once more outward if it did.
+    if (up ? r < v : r > v) r = (up ? std::ceil(v * scale) + 1 : std::floor(v * scale) - 1) / scale;
+    return r;
+}
+
 int add_pending_view(Doc& d, std::vector<uint8_t> bytes, int target, const std::string& name = "") {
     tinygltf::BufferView bv;
     bv.buffer = -1;
@@ -1027,7 +1037,17 @@ void store_target(Doc& d, Prim& r, size_t t, const float* delta, bool plain,
     a.sparse.isSparse = false;
     a.byteOffset = 0;
     a.bufferView = -1;
-    if (!plain) return;
+    if (!plain) {
+        // The decoder supplies these values, so min/max only need to bound them (players use
+        // them for bounds): a few digits instead of 17 per number keep the JSON of a mesh cache,
+        // one accessor per frame, small.
+        if (a.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT)
+            for (size_t c = 0; c < a.minValues.size(); ++c) {
+                a.minValues[c] = round_outward(a.minValues[c], false);
+                a.maxValues[c] = round_outward(a.maxValues[c], true);
+            }
+        return;
+    }
     // Vertex attributes need 4-byte aligned elements: 8- and 16-bit VEC3 targets get padding.
     size_t elem = component_size(a.componentType) * 3, stride = (elem + 3) & ~size_t(3);
     if (stride != elem) {
@@ -1215,6 +1235,62 @@ void permute_other_targets(Doc& d, Prim& r, const std::vector<uint32_t>& order) 
         }
 }
 
+// A mesh cache keys one frame at a time, so its `weights` output is frames x targets floats of
+// which one per key is non-zero: it grows with the square of the frame count. Rewritten as a
+// sparse accessor over zeros (core glTF, same values exactly) when that is smaller.
+void sparsify_weights(Doc& d, std::vector<int>& uses) {
+    tinygltf::Model& m = d.model;
+    for (size_t ai = 0; ai < m.animations.size(); ++ai) {
+        tinygltf::Animation& an = m.animations[ai];
+        for (const tinygltf::AnimationChannel& ch : an.channels) {
+            if (ch.target_path != "weights") continue;
+            // load_doc checked the sampler and accessor indices.
+            int out = an.samplers[size_t(ch.sampler)].output;
+            const tinygltf::Accessor& a = m.accessors[size_t(out)];
+            if (a.sparse.isSparse || a.bufferView < 0 || a.type != TINYGLTF_TYPE_SCALAR ||
+                a.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT || a.normalized)
+                continue;
+            std::string w = "animations[" + std::to_string(ai) + "].samplers[" +
+                            std::to_string(ch.sampler) + "].output";
+            std::vector<double> v = read_accessor(d, out, w, TINYGLTF_TYPE_SCALAR);
+            std::vector<uint32_t> at;
+            for (size_t i = 0; i < v.size(); ++i)
+                if (v[i] != 0) at.push_back(uint32_t(i));
+            int ict = v.size() <= 256     ? TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE
+                      : v.size() <= 65536 ? TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT
+                                          : TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
+            size_t isize = component_size(ict);
+            if (at.empty() || at.size() * (isize + 4) + 8 >= v.size() * 4) continue;
+            std::vector<uint8_t> idx(at.size() * isize), val(at.size() * 4);
+            for (size_t k = 0; k < at.size(); ++k) {
+                std::memcpy(&idx[k * isize], &at[k], isize); // little-endian low bytes
+                float f = float(v[at[k]]);
+                std::memcpy(&val[k * 4], &f, 4);
+            }
+            while (idx.size() % 4)
+                idx.push_back(0); // the values view starts 4-aligned
+            tinygltf::Accessor sa = a;
+            sa.bufferView = -1;
+            sa.byteOffset = 0;
+            sa.sparse.isSparse = true;
+            sa.sparse.count = int(at.size());
+            sa.sparse.indices.componentType = ict;
+            sa.sparse.indices.byteOffset = 0;
+            sa.sparse.indices.bufferView = add_pending_view(d, std::move(idx), 0);
+            sa.sparse.values.byteOffset = 0;
+            sa.sparse.values.bufferView = add_pending_view(d, std::move(val), 0);
+            if (uses[size_t(out)] == 1) {
+                m.accessors[size_t(out)] = sa;
+            } else {
+                --uses[size_t(out)];
+                m.accessors.push_back(sa);
+                uses.push_back(1);
+                an.samplers[size_t(ch.sampler)].output = int(m.accessors.size() - 1);
+            }
+        }
+    }
+}
+
 // Compresses the targets of every eligible primitive of d in place.
 FileReport compress_doc(Doc& d, const EncodeOptions& o) {
     double t0 = double(clock()) / CLOCKS_PER_SEC;
@@ -1323,6 +1399,7 @@ FileReport compress_doc(Doc& d, const EncodeOptions& o) {
         add_unique(d.model.extensionsUsed, kExtensionName);
         if (!o.fallback) add_unique(d.model.extensionsRequired, kExtensionName);
     }
+    if (!rep.primitives.empty()) sparsify_weights(d, uses);
     rep.rms = samples ? std::sqrt(sum_sq / double(samples)) : 0;
     rep.seconds = double(clock()) / CLOCKS_PER_SEC - t0;
     return rep;

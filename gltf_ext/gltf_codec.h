@@ -99,7 +99,9 @@ struct EncodeOptions {
     hdmc_encode_options codec;  // structure, predictor ... ; codec.step is ignored (see step)
     double step = 0;            // > 0: quantizer step; 0: per mesh, bounding-box diagonal / 1000
     bool auto_structure = true; // try ipp, ibp, ltr and hmocc, keep the smallest stream
-    bool draco_base = false;    // store the base with KHR_draco_mesh_compression
+    // The base (POSITION, indices and the other attributes) as KHR_draco_mesh_compression: the
+    // smallest sound file by default; false keeps plain base data for runtimes without Draco.
+    bool draco_base = true;
     bool fallback = false; // keep plain (decoded) target data for loaders without the extension
     int draco_position_bits = 14, draco_normal_bits = 10, draco_texcoord_bits = 12,
         draco_generic_bits = 12;

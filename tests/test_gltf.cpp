@@ -135,6 +135,7 @@ TEST_CASE("glTF: a quad with two targets round-trips within the step and keeps e
     Fixture f;
     std::string in = f.write("quad.gltf");
     gltf::EncodeOptions o;
+    o.draco_base = false; // the base passes through exactly
     o.step = 0.01;
     gltf::Output enc = gltf::encode_file(in, true, o);
     REQUIRE(enc.report.primitives.size() == 1);
@@ -165,6 +166,7 @@ TEST_CASE("glTF: --fallback keeps plain decoded targets and does not require the
     std::string in = f.write("quad_fb.gltf");
     gltf::EncodeOptions o;
     o.fallback = true;
+    o.draco_base = false; // a loader without extensions reads it all
     gltf::Output enc = gltf::encode_file(in, false, o);
     json j = json::parse(std::string(enc.bytes.begin(), enc.bytes.end()));
     CHECK(j["extensionsUsed"] == json::array({gltf::kExtensionName}));
@@ -328,6 +330,7 @@ TEST_CASE("glTF: mesh cache from the built-in sample") {
     hdmc_generate_sample(pos.data(), idx.data(), rings, segments, frames);
     gltf::EncodeOptions o;
     o.step = 0.002;
+    o.draco_base = false;
     gltf::Output out =
         gltf::build_mesh_cache(pos.data(), V, frames, idx.data(), idx.size() / 3, 30, {}, true, &o);
     std::string path = temp_dir() + "/cache.glb";
@@ -359,7 +362,9 @@ TEST_CASE("glTF: shared real assets round-trip within the step") {
             continue;
         }
         CAPTURE(name);
-        gltf::Output enc = gltf::encode_file(in, true, gltf::EncodeOptions());
+        gltf::EncodeOptions raw;
+        raw.draco_base = false;
+        gltf::Output enc = gltf::encode_file(in, true, raw);
         std::string packed = temp_dir() + "/" + name + ".hdmc.glb";
         write_bytes(packed, enc.bytes);
         CHECK(enc.bytes.size() < enc.report.in_bytes);
@@ -385,6 +390,51 @@ TEST_CASE("glTF: shared real assets round-trip within the step") {
         gltf::MorphDocument c = gltf::load_morph_document(plain);
         for (size_t p = 0; p < c.primitives.size(); ++p)
             CHECK(c.primitives[p].targets == b.primitives[p].targets);
+    }
+}
+
+TEST_CASE("glTF: by default the base is Draco-coded and every frame stays within the step") {
+    const uint32_t rings = 5, segments = 7, frames = 6;
+    size_t V = hdmc_sample_vertex_count(rings, segments);
+    std::vector<float> pos(V * 3 * frames);
+    std::vector<uint32_t> idx(hdmc_sample_triangle_count(rings, segments) * 3);
+    hdmc_generate_sample(pos.data(), idx.data(), rings, segments, frames);
+    gltf::EncodeOptions o;
+    o.step = 0.002;
+    gltf::Output out =
+        gltf::build_mesh_cache(pos.data(), V, frames, idx.data(), idx.size() / 3, 30, {}, true, &o);
+    std::string path = temp_dir() + "/cache_draco.glb";
+    write_bytes(path, out.bytes);
+    gltf::MorphDocument d = gltf::load_morph_document(path);
+    REQUIRE(d.primitives.size() == 1);
+    const gltf::MorphPrimitive& p = d.primitives[0];
+    CHECK(p.draco_base);
+    REQUIRE(p.vertex_count == V);
+    // Draco may reorder the vertices: each decoded vertex is matched to the original vertex
+    // nearest to its base, and must then follow that vertex in every frame within the
+    // position quantisation (2^-14 of the extent) plus the step's bound.
+    double extent = 0;
+    for (float v : pos)
+        extent = std::max(extent, double(std::fabs(v)));
+    double bound = 2 * extent * std::ldexp(1.0, -14) * std::sqrt(3.0) +
+                   (0.5 + o.codec.deadzone) * o.step * std::sqrt(3.0) + 1e-5;
+    for (size_t v = 0; v < V; ++v) {
+        double best = INFINITY;
+        for (size_t u = 0; u < V; ++u) {
+            double worst = 0;
+            for (size_t f = 0; f < frames; ++f) {
+                double e2 = 0;
+                for (int a = 0; a < 3; ++a) {
+                    double shown = p.base[v * 3 + size_t(a)] +
+                                   (f ? p.targets[((f - 1) * V + v) * 3 + size_t(a)] : 0.0f);
+                    double e = shown - pos[(f * V + u) * 3 + size_t(a)];
+                    e2 += e * e;
+                }
+                worst = std::max(worst, std::sqrt(e2));
+            }
+            best = std::min(best, worst);
+        }
+        CHECK(best <= bound);
     }
 }
 

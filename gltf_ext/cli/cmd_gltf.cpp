@@ -43,8 +43,10 @@ std::vector<OptionSpec> gltf_encode_options() {
     std::vector<OptionSpec> o = kEncodeOptions;
     o[0].help = "quantizer step (default: per mesh, bounding-box diagonal of all frames / 1000)";
     o[1].help = "prediction structure: ipp, ibp, ltr, hmocc (default: try all, keep the smallest)";
-    o.push_back({"draco-base", nullptr, "store the base mesh with KHR_draco_mesh_compression"});
-    o.push_back({"draco-bits", "N", "--draco-base: position quantisation bits (default 14)"});
+    o.push_back(
+        {"draco-base", nullptr, "store the base with KHR_draco_mesh_compression (default)"});
+    o.push_back({"raw-base", nullptr, "keep the base mesh as plain data (runtimes without Draco)"});
+    o.push_back({"draco-bits", "N", "Draco base: position quantisation bits (default 14)"});
     o.push_back({"fallback", nullptr,
                  "keep plain (decoded) target data: files play without the extension"});
     // kRateOptions' names, with what they measure in a glTF file.
@@ -64,7 +66,7 @@ gltf::EncodeOptions gltf_options_from(const Args& args) {
     o.codec = encode_options_from(args, 1.0);
     o.step = args.has("step") ? o.codec.step : 0;
     o.auto_structure = !args.has("structure");
-    o.draco_base = args.flags.count("draco-base") > 0;
+    o.draco_base = args.flags.count("raw-base") == 0;
     o.draco_position_bits = int(args.count("draco-bits", 14, 1, 30));
     o.fallback = args.flags.count("fallback") > 0;
     o.quiet = args.json;
