@@ -229,6 +229,9 @@ typedef struct hdmc_stream_info {
 hdmc_result hdmc_read_info(hdmc_stream_info* info, const unsigned char* data, size_t size);
 
 /* Decodes the triangle connectivity.
+ * Beyond the caller's indices it allocates at most hdmc_decoder_memory() of the same info with
+ * mode set to HDMC_MODE_BEST (traversal coding keeps O(V + T) state); a caller decoding untrusted
+ * streams checks that, and index_count, against its budget first.
  * Returns HDMC_OK, or a negative hdmc_result as hdmc_read_info, or HDMC_ERROR_BUFFER_TOO_SMALL.
  * indices: receives triangle_count * 3 vertex indices
  * index_count: capacity of indices, in indices (not triangles) */

@@ -28,8 +28,11 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     hdmc_decoder_options_default(&o);
     o.max_memory = kMaxMemory;
     if (hdmc_read_info(&info, data, size) == HDMC_OK) {
-        // The index buffer is the caller's: this caller budgets it as it does the decoder.
-        if (size_t(info.triangle_count) * 12 <= kMaxMemory) {
+        // The index buffer is the caller's, and the traversal decoder's state is O(V + T):
+        // this caller budgets both as hdmc.h says, with best mode's figure.
+        hdmc_stream_info as_best = info;
+        as_best.mode = HDMC_MODE_BEST;
+        if (size_t(info.triangle_count) * 12 + hdmc_decoder_memory(&as_best) <= kMaxMemory) {
             std::vector<uint32_t> indices(size_t(info.triangle_count) * 3);
             hdmc_decode_connectivity(indices.data(), indices.size(), data, size);
         }
