@@ -6,6 +6,9 @@
 //   node measure.mjs ORIGINAL_DIR --glb PACKED.glb [--fps 30]   gltfpack output (meshopt + KHR_mesh_quantization)
 //   node measure.mjs ORIGINAL_DIR --frames DECODED_DIR            one decoded PLY/OBJ per frame (draco_decoder)
 //   node measure.mjs ORIGINAL_DIR --hdmc-frames DECODED_DIR       same, for cross-checking against `hdmc eval`
+//   node measure.mjs ORIGINAL_DIR --glb PLAIN.glb                 also an hdmc .glb after `hdmc decode` (plain
+//                                                                 float targets; a KHR_draco_mesh_compression base
+//                                                                 is decoded by Draco's own decoder, npm `draco3d`)
 // prints one JSON object: rms, psnr, bounding_box_diagonal, max_error, and the correspondence report.
 //
 // The glb is decoded by meshoptimizer's own MeshoptDecoder (npm package `meshoptimizer`, the
@@ -30,6 +33,9 @@
 import fs from 'node:fs';
 import path from 'node:path';
 import { MeshoptDecoder } from 'meshoptimizer/decoder';
+import draco3d from 'draco3d';
+
+let draco = null; // Google's Draco decoder module (npm `draco3d`, what three.js' DRACOLoader runs)
 
 function naturalLess(a, b) {
   return a.localeCompare(b, undefined, { numeric: true }) < 0;
@@ -231,6 +237,33 @@ function nodeMatrix(n) {
     tx, ty, tz, 1];
 }
 
+// The POSITION values (as float, in Draco's point order, which the glTF accessors follow) and the
+// triangles of a KHR_draco_mesh_compression primitive, decoded as three.js' DRACOLoader does.
+function decodeDraco(doc, ext, cache) {
+  const src = bufferViewData(doc, ext.bufferView, cache);
+  const decoder = new draco.Decoder();
+  const mesh = new draco.Mesh();
+  try {
+    const status = decoder.DecodeArrayToMesh(new Int8Array(src.buffer, src.byteOffset, src.byteLength), src.byteLength, mesh);
+    if (!status.ok() || mesh.ptr === 0) throw new Error(`Draco decoding failed: ${status.error_msg()}`);
+    const attr = decoder.GetAttributeByUniqueId(mesh, ext.attributes.POSITION);
+    const n = mesh.num_points() * attr.num_components();
+    let ptr = draco._malloc(n * 4);
+    decoder.GetAttributeDataArrayForAllPoints(mesh, attr, draco.DT_FLOAT32, n * 4, ptr);
+    const position = Float64Array.from(new Float32Array(draco.HEAPF32.buffer, ptr, n));
+    draco._free(ptr);
+    const ni = mesh.num_faces() * 3;
+    ptr = draco._malloc(ni * 4);
+    decoder.GetTrianglesUInt32Array(mesh, ni * 4, ptr);
+    const faces = Array.from(new Uint32Array(draco.HEAPU32.buffer, ptr, ni));
+    draco._free(ptr);
+    return { position, faces };
+  } finally {
+    draco.destroy(mesh);
+    draco.destroy(decoder);
+  }
+}
+
 // Returns { frames: [Float64Array], faces, report } of the one mesh node, sampled at k / fps.
 function decodeGlb(file, frameCount, fps) {
   const doc = loadGlb(file);
@@ -250,11 +283,14 @@ function decodeGlb(file, frameCount, fps) {
   const mesh = g.meshes[g.nodes[node].mesh];
   if (mesh.primitives.length !== 1) throw new Error(`${file}: expected one primitive, found ${mesh.primitives.length}`);
   const prim = mesh.primitives[0];
-  const base = readAccessor(doc, prim.attributes.POSITION, cache);
+  const dracoExt = prim.extensions && prim.extensions.KHR_draco_mesh_compression;
+  const dracoBase = dracoExt ? decodeDraco(doc, dracoExt, cache) : null;
+  const base = dracoBase ? dracoBase.position : readAccessor(doc, prim.attributes.POSITION, cache);
   const V = base.length / 3;
   const targets = (prim.targets || []).map((t) => readAccessor(doc, t.POSITION, cache));
   const T = targets.length;
-  const faces = prim.indices !== undefined ? Array.from(readAccessor(doc, prim.indices, cache)) : [];
+  if (targets.some((t) => t.length !== base.length)) throw new Error(`${file}: a target's vertex count differs from the base's`);
+  const faces = dracoBase ? dracoBase.faces : prim.indices !== undefined ? Array.from(readAccessor(doc, prim.indices, cache)) : [];
   // The weights animation of that node, sampled at the original frame times.
   let input = null, output = null, interpolation = 'LINEAR';
   for (const an of g.animations || [])
@@ -299,7 +335,7 @@ function decodeGlb(file, frameCount, fps) {
   return {
     frames, faces,
     report: {
-      decoder: 'meshoptimizer MeshoptDecoder',
+      decoder: 'meshoptimizer MeshoptDecoder' + (dracoBase ? ' + draco3d Decoder (base)' : ''),
       extensions: g.extensionsUsed || [],
       decoded_vertices: V,
       morph_targets: T,
@@ -452,6 +488,7 @@ async function main() {
   let dec, report = {}, groups;
   if (opt('--glb')) {
     await MeshoptDecoder.ready;
+    draco = await draco3d.createDecoderModule({});
     const r = decodeGlb(opt('--glb'), orig.length, fps);
     dec = r.frames; report = r.report;
     groups = [dec.map((_, f) => f)];
@@ -472,6 +509,13 @@ async function main() {
     report = { decoder: 'per-frame files' };
   }
   const result = measure(orig, dec, groups);
+  // Our own outputs keep the original vertex order; the RMS in that order bounds how much the
+  // matcher's freedom lowered the figure (it can only lower it).
+  if (dec.every((d, f) => d.length === orig[f].length)) {
+    let e = 0;
+    for (let f = 0; f < orig.length; ++f) for (let i = 0; i < orig[f].length / 3; ++i) e += sq(orig[f], i, dec[f], i);
+    result.identity_order_rms = Math.sqrt(e / (orig.length * (orig[0].length / 3)));
+  }
   process.stdout.write(JSON.stringify({ ...result, ...report }) + '\n');
 }
 

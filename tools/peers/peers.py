@@ -48,6 +48,7 @@ DEFAULT_SEQUENCES = ["chickenCrossing", "pcow", "horse-gallop", "synthetic-creat
 # what that tool contributes; a variant whose arguments `hdmc encode` rejects (a flag that does not
 # exist yet) or that fails is reported as skipped, with the error. The fixed tables use the labels
 # "paper IPP", "paper IBP", "best IPP", "best IBP" (n/a where absent).
+DEFAULT_LABEL = "defaults"
 HDMC_VARIANTS = [
     ("paper IPP", ["--mode", "paper", "--structure", "ipp"]),
     ("paper IBP", ["--mode", "paper", "--structure", "ibp"]),
@@ -64,6 +65,9 @@ HDMC_VARIANTS = [
                                                            "--no-parallelograms", "--no-contexts",
                                                            "--no-traversal", "--b-step-code", "0",
                                                            "--deadzone", "0"]),
+    # What a user gets: no options but --step (whatever this build's defaults are). The whole-file
+    # headline is this variant.
+    (DEFAULT_LABEL, []),
 ]
 PEERS = ["gltfpack+gzip", "Draco per frame"]
 # Points are aligned in quality rather than in parameter. E = the mean over frames of the
@@ -73,16 +77,30 @@ PEERS = ["gltfpack+gzip", "Draco per frame"]
 # KHR_mesh_quantization node scale), RMS about sqrt(2) * R * 2^-N / 2: N = k + log2(sqrt(2) R / E).
 FULL = {"hdmc_k": [6, 7, 8, 9, 10, 11, 12]}
 QUICK = {"hdmc_k": [7, 9, 11]}
-PAPER_IPP, PAPER_IBP, BEST_IPP, BEST_IBP = "HDMC paper IPP", "HDMC paper IBP", "HDMC best IPP", "HDMC best IBP"
 
 
+# Three curves per variant: the bare stream of `hdmc encode FRAMES s.hdmc` (stream only: no base,
+# indices, animation or JSON, so not a file a user gets), and the whole mesh-cache .glb of
+# `hdmc convert FRAMES out.glb`, as written and gzipped.
 def codec_name(label):
-    return "HDMC " + label
+    return f"HDMC {label} (stream only)"
+
+
+def glb_name(label):
+    return f"HDMC {label} .glb"
+
+
+def glbgz_name(label):
+    return f"HDMC {label} .glb+gzip"
+
+
+PAPER_IPP, PAPER_IBP, BEST_IPP, BEST_IBP = (codec_name(x) for x in ("paper IPP", "paper IBP", "best IPP", "best IBP"))
+DEFAULT_GLB, DEFAULT_GLBGZ, DEFAULT_STREAM = glb_name(DEFAULT_LABEL), glbgz_name(DEFAULT_LABEL), codec_name(DEFAULT_LABEL)
 
 
 def codecs(r):
     """The curves of one sequence's results, HDMC variants first (skipped ones have no points)."""
-    return [v["codec"] for v in r["variants"]] + PEERS
+    return [c for v in r["variants"] for c in (v["codec"], v["glb"], v["glbgz"])] + PEERS
 
 
 def log(msg):
@@ -177,13 +195,38 @@ def strip_obj(src, dst):
 
 # ------------------------------------------------------------------------------------------------
 
+def slug(label, step):
+    return re.sub(r"[^A-Za-z0-9]+", "-", label) + f"-{step:.6g}"
+
+
 def hdmc_point(seq_dir, tmp, label, args, step):
-    stream = os.path.join(tmp, re.sub(r"[^A-Za-z0-9]+", "-", label) + f"-{step:.6g}.hdmc")
+    stream = os.path.join(tmp, slug(label, step) + ".hdmc")
     run([HDMC, "encode", seq_dir, stream] + list(args) + ["--step", repr(step), "--json"])
     m = run_json([HDMC, "eval", seq_dir, stream, "--json"])
     size = os.path.getsize(stream)
     return {"param": f"step {step:.4g}", "step": step, "bytes": size, "rms": m["rms"], "psnr": m["psnr"],
             "stream": stream}
+
+
+def gzip_size(path):
+    return len(run(["gzip", "-9", "-n", "-c", path], text=False).stdout)  # -n: no name or time stamp
+
+
+def glb_point(seq_dir, tmp, label, args, step):
+    """The whole mesh-cache .glb a user gets: `hdmc convert` with the variant's options, its size as
+    written and gzipped, decoded by `hdmc decode` (our decoder) to plain float targets and measured by
+    measure.mjs exactly as the peers are (a Draco base decoded by Draco's own decoder there)."""
+    glb = os.path.join(tmp, slug(label, step) + ".glb")
+    plain = os.path.join(tmp, slug(label, step) + "-plain.glb")
+    conv = run_json([HDMC, "convert", seq_dir, glb] + list(args) + ["--step", repr(step), "--json"])
+    run([HDMC, "decode", glb, plain])
+    m = run_json(["node", MEASURE, seq_dir, "--glb", plain])
+    os.remove(plain)
+    p = {"param": f"step {step:.4g}", "step": step, "bytes": os.path.getsize(glb), "gz_bytes": gzip_size(glb),
+         "rms": m["rms"], "psnr": m["psnr"], "match": m, "breakdown": glb_breakdown(glb),
+         "primitives": [{k: q.get(k) for k in ("structure", "bytes", "draco_base")} for q in conv.get("primitives", [])]}
+    os.remove(glb)
+    return p
 
 
 def gltfpack_point(seq_dir, glb, tmp, bits):
@@ -197,7 +240,7 @@ def gltfpack_point(seq_dir, glb, tmp, bits):
     if mm:
         breakdown = {"vertex": int(mm.group(1)), "index": int(mm.group(2)), "keyframe": int(mm.group(3))}
     return {"param": f"-vp {bits}", "bits": bits, "bytes": len(gz), "glb_bytes": raw_bytes, "rms": m["rms"],
-            "psnr": m["psnr"], "match": m, "gltfpack_buffers": breakdown}
+            "psnr": m["psnr"], "match": m, "gltfpack_buffers": breakdown, "breakdown": glb_breakdown(packed)}
 
 
 def draco_point(obj_dir, seq_dir, tmp, bits, pool):
@@ -228,6 +271,88 @@ def read_glb_json(path):
     return json.loads(b[20:20 + n])
 
 
+BREAKDOWN = ["stream", "base", "indices", "other attributes", "targets", "animation", "other bufferViews", "JSON",
+             "container"]
+
+
+def glb_breakdown(path):
+    """Where a .glb's bytes go, by the part that references each bufferView: stream
+    (EXT_hdmc_morph_compression), base (POSITION, or the KHR_draco_mesh_compression bufferView, which
+    also holds any other attribute Draco codes), indices, other attributes, targets (plain target
+    data), animation (sampler input and output, sparse parts included), other bufferViews (images,
+    unreferenced). A bufferView several accessors share (gltfpack packs base and targets into one) is
+    split in proportion to their raw sizes; a meshopt-compressed bufferView counts its compressed
+    bytes. JSON = the JSON chunk; container = GLB headers and padding (what is left)."""
+    with open(path, "rb") as f:
+        b = f.read()
+    g, chunk_json, off = None, 0, 12
+    while off + 8 <= len(b):
+        n, typ = int.from_bytes(b[off:off + 4], "little"), int.from_bytes(b[off + 4:off + 8], "little")
+        if typ == 0x4E4F534A:
+            g, chunk_json = json.loads(b[off + 8:off + 8 + n]), n
+        off += 8 + n
+    owner = {}  # bufferView -> {part: raw bytes referenced}; each accessor part counted once
+    acc = g.get("accessors", [])
+    seen = set()
+    width = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT2": 4, "MAT3": 9, "MAT4": 16}
+    csize = {5120: 1, 5121: 1, 5122: 2, 5123: 2, 5125: 4, 5126: 4}
+
+    def claim(bv, part, raw=1):
+        if bv is not None:
+            owner.setdefault(bv, {})
+            owner[bv][part] = owner[bv].get(part, 0) + raw
+
+    def claim_accessor(a, part):
+        if a is None or a >= len(acc) or a in seen:
+            return
+        seen.add(a)
+        x = acc[a]
+        n, w, c = x.get("count", 0), width.get(x.get("type"), 1), csize.get(x.get("componentType"), 4)
+        claim(x.get("bufferView"), part, n * w * c)
+        sp = x.get("sparse")
+        if sp:
+            claim(sp["indices"].get("bufferView"), part, sp["count"] * csize.get(sp["indices"].get("componentType"), 4))
+            claim(sp["values"].get("bufferView"), part, sp["count"] * w * c)
+
+    for mesh in g.get("meshes", []):
+        for prim in mesh.get("primitives", []):
+            ext = prim.get("extensions", {})
+            claim(ext.get("EXT_hdmc_morph_compression", {}).get("bufferView"), "stream")
+            claim(ext.get("KHR_draco_mesh_compression", {}).get("bufferView"), "base")
+            attrs = prim.get("attributes", {})
+            claim_accessor(attrs.get("POSITION"), "base")
+            claim_accessor(prim.get("indices"), "indices")
+            for k, a in attrs.items():
+                if k != "POSITION":
+                    claim_accessor(a, "other attributes")
+            for t in prim.get("targets", []):
+                for a in t.values():
+                    claim_accessor(a, "targets")
+    for an in g.get("animations", []):
+        for sm in an.get("samplers", []):
+            claim_accessor(sm.get("input"), "animation")
+            claim_accessor(sm.get("output"), "animation")
+    out = dict.fromkeys(BREAKDOWN, 0)
+    buffers = g.get("buffers", [])
+    for i, bv in enumerate(g.get("bufferViews", [])):
+        bext = bv.get("extensions", {})
+        mo = bext.get("EXT_meshopt_compression") or bext.get("KHR_meshopt_compression")
+        buf = buffers[bv["buffer"]] if bv.get("buffer", 0) < len(buffers) else {}
+        fallback = any(e.get("fallback") for e in buf.get("extensions", {}).values())
+        stored = mo["byteLength"] if mo else (0 if fallback else bv.get("byteLength", 0))
+        parts = owner.get(i, {"other bufferViews": 1})
+        if len(parts) == 1:  # also the whole view when only one part uses it
+            out[next(iter(parts))] += stored
+            continue
+        total = sum(parts.values()) or 1
+        for part, raw in parts.items():
+            out[part] += round(stored * raw / total)
+    out["JSON"] = chunk_json
+    out["container"] = len(b) - sum(out.values())
+    out["total"] = len(b)
+    return out
+
+
 def bits_breakdown(stream):
     info = run_json([HDMC, "info", stream, "--json"])
     by = {"I": 0, "P": 0, "B": 0}
@@ -254,19 +379,26 @@ def run_sequence(seq, params, pool):
            "variants": [], "points": {c: [] for c in PEERS}}
 
     steps = [extent * 2.0 ** -k for k in params["hdmc_k"]]
-    jobs = [(label, args, [pool.submit(hdmc_point, seq_dir, tmp, label, args, st) for st in steps])
+    jobs = [(label, args, [pool.submit(hdmc_point, seq_dir, tmp, label, args, st) for st in steps],
+             [pool.submit(glb_point, seq_dir, tmp, label, args, st) for st in steps])
             for label, args in HDMC_VARIANTS]
-    for label, args, js in jobs:
-        v = {"label": label, "args": args, "codec": codec_name(label), "error": None}
-        out["points"][v["codec"]] = []
-        for j in js:
+    for label, args, js, gs in jobs:
+        v = {"label": label, "args": args, "codec": codec_name(label), "glb": glb_name(label),
+             "glbgz": glbgz_name(label), "error": None}
+        for c in (v["codec"], v["glb"], v["glbgz"]):
+            out["points"][c] = []
+        for j, g in zip(js, gs):
             try:
                 out["points"][v["codec"]].append(j.result())
+                p = g.result()
+                out["points"][v["glb"]].append(p)
+                out["points"][v["glbgz"]].append(dict(p, bytes=p["gz_bytes"], raw_bytes=p["bytes"]))
             except (RuntimeError, ValueError) as e:  # e.g. a flag this build of `hdmc encode` does not have
                 msg = getattr(e, "stderr", "") or str(e)
                 v["error"] = v["error"] or (msg.splitlines() or ["failed"])[-1].strip()
         if v["error"]:
-            out["points"][v["codec"]] = []
+            for c in (v["codec"], v["glb"], v["glbgz"]):
+                out["points"][c] = []
             log(f"   {label}: skipped: {v['error']}")
         out["variants"].append(v)
     log(f"   hdmc done ({time.time() - t0:.0f} s)")
@@ -277,6 +409,10 @@ def run_sequence(seq, params, pool):
     out["mid_step"] = steps[mid]
     out["bits"] = {c: dict(bits_breakdown(out["points"][c][mid]["stream"]), step=steps[mid],
                            psnr=out["points"][c][mid]["psnr"]) for c in (PAPER_IPP, PAPER_IBP) if c in have}
+    out["mid_breakdown"] = {v["glb"]: dict(out["points"][v["glb"]][mid]["breakdown"], step=steps[mid],
+                                           psnr=out["points"][v["glb"]][mid]["psnr"],
+                                           stream_only_bytes=out["points"][v["codec"]][mid]["bytes"])
+                            for v in out["variants"] if not v["error"]}
     # Cross-check of the correspondence measurement: the matcher on our own decoder's output
     # (identity order) against `hdmc eval`, on paper IPP (or the first variant there is).
     if have:
@@ -301,6 +437,11 @@ def run_sequence(seq, params, pool):
     out["gltfpack_bits"], out["draco_bits"] = gbits, dbits
     for p in pool.map(lambda b: gltfpack_point(seq_dir, glb, tmp, b), gbits):
         out["points"]["gltfpack+gzip"].append(p)
+    # gltfpack's bytes at the point nearest in PSNR to the defaults' middle step.
+    ref = out["mid_breakdown"].get(DEFAULT_GLB)
+    if ref and out["points"]["gltfpack+gzip"]:
+        p = min(out["points"]["gltfpack+gzip"], key=lambda p: abs(p["psnr"] - ref["psnr"]))
+        out["mid_breakdown"]["gltfpack"] = dict(p["breakdown"], param=p["param"], psnr=p["psnr"], gz_bytes=p["bytes"])
     log(f"   gltfpack done ({time.time() - t0:.0f} s)")
 
     obj_dir = seq_dir
@@ -336,8 +477,10 @@ HDMC_COLOURS = ["#1f77b4", "#2ca02c", "#9467bd", "#17becf", "#8c564b", "#e377c2"
 
 
 def svg_plot(r):
-    """PSNR versus file size (log scale), every codec with points."""
-    curves = [c for c in codecs(r) if r["points"][c]]
+    """PSNR versus file size (log scale): the peers, the defaults' three curves and paper IPP and
+    best IBP stream only (all variants are in points.csv)."""
+    shown = (DEFAULT_GLB, DEFAULT_GLBGZ, DEFAULT_STREAM, PAPER_IPP, BEST_IBP) + tuple(PEERS)
+    curves = [c for c in codecs(r) if c in shown and r["points"][c]]
     colour = dict(PEER_COLOURS)
     for i, c in enumerate(c for c in curves if c not in PEERS):
         colour[c] = HDMC_COLOURS[i % len(HDMC_COLOURS)]
@@ -346,7 +489,7 @@ def svg_plot(r):
     y0, y1 = min(p[1] for p in pts), max(p[1] for p in pts)
     x0, x1 = math.floor(x0 * 10) / 10, math.ceil(x1 * 10) / 10
     y0, y1 = math.floor(y0 / 5) * 5, math.ceil(y1 / 5) * 5
-    W, H, L, R, T, B = 680, 430, 60, 170, 40, 50
+    W, H, L, R, T, B = 760, 430, 60, 250, 40, 50
     px = lambda x: L + (math.log10(x) - x0) / (x1 - x0) * (W - L - R)
     py = lambda y: H - B - (y - y0) / (y1 - y0) * (H - T - B)
     o = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{W}" height="{H}" font-family="sans-serif" font-size="12">',
@@ -393,6 +536,99 @@ def fmt_bd(r, codec, anchor):
     return "n/a" if v is None else f"{v:+.1f}"
 
 
+def vs_better_peer(r, codec):
+    """(BD % against the peer this curve saves least against, that peer) or None."""
+    vs = [(bd(r, codec, p), p) for p in PEERS if bd(r, codec, p) is not None]
+    return max(vs) if vs else None
+
+
+def fmt_peer(r, codec, name=True):
+    v = vs_better_peer(r, codec)
+    if v is None:
+        return "n/a"
+    return f"{v[0]:+.1f}" + (f" ({v[1].split('+')[0].split()[0]})" if name else "")
+
+
+def kb(x):
+    return f"{x / 1000:.1f}"
+
+
+def whole_file(results):
+    """Markdown lines: the whole-file headline (the defaults), every variant's whole-file figures and
+    the byte breakdown at the middle step."""
+    o = ["### Whole files (what a user downloads), with the defaults\n",
+         "BD file size at equal PSNR against the better of the two peers (the one HDMC saves least against, "
+         "named; negative: HDMC is smaller). HDMC = `hdmc convert FRAMES out.glb --step S` with no other "
+         "option (this build's defaults; the structure it chose and whether the base is Draco-coded are in "
+         "the last column), decoded by `hdmc decode out.glb plain.glb` and measured like the peers. "
+         "*.glb*: the file as written; *.glb gzipped*: the same, gzip -9 (the peers: gltfpack's file gzipped, "
+         "Draco's .drc files as written); *stream only*: the bare `hdmc encode` stream with the same options, "
+         "which lacks the base, indices, animation and JSON, so it is not a file anyone can load. "
+         "The goal of issue 16 is ≤ −50 % for the whole .glb as written.\n",
+         "| Sequence | frames × vertices | whole .glb vs better peer | .glb gzipped vs better peer | "
+         "stream only vs better peer | `hdmc convert` chose (middle step) |",
+         "|---|---|---|---|---|---|"]
+    for r in results:
+        pts = r["points"].get(DEFAULT_GLB) or []
+        mid = r["mid_breakdown"].get(DEFAULT_GLB)
+        chose = "n/a"
+        if pts:
+            p = min(pts, key=lambda p: abs(p["step"] - r["mid_step"]))
+            chose = "; ".join(f"{q.get('structure')}, {'Draco' if q.get('draco_base') else 'raw'} base"
+                              for q in p.get("primitives", [])) or "n/a"
+        o.append(f"| {r['sequence']} | {r['frames']} × {r['vertices']} | {fmt_peer(r, DEFAULT_GLB)} | "
+                 f"{fmt_peer(r, DEFAULT_GLBGZ)} | {fmt_peer(r, DEFAULT_STREAM)} | {chose} |")
+    o.append("\n**Every variant, whole file.** Each cell: whole .glb / .glb gzipped / stream only, BD % against "
+             "the better peer. The options of a variant go to `hdmc convert` (whole file) and `hdmc encode` "
+             "(stream only) alike.\n")
+    rows = {}
+    for r in results:
+        for v in r["variants"]:
+            rows.setdefault(v["label"], v["args"])
+    o.append("| variant | options | " + " | ".join(r["sequence"] for r in results) + " |")
+    o.append("|---|---|" + "---|" * len(results))
+    for label, args in rows.items():
+        cells = []
+        for r in results:
+            v = next((v for v in r["variants"] if v["label"] == label), None)
+            if v is None or v["error"]:
+                cells.append("skipped" if v else "not run")
+                continue
+            cells.append(" / ".join(fmt_peer(r, c, name=False) for c in (v["glb"], v["glbgz"], v["codec"])))
+        o.append(f"| {label} | `{' '.join(args) or '(none)'}` | " + " | ".join(cells) + " |")
+
+    o.append("\n### Where the bytes of each file go, at the middle step\n")
+    o.append("At the step nearest bbox diagonal / 1000 (the CLI default), in kB (1000 bytes). Every bufferView is "
+             "counted once: *stream* = the EXT_hdmc_morph_compression bufferView; *base* = the POSITION accessor's "
+             "data, or the KHR_draco_mesh_compression bufferView (which then also holds the indices); *targets* = "
+             "plain morph-target data; *animation* = sampler inputs and outputs (sparse parts included); "
+             "*JSON* = the JSON chunk; *container* = GLB headers and padding. gltfpack: its file at the -vp nearest "
+             "in PSNR (meshopt-compressed bufferViews counted compressed, before gzip). Draco per frame is one "
+             "opaque .drc per frame. *Not stream* = everything but the HDMC stream, as a share of the file (the "
+             "goal: ≤ 10 %).\n")
+    o.append("| Sequence | output | PSNR (dB) | file | " + " | ".join(BREAKDOWN) + " | not stream | gzipped |")
+    o.append("|---|---|---|---|" + "---|" * len(BREAKDOWN) + "---|---|")
+    for r in results:
+        mb = r.get("mid_breakdown", {})
+        for key, name in ((DEFAULT_GLB, f"hdmc convert (defaults), step {r['mid_step']:.4g}"),
+                          (glb_name("best IBP"), f"hdmc convert {' '.join(dict(HDMC_VARIANTS).get('best IBP', []))}"),
+                          ("gltfpack", "gltfpack -cc")):
+            b = mb.get(key)
+            if not b:
+                continue
+            if key == "gltfpack":
+                name += f" {b['param']}"
+                gz = b["gz_bytes"]
+            else:
+                gz = next((p["gz_bytes"] for p in r["points"][key] if p["step"] == b["step"]), None)
+            t = b["total"]
+            o.append(f"| {r['sequence']} | {name} | {b['psnr']:.1f} | {kb(t)} | " +
+                     " | ".join(kb(b[k]) for k in BREAKDOWN) +
+                     f" | {100 * (t - b['stream']) / t:.1f} % | {kb(gz) if gz else 'n/a'} |")
+    o.append("")
+    return o
+
+
 def ablation(results):
     """Markdown lines of the ablation table: one row per HDMC variant, one column per sequence;
     a cell is the BD file size against the better peer (the one the variant saves least against)
@@ -429,11 +665,19 @@ def markdown(results, params, seconds, command):
     o = []
     o.append(f"Generated by `{command}` in {seconds / 60:.1f} min on {os.cpu_count()} cores: every codec "
              "encodes and is decoded by its own decoder on the same machine, in the same run.\n")
-    o.append("- **HDMC**: `hdmc encode FRAMES s.hdmc ARGS --step S` for every variant of the ablation table below "
-             "(ARGS: its second column; paper mode = `--mode paper`, the paper's codec; best mode = `--mode best`), "
-             "S = E × 2^−k for k = " + ", ".join(map(str, params["hdmc_k"])) + " (E: mean over frames of the largest "
-             "side of the frame's bounding box); size = the .hdmc stream (connectivity included); RMS from "
-             "`hdmc eval FRAMES s.hdmc` (our decoder).")
+    o += whole_file(results)
+    o.append("### How it was measured\n")
+    o.append("- **HDMC, whole file**: `hdmc convert FRAMES out.glb ARGS --step S` for every variant (ARGS: the "
+             "variant's options; *defaults*: none), size = out.glb as written, and gzip -9 -n of it; decoded by "
+             "`hdmc decode out.glb plain.glb` (our decoder; plain float targets), then measured by "
+             "`tools/peers/measure.mjs FRAMES --glb plain.glb` exactly as gltfpack's output is (a "
+             "KHR_draco_mesh_compression base decoded there by Google's decoder, npm `draco3d` 1.5.7, as three.js' "
+             "DRACOLoader does).")
+    o.append("- **HDMC, stream only**: `hdmc encode FRAMES s.hdmc ARGS --step S` for every variant of the ablation "
+             "table below (ARGS: its second column; paper mode = `--mode paper`, the paper's codec; best mode = "
+             "`--mode best`), S = E × 2^−k for k = " + ", ".join(map(str, params["hdmc_k"])) + " (E: mean over "
+             "frames of the largest side of the frame's bounding box); size = the .hdmc stream alone (connectivity "
+             "included; no base, indices, animation or JSON); RMS from `hdmc eval FRAMES s.hdmc` (our decoder).")
     o.append("- **gltfpack+gzip**: `hdmc convert FRAMES mc.glb --no-compress` (base = frame 0, one float morph target per "
              "later frame, one-hot LINEAR `weights` animation), then `gltfpack -i mc.glb -o packed.glb -cc -vp N -af 0` "
              "(gltfpack 1.3.0 from npm), then gzip -9; size = the gzipped glb, JSON and animation included. Decoded by "
@@ -470,7 +714,9 @@ def markdown(results, params, seconds, command):
              "coincide in that frame: frames are grouped by decoded vertex count and faces, one correspondence per "
              "group (a group of one frame would be plain per-frame nearest matching).\n")
 
-    o.append("### BD file size at equal PSNR (%; negative: HDMC is smaller)\n")
+    o.append("### Stream only: BD file size at equal PSNR (%; negative: HDMC is smaller)\n")
+    o.append("The HDMC figures in this and the following tables are the bare `.hdmc` stream (stream only) "
+             "against the peers' whole files.\n")
     o.append("| Sequence | frames × vertices | IPP vs gltfpack+gzip | IPP vs Draco per frame | IBP vs gltfpack+gzip | IBP vs Draco per frame |")
     o.append("|---|---|---|---|---|---|")
     for r in results:
@@ -494,7 +740,7 @@ def markdown(results, params, seconds, command):
         o.append(f"| {r['sequence']} | {fmt_bd(r, 'gltfpack+gzip', PAPER_IPP)} | {fmt_bd(r, 'Draco per frame', PAPER_IPP)} | "
                  f"{fmt_bd(r, 'gltfpack+gzip', PAPER_IBP)} | {fmt_bd(r, 'Draco per frame', PAPER_IBP)} | "
                  f"{fmt_bd(r, 'Draco per frame', 'gltfpack+gzip')} |")
-    o.append("\n### Ablation: what each best-mode tool contributes\n")
+    o.append("\n### Ablation (stream only): what each best-mode tool contributes\n")
     o.append("BD file size at equal PSNR (%; negative: the variant is smaller). Each cell: against the better peer "
              "(the one the variant saves least against, named) / against the first variant, "
              f"{results[0]['variants'][0]['label'] if results and results[0]['variants'] else 'n/a'}. "
@@ -648,7 +894,8 @@ def main():
         log(f"{r['sequence']} ({r['frames']} x {r['vertices']}): paper IPP vs gltfpack {fmt_bd(r, PAPER_IPP, 'gltfpack+gzip')} %, "
             f"vs Draco {fmt_bd(r, PAPER_IPP, 'Draco per frame')} %; gltfpack vs paper IPP "
             f"{fmt_bd(r, 'gltfpack+gzip', PAPER_IPP)} %, Draco vs paper IPP {fmt_bd(r, 'Draco per frame', PAPER_IPP)} %")
-    log("ablation (BD % vs the better peer / vs the first variant):\n" + "\n".join(ablation(results)))
+    log("ablation, stream only (BD % vs the better peer / vs the first variant):\n" + "\n".join(ablation(results)))
+    log("\n".join(whole_file(results)))
     if quick:
         return
     os.makedirs(OUTDIR, exist_ok=True)

@@ -1,6 +1,9 @@
 #!/usr/bin/env bash
-# Peer comparison, measured side by side in one run (issue 5): the HDMC variants of HDMC_VARIANTS in
-# peers.py (paper and best mode, IPP and IBP, ablation variants) against gltfpack -cc + gzip -9
+# Peer comparison, measured side by side in one run (issues 5 and 16): the HDMC variants of
+# HDMC_VARIANTS in peers.py (paper and best mode, IPP and IBP, ablation variants, the defaults), each
+# as the whole mesh-cache .glb of `hdmc convert` (as written and gzipped, decoded by `hdmc decode`;
+# a Draco base by npm `draco3d`) and as the bare stream of `hdmc encode` (stream only), against
+# gltfpack -cc + gzip -9
 # (npm `gltfpack`, decoded by npm `meshoptimizer`'s MeshoptDecoder) and Draco per frame (Debian
 # `draco`: draco_encoder -cl 10 -qp N / draco_decoder), on the shared sequences and the generated
 # synthetic-creature (synth.py: 40 000 vertices, large articulated motion). Writes RD plots and BD
@@ -27,7 +30,7 @@ if ! command -v draco_encoder >/dev/null || ! command -v draco_decoder >/dev/nul
   fi
 fi
 command -v node >/dev/null || { echo "run.sh: node is required (apt-get install nodejs npm)" >&2; exit 1; }
-if [ ! -x "$here/node_modules/.bin/gltfpack" ] || [ ! -d "$here/node_modules/meshoptimizer" ]; then
+if [ ! -x "$here/node_modules/.bin/gltfpack" ] || [ ! -d "$here/node_modules/meshoptimizer" ] || [ ! -d "$here/node_modules/draco3d" ]; then
   (cd "$here" && npm ci --no-audit --no-fund --silent)
 fi
 exec python3 "$here/peers.py" "$@"
