@@ -393,6 +393,40 @@ TEST_CASE("glTF: shared real assets round-trip within the step") {
     }
 }
 
+TEST_CASE("glTF: a dense one-hot weights output becomes sparse with the same values") {
+    Fixture f;
+    // 9 keys over 2 targets: key k shows target k % 3 - 1 (none when k % 3 == 0).
+    std::vector<float> times, weights;
+    for (int k = 0; k < 9; ++k) {
+        times.push_back(float(k) / 30);
+        for (int t = 0; t < 2; ++t)
+            weights.push_back(k % 3 == t + 1 ? 1.0f : 0.0f);
+    }
+    size_t at = f.bin.size();
+    append_floats(f.bin, times);
+    append_floats(f.bin, weights);
+    f.j["buffers"][0]["byteLength"] = f.bin.size();
+    f.j["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", at}, {"byteLength", 36}});
+    f.j["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", at + 36}, {"byteLength", 72}});
+    f.j["accessors"].push_back({{"bufferView", 4}, {"componentType", 5126}, {"count", 9},
+                                {"type", "SCALAR"}, {"min", {0}}, {"max", {8.0f / 30}}});
+    f.j["accessors"].push_back(
+        {{"bufferView", 5}, {"componentType", 5126}, {"count", 18}, {"type", "SCALAR"}});
+    f.j["animations"] = json::array(
+        {{{"samplers", json::array({{{"input", 4}, {"output", 5}}})},
+          {"channels", json::array({{{"sampler", 0}, {"target", {{"node", 0}, {"path", "weights"}}}}})}}});
+    std::string in = f.write("dense_weights.gltf");
+    gltf::Output enc = gltf::encode_file(in, false, gltf::EncodeOptions());
+    json j = json::parse(std::string(enc.bytes.begin(), enc.bytes.end()));
+    json out = j["accessors"][j["animations"][0]["samplers"][0]["output"].get<int>()];
+    CHECK_FALSE(out.contains("bufferView"));
+    CHECK(out["sparse"]["count"] == 6);
+    std::string path = temp_dir() + "/dense_weights.out.gltf";
+    write_bytes(path, enc.bytes);
+    REQUIRE(gltf::load_morph_document(path).tracks.size() == 1);
+    CHECK(gltf::load_morph_document(path).tracks[0].values == weights);
+}
+
 TEST_CASE("glTF: by default the base is Draco-coded and every frame stays within the step") {
     const uint32_t rings = 5, segments = 7, frames = 6;
     size_t V = hdmc_sample_vertex_count(rings, segments);
