@@ -1174,7 +1174,13 @@ extern "C" hdmc_result hdmc_decoder_decode_frame(hdmc_decoder* decoder, uint32_t
             hdmc_result res = HDMC_OK;
             for (uint32_t s : todo) {
                 d.queued[d.steps[s].frame] = 0;
-                if (res != HDMC_OK) continue; // only the scratch is still to be cleared
+                uint32_t in[2];
+                uint32_t count = d.inputs(s, in);
+                if (res != HDMC_OK) { // after an error only the scratch is still to be cleared
+                    for (uint32_t i = 0; i < count; ++i)
+                        --d.pending[in[i]];
+                    continue;
+                }
                 // Make room for this step: the frames later steps read are at most
                 // HDMC_DECODER_MAX_LIVE (checked at creation), the rest can go.
                 for (size_t i = 0; d.held.size() >= kMaxHeld && i < d.held.size();) {
@@ -1190,8 +1196,6 @@ extern "C" hdmc_result hdmc_decoder_decode_frame(hdmc_decoder* decoder, uint32_t
                     d.spare.pop_back();
                 }
                 res = decode_step(d, s, recon);
-                uint32_t in[2];
-                uint32_t count = d.inputs(s, in);
                 for (uint32_t i = 0; i < count; ++i)
                     --d.pending[in[i]];
                 if (res != HDMC_OK) {
