@@ -91,6 +91,11 @@ def gltf_variants(plain, compressed):
     mutate(plain, "accept-target-position-string",
            lambda j: j["meshes"][0]["primitives"][0]["targets"][0].update(POSITION="x"))
 
+    # Found by fuzz_gltf_read and fuzz_gltf_encode: a channel without target.node (optional in
+    # glTF) made decode and encode write "animations": null, which info then refuses.
+    mutate(plain, "accept-channel-without-node",
+           lambda j: j["animations"][0]["channels"][0]["target"].pop("node"))
+
     def color(j):
         j["accessors"].append({"bufferView": 0, "componentType": 5126, "count": 2, "type": "VEC3"})
         j["meshes"][0]["primitives"][0]["attributes"]["COLOR_0"] = len(j["accessors"]) - 1
