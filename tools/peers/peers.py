@@ -29,6 +29,7 @@ import time
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
 HDMC = os.path.abspath(os.path.join(ROOT, os.environ.get("HDMC", "build/hdmc")))
+HDMC_SOURCE = HDMC  # main() measures a copy of it: the tree is shared and builds may replace it
 SHARED = os.path.abspath(os.path.join(ROOT, os.environ.get("HDMC_SHARED_DIR", "../shared")))
 WORK = os.path.abspath(os.path.join(ROOT, os.environ.get("WORK", "build/peers")))
 GLTFPACK = os.path.join(HERE, "node_modules", ".bin", "gltfpack")
@@ -367,9 +368,9 @@ def bits_breakdown(stream):
 
 
 def binary_id():
-    """The measured binary (the tree is shared: another build may replace it during a run)."""
+    """The measured binary: its source path and the copy's digest and time stamp."""
     with open(HDMC, "rb") as f:
-        return {"path": HDMC, "sha256": hashlib.sha256(f.read()).hexdigest(),
+        return {"path": HDMC_SOURCE, "sha256": hashlib.sha256(f.read()).hexdigest(),
                 "mtime": time.strftime("%Y-%m-%d %H:%M:%S", time.localtime(os.path.getmtime(HDMC)))}
 
 
@@ -475,9 +476,6 @@ def run_sequence(seq, params, pool):
     shutil.rmtree(tmp)
     out["seconds"] = time.time() - t0
     out["hdmc_binary"] = binary
-    if binary_id()["sha256"] != binary["sha256"]:
-        out["binary_changed"] = True
-        log(f"   WARNING: {HDMC} changed during {seq}: its figures mix two builds; run again")
     return out
 
 
@@ -898,6 +896,10 @@ def main():
         if blob["quick"]:
             sys.exit(f"peers.py: {saved} is from a --quick run; not rendering it into docs/")
     else:
+        global HDMC
+        snapshot = os.path.join(WORK, "hdmc-measured")
+        shutil.copy2(HDMC_SOURCE, snapshot)  # copy2 keeps the build's time stamp
+        HDMC = snapshot
         t0 = time.time()
         results = []
         with cf.ThreadPoolExecutor(JOBS) as pool:
@@ -913,9 +915,6 @@ def main():
             f"{fmt_bd(r, 'gltfpack+gzip', PAPER_IPP)} %, Draco vs paper IPP {fmt_bd(r, 'Draco per frame', PAPER_IPP)} %")
     log("ablation, stream only (BD % vs the better peer / vs the first variant):\n" + "\n".join(ablation(results)))
     log("\n".join(whole_file(results)))
-    changed = [r["sequence"] for r in results if r.get("binary_changed")]
-    if changed:
-        sys.exit(f"peers.py: {HDMC} changed during {', '.join(changed)}; not writing docs/ (run again)")
     if quick:
         return
     os.makedirs(OUTDIR, exist_ok=True)
