@@ -1,0 +1,248 @@
+// Output assembly: the document rebuilt into one buffer that holds exactly the bufferViews still
+// in use (so removed target data really goes away, while every other bufferView keeps its bytes
+// and its alignment modulo 4), serialised with the input's extras put back.
+
+#include "gltf_doc.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+#include <limits>
+#include <map>
+#include <numeric>
+#include <set>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+#include <sys/stat.h>
+#include <tiny_gltf.h>
+
+namespace hdmc::gltf::detail {
+
+// Output assembly
+
+// Every bufferView the document still uses, by the references this layer knows.
+void mark_views(const Doc& d, std::vector<bool>& used) {
+    const tinygltf::Model& m = d.model;
+    used.assign(m.bufferViews.size(), false);
+    auto mark = [&](int v) {
+        if (v >= 0 && size_t(v) < used.size()) used[size_t(v)] = true;
+    };
+    for (const auto& a : m.accessors) {
+        mark(a.bufferView);
+        if (a.sparse.isSparse) mark(a.sparse.indices.bufferView), mark(a.sparse.values.bufferView);
+    }
+    for (const auto& img : m.images)
+        mark(img.bufferView);
+    for (size_t mi = 0; mi < m.meshes.size(); ++mi)
+        for (size_t pi = 0; pi < m.meshes[mi].primitives.size(); ++pi)
+            for (const char* name : {kDracoExtension, kExtensionName}) {
+                auto it = m.meshes[mi].primitives[pi].extensions.find(name);
+                if (it != m.meshes[mi].primitives[pi].extensions.end() && it->second.IsObject() &&
+                    it->second.Has("bufferView") && it->second.Get("bufferView").IsNumber())
+                    mark(int(it->second.Get("bufferView").GetNumberAsDouble()));
+            }
+}
+
+void remap_ext_view(tinygltf::Value& v, const std::vector<int>& remap) {
+    if (!v.IsObject() || !v.Has("bufferView") || !v.Get("bufferView").IsNumber()) return;
+    int old = int(v.Get("bufferView").GetNumberAsDouble());
+    tinygltf::Value::Object o = v.Get<tinygltf::Value::Object>();
+    o["bufferView"] =
+        tinygltf::Value(old >= 0 && size_t(old) < remap.size() ? remap[size_t(old)] : -1);
+    v = tinygltf::Value(std::move(o));
+}
+
+std::string sniff_mime(const std::vector<unsigned char>& b) {
+    if (b.size() >= 8 && b[0] == 0x89 && b[1] == 'P' && b[2] == 'N' && b[3] == 'G')
+        return "image/png";
+    if (b.size() >= 3 && b[0] == 0xFF && b[1] == 0xD8) return "image/jpeg";
+    if (b.size() >= 12 && std::memcmp(&b[8], "WEBP", 4) == 0) return "image/webp";
+    if (b.size() >= 12 && std::memcmp(&b[4], "ftypktx", 0) == 0 && b[0] == 0xAB)
+        return "image/ktx2";
+    return "";
+}
+
+void restore_extras(const nlohmann::json& orig, nlohmann::json& out) {
+    if (orig.is_object() && out.is_object()) {
+        for (auto it = orig.begin(); it != orig.end(); ++it) {
+            if (it.key() == "extras")
+                out["extras"] = it.value();
+            else if (out.contains(it.key()))
+                restore_extras(it.value(), out[it.key()]);
+        }
+    } else if (orig.is_array() && out.is_array()) {
+        for (size_t i = 0; i < std::min(orig.size(), out.size()); ++i)
+            restore_extras(orig[i], out[i]);
+    }
+}
+
+// A bufferView whose accessors were partly replaced (gltfpack puts the base POSITION and every
+// target in one view) would keep the replaced targets' bytes. Views referenced only by plain
+// accessors and not fully covered by them give each accessor a view of its own bytes.
+void split_partly_used_views(Doc& d) {
+    tinygltf::Model& m = d.model;
+    std::vector<bool> other(m.bufferViews.size(), false); // referenced by something else
+    std::vector<size_t> covered(m.bufferViews.size(), 0);
+    auto mark_other = [&](int v) {
+        if (v >= 0 && size_t(v) < other.size()) other[size_t(v)] = true;
+    };
+    for (const auto& img : m.images)
+        mark_other(img.bufferView);
+    for (const auto& a : m.accessors)
+        if (a.sparse.isSparse)
+            mark_other(a.sparse.indices.bufferView), mark_other(a.sparse.values.bufferView);
+    for (const auto& mesh : m.meshes)
+        for (const auto& pr : mesh.primitives)
+            for (const char* name : {kDracoExtension, kExtensionName}) {
+                auto it = pr.extensions.find(name);
+                if (it != pr.extensions.end() && it->second.IsObject() &&
+                    it->second.Has("bufferView") && it->second.Get("bufferView").IsNumber())
+                    mark_other(int(it->second.Get("bufferView").GetNumberAsDouble()));
+            }
+    auto span = [&](const tinygltf::Accessor& a) {
+        size_t elem = component_size(a.componentType) * size_t(type_components(a.type));
+        size_t stride = m.bufferViews[size_t(a.bufferView)].byteStride;
+        return a.count ? (a.count - 1) * (stride ? stride : elem) + elem : 0;
+    };
+    for (const auto& a : m.accessors)
+        if (a.bufferView >= 0 && size_t(a.bufferView) < m.bufferViews.size())
+            covered[size_t(a.bufferView)] += span(a);
+    size_t views = m.bufferViews.size();
+    for (auto& a : m.accessors) {
+        int v = a.bufferView;
+        if (v < 0 || size_t(v) >= views || other[size_t(v)] || d.pending.count(v)) continue;
+        const tinygltf::BufferView bv = m.bufferViews[size_t(v)];
+        if (covered[size_t(v)] >= bv.byteLength) continue; // fully used (or overlapping): keep
+        size_t length = 0;
+        const uint8_t* bytes = view_bytes(d, v, "bufferViews[" + std::to_string(v) + "]", &length);
+        size_t n = span(a);
+        if (a.byteOffset > length || n > length - a.byteOffset) continue; // reported elsewhere
+        // A strided view holds whole strides (three.js reads count * stride bytes): pad the last.
+        std::vector<uint8_t> own(bytes + a.byteOffset, bytes + a.byteOffset + n);
+        if (bv.byteStride) own.resize(a.count * bv.byteStride, 0);
+        int fresh = add_pending_view(d, std::move(own), bv.target, bv.name);
+        m.bufferViews[size_t(fresh)].byteStride = bv.byteStride;
+        a.bufferView = fresh;
+        a.byteOffset = 0;
+    }
+}
+
+// Rebuilds the document into one buffer holding exactly the used bufferViews and serialises it.
+std::vector<uint8_t> assemble(Doc& d, bool glb) {
+    tinygltf::Model& m = d.model;
+    split_partly_used_views(d);
+    // Images go into bufferViews: the output stands alone whatever folder it is written to.
+    for (size_t i = 0; i < m.images.size(); ++i) {
+        tinygltf::Image& img = m.images[i];
+        if (img.bufferView >= 0 || img.image.empty()) continue;
+        std::string mime = img.mimeType.empty() ? sniff_mime(img.image) : img.mimeType;
+        if (mime.empty()) continue; // unknown format: keep its uri
+        img.mimeType = mime;
+        img.bufferView =
+            add_pending_view(d, std::vector<uint8_t>(img.image.begin(), img.image.end()), 0);
+        img.uri.clear();
+    }
+    std::vector<bool> used;
+    mark_views(d, used);
+    std::vector<int> remap(m.bufferViews.size(), -1);
+    std::vector<tinygltf::BufferView> views;
+    std::vector<uint8_t> data;
+    for (size_t v = 0; v < m.bufferViews.size(); ++v) {
+        if (!used[v]) continue;
+        size_t length = 0;
+        const uint8_t* bytes =
+            view_bytes(d, int(v), "bufferViews[" + std::to_string(v) + "]", &length);
+        tinygltf::BufferView bv = m.bufferViews[v];
+        size_t align = d.pending.count(int(v)) ? 0 : bv.byteOffset % 4;
+        while (data.size() % 4 != align)
+            data.push_back(0);
+        bv.buffer = 0;
+        bv.byteOffset = data.size();
+        bv.byteLength = length;
+        data.insert(data.end(), bytes, bytes + length);
+        remap[v] = int(views.size());
+        views.push_back(bv);
+    }
+    while (data.size() % 4)
+        data.push_back(0);
+    // load_doc has range-checked every index; views this layer added are in range by
+    // construction. A miss here is a bug in this file, not bad input.
+    auto moved = [&](int v, const std::string& what) {
+        if (v < 0 || size_t(v) >= remap.size() || remap[size_t(v)] < 0)
+            throw Error(d.file + ": internal error: " + what + " names bufferView " +
+                        std::to_string(v) + " of " + std::to_string(remap.size()));
+        return remap[size_t(v)];
+    };
+    for (size_t i = 0; i < m.accessors.size(); ++i) {
+        tinygltf::Accessor& a = m.accessors[i];
+        std::string w = "accessors[" + std::to_string(i) + "]";
+        if (a.bufferView >= 0) a.bufferView = moved(a.bufferView, w);
+        if (a.sparse.isSparse) {
+            a.sparse.indices.bufferView = moved(a.sparse.indices.bufferView, w + ".sparse.indices");
+            a.sparse.values.bufferView = moved(a.sparse.values.bufferView, w + ".sparse.values");
+        }
+    }
+    for (size_t i = 0; i < m.images.size(); ++i)
+        if (m.images[i].bufferView >= 0)
+            m.images[i].bufferView =
+                moved(m.images[i].bufferView, "images[" + std::to_string(i) + "]");
+    for (auto& mesh : m.meshes)
+        for (auto& pr : mesh.primitives)
+            for (const char* name : {kDracoExtension, kExtensionName}) {
+                auto it = pr.extensions.find(name);
+                if (it != pr.extensions.end()) remap_ext_view(it->second, remap);
+            }
+    m.bufferViews = views;
+    std::string buffer_name = m.buffers.empty() ? std::string() : m.buffers[0].name;
+    m.buffers.clear();
+    if (!data.empty()) {
+        tinygltf::Buffer b;
+        b.name = buffer_name;
+        b.data = std::move(data);
+        m.buffers.push_back(std::move(b));
+    }
+    d.pending.clear();
+
+    tinygltf::TinyGLTF writer;
+    writer.SetImageWriter(keep_image_uri, nullptr);
+    std::ostringstream os;
+    if (!writer.WriteGltfSceneToStream(&m, os, !glb, glb))
+        throw Error(d.file + ": cannot serialise the output");
+    std::string s = os.str();
+    if (d.original.is_null()) return std::vector<uint8_t>(s.begin(), s.end());
+
+    // tinygltf drops some extras (empty objects inside them, for one); objects keep their
+    // indices except bufferViews and buffers, so the input's extras are put back verbatim.
+    nlohmann::json j;
+    std::vector<uint8_t> bin;
+    bool has_bin = false;
+    if (glb) {
+        const uint8_t* p = reinterpret_cast<const uint8_t*>(s.data());
+        size_t json_len = le32(p + 12);
+        j = nlohmann::json::parse(s.begin() + 20, s.begin() + long(20 + json_len));
+        if (s.size() >= 20 + json_len + 8) {
+            size_t bin_len = le32(p + 20 + json_len);
+            bin.assign(p + 28 + json_len,
+                       p + 28 + json_len +
+                           std::min(bin_len, m.buffers.empty() ? 0 : m.buffers[0].data.size()));
+            has_bin = true;
+        }
+    } else {
+        j = nlohmann::json::parse(s);
+    }
+    for (auto it = d.original.begin(); it != d.original.end(); ++it) {
+        if (it.key() == "bufferViews" || it.key() == "buffers") continue;
+        if (it.key() == "extras")
+            j["extras"] = it.value();
+        else if (j.contains(it.key()))
+            restore_extras(it.value(), j[it.key()]);
+    }
+    if (glb) return make_glb(j.dump(), has_bin ? &bin : nullptr);
+    std::string text = j.dump(2);
+    return std::vector<uint8_t>(text.begin(), text.end());
+}
+
+} // namespace hdmc::gltf::detail

@@ -1,0 +1,761 @@
+// Reading an untrusted glTF document into checked, typed pieces: the container and JSON
+// (gltf_validate checks every index and count first), accessors as numbers, the extension
+// objects, and the morph primitives with their HDMC streams.
+
+#include "gltf_doc.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+#include <limits>
+#include <map>
+#include <numeric>
+#include <set>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+#include <sys/stat.h>
+#include <tiny_gltf.h>
+
+#include "draco_io.h"
+#include "gltf_validate.h"
+
+namespace hdmc::gltf::detail {
+
+std::string prim_name(size_t m, size_t p) {
+    return "meshes[" + std::to_string(m) + "].primitives[" + std::to_string(p) + "]";
+}
+
+// ------------------------------------------------------------------------------------------------
+// Loading
+
+// Images stay encoded (PNG/JPEG bytes): we never decode or re-encode them.
+bool is_directory(const std::string& path) {
+    struct stat st;
+    return stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode);
+}
+
+bool keep_image_bytes(tinygltf::Image* image, const int, std::string*, std::string*, int, int,
+                      const unsigned char* bytes, int size, void*) {
+    image->image.assign(bytes, bytes + size);
+    image->as_is = true;
+    return true;
+}
+
+bool keep_image_uri(const std::string*, const std::string*, const tinygltf::Image* image, bool,
+                    std::string* out_uri, void*) {
+    *out_uri = image->uri;
+    return true;
+}
+
+uint32_t le32(const uint8_t* p) {
+    return uint32_t(p[0]) | uint32_t(p[1]) << 8 | uint32_t(p[2]) << 16 | uint32_t(p[3]) << 24;
+}
+void put32(std::vector<uint8_t>& v, uint32_t x) {
+    for (int i = 0; i < 4; ++i)
+        v.push_back(uint8_t(x >> (8 * i)));
+}
+
+std::string base_dir_of(const std::string& path) {
+    size_t slash = path.find_last_of('/');
+    return slash == std::string::npos ? std::string(".") : path.substr(0, slash);
+}
+
+std::vector<uint8_t> make_glb(std::string json_text, const std::vector<uint8_t>* bin) {
+    while (json_text.size() % 4)
+        json_text.push_back(' ');
+    size_t padded = bin ? (bin->size() + 3) & ~size_t(3) : 0;
+    std::vector<uint8_t> out;
+    out.insert(out.end(), {'g', 'l', 'T', 'F'});
+    put32(out, 2);
+    put32(out, uint32_t(12 + 8 + json_text.size() + (bin ? 8 + padded : 0)));
+    put32(out, uint32_t(json_text.size()));
+    put32(out, 0x4E4F534A);
+    out.insert(out.end(), json_text.begin(), json_text.end());
+    if (bin) {
+        put32(out, uint32_t(padded));
+        put32(out, 0x004E4942);
+        out.insert(out.end(), bin->begin(), bin->end());
+        out.resize(out.size() + padded - bin->size(), 0);
+    }
+    return out;
+}
+
+// Reads and checks the container and the JSON ourselves first: tinygltf's messages do not name
+// byte positions, and it refuses index accessors without a bufferView, which every
+// KHR_draco_mesh_compression primitive has. Those `indices` are taken out here and put back
+// after tinygltf has parsed the rest.
+Doc load_doc(const std::string& path, const Limits& limits) {
+    Doc d;
+    d.file = path;
+    d.limits = limits;
+    std::ifstream in(path, std::ios::binary);
+    if (!in) d.fail("cannot open");
+    if (is_directory(path)) d.fail("is a folder, not a glTF file");
+    std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)),
+                               std::istreambuf_iterator<char>());
+    d.in_bytes = bytes.size();
+
+    bool glb = bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0;
+    std::string json_text;
+    std::vector<uint8_t> bin;
+    bool has_bin = false;
+    if (glb) {
+        if (bytes.size() < 20) d.fail("GLB header truncated");
+        if (le32(&bytes[4]) != 2)
+            d.fail("GLB version " + std::to_string(le32(&bytes[4])) + " (only 2 is glTF 2.0)");
+        size_t length = le32(&bytes[8]);
+        if (length > bytes.size())
+            d.fail("GLB truncated: header says " + std::to_string(length) + " bytes, file has " +
+                   std::to_string(bytes.size()));
+        size_t pos = 12;
+        bool first = true;
+        while (pos + 8 <= length) {
+            size_t chunk = le32(&bytes[pos]);
+            uint32_t type = le32(&bytes[pos + 4]);
+            if (chunk > length - pos - 8)
+                d.fail("GLB chunk at byte " + std::to_string(pos) +
+                       " runs past the end of the file");
+            const char* data = reinterpret_cast<const char*>(&bytes[pos + 8]);
+            if (first && type != 0x4E4F534A) d.fail("GLB: first chunk is not JSON");
+            if (type == 0x4E4F534A && first) json_text.assign(data, chunk);
+            if (type == 0x004E4942 && !has_bin) {
+                bin.assign(bytes.begin() + long(pos + 8), bytes.begin() + long(pos + 8 + chunk));
+                has_bin = true;
+            }
+            first = false;
+            pos += 8 + chunk;
+        }
+        if (first) d.fail("GLB has no JSON chunk");
+    } else {
+        json_text.assign(bytes.begin(), bytes.end());
+    }
+    std::vector<uint8_t>().swap(bytes); // a large file is not held three times while parsing
+
+    // Before any parser recurses: the JSON parser, tinygltf and the serialiser all do.
+    int depth = detail::json_depth(json_text.data(), json_text.size(), limits.max_json_depth);
+    if (depth > limits.max_json_depth)
+        d.fail("JSON nested deeper than " + std::to_string(limits.max_json_depth) + " levels");
+    nlohmann::json j;
+    try {
+        j = nlohmann::json::parse(json_text);
+    } catch (const std::exception& e) {
+        d.fail(std::string("bad JSON: ") + e.what());
+    }
+    if (!j.is_object()) d.fail("bad JSON: the top level is not an object");
+    if (!j.contains("asset") || !j["asset"].is_object() || !j["asset"].contains("version") ||
+        !j["asset"]["version"].is_string())
+        d.fail("asset.version missing: not a glTF 2.0 file");
+    if (j["asset"]["version"].get<std::string>().compare(0, 2, "2.") != 0)
+        d.fail("asset.version is " + j["asset"]["version"].get<std::string>() + ", not 2.x");
+
+    std::string problem = detail::validate_document(j, limits.max_memory);
+    if (!problem.empty()) d.fail(problem);
+
+    std::map<std::pair<size_t, size_t>, int> draco_indices;
+    if (j.contains("meshes") && j["meshes"].is_array()) {
+        for (size_t m = 0; m < j["meshes"].size(); ++m) {
+            nlohmann::json& mesh = j["meshes"][m];
+            if (!mesh.is_object() || !mesh.contains("primitives") || !mesh["primitives"].is_array())
+                continue;
+            for (size_t p = 0; p < mesh["primitives"].size(); ++p) {
+                nlohmann::json& prim = mesh["primitives"][p];
+                if (!prim.is_object() || !prim.contains("extensions") ||
+                    !prim["extensions"].is_object() ||
+                    !prim["extensions"].contains(kDracoExtension) || !prim.contains("indices"))
+                    continue;
+                if (!prim["indices"].is_number_integer())
+                    d.fail(prim_name(m, p) + ".indices: not an integer");
+                draco_indices[{m, p}] = prim["indices"].get<int>();
+                prim.erase("indices");
+            }
+        }
+    }
+
+    std::string patched = j.dump();
+    tinygltf::TinyGLTF loader;
+    loader.SetImageLoader(keep_image_bytes, nullptr);
+    std::string err, warn;
+    bool ok;
+    if (glb) {
+        std::vector<uint8_t> rebuilt = make_glb(patched, has_bin ? &bin : nullptr);
+        ok = loader.LoadBinaryFromMemory(&d.model, &err, &warn, rebuilt.data(),
+                                         unsigned(rebuilt.size()), base_dir_of(path));
+    } else {
+        ok = loader.LoadASCIIFromString(&d.model, &err, &warn, patched.data(),
+                                        unsigned(patched.size()), base_dir_of(path));
+    }
+    if (!ok) {
+        while (!err.empty() && (err.back() == '\n' || err.back() == ' '))
+            err.pop_back();
+        std::replace(err.begin(), err.end(), '\n', ';');
+        d.fail(err.empty() ? std::string("tinygltf could not load the file") : err);
+    }
+    for (const auto& kv : draco_indices) {
+        if (kv.first.first < d.model.meshes.size() &&
+            kv.first.second < d.model.meshes[kv.first.first].primitives.size())
+            d.model.meshes[kv.first.first].primitives[kv.first.second].indices = kv.second;
+    }
+    // A JSON-level check tinygltf does not make: every buffer holds byteLength bytes.
+    for (size_t b = 0; b < d.model.buffers.size(); ++b) {
+        int64_t declared = j["buffers"][b].value("byteLength", int64_t(-1));
+        if (declared >= 0 && d.model.buffers[b].data.size() < size_t(declared))
+            d.fail("buffers[" + std::to_string(b) + "]: byteLength " + std::to_string(declared) +
+                   " but only " + std::to_string(d.model.buffers[b].data.size()) +
+                   " bytes are present");
+    }
+    d.original = std::move(j);
+    return d;
+}
+
+// ------------------------------------------------------------------------------------------------
+// Accessors
+
+size_t component_size(int ct) {
+    switch (ct) {
+    case TINYGLTF_COMPONENT_TYPE_BYTE:
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+        return 1;
+    case TINYGLTF_COMPONENT_TYPE_SHORT:
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT:
+        return 2;
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
+    case TINYGLTF_COMPONENT_TYPE_FLOAT:
+        return 4;
+    }
+    return 0;
+}
+
+int type_components(int type) {
+    switch (type) {
+    case TINYGLTF_TYPE_SCALAR:
+        return 1;
+    case TINYGLTF_TYPE_VEC2:
+        return 2;
+    case TINYGLTF_TYPE_VEC3:
+        return 3;
+    case TINYGLTF_TYPE_VEC4:
+        return 4;
+    case TINYGLTF_TYPE_MAT2:
+        return 4;
+    case TINYGLTF_TYPE_MAT3:
+        return 9;
+    case TINYGLTF_TYPE_MAT4:
+        return 16;
+    }
+    return 0;
+}
+
+double read_component(const uint8_t* p, int ct, bool normalized) {
+    switch (ct) {
+    case TINYGLTF_COMPONENT_TYPE_BYTE: {
+        int8_t v;
+        std::memcpy(&v, p, 1);
+        return normalized ? std::max(v / 127.0, -1.0) : v;
+    }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+        return normalized ? p[0] / 255.0 : p[0];
+    case TINYGLTF_COMPONENT_TYPE_SHORT: {
+        int16_t v;
+        std::memcpy(&v, p, 2);
+        return normalized ? std::max(v / 32767.0, -1.0) : v;
+    }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
+        uint16_t v;
+        std::memcpy(&v, p, 2);
+        return normalized ? v / 65535.0 : v;
+    }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: {
+        uint32_t v;
+        std::memcpy(&v, p, 4);
+        return v;
+    }
+    default: {
+        float v;
+        std::memcpy(&v, p, 4);
+        return v;
+    }
+    }
+}
+
+// The bytes of a bufferView, checked against its buffer.
+const uint8_t* view_bytes(const Doc& d, int view, const std::string& where, size_t* length) {
+    const tinygltf::Model& m = d.model;
+    if (view < 0 || size_t(view) >= m.bufferViews.size())
+        d.fail(where + ": bufferView " + std::to_string(view) + " out of range");
+    auto pend = d.pending.find(view);
+    if (pend != d.pending.end()) {
+        *length = pend->second.size();
+        return pend->second.data();
+    }
+    const tinygltf::BufferView& bv = m.bufferViews[size_t(view)];
+    std::string vw = "bufferViews[" + std::to_string(view) + "]";
+    if (bv.buffer < 0 || size_t(bv.buffer) >= m.buffers.size())
+        d.fail(vw + ": buffer " + std::to_string(bv.buffer) + " out of range");
+    const std::vector<unsigned char>& data = m.buffers[size_t(bv.buffer)].data;
+    if (bv.byteOffset > data.size() || bv.byteLength > data.size() - bv.byteOffset)
+        d.fail(vw + ": bytes " + std::to_string(bv.byteOffset) + ".." +
+               std::to_string(bv.byteOffset + bv.byteLength) + " are past the end of buffers[" +
+               std::to_string(bv.buffer) + "] (" + std::to_string(data.size()) + " bytes)");
+    *length = bv.byteLength;
+    return data.data() + bv.byteOffset;
+}
+
+// Reads count elements of `components` components from a bufferView.
+void read_elements(const Doc& d, int view, size_t offset, size_t count, int components, int ct,
+                   bool normalized, bool tight, const std::string& where, double* out) {
+    size_t length = 0;
+    const uint8_t* bytes = view_bytes(d, view, where, &length);
+    size_t elem = component_size(ct) * size_t(components);
+    size_t stride = tight ? elem : size_t(d.model.bufferViews[size_t(view)].byteStride);
+    if (stride == 0) stride = elem;
+    if (stride < elem)
+        d.fail(where + ": byteStride " + std::to_string(stride) + " is smaller than an element (" +
+               std::to_string(elem) + " bytes)");
+    if (count == 0) return;
+    if (offset > length || (count - 1) > (length - offset) / stride ||
+        (count - 1) * stride + elem > length - offset)
+        d.fail(where + ": " + std::to_string(count) + " elements from byte " +
+               std::to_string(offset) + " do not fit in bufferViews[" + std::to_string(view) +
+               "] (" + std::to_string(length) + " bytes)");
+    for (size_t i = 0; i < count; ++i)
+        for (int c = 0; c < components; ++c)
+            out[i * size_t(components) + size_t(c)] = read_component(
+                bytes + offset + i * stride + size_t(c) * component_size(ct), ct, normalized);
+}
+
+const tinygltf::Accessor& accessor_at(const Doc& d, int index, const std::string& where) {
+    if (index < 0 || size_t(index) >= d.model.accessors.size())
+        d.fail(where + ": accessor " + std::to_string(index) + " out of range");
+    return d.model.accessors[size_t(index)];
+}
+
+// Reads an accessor (bufferView, zeros without one, sparse substitution) as doubles.
+std::vector<double> read_accessor(const Doc& d, int index, const std::string& where,
+                                  int want_type) {
+    const tinygltf::Accessor& a = accessor_at(d, index, where);
+    std::string aw = where + " (accessors[" + std::to_string(index) + "])";
+    int n = type_components(a.type);
+    if (n == 0 || component_size(a.componentType) == 0)
+        d.fail(aw + ": unknown type or componentType");
+    if (want_type >= 0 && a.type != want_type)
+        d.fail(aw + ": has " + std::to_string(n) + " components, expected " +
+               std::to_string(type_components(want_type)));
+    if (d.limits.max_memory && double(a.count) * n * sizeof(double) > double(d.limits.max_memory))
+        d.fail(aw + ": " + std::to_string(a.count) + " elements are over the memory budget");
+    std::vector<double> out(a.count * size_t(n), 0.0);
+    if (a.bufferView >= 0)
+        read_elements(d, a.bufferView, a.byteOffset, a.count, n, a.componentType, a.normalized,
+                      false, aw, out.data());
+    if (a.sparse.isSparse) {
+        size_t sc = size_t(std::max(a.sparse.count, 0));
+        if (a.sparse.count < 1 || sc > a.count)
+            d.fail(aw + ".sparse: count " + std::to_string(a.sparse.count) + " not in [1, " +
+                   std::to_string(a.count) + "]");
+        int ict = a.sparse.indices.componentType;
+        if (ict != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE &&
+            ict != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
+            ict != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
+            d.fail(aw + ".sparse.indices: componentType " + std::to_string(ict) +
+                   " is not an unsigned integer type");
+        std::vector<double> idx(sc), val(sc * size_t(n));
+        read_elements(d, a.sparse.indices.bufferView,
+                      size_t(std::max(a.sparse.indices.byteOffset, 0)), sc, 1, ict, false, true,
+                      aw + ".sparse.indices", idx.data());
+        read_elements(d, a.sparse.values.bufferView,
+                      size_t(std::max(a.sparse.values.byteOffset, 0)), sc, n, a.componentType,
+                      a.normalized, true, aw + ".sparse.values", val.data());
+        for (size_t i = 0; i < sc; ++i) {
+            if (idx[i] >= double(a.count))
+                d.fail(aw + ".sparse.indices[" + std::to_string(i) + "]: " +
+                       std::to_string(size_t(idx[i])) + " >= count " + std::to_string(a.count));
+            for (int c = 0; c < n; ++c)
+                out[size_t(idx[i]) * size_t(n) + size_t(c)] = val[i * size_t(n) + size_t(c)];
+        }
+    }
+    for (double v : out)
+        if (!std::isfinite(v)) d.fail(aw + ": holds a non-finite value");
+    return out;
+}
+
+std::vector<float> to_float(const std::vector<double>& v) {
+    return std::vector<float>(v.begin(), v.end());
+}
+
+// Encodes floats in an accessor's componentType (KHR_mesh_quantization rules: round to
+// nearest, clamp; normalized types scale first). Returns the stored values for min/max.
+std::vector<uint8_t> pack_components(const std::vector<float>& v, int ct, bool normalized,
+                                     std::vector<double>& stored) {
+    size_t cs = component_size(ct);
+    std::vector<uint8_t> out(v.size() * cs);
+    stored.resize(v.size());
+    for (size_t i = 0; i < v.size(); ++i) {
+        uint8_t* p = &out[i * cs];
+        auto integer = [&](double scale, double lo, double hi) {
+            double x = std::min(hi, std::max(lo, std::round(double(v[i]) * scale)));
+            stored[i] = x;
+            return x;
+        };
+        switch (ct) {
+        case TINYGLTF_COMPONENT_TYPE_BYTE: {
+            int8_t x = int8_t(integer(normalized ? 127 : 1, -128, 127));
+            std::memcpy(p, &x, 1);
+            break;
+        }
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: {
+            uint8_t x = uint8_t(integer(normalized ? 255 : 1, 0, 255));
+            std::memcpy(p, &x, 1);
+            break;
+        }
+        case TINYGLTF_COMPONENT_TYPE_SHORT: {
+            int16_t x = int16_t(integer(normalized ? 32767 : 1, -32768, 32767));
+            std::memcpy(p, &x, 2);
+            break;
+        }
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
+            uint16_t x = uint16_t(integer(normalized ? 65535 : 1, 0, 65535));
+            std::memcpy(p, &x, 2);
+            break;
+        }
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: {
+            uint32_t x = uint32_t(integer(1, 0, 4294967295.0));
+            std::memcpy(p, &x, 4);
+            break;
+        }
+        default:
+            std::memcpy(p, &v[i], 4);
+            stored[i] = v[i];
+            break;
+        }
+    }
+    return out;
+}
+
+void set_min_max(tinygltf::Accessor& a, const std::vector<double>& stored, int n) {
+    a.minValues.assign(size_t(n), std::numeric_limits<double>::infinity());
+    a.maxValues.assign(size_t(n), -std::numeric_limits<double>::infinity());
+    for (size_t i = 0; i < stored.size(); ++i) {
+        size_t c = i % size_t(n);
+        a.minValues[c] = std::min(a.minValues[c], stored[i]);
+        a.maxValues[c] = std::max(a.maxValues[c], stored[i]);
+    }
+    if (stored.empty()) a.minValues.clear(), a.maxValues.clear();
+}
+
+// v rounded to 4 significant decimal digits, away from the bounded values (up or down).
+double round_outward(double v, bool up) {
+    if (v == 0 || !std::isfinite(v)) return v;
+    double scale = std::pow(10.0, 3 - std::floor(std::log10(std::fabs(v))));
+    double r = (up ? std::ceil(v * scale) : std::floor(v * scale)) / scale;
+    // The division can land a hair inside v; step once more outward if it did.
+    if (up ? r < v : r > v) r = (up ? std::ceil(v * scale) + 1 : std::floor(v * scale) - 1) / scale;
+    return r;
+}
+
+int add_pending_view(Doc& d, std::vector<uint8_t> bytes, int target, const std::string& name) {
+    tinygltf::BufferView bv;
+    bv.buffer = -1;
+    bv.byteLength = bytes.size();
+    bv.target = target;
+    bv.name = name;
+    d.model.bufferViews.push_back(bv);
+    int index = int(d.model.bufferViews.size() - 1);
+    d.pending[index] = std::move(bytes);
+    return index;
+}
+
+// ------------------------------------------------------------------------------------------------
+// Extension objects (typed, checked)
+
+HdmcExt parse_hdmc_ext(const Doc& d, const tinygltf::Value& v, const std::string& where) {
+    std::string w = where + ".extensions." + kExtensionName;
+    if (!v.IsObject()) d.fail(w + ": not an object");
+    if (!v.Has("bufferView") || !v.Get("bufferView").IsNumber())
+        d.fail(w + ".bufferView: missing or not a number");
+    double bv = v.Get("bufferView").GetNumberAsDouble();
+    if (bv != std::floor(bv) || bv < 0 || bv >= double(d.model.bufferViews.size()))
+        d.fail(w + ".bufferView: " + std::to_string(bv) + " out of range");
+    return HdmcExt{int(bv)};
+}
+
+DracoExt parse_draco_ext(const Doc& d, const tinygltf::Value& v, const std::string& where) {
+    std::string w = where + ".extensions." + kDracoExtension;
+    DracoExt e;
+    if (!v.IsObject()) d.fail(w + ": not an object");
+    if (!v.Has("bufferView") || !v.Get("bufferView").IsNumber())
+        d.fail(w + ".bufferView: missing or not a number");
+    double bv = v.Get("bufferView").GetNumberAsDouble();
+    if (bv != std::floor(bv) || bv < 0 || bv >= double(d.model.bufferViews.size()))
+        d.fail(w + ".bufferView: " + std::to_string(bv) + " out of range");
+    e.buffer_view = int(bv);
+    if (!v.Has("attributes") || !v.Get("attributes").IsObject())
+        d.fail(w + ".attributes: missing or not an object");
+    const tinygltf::Value& attrs = v.Get("attributes");
+    for (const std::string& k : attrs.Keys()) {
+        if (!attrs.Get(k).IsNumber()) d.fail(w + ".attributes." + k + ": not a number");
+        e.attributes[k] = int(attrs.Get(k).GetNumberAsDouble());
+    }
+    return e;
+}
+
+// ------------------------------------------------------------------------------------------------
+// Morph primitives
+
+bool has_position_target(const tinygltf::Primitive& p) {
+    for (const auto& t : p.targets)
+        if (t.count("POSITION")) return true;
+    return false;
+}
+
+// Reads the base and the layout of one primitive with targets (not the target data).
+Prim read_prim(const Doc& d, size_t m, size_t p) {
+    const tinygltf::Primitive& pr = d.model.meshes[m].primitives[p];
+    Prim r;
+    r.mesh = m;
+    r.prim = p;
+    r.where = prim_name(m, p);
+    r.T = pr.targets.size();
+    if (pr.mode != -1 && pr.mode != kModeTriangles)
+        d.fail(r.where + ": mode " + std::to_string(pr.mode) +
+               " with morph targets: only triangle lists (mode 4) can be compressed");
+    auto pos = pr.attributes.find("POSITION");
+    if (pos == pr.attributes.end())
+        d.fail(r.where + ": has morph targets but no POSITION attribute");
+    const tinygltf::Accessor& pa = accessor_at(d, pos->second, r.where + ".attributes.POSITION");
+    r.V = pa.count;
+    if (r.V == 0 || r.V > HDMC_MAX_VERTICES)
+        d.fail(r.where + ".attributes.POSITION: " + std::to_string(r.V) +
+               " vertices (1 .. 2^24 supported)");
+
+    auto ext = pr.extensions.find(kDracoExtension);
+    if (ext != pr.extensions.end()) {
+        r.draco = true;
+        r.draco_ext = parse_draco_ext(d, ext->second, r.where);
+        size_t length = 0;
+        const uint8_t* bytes = view_bytes(d, r.draco_ext.buffer_view,
+                                          r.where + ".extensions." + kDracoExtension, &length);
+        detail::DracoMesh dm;
+        std::string error;
+        if (!detail::draco_decode(bytes, length, dm, error))
+            d.fail(r.where + ".extensions." + kDracoExtension + ": " + error);
+        if (dm.point_count != r.V)
+            d.fail(r.where + ": the Draco mesh has " + std::to_string(dm.point_count) +
+                   " points, POSITION accessor says " + std::to_string(r.V));
+        auto id = r.draco_ext.attributes.find("POSITION");
+        if (id == r.draco_ext.attributes.end() || !dm.attributes.count(id->second) ||
+            dm.components[id->second] != 3)
+            d.fail(r.where + ".extensions." + kDracoExtension +
+                   ": no 3-component POSITION attribute");
+        r.base = dm.attributes[id->second];
+        r.indices = dm.indices;
+    } else {
+        if (pa.type != TINYGLTF_TYPE_VEC3) d.fail(r.where + ".attributes.POSITION: not VEC3");
+        r.base = to_float(
+            read_accessor(d, pos->second, r.where + ".attributes.POSITION", TINYGLTF_TYPE_VEC3));
+        if (pr.indices >= 0) {
+            const tinygltf::Accessor& ia = accessor_at(d, pr.indices, r.where + ".indices");
+            if (ia.type != TINYGLTF_TYPE_SCALAR ||
+                (ia.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE &&
+                 ia.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
+                 ia.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT))
+                d.fail(r.where + ".indices: not a SCALAR of unsigned integers");
+            std::vector<double> idx =
+                read_accessor(d, pr.indices, r.where + ".indices", TINYGLTF_TYPE_SCALAR);
+            r.indices.resize(idx.size());
+            for (size_t i = 0; i < idx.size(); ++i) {
+                if (idx[i] >= double(r.V))
+                    d.fail(r.where + ".indices: index " + std::to_string(size_t(idx[i])) + " at " +
+                           std::to_string(i) + " >= vertex count " + std::to_string(r.V));
+                r.indices[i] = uint32_t(idx[i]);
+            }
+        } else {
+            r.indices.resize(r.V);
+            std::iota(r.indices.begin(), r.indices.end(), 0u);
+        }
+    }
+    if (r.indices.size() % 3)
+        d.fail(r.where + ": " + std::to_string(r.indices.size()) +
+               " indices is not a whole number of triangles");
+
+    for (size_t t = 0; t < r.T; ++t) {
+        auto tp = pr.targets[t].find("POSITION");
+        int acc = tp == pr.targets[t].end() ? -1 : tp->second;
+        std::string tw = r.where + ".targets[" + std::to_string(t) + "].POSITION";
+        if (acc >= 0) {
+            const tinygltf::Accessor& ta = accessor_at(d, acc, tw);
+            if (ta.type != TINYGLTF_TYPE_VEC3)
+                d.fail(tw + ": accessor " + std::to_string(acc) + " is not VEC3");
+            if (ta.count != r.V)
+                d.fail(tw + ": accessor " + std::to_string(acc) + " has " +
+                       std::to_string(ta.count) + " vertices, the base has " + std::to_string(r.V));
+        }
+        for (const auto& kv : pr.targets[t]) {
+            const tinygltf::Accessor& ta = accessor_at(
+                d, kv.second, r.where + ".targets[" + std::to_string(t) + "]." + kv.first);
+            if (ta.count != r.V)
+                d.fail(r.where + ".targets[" + std::to_string(t) + "]." + kv.first + ": accessor " +
+                       std::to_string(kv.second) + " has " + std::to_string(ta.count) +
+                       " vertices, the base has " + std::to_string(r.V));
+        }
+        r.target_position.push_back(acc);
+    }
+    auto h = pr.extensions.find(kExtensionName);
+    if (h != pr.extensions.end()) {
+        r.hdmc = true;
+        r.hdmc_ext = parse_hdmc_ext(d, h->second, r.where);
+    }
+    return r;
+}
+
+// Absolute frames: frame 0 = base, frame t + 1 = base + target t (read from the accessors).
+std::vector<float> read_frames(const Doc& d, const Prim& r) {
+    std::vector<float> frames((r.T + 1) * r.V * 3);
+    std::copy(r.base.begin(), r.base.end(), frames.begin());
+    for (size_t t = 0; t < r.T; ++t) {
+        float* f = &frames[(t + 1) * r.V * 3];
+        std::copy(r.base.begin(), r.base.end(), f);
+        if (r.target_position[t] < 0) continue;
+        std::vector<double> delta = read_accessor(
+            d, r.target_position[t], r.where + ".targets[" + std::to_string(t) + "].POSITION",
+            TINYGLTF_TYPE_VEC3);
+        for (size_t i = 0; i < delta.size(); ++i)
+            f[i] = float(double(f[i]) + delta[i]);
+    }
+    return frames;
+}
+
+std::vector<Prim> morph_prims(const Doc& d) {
+    std::vector<Prim> out;
+    for (size_t m = 0; m < d.model.meshes.size(); ++m)
+        for (size_t p = 0; p < d.model.meshes[m].primitives.size(); ++p) {
+            const tinygltf::Primitive& pr = d.model.meshes[m].primitives[p];
+            if (pr.targets.empty() && !pr.extensions.count(kExtensionName)) continue;
+            out.push_back(read_prim(d, m, p));
+        }
+    return out;
+}
+
+void check_stream(const Doc& d, const Prim& r, const uint8_t* bytes, size_t length,
+                  hdmc_stream_info& info) {
+    std::string w = r.where + ".extensions." + kExtensionName;
+    hdmc_result res = hdmc_read_info(&info, bytes, length);
+    if (res != HDMC_OK) d.fail(w + ": " + hdmc_result_message(res));
+    if (info.vertex_count != r.V || info.frame_count != r.T + 1)
+        d.fail(w + ": the stream has " + std::to_string(info.frame_count) + " frames of " +
+               std::to_string(info.vertex_count) + " vertices, the primitive needs " +
+               std::to_string(r.T + 1) + " (base + " + std::to_string(r.T) + " targets) of " +
+               std::to_string(r.V));
+}
+
+// The stream of an EXT_hdmc_morph_compression primitive: checked against the primitive's counts,
+// and decoded into target deltas unless deltas is null. Returns the stream's bytes.
+std::pair<const uint8_t*, size_t> prim_stream(const Doc& d, const Prim& r, hdmc_stream_info& info,
+                                              std::vector<float>* deltas) {
+    std::string w = r.where + ".extensions." + kExtensionName;
+    size_t length = 0;
+    const uint8_t* bytes = view_bytes(d, r.hdmc_ext.buffer_view, w, &length);
+    check_stream(d, r, bytes, length, info);
+    if (deltas) {
+        try {
+            decode_morph_stream(*deltas, bytes, length, r.base.data(), r.V, r.T, w);
+        } catch (const Error& e) {
+            d.fail(e.what());
+        }
+    }
+    return {bytes, length};
+}
+
+void decode_prim_stream(const Doc& d, const Prim& r, std::vector<float>& deltas) {
+    hdmc_stream_info info;
+    prim_stream(d, r, info, &deltas);
+}
+
+void add_unique(std::vector<std::string>& list, const std::string& s) {
+    if (std::find(list.begin(), list.end(), s) == list.end()) list.push_back(s);
+}
+void remove_all(std::vector<std::string>& list, const std::string& s) {
+    list.erase(std::remove(list.begin(), list.end(), s), list.end());
+}
+
+// How many places refer to each accessor (so a shared target accessor is copied, not cleared).
+std::vector<int> accessor_uses(const tinygltf::Model& m) {
+    std::vector<int> uses(m.accessors.size(), 0);
+    auto use = [&](int a) {
+        if (a >= 0 && size_t(a) < uses.size()) ++uses[size_t(a)];
+    };
+    for (const auto& mesh : m.meshes)
+        for (const auto& pr : mesh.primitives) {
+            use(pr.indices);
+            for (const auto& kv : pr.attributes)
+                use(kv.second);
+            for (const auto& t : pr.targets)
+                for (const auto& kv : t)
+                    use(kv.second);
+        }
+    for (const auto& s : m.skins)
+        use(s.inverseBindMatrices);
+    for (const auto& an : m.animations)
+        for (const auto& s : an.samplers)
+            use(s.input), use(s.output);
+    for (const auto& n : m.nodes) {
+        auto it = n.extensions.find("EXT_mesh_gpu_instancing");
+        if (it != n.extensions.end() && it->second.IsObject() && it->second.Has("attributes")) {
+            const tinygltf::Value& at = it->second.Get("attributes");
+            if (at.IsObject())
+                for (const std::string& k : at.Keys())
+                    if (at.Get(k).IsNumber()) use(int(at.Get(k).GetNumberAsDouble()));
+        }
+    }
+    return uses;
+}
+
+// Writes deltas (V * 3 floats) into target accessor `acc` of the primitive, as plain data or
+// (plain == false) as an accessor without bufferView whose min/max describe the decoded data.
+void store_target(Doc& d, Prim& r, size_t t, const float* delta, bool plain,
+                  std::vector<int>& uses) {
+    int acc = r.target_position[t];
+    tinygltf::Model& m = d.model;
+    if (uses[size_t(acc)] > 1) { // shared with something else: give this target its own copy
+        m.accessors.push_back(m.accessors[size_t(acc)]);
+        --uses[size_t(acc)];
+        acc = int(m.accessors.size() - 1);
+        uses.push_back(1);
+        m.meshes[r.mesh].primitives[r.prim].targets[t]["POSITION"] = acc;
+        r.target_position[t] = acc;
+    }
+    tinygltf::Accessor& a = m.accessors[size_t(acc)];
+    std::vector<float> values(delta, delta + r.V * 3);
+    std::vector<double> stored;
+    std::vector<uint8_t> bytes = pack_components(values, a.componentType, a.normalized, stored);
+    set_min_max(a, stored, 3);
+    a.count = r.V; // --draco-base: the decoded point count
+    a.sparse = decltype(a.sparse)();
+    a.sparse.isSparse = false;
+    a.byteOffset = 0;
+    a.bufferView = -1;
+    if (!plain) {
+        // The decoder supplies these values, so min/max only need to bound them (players use
+        // them for bounds): a few digits instead of 17 per number keep the JSON of a mesh cache,
+        // one accessor per frame, small.
+        if (a.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT)
+            for (size_t c = 0; c < a.minValues.size(); ++c) {
+                a.minValues[c] = round_outward(a.minValues[c], false);
+                a.maxValues[c] = round_outward(a.maxValues[c], true);
+            }
+        return;
+    }
+    // Vertex attributes need 4-byte aligned elements: 8- and 16-bit VEC3 targets get padding.
+    size_t elem = component_size(a.componentType) * 3, stride = (elem + 3) & ~size_t(3);
+    if (stride != elem) {
+        std::vector<uint8_t> padded(r.V * stride, 0);
+        for (size_t i = 0; i < r.V; ++i)
+            std::memcpy(&padded[i * stride], &bytes[i * elem], elem);
+        bytes.swap(padded);
+    }
+    a.bufferView = add_pending_view(d, std::move(bytes), TINYGLTF_TARGET_ARRAY_BUFFER);
+    if (stride != elem) m.bufferViews[size_t(a.bufferView)].byteStride = int(stride);
+}
+
+} // namespace hdmc::gltf::detail

@@ -1,0 +1,125 @@
+// Internals of the glTF layer, shared by its files: the loaded document (gltf_doc.cpp), output
+// assembly (gltf_assemble.cpp) and the codec (gltf_codec.cpp). Not installed; callers use
+// gltf_codec.h. Everything read from a file has been checked by load_doc before these see it.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <map>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+#include <tiny_gltf.h>
+
+#include "gltf_codec.h"
+
+namespace hdmc::gltf::detail {
+
+constexpr const char* kDracoExtension = "KHR_draco_mesh_compression";
+constexpr int kModeTriangles = 4;
+
+std::string prim_name(size_t m, size_t p);
+
+// ------------------------------------------------------------------------------------------------
+// Loading
+
+// A loaded document. `pending` holds the bytes of bufferViews created by this run (their
+// `buffer` is -1 until the output is assembled).
+struct Doc {
+    std::string file;
+    Limits limits;
+    tinygltf::Model model;
+    size_t in_bytes = 0;
+    std::map<int, std::vector<uint8_t>> pending;
+    nlohmann::json original; // the input's JSON, for restoring what tinygltf drops
+
+    [[noreturn]] void fail(const std::string& what) const { throw Error(file + ": " + what); }
+};
+
+struct HdmcExt {
+    int buffer_view = -1;
+};
+
+struct DracoExt {
+    int buffer_view = -1;
+    std::map<std::string, int> attributes;
+};
+
+struct Prim {
+    size_t mesh = 0, prim = 0;
+    std::string where;
+    size_t V = 0, T = 0;
+    std::vector<float> base; // V * 3
+    std::vector<uint32_t> indices;
+    std::vector<int> target_position; // accessor per target, -1 when the target has no POSITION
+    bool draco = false, hdmc = false;
+    DracoExt draco_ext;
+    HdmcExt hdmc_ext;
+};
+
+// Reads, checks (gltf_validate) and parses a .glb or .gltf. Throws Error.
+Doc load_doc(const std::string& path, const Limits& limits);
+
+uint32_t le32(const uint8_t* p);
+std::vector<uint8_t> make_glb(std::string json_text, const std::vector<uint8_t>* bin);
+// tinygltf image writer that keeps each image's uri (images are never re-encoded).
+bool keep_image_uri(const std::string*, const std::string*, const tinygltf::Image* image, bool,
+                    std::string* out_uri, void*);
+
+// ------------------------------------------------------------------------------------------------
+// Accessors
+
+size_t component_size(int component_type); // 0 for an unknown type
+int type_components(int type);             // 0 for an unknown type
+// The bytes of a bufferView (pending or in a buffer), checked against its buffer.
+const uint8_t* view_bytes(const Doc& d, int view, const std::string& where, size_t* length);
+const tinygltf::Accessor& accessor_at(const Doc& d, int index, const std::string& where);
+// An accessor as doubles (zeros without a bufferView, sparse substitution applied); want_type
+// -1 accepts any type.
+std::vector<double> read_accessor(const Doc& d, int index, const std::string& where, int want_type);
+std::vector<float> to_float(const std::vector<double>& v);
+// Floats in an accessor's componentType (KHR_mesh_quantization rules); stored receives the
+// values as stored, for min/max.
+std::vector<uint8_t> pack_components(const std::vector<float>& v, int component_type,
+                                     bool normalized, std::vector<double>& stored);
+void set_min_max(tinygltf::Accessor& a, const std::vector<double>& stored, int components);
+double round_outward(double v, bool up);
+// A bufferView created by this run; its bytes join a buffer in assemble().
+int add_pending_view(Doc& d, std::vector<uint8_t> bytes, int target, const std::string& name = "");
+
+// ------------------------------------------------------------------------------------------------
+// Extensions and morph primitives
+
+HdmcExt parse_hdmc_ext(const Doc& d, const tinygltf::Value& v, const std::string& where);
+DracoExt parse_draco_ext(const Doc& d, const tinygltf::Value& v, const std::string& where);
+bool has_position_target(const tinygltf::Primitive& p);
+// The base and layout of one primitive with targets (not the target data).
+Prim read_prim(const Doc& d, size_t mesh, size_t primitive);
+// Absolute frames: frame 0 = base, frame t + 1 = base + target t.
+std::vector<float> read_frames(const Doc& d, const Prim& r);
+std::vector<Prim> morph_prims(const Doc& d);
+void check_stream(const Doc& d, const Prim& r, const uint8_t* bytes, size_t length,
+                  hdmc_stream_info& info);
+// The primitive's HDMC stream, checked against its counts and decoded into target deltas unless
+// deltas is null.
+std::pair<const uint8_t*, size_t> prim_stream(const Doc& d, const Prim& r, hdmc_stream_info& info,
+                                              std::vector<float>* deltas);
+void decode_prim_stream(const Doc& d, const Prim& r, std::vector<float>& deltas);
+
+// ------------------------------------------------------------------------------------------------
+// Output
+
+// Rebuilds the document into one buffer holding exactly the used bufferViews; returns the file.
+std::vector<uint8_t> assemble(Doc& d, bool glb);
+void add_unique(std::vector<std::string>& list, const std::string& s);
+void remove_all(std::vector<std::string>& list, const std::string& s);
+// How many places refer to each accessor (so a shared target accessor is copied, not cleared).
+std::vector<int> accessor_uses(const tinygltf::Model& m);
+// Writes deltas (V * 3 floats) into POSITION target t of the primitive: as plain data, or
+// (plain == false) as an accessor without bufferView whose min/max bound the decoded data.
+void store_target(Doc& d, Prim& r, size_t t, const float* delta, bool plain,
+                  std::vector<int>& uses);
+
+} // namespace hdmc::gltf::detail
