@@ -110,26 +110,63 @@ void build_mesh_predictor(MeshPredictor& m, const uint32_t* indices, size_t tria
         }
     }
     std::sort(opposite.begin(), opposite.end());
-    std::vector<std::vector<uint32_t>> per(V);
-    for (const auto& o : opposite) {
-        uint32_t a = uint32_t(o.first >> 32), b = uint32_t(o.first), v = o.second;
-        uint32_t r = rank[v];
-        if (rank[a] >= r || rank[b] >= r) continue;
-        auto it = std::lower_bound(opposite.begin(), opposite.end(),
-                                   std::make_pair(o.first, uint32_t(0)));
-        for (; it != opposite.end() && it->first == o.first; ++it)
-            if (it->second != v && rank[it->second] < r) {
-                per[r].insert(per[r].end(), {rank[a], rank[b], rank[it->second]});
-                break;
+    // The parallelogram of entry i of an edge's run: the smallest c in the run ranked before v
+    // (rank[c] < rank[v] already excludes c == v). A scan of the run per entry is quadratic in
+    // its length, and a hostile mesh (one triangle repeated, a "book" of triangles on one edge)
+    // puts every triangle on one edge; instead each run is walked once in rank order with a
+    // running minimum: O(k log k) for a run of k, O(1) for the manifold runs of 2.
+    constexpr uint32_t kNone = UINT32_MAX;
+    std::vector<uint32_t> across(opposite.size(), kNone); // entry -> c, or kNone
+    std::vector<std::pair<uint32_t, uint32_t>> by_rank;   // (rank[c], position in the run)
+    for (size_t g = 0; g < opposite.size();) {
+        size_t h = g + 1;
+        while (h < opposite.size() && opposite[h].first == opposite[g].first)
+            ++h;
+        if (h - g == 2) {
+            uint32_t c0 = opposite[g].second, c1 = opposite[g + 1].second;
+            if (rank[c1] < rank[c0]) across[g] = c1;
+            if (rank[c0] < rank[c1]) across[g + 1] = c0;
+        } else if (h - g > 2) {
+            by_rank.clear();
+            by_rank.reserve(h - g);
+            for (size_t i = g; i < h; ++i)
+                by_rank.push_back({rank[opposite[i].second], uint32_t(i - g)});
+            std::sort(by_rank.begin(), by_rank.end());
+            uint32_t smallest = kNone; // c over the entries of strictly lower rank
+            for (size_t i = 0; i < by_rank.size();) {
+                size_t j = i;
+                for (; j < by_rank.size() && by_rank[j].first == by_rank[i].first; ++j)
+                    across[g + by_rank[j].second] = smallest;
+                // Entries of one rank are copies of one vertex.
+                smallest = std::min(smallest, opposite[g + by_rank[i].second].second);
+                i = j;
             }
+        }
+        g = h;
     }
+    // Per rank in the order of opposite (the summation order), as CSR: count, then fill.
+    auto parallelogram_rank = [&](size_t i) {
+        uint32_t a = uint32_t(opposite[i].first >> 32), b = uint32_t(opposite[i].first);
+        uint32_t r = rank[opposite[i].second];
+        return across[i] != kNone && rank[a] < r && rank[b] < r ? r : kNone;
+    };
     m.para_start.assign(size_t(V) + 1, 0);
-    m.para.clear();
-    for (uint32_t r = 0; r < V; ++r) {
-        m.para_start[r] = uint32_t(m.para.size() / 3);
-        m.para.insert(m.para.end(), per[r].begin(), per[r].end());
+    for (size_t i = 0; i < opposite.size(); ++i) {
+        uint32_t r = parallelogram_rank(i);
+        if (r != kNone) ++m.para_start[r + 1];
     }
-    m.para_start[V] = uint32_t(m.para.size() / 3);
+    for (uint32_t r = 0; r < V; ++r)
+        m.para_start[r + 1] += m.para_start[r];
+    m.para.assign(size_t(m.para_start[V]) * 3, 0);
+    std::vector<uint32_t> next(m.para_start.begin(), m.para_start.end() - 1);
+    for (size_t i = 0; i < opposite.size(); ++i) {
+        uint32_t r = parallelogram_rank(i);
+        if (r == kNone) continue;
+        uint32_t* t = &m.para[size_t(next[r]++) * 3];
+        t[0] = rank[uint32_t(opposite[i].first >> 32)];
+        t[1] = rank[uint32_t(opposite[i].first)];
+        t[2] = rank[across[i]];
+    }
 }
 
 namespace {

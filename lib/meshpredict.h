@@ -37,7 +37,9 @@ struct MeshPredictor {
     bool active() const { return vertex_count != 0; }
 };
 
-// Builds the predictor from triangle_count * 3 indices (each < vertex_count, vertex_count >= 1).
+// Builds the predictor from triangle_count * 3 indices (each < vertex_count, vertex_count >= 1)
+// in time O(V + T log T) whatever the valences or repeated triangles; before_rank and para then
+// hold at most 3 T entries each, so mesh_forward and mesh_inverse cost O(V + T) per frame.
 // Throws std::bad_alloc when memory runs out.
 void build_mesh_predictor(MeshPredictor& m, const uint32_t* indices, size_t triangle_count,
                           uint32_t vertex_count);
