@@ -1,7 +1,9 @@
 #include "connectivity.h"
 
 #include <algorithm>
-#include <unordered_set>
+#include <atomic>
+#include <chrono>
+#include <cstdint>
 
 #include "bitstream.h"
 #include "format.h"
@@ -23,6 +25,65 @@ int64_t from_zigzag_plus_one(uint64_t e) {
 uint64_t edge_key(uint32_t a, uint32_t b) {
     return (uint64_t(a) << 32) | b;
 }
+
+// The directed edges of the coded triangles: a set only ever asked "is this edge in it", so how
+// it hashes does not reach the output. Open addressing (linear probing, load <= 1/2) over a
+// bijective mix salted per set: std::hash of an integer is the identity, which a stream crafted
+// to put its edges in one bucket (congruent modulo the bucket count) would make quadratic.
+class EdgeSet {
+  public:
+    EdgeSet() : slots_(16, kEmpty), salt_(fresh_salt()) {}
+
+    void insert(uint64_t key) {
+        if (2 * (size_ + 1) > slots_.size()) grow();
+        if (place(slots_, key)) ++size_;
+    }
+    bool contains(uint64_t key) const {
+        const size_t mask = slots_.size() - 1;
+        for (size_t i = slot(key, mask);; i = (i + 1) & mask) {
+            if (slots_[i] == key) return true;
+            if (slots_[i] == kEmpty) return false;
+        }
+    }
+
+  private:
+    static constexpr uint64_t kEmpty = ~uint64_t(0); // no edge: vertex indices are < 2^32 - 1
+
+    static uint64_t mix(uint64_t z) { // splitmix64's finalizer
+        z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+        z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+        return z ^ (z >> 31);
+    }
+    static uint64_t fresh_salt() {
+        static std::atomic<uint64_t> counter{0};
+        uint64_t clock = uint64_t(std::chrono::steady_clock::now().time_since_epoch().count());
+        return mix(clock ^ mix(counter.fetch_add(1, std::memory_order_relaxed) +
+                               uint64_t(reinterpret_cast<uintptr_t>(&counter))));
+    }
+    size_t slot(uint64_t key, size_t mask) const { return size_t(mix(key + salt_)) & mask; }
+
+    // Returns whether key was new.
+    bool place(std::vector<uint64_t>& slots, uint64_t key) const {
+        const size_t mask = slots.size() - 1;
+        for (size_t i = slot(key, mask);; i = (i + 1) & mask) {
+            if (slots[i] == key) return false;
+            if (slots[i] == kEmpty) {
+                slots[i] = key;
+                return true;
+            }
+        }
+    }
+    void grow() {
+        std::vector<uint64_t> bigger(slots_.size() * 2, kEmpty);
+        for (uint64_t key : slots_)
+            if (key != kEmpty) place(bigger, key);
+        slots_.swap(bigger);
+    }
+
+    std::vector<uint64_t> slots_;
+    size_t size_ = 0;
+    uint64_t salt_;
+};
 
 void encode_delta(std::vector<uint8_t>& out, const uint32_t* indices, size_t index_count) {
     out.push_back(format::kConnectivityDelta);
@@ -63,7 +124,7 @@ struct Traversal {
     std::vector<uint8_t> seen;
     std::vector<uint32_t> recent;       // per vertex, a ring of kTraversalRecent neighbours
     std::vector<uint32_t> recent_count; // neighbours ever added to the ring
-    std::unordered_set<uint64_t> coded; // directed edges of coded triangles
+    EdgeSet coded;                      // directed edges of coded triangles
     std::vector<uint64_t> open;         // stack of directed edges still to look across
     uint32_t next_new = 0;              // one past the last new vertex
     uint32_t op = kOpNone;              // of the previous open edge
@@ -164,7 +225,7 @@ void encode_traversal(std::vector<uint8_t>& out, const uint32_t* indices, size_t
         uint64_t edge = s.open.back();
         s.open.pop_back();
         uint32_t x = uint32_t(edge >> 32), y = uint32_t(edge);
-        if (s.coded.count(edge_key(y, x))) continue; // both sides already coded
+        if (s.coded.contains(edge_key(y, x))) continue; // both sides already coded
         auto it = std::lower_bound(by_edge.begin(), by_edge.end(),
                                    std::make_pair(edge_key(y, x), uint32_t(0)));
         while (it != by_edge.end() && it->first == edge_key(y, x) && done[it->second])
@@ -238,7 +299,7 @@ hdmc_result decode_traversal(uint32_t* indices, size_t triangle_count, uint32_t 
         uint64_t edge = s.open.back();
         s.open.pop_back();
         uint32_t x = uint32_t(edge >> 32), y = uint32_t(edge);
-        if (s.coded.count(edge_key(y, x))) continue;
+        if (s.coded.contains(edge_key(y, x))) continue;
         uint32_t ctx = s.op;
         if (!rc.decode(s.has_triangle[ctx])) {
             s.op = kOpNone;
