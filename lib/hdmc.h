@@ -190,7 +190,9 @@ size_t hdmc_encode_bound(size_t vertex_count, size_t frame_count, size_t triangl
  * encoder's closed loop frames: optional (NULL), receives frame_count entries indexed by display
  * index Errors: HDMC_ERROR_INVALID_ARGUMENT (bad options, non-finite input, index out of range),
  * HDMC_ERROR_LIMIT, HDMC_ERROR_BUFFER_TOO_SMALL, HDMC_ERROR_OUT_OF_MEMORY, and
- * HDMC_ERROR_INVALID_ARGUMENT when the progress callback asked to stop. */
+ * HDMC_ERROR_INVALID_ARGUMENT when the progress callback asked to stop.
+ * Time: O(F * (V + T) + T log T) in best mode whatever the vertex valences or repeated triangles
+ * (O(F * V log V + T) in paper mode). */
 hdmc_result hdmc_encode(unsigned char* destination, size_t destination_size, size_t* written,
                         const float* positions, size_t vertex_count, size_t frame_count,
                         const uint32_t* indices, size_t triangle_count,
@@ -251,6 +253,9 @@ hdmc_result hdmc_decode(float* positions, size_t position_count, const unsigned 
 typedef struct hdmc_decoder hdmc_decoder;
 
 /* Creates a decoder over data, which must outlive it (it is not copied).
+ * Decoding every frame takes time O(F * (V + T) + T log T) in best mode whatever the vertex
+ * valences or repeated triangles (the connectivity and the predictor are built once, O(T log T),
+ * then a frame costs O(V + T)); O(F * V log V + T) in paper mode.
  * Returns HDMC_OK and sets *decoder, or a negative hdmc_result as hdmc_read_info. */
 hdmc_result hdmc_decoder_create(hdmc_decoder** decoder, const unsigned char* data, size_t size);
 
