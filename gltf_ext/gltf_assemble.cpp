@@ -23,6 +23,28 @@ namespace hdmc::gltf::detail {
 
 // Output assembly
 
+// The bufferViews a primitive's Draco and HDMC extensions name (HDMC: the POSITION stream and
+// the streams of its `attributes`).
+std::vector<int> extension_views(const tinygltf::Primitive& pr) {
+    std::vector<int> views;
+    auto number = [&](const tinygltf::Value& v, const char* key) {
+        if (v.IsObject() && v.Has(key) && v.Get(key).IsNumber())
+            views.push_back(int(v.Get(key).GetNumberAsDouble()));
+    };
+    for (const char* name : {kDracoExtension, kExtensionName}) {
+        auto it = pr.extensions.find(name);
+        if (it == pr.extensions.end()) continue;
+        number(it->second, "bufferView");
+        if (std::strcmp(name, kExtensionName) == 0 && it->second.IsObject() && it->second.Has("attributes")) {
+            const tinygltf::Value& at = it->second.Get("attributes");
+            if (at.IsObject())
+                for (const std::string& k : at.Keys())
+                    number(at, k.c_str());
+        }
+    }
+    return views;
+}
+
 // Every bufferView the document still uses, by the references this layer knows.
 void mark_views(const Doc& d, std::vector<bool>& used) {
     const tinygltf::Model& m = d.model;
@@ -36,22 +58,29 @@ void mark_views(const Doc& d, std::vector<bool>& used) {
     }
     for (const auto& img : m.images)
         mark(img.bufferView);
-    for (size_t mi = 0; mi < m.meshes.size(); ++mi)
-        for (size_t pi = 0; pi < m.meshes[mi].primitives.size(); ++pi)
-            for (const char* name : {kDracoExtension, kExtensionName}) {
-                auto it = m.meshes[mi].primitives[pi].extensions.find(name);
-                if (it != m.meshes[mi].primitives[pi].extensions.end() && it->second.IsObject() &&
-                    it->second.Has("bufferView") && it->second.Get("bufferView").IsNumber())
-                    mark(int(it->second.Get("bufferView").GetNumberAsDouble()));
-            }
+    for (const auto& mesh : m.meshes)
+        for (const auto& pr : mesh.primitives)
+            for (int v : extension_views(pr))
+                mark(v);
 }
 
-void remap_ext_view(tinygltf::Value& v, const std::vector<int>& remap) {
-    if (!v.IsObject() || !v.Has("bufferView") || !v.Get("bufferView").IsNumber()) return;
-    int old = int(v.Get("bufferView").GetNumberAsDouble());
+// Rewrites the bufferView members of an extension object (and of its `attributes` when those
+// name bufferViews: in EXT_hdmc_morph_compression, not in Draco's, where they are Draco ids).
+void remap_ext_view(tinygltf::Value& v, const std::vector<int>& remap, bool attribute_views) {
+    if (!v.IsObject()) return;
     tinygltf::Value::Object o = v.Get<tinygltf::Value::Object>();
-    o["bufferView"] =
-        tinygltf::Value(old >= 0 && size_t(old) < remap.size() ? remap[size_t(old)] : -1);
+    auto moved = [&](tinygltf::Value& member) {
+        if (!member.IsNumber()) return;
+        int old = int(member.GetNumberAsDouble());
+        member = tinygltf::Value(old >= 0 && size_t(old) < remap.size() ? remap[size_t(old)] : -1);
+    };
+    if (o.count("bufferView")) moved(o["bufferView"]);
+    if (attribute_views && o.count("attributes") && o["attributes"].IsObject()) {
+        tinygltf::Value::Object at = o["attributes"].Get<tinygltf::Value::Object>();
+        for (auto& kv : at)
+            moved(kv.second);
+        o["attributes"] = tinygltf::Value(std::move(at));
+    }
     v = tinygltf::Value(std::move(o));
 }
 
@@ -96,12 +125,8 @@ void split_partly_used_views(Doc& d) {
             mark_other(a.sparse.indices.bufferView), mark_other(a.sparse.values.bufferView);
     for (const auto& mesh : m.meshes)
         for (const auto& pr : mesh.primitives)
-            for (const char* name : {kDracoExtension, kExtensionName}) {
-                auto it = pr.extensions.find(name);
-                if (it != pr.extensions.end() && it->second.IsObject() &&
-                    it->second.Has("bufferView") && it->second.Get("bufferView").IsNumber())
-                    mark_other(int(it->second.Get("bufferView").GetNumberAsDouble()));
-            }
+            for (int v : extension_views(pr))
+                mark_other(v);
     auto span = [&](const tinygltf::Accessor& a) {
         size_t elem = component_size(a.componentType) * size_t(type_components(a.type));
         size_t stride = m.bufferViews[size_t(a.bufferView)].byteStride;
@@ -193,7 +218,8 @@ std::vector<uint8_t> assemble(Doc& d, bool glb) {
         for (auto& pr : mesh.primitives)
             for (const char* name : {kDracoExtension, kExtensionName}) {
                 auto it = pr.extensions.find(name);
-                if (it != pr.extensions.end()) remap_ext_view(it->second, remap);
+                if (it != pr.extensions.end())
+                    remap_ext_view(it->second, remap, std::strcmp(name, kExtensionName) == 0);
             }
     m.bufferViews = views;
     std::string buffer_name = m.buffers.empty() ? std::string() : m.buffers[0].name;

@@ -202,11 +202,23 @@ std::vector<uint32_t> make_draco_base(Doc& d, Prim& r, const EncodeOptions& o,
     r.base = enc.decoded.attributes[enc.ids["POSITION"]];
     r.indices = enc.decoded.indices;
     r.draco = true;
+    for (const char* name : kStreamAttributes) {
+        auto id = enc.ids.find(name);
+        if (id == enc.ids.end()) continue;
+        const std::vector<float>& v = enc.decoded.attributes[id->second];
+        size_t n = r.V ? v.size() / r.V : 0;
+        std::vector<float>& xyz = r.base_attributes[name];
+        xyz.resize(r.V * 3);
+        for (size_t i = 0; i < r.V; ++i)
+            for (size_t c = 0; c < 3; ++c)
+                xyz[i * 3 + c] = v[i * n + c];
+    }
     return enc.point_to_vertex;
 }
 
 // Non-POSITION targets (NORMAL, TANGENT) of a --draco-base primitive follow the new order.
-void permute_other_targets(Doc& d, Prim& r, const std::vector<uint32_t>& order) {
+void permute_other_targets(Doc& d, Prim& r, const std::vector<uint32_t>& order,
+                           std::vector<int>& uses) {
     tinygltf::Model& m = d.model;
     tinygltf::Primitive& pr = m.meshes[r.mesh].primitives[r.prim];
     for (size_t t = 0; t < pr.targets.size(); ++t)
@@ -229,8 +241,15 @@ void permute_other_targets(Doc& d, Prim& r, const std::vector<uint32_t>& order) 
                 add_pending_view(d, pack_components(p, a.componentType, a.normalized, stored),
                                  TINYGLTF_TARGET_ARRAY_BUFFER);
             set_min_max(a, stored, n);
-            m.accessors.push_back(a);
-            kv.second = int(m.accessors.size() - 1);
+            // In place when nothing else reads it, so the input-order data goes away.
+            if (uses[size_t(kv.second)] == 1) {
+                m.accessors[size_t(kv.second)] = a;
+            } else {
+                --uses[size_t(kv.second)];
+                m.accessors.push_back(a);
+                uses.push_back(1);
+                kv.second = int(m.accessors.size() - 1);
+            }
         }
 }
 
@@ -298,10 +317,11 @@ FileReport compress_doc(Doc& d, const EncodeOptions& o) {
     std::vector<Prim> prims = morph_prims(d);
     std::vector<int> uses = accessor_uses(d.model);
     // Streams already in the file are passed through, so they are checked as decode would.
-    for (const Prim& r : prims)
+    for (Prim& r : prims)
         if (r.hdmc) {
             std::vector<float> deltas;
             decode_prim_stream(d, r, deltas);
+            decode_target_attributes(d, r, nullptr, nullptr);
         }
     Progress progress{o};
     size_t candidates = o.auto_structure ? 5 : 1;
@@ -333,6 +353,7 @@ FileReport compress_doc(Doc& d, const EncodeOptions& o) {
         if (frames[i].empty()) continue;
         std::vector<float> original = frames[i]; // input order, for the error
         size_t V_in = r.V;
+        std::map<std::string, std::vector<float>> input_base = r.base_attributes;
         std::vector<uint32_t> order;
         if (o.draco_base && !r.draco) {
             order = make_draco_base(d, r, o, uses);
@@ -344,7 +365,7 @@ FileReport compress_doc(Doc& d, const EncodeOptions& o) {
                         f[(t * r.V + p) * 3 + size_t(a)] =
                             frames[i][(t * V_in + order[p]) * 3 + size_t(a)];
             frames[i] = std::move(f);
-            permute_other_targets(d, r, order);
+            permute_other_targets(d, r, order, uses);
         }
         double step = mesh_step[r.mesh];
         std::vector<float> recon;
@@ -391,6 +412,7 @@ FileReport compress_doc(Doc& d, const EncodeOptions& o) {
         rep.max_error = std::max(rep.max_error, pr.max_error);
         tinygltf::Value::Object ext;
         ext["bufferView"] = tinygltf::Value(add_pending_view(d, std::move(stream), 0));
+        code_target_attributes(d, r, o, chosen, input_base, order, uses, pr, ext);
         d.model.meshes[r.mesh].primitives[r.prim].extensions[kExtensionName] = tinygltf::Value(ext);
         rep.primitives.push_back(pr);
     }
@@ -446,6 +468,7 @@ Output decode_file(const std::string& in_path, bool glb, const Limits& limits) {
                 store_target(d, r, t, &deltas[t * r.V * 3], true, uses);
                 pr.raw_bytes += r.V * 12;
             }
+        decode_target_attributes(d, r, &uses, &pr.attributes);
         d.model.meshes[r.mesh].primitives[r.prim].extensions.erase(kExtensionName);
         out.report.primitives.push_back(pr);
     }
@@ -460,7 +483,7 @@ FileReport describe_file(const std::string& path, const Limits& limits) {
     Doc d = load_doc(path, limits);
     FileReport rep;
     rep.in_bytes = d.in_bytes;
-    for (const Prim& r : morph_prims(d)) {
+    for (Prim& r : morph_prims(d)) {
         PrimitiveReport pr;
         pr.where = r.where;
         pr.vertices = r.V;
@@ -471,6 +494,7 @@ FileReport describe_file(const std::string& path, const Limits& limits) {
         if (r.hdmc) {
             hdmc_stream_info info;
             size_t length = prim_stream(d, r, info, nullptr).second;
+            decode_target_attributes(d, r, nullptr, &pr.attributes);
             pr.structure = hdmc_structure_name(info.structure);
             pr.step = info.step;
             pr.stream_bytes = length;
@@ -491,7 +515,7 @@ MorphDocument load_morph_document(const std::string& path, bool decode_targets,
                                   const Limits& limits) {
     Doc d = load_doc(path, limits);
     MorphDocument out;
-    for (const Prim& r : morph_prims(d)) {
+    for (Prim& r : morph_prims(d)) {
         MorphPrimitive mp;
         mp.mesh = int(r.mesh);
         mp.primitive = int(r.prim);
@@ -522,6 +546,7 @@ MorphDocument load_morph_document(const std::string& path, bool decode_targets,
             auto stream = prim_stream(d, r, info, &mp.targets);
             mp.stream.assign(stream.first, stream.first + stream.second);
             if (!decode_targets) std::vector<float>().swap(mp.targets);
+            decode_target_attributes(d, r, nullptr, nullptr);
         } else {
             std::vector<float> frames = read_frames(d, r);
             mp.targets.resize(r.T * r.V * 3);
@@ -558,9 +583,36 @@ MorphDocument load_morph_document(const std::string& path, bool decode_targets,
     return out;
 }
 
+// Unit area-weighted vertex normals of one frame; (0, 0, 1) where a vertex has no area.
+static std::vector<float> vertex_normals(const float* p, size_t V, const uint32_t* indices,
+                                  size_t triangle_count) {
+    std::vector<double> acc(V * 3, 0.0);
+    for (size_t t = 0; t < triangle_count; ++t) {
+        const uint32_t* v = &indices[t * 3];
+        double e1[3], e2[3];
+        for (size_t c = 0; c < 3; ++c) {
+            e1[c] = double(p[v[1] * 3 + c]) - p[v[0] * 3 + c];
+            e2[c] = double(p[v[2] * 3 + c]) - p[v[0] * 3 + c];
+        }
+        double cr[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
+                        e1[0] * e2[1] - e1[1] * e2[0]};
+        for (int k = 0; k < 3; ++k)
+            for (size_t c = 0; c < 3; ++c)
+                acc[v[k] * 3 + c] += cr[c];
+    }
+    std::vector<float> out(V * 3);
+    for (size_t i = 0; i < V; ++i) {
+        double l = std::sqrt(acc[i * 3] * acc[i * 3] + acc[i * 3 + 1] * acc[i * 3 + 1] +
+                             acc[i * 3 + 2] * acc[i * 3 + 2]);
+        for (size_t c = 0; c < 3; ++c)
+            out[i * 3 + c] = l > 0 ? float(acc[i * 3 + c] / l) : (c == 2 ? 1.0f : 0.0f);
+    }
+    return out;
+}
+
 Output build_mesh_cache(const float* positions, size_t V, size_t F, const uint32_t* indices,
                         size_t triangle_count, double fps, const std::vector<std::string>& names,
-                        bool glb, const EncodeOptions* options) {
+                        bool glb, const EncodeOptions* options, bool with_normals) {
     if (F < 2) throw Error("a mesh cache needs at least 2 frames");
     if (!(fps > 0)) throw Error("fps must be > 0");
     Doc d;
@@ -604,6 +656,14 @@ Output build_mesh_cache(const float* positions, size_t V, size_t F, const uint32
             small ? TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT : TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT,
             TINYGLTF_TYPE_SCALAR, triangle_count * 3);
     }
+    std::vector<float> base_normals;
+    if (with_normals) {
+        base_normals = vertex_normals(positions, V, indices, triangle_count);
+        int a = add_accessor(
+            add_pending_view(d, floats(base_normals.data(), n), TINYGLTF_TARGET_ARRAY_BUFFER),
+            TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, V);
+        pr.attributes["NORMAL"] = a;
+    }
     std::vector<float> delta(n);
     for (size_t t = 0; t < T; ++t) {
         const float* f = positions + (t + 1) * n;
@@ -614,6 +674,15 @@ Output build_mesh_cache(const float* positions, size_t V, size_t F, const uint32
                          TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, V);
         set_min_max(m.accessors[size_t(a)], std::vector<double>(delta.begin(), delta.end()), 3);
         pr.targets.push_back({{"POSITION", a}});
+        if (with_normals) {
+            std::vector<float> normals = vertex_normals(f, V, indices, triangle_count);
+            for (size_t k = 0; k < n; ++k)
+                normals[k] -= base_normals[k];
+            int na = add_accessor(
+                add_pending_view(d, floats(normals.data(), n), TINYGLTF_TARGET_ARRAY_BUFFER),
+                TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, V);
+            pr.targets.back()["NORMAL"] = na;
+        }
     }
     tinygltf::Mesh mesh;
     mesh.name = "mesh_cache";

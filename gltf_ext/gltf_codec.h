@@ -95,6 +95,14 @@ void decode_morph_stream(std::vector<float>& deltas, const uint8_t* stream, size
 // ------------------------------------------------------------------------------------------------
 // Converting
 
+// What becomes of NORMAL and TANGENT morph targets (mesh caches exported with smooth shading
+// carry them; Blender writes them by default).
+enum class TargetAttributes {
+    compress, // one HDMC stream each, within normal_step (default)
+    keep,     // plain accessors, as in the input
+    drop,     // removed: players then shade every frame with the base's normals
+};
+
 struct EncodeOptions {
     hdmc_encode_options codec;  // structure, predictor ... ; codec.step is ignored (see step)
     double step = 0;            // > 0: quantizer step; 0: per mesh, bounding-box diagonal / 1000
@@ -103,6 +111,10 @@ struct EncodeOptions {
     // smallest sound file by default; false keeps plain base data for runtimes without Draco.
     bool draco_base = true;
     bool fallback = false; // keep plain (decoded) target data for loaders without the extension
+    TargetAttributes normals = TargetAttributes::compress; // NORMAL and TANGENT targets
+    // Quantizer step of their streams, in the units of a unit normal: each coordinate errs by at
+    // most (0.5 + deadzone) * step, about 0.3 degrees at the default 1/256.
+    double normal_step = 1.0 / 256;
     int draco_position_bits = 14, draco_normal_bits = 10, draco_texcoord_bits = 12,
         draco_generic_bits = 12;
     bool quiet = true; // no progress on stderr
@@ -119,6 +131,13 @@ struct PrimitiveReport {
     size_t raw_bytes = 0;          // float32 POSITION target data it replaces
     double rms = 0, max_error = 0; // of decoded targets against the input (target frames only)
     bool draco_base = false;
+    struct Attribute {      // a NORMAL or TANGENT stream, or targets dropped
+        std::string name;   // "NORMAL", "TANGENT"
+        size_t stream_bytes = 0, raw_bytes = 0;
+        double mean_degrees = 0, max_degrees = 0; // angle of shown vs input, over target vertices
+        bool dropped = false;
+    };
+    std::vector<Attribute> attributes;
 };
 
 struct FileReport {
@@ -146,10 +165,12 @@ FileReport describe_file(const std::string& path, const Limits& limits = Limits(
 // Builds a mesh-cache glTF from a dynamic mesh: base = frame 0, one morph target per later
 // frame, one `weights` animation with one LINEAR key per frame at fps and one-hot weights
 // (sparse output accessor). Compressed when options is non-null. frame_count must be >= 2.
+// with_normals: also a NORMAL attribute and NORMAL targets, each frame's area-weighted vertex
+// normals (what a smooth-shaded export carries).
 Output build_mesh_cache(const float* positions, size_t vertex_count, size_t frame_count,
                         const uint32_t* indices, size_t triangle_count, double fps,
                         const std::vector<std::string>& target_names, bool glb,
-                        const EncodeOptions* options);
+                        const EncodeOptions* options, bool with_normals = false);
 
 // ------------------------------------------------------------------------------------------------
 // I-frame comparison (draco_compare.cpp)

@@ -477,7 +477,17 @@ HdmcExt parse_hdmc_ext(const Doc& d, const tinygltf::Value& v, const std::string
     double bv = v.Get("bufferView").GetNumberAsDouble();
     if (bv != std::floor(bv) || bv < 0 || bv >= double(d.model.bufferViews.size()))
         d.fail(w + ".bufferView: " + std::to_string(bv) + " out of range");
-    return HdmcExt{int(bv)};
+    HdmcExt e;
+    e.buffer_view = int(bv);
+    if (v.Has("attributes")) { // gltf_validate checked the indices
+        const tinygltf::Value& a = v.Get("attributes");
+        for (const std::string& k : a.Keys()) {
+            if (k != "NORMAL" && k != "TANGENT")
+                d.fail(w + ".attributes." + k + ": only NORMAL and TANGENT streams are defined");
+            e.attributes[k] = int(a.Get(k).GetNumberAsDouble());
+        }
+    }
+    return e;
 }
 
 DracoExt parse_draco_ext(const Doc& d, const tinygltf::Value& v, const std::string& where) {
@@ -550,10 +560,35 @@ Prim read_prim(const Doc& d, size_t m, size_t p) {
                    ": no 3-component POSITION attribute");
         r.base = dm.attributes[id->second];
         r.indices = dm.indices;
+        for (const char* name : kStreamAttributes) {
+            auto at = r.draco_ext.attributes.find(name);
+            if (at == r.draco_ext.attributes.end() || !dm.attributes.count(at->second)) continue;
+            int n = dm.components[at->second];
+            if (n < 3) d.fail(r.where + ": the Draco " + name + " attribute has " +
+                              std::to_string(n) + " components");
+            std::vector<float>& xyz = r.base_attributes[name];
+            xyz.resize(r.V * 3);
+            for (size_t i = 0; i < r.V; ++i)
+                for (int c = 0; c < 3; ++c)
+                    xyz[i * 3 + size_t(c)] = dm.attributes[at->second][i * size_t(n) + size_t(c)];
+        }
     } else {
         if (pa.type != TINYGLTF_TYPE_VEC3) d.fail(r.where + ".attributes.POSITION: not VEC3");
         r.base = to_float(
             read_accessor(d, pos->second, r.where + ".attributes.POSITION", TINYGLTF_TYPE_VEC3));
+        for (const char* name : kStreamAttributes) {
+            auto at = pr.attributes.find(name);
+            if (at == pr.attributes.end()) continue;
+            std::string aw = r.where + ".attributes." + name;
+            int n = type_components(accessor_at(d, at->second, aw).type);
+            if (n < 3) d.fail(aw + ": not VEC3 or VEC4");
+            std::vector<double> v = read_accessor(d, at->second, aw, -1);
+            std::vector<float>& xyz = r.base_attributes[name];
+            xyz.resize(r.V * 3);
+            for (size_t i = 0; i < r.V; ++i)
+                for (int c = 0; c < 3; ++c)
+                    xyz[i * 3 + size_t(c)] = float(v[i * size_t(n) + size_t(c)]);
+        }
         if (pr.indices >= 0) {
             const tinygltf::Accessor& ia = accessor_at(d, pr.indices, r.where + ".indices");
             if (ia.type != TINYGLTF_TYPE_SCALAR ||
@@ -667,6 +702,22 @@ std::pair<const uint8_t*, size_t> prim_stream(const Doc& d, const Prim& r, hdmc_
     return {bytes, length};
 }
 
+void decode_stream_deltas(const Doc& d, const Prim& r, const uint8_t* bytes, size_t length,
+                          const float* base, const std::string& where, std::vector<float>& deltas) {
+    hdmc_stream_info info;
+    hdmc_result res = hdmc_read_info(&info, bytes, length);
+    if (res != HDMC_OK) d.fail(where + ": " + hdmc_result_message(res));
+    if (info.vertex_count != r.V || info.frame_count != r.T + 1)
+        d.fail(where + ": the stream has " + std::to_string(info.frame_count) + " frames of " +
+               std::to_string(info.vertex_count) + " vertices, the primitive needs " +
+               std::to_string(r.T + 1) + " of " + std::to_string(r.V));
+    try {
+        decode_morph_stream(deltas, bytes, length, base, r.V, r.T, where);
+    } catch (const Error& e) {
+        d.fail(e.what());
+    }
+}
+
 void decode_prim_stream(const Doc& d, const Prim& r, std::vector<float>& deltas) {
     hdmc_stream_info info;
     prim_stream(d, r, info, &deltas);
@@ -715,15 +766,21 @@ std::vector<int> accessor_uses(const tinygltf::Model& m) {
 // (plain == false) as an accessor without bufferView whose min/max describe the decoded data.
 void store_target(Doc& d, Prim& r, size_t t, const float* delta, bool plain,
                   std::vector<int>& uses) {
-    int acc = r.target_position[t];
+    store_target_attribute(d, r, t, "POSITION", delta, plain, uses);
+}
+
+void store_target_attribute(Doc& d, Prim& r, size_t t, const std::string& attribute,
+                            const float* delta, bool plain, std::vector<int>& uses) {
     tinygltf::Model& m = d.model;
+    int& slot = m.meshes[r.mesh].primitives[r.prim].targets[t][attribute];
+    int acc = slot;
     if (uses[size_t(acc)] > 1) { // shared with something else: give this target its own copy
         m.accessors.push_back(m.accessors[size_t(acc)]);
         --uses[size_t(acc)];
         acc = int(m.accessors.size() - 1);
         uses.push_back(1);
-        m.meshes[r.mesh].primitives[r.prim].targets[t]["POSITION"] = acc;
-        r.target_position[t] = acc;
+        slot = acc;
+        if (attribute == "POSITION") r.target_position[t] = acc;
     }
     tinygltf::Accessor& a = m.accessors[size_t(acc)];
     std::vector<float> values(delta, delta + r.V * 3);

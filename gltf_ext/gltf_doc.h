@@ -38,8 +38,13 @@ struct Doc {
     [[noreturn]] void fail(const std::string& what) const { throw Error(file + ": " + what); }
 };
 
+// Morph-target attributes besides POSITION that may be coded as streams of their own (VEC3
+// deltas in targets; TANGENT's base is VEC4, of which xyz is coded).
+constexpr const char* kStreamAttributes[] = {"NORMAL", "TANGENT"};
+
 struct HdmcExt {
-    int buffer_view = -1;
+    int buffer_view = -1;                  // the POSITION stream
+    std::map<std::string, int> attributes; // further streams: NORMAL, TANGENT -> bufferView
 };
 
 struct DracoExt {
@@ -54,6 +59,9 @@ struct Prim {
     std::vector<float> base; // V * 3
     std::vector<uint32_t> indices;
     std::vector<int> target_position; // accessor per target, -1 when the target has no POSITION
+    // NORMAL and TANGENT (xyz) of the base as the file gives them (Draco-decoded when so coded),
+    // V * 3 each; present when the primitive has the attribute.
+    std::map<std::string, std::vector<float>> base_attributes;
     bool draco = false, hdmc = false;
     DracoExt draco_ext;
     HdmcExt hdmc_ext;
@@ -119,7 +127,29 @@ void remove_all(std::vector<std::string>& list, const std::string& s);
 std::vector<int> accessor_uses(const tinygltf::Model& m);
 // Writes deltas (V * 3 floats) into POSITION target t of the primitive: as plain data, or
 // (plain == false) as an accessor without bufferView whose min/max bound the decoded data.
+// The same for another target attribute (NORMAL, TANGENT) that target t has.
 void store_target(Doc& d, Prim& r, size_t t, const float* delta, bool plain,
                   std::vector<int>& uses);
+void store_target_attribute(Doc& d, Prim& r, size_t t, const std::string& attribute,
+                            const float* delta, bool plain, std::vector<int>& uses);
+// Decodes one HDMC stream of r's frame layout into deltas against base (V * 3), naming `where`.
+void decode_stream_deltas(const Doc& d, const Prim& r, const uint8_t* bytes, size_t length,
+                          const float* base, const std::string& where, std::vector<float>& deltas);
+
+// ------------------------------------------------------------------------------------------------
+// NORMAL and TANGENT targets (gltf_attributes.cpp)
+
+// Codes, keeps or drops (o.normals) the NORMAL and TANGENT targets of r after its POSITION
+// stream was made with `structure`; adds their streams to the extension object ext and their
+// figures to report. input_base: those base attributes as the input had them (input order);
+// order: decoded point -> input vertex when a Draco base reordered them (empty: identity).
+void code_target_attributes(Doc& d, Prim& r, const EncodeOptions& o, hdmc_structure structure,
+                            const std::map<std::string, std::vector<float>>& input_base,
+                            const std::vector<uint32_t>& order, std::vector<int>& uses,
+                            PrimitiveReport& report, tinygltf::Value::Object& ext);
+// Decodes every attribute stream of a compressed primitive (refusing a bad one). With uses, the
+// decoded deltas become plain target accessors; reports, when given, receives their figures.
+void decode_target_attributes(Doc& d, Prim& r, std::vector<int>* uses,
+                              std::vector<PrimitiveReport::Attribute>* reports);
 
 } // namespace hdmc::gltf::detail

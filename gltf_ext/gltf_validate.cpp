@@ -52,12 +52,12 @@ std::string item(const std::string& array, size_t i) {
     return array + "[" + std::to_string(i) + "]";
 }
 
-std::string human_bytes(double b) {
+std::string human_bytes(double b) { // binary units, as --max-memory takes them
     char s[32];
-    if (b >= 1e9)
-        std::snprintf(s, sizeof s, "%.1f GB", b / 1e9);
+    if (b >= 1024.0 * 1024 * 1024)
+        std::snprintf(s, sizeof s, "%.1f GiB", b / (1024.0 * 1024 * 1024));
     else
-        std::snprintf(s, sizeof s, "%.1f MB", b / 1e6);
+        std::snprintf(s, sizeof s, "%.1f MiB", b / (1024.0 * 1024));
     return s;
 }
 
@@ -374,9 +374,13 @@ struct Checker {
                     attribute_map((*targets)[t], item(pw + ".targets", t), V);
                 if (const json* ext = object(prim, "extensions", pw)) {
                     std::string ew = pw + ".extensions";
-                    if (const json* h = object(*ext, "EXT_hdmc_morph_compression", ew))
-                        index(*h, "bufferView", "bufferViews", ew + ".EXT_hdmc_morph_compression",
-                              true);
+                    if (const json* h = object(*ext, "EXT_hdmc_morph_compression", ew)) {
+                        std::string hw = ew + ".EXT_hdmc_morph_compression";
+                        index(*h, "bufferView", "bufferViews", hw, true);
+                        if (const json* at = object(*h, "attributes", hw))
+                            for (auto it = at->begin(); it != at->end(); ++it)
+                                index(*at, it.key().c_str(), "bufferViews", hw + ".attributes");
+                    }
                     if (const json* d = object(*ext, "KHR_draco_mesh_compression", ew)) {
                         std::string dw = ew + ".KHR_draco_mesh_compression";
                         index(*d, "bufferView", "bufferViews", dw, true);

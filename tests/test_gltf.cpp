@@ -646,3 +646,68 @@ TEST_CASE("glTF: hostile files are refused by every entry point (issue 15 reprod
         }
     }
 }
+
+TEST_CASE("glTF: NORMAL targets get a stream of their own, within the normal step; or are dropped") {
+    const uint32_t rings = 6, segments = 9, frames = 8;
+    size_t V = hdmc_sample_vertex_count(rings, segments);
+    std::vector<float> pos(V * 3 * frames);
+    std::vector<uint32_t> idx(hdmc_sample_triangle_count(rings, segments) * 3);
+    hdmc_generate_sample(pos.data(), idx.data(), rings, segments, frames);
+    gltf::Output plain = gltf::build_mesh_cache(pos.data(), V, frames, idx.data(), idx.size() / 3,
+                                                30, {}, true, nullptr, true);
+    std::string in = temp_dir() + "/normals.glb";
+    write_bytes(in, plain.bytes);
+    for (bool draco : {false, true}) {
+        CAPTURE(draco);
+        gltf::EncodeOptions o;
+        o.draco_base = draco;
+        o.step = 0.002;
+        gltf::Output enc = gltf::encode_file(in, true, o);
+        REQUIRE(enc.report.primitives.size() == 1);
+        const auto& ats = enc.report.primitives[0].attributes;
+        REQUIRE(ats.size() == 1);
+        CHECK(ats[0].name == "NORMAL");
+        CHECK(ats[0].stream_bytes > 0);
+        CHECK(ats[0].stream_bytes * 4 < ats[0].raw_bytes);
+        // Each coordinate within (0.5 + deadzone) * step of the input normal (step * sqrt 2 in
+        // B frames, FORMAT 5.7): the angle to a unit normal is at most asin of the error's length.
+        double bound = std::asin(std::min(1.0, (0.5 + o.codec.deadzone) * o.normal_step *
+                                                   std::sqrt(2.0) * std::sqrt(3.0))) *
+                       180 / M_PI;
+        CHECK(ats[0].max_degrees > 0);
+        CHECK(ats[0].max_degrees <= bound * 1.01);
+        CHECK(ats[0].mean_degrees <= ats[0].max_degrees);
+        std::string packed = temp_dir() + "/normals.hdmc.glb";
+        write_bytes(packed, enc.bytes);
+        json j = json::parse(std::string(enc.bytes.begin() + 20,
+                                         enc.bytes.begin() + 20 +
+                                             (enc.bytes[12] | enc.bytes[13] << 8 |
+                                              enc.bytes[14] << 16 | enc.bytes[15] << 24)));
+        CHECK(j["meshes"][0]["primitives"][0]["extensions"][gltf::kExtensionName]["attributes"]
+                  .contains("NORMAL"));
+        // decode restores plain NORMAL targets: the input's normals within the bound. Without a
+        // Draco base the vertex order is the input's, so they compare one to one.
+        gltf::Output dec = gltf::decode_file(packed, true);
+        if (!draco) {
+            json dj = json::parse(std::string(dec.bytes.begin() + 20,
+                                              dec.bytes.begin() + 20 +
+                                                  (dec.bytes[12] | dec.bytes[13] << 8 |
+                                                   dec.bytes[14] << 16 | dec.bytes[15] << 24)));
+            CHECK(dj["meshes"][0]["primitives"][0]["targets"][0].contains("NORMAL"));
+            int acc = dj["meshes"][0]["primitives"][0]["targets"][frames - 2]["NORMAL"];
+            CHECK(dj["accessors"][acc].contains("bufferView"));
+        }
+        CHECK(dec.report.primitives[0].attributes.size() == 1);
+    }
+    gltf::EncodeOptions drop;
+    drop.normals = gltf::TargetAttributes::drop;
+    gltf::Output dropped = gltf::encode_file(in, true, drop);
+    REQUIRE(dropped.report.primitives[0].attributes.size() == 1);
+    CHECK(dropped.report.primitives[0].attributes[0].dropped);
+    gltf::EncodeOptions compress;
+    CHECK(dropped.bytes.size() < gltf::encode_file(in, true, compress).bytes.size());
+    std::string path = temp_dir() + "/normals.dropped.glb";
+    write_bytes(path, dropped.bytes);
+    gltf::Output back = gltf::decode_file(path, true);
+    CHECK(back.report.primitives[0].attributes.empty());
+}

@@ -49,6 +49,12 @@ std::vector<OptionSpec> gltf_encode_options() {
     o.push_back({"draco-bits", "N", "Draco base: position quantisation bits (default 14)"});
     o.push_back({"fallback", nullptr,
                  "keep plain (decoded) target data: files play without the extension"});
+    o.push_back({"normals", "MODE",
+                 "NORMAL and TANGENT targets: compress (default: one HDMC stream each), keep "
+                 "(plain), drop (players then shade every frame with the base's normals)"});
+    o.push_back({"normal-step", "S",
+                 "quantizer step of normal streams, in unit-normal units (default 1/256: each "
+                 "coordinate within 0.8 S, about 0.3 degrees)"});
     // kRateOptions' names, with what they measure in a glTF file.
     o.push_back({"rms", "R",
                  "rate control: the largest step (one for all primitives) whose RMS over the "
@@ -69,6 +75,18 @@ gltf::EncodeOptions gltf_options_from(const Args& args) {
     o.draco_base = args.flags.count("raw-base") == 0;
     o.draco_position_bits = int(args.count("draco-bits", 14, 1, 30));
     o.fallback = args.flags.count("fallback") > 0;
+    std::string normals = args.get("normals", "compress");
+    if (normals == "compress")
+        o.normals = gltf::TargetAttributes::compress;
+    else if (normals == "keep")
+        o.normals = gltf::TargetAttributes::keep;
+    else if (normals == "drop")
+        o.normals = gltf::TargetAttributes::drop;
+    else
+        throw Error("--normals " + normals + ": expected compress, keep or drop", 2);
+    o.normal_step = args.number("normal-step", 1.0 / 256);
+    if (!(o.normal_step > 1e-7 && o.normal_step <= 1))
+        throw Error("--normal-step must be in (1e-7, 1]", 2);
     o.quiet = args.json;
     o.limits.max_memory = max_memory_from(args);
     return o;
@@ -119,6 +137,18 @@ gltf::Output encode_to_target(const RateTarget& target, const gltf::EncodeOption
     return kept;
 }
 
+json attributes_json(const gltf::PrimitiveReport& p) {
+    json a = json::array();
+    for (const auto& at : p.attributes)
+        a.push_back(json{{"attribute", at.name},
+                         {"bytes", at.stream_bytes},
+                         {"raw_bytes", at.raw_bytes},
+                         {"dropped", at.dropped},
+                         {"mean_degrees", at.mean_degrees},
+                         {"max_degrees", at.max_degrees}});
+    return a;
+}
+
 json primitives_json(const gltf::FileReport& r) {
     json a = json::array();
     for (const gltf::PrimitiveReport& p : r.primitives)
@@ -133,7 +163,8 @@ json primitives_json(const gltf::FileReport& r) {
                  {"ratio", p.stream_bytes ? double(p.raw_bytes) / double(p.stream_bytes) : 0.0},
                  {"rms", p.rms},
                  {"max_error", p.max_error},
-                 {"draco_base", p.draco_base}});
+                 {"draco_base", p.draco_base},
+                 {"attributes", attributes_json(p)}});
     return a;
 }
 
@@ -160,6 +191,20 @@ void print_summary(const std::string& out, const gltf::FileReport& r, const char
         out.c_str(), what, r.primitives.size(), r.primitives.size() == 1 ? "" : "s", r.in_bytes,
         r.out_bytes, r.out_bytes ? double(r.in_bytes) / double(r.out_bytes) : 0.0, raw, streams,
         streams ? double(raw) / double(streams) : 0.0, steps_text(r).c_str(), r.rms, r.max_error);
+    for (const auto& p : r.primitives)
+        for (const auto& at : p.attributes) {
+            if (at.dropped)
+                std::printf("  %s %s targets: dropped (%zu bytes)\n", p.where.c_str(),
+                            at.name.c_str(), at.raw_bytes);
+            else if (at.raw_bytes && at.mean_degrees + at.max_degrees > 0)
+                std::printf("  %s %s targets: %zu -> %zu bytes, angle mean %.3g, max %.3g "
+                            "degrees\n",
+                            p.where.c_str(), at.name.c_str(), at.raw_bytes, at.stream_bytes,
+                            at.mean_degrees, at.max_degrees);
+            else
+                std::printf("  %s %s targets: %zu-byte stream\n", p.where.c_str(),
+                            at.name.c_str(), at.stream_bytes);
+        }
 }
 
 json report_json(const std::string& in, const std::string& out, const gltf::FileReport& r) {
@@ -313,10 +358,15 @@ int cmd_info_gltf(int argc, char** argv) {
                 r.in_bytes, r.primitives.size(), r.primitives.size() == 1 ? "" : "s");
     std::printf("  %-28s %8s %7s %-9s %10s %10s %8s\n", "primitive", "vertices", "targets",
                 "structure", "step", "bytes", "ratio");
-    for (const auto& p : r.primitives)
+    for (const auto& p : r.primitives) {
         std::printf("  %-28s %8zu %7zu %-9s %10.4g %10zu %8.1f\n", p.where.c_str(), p.vertices,
                     p.targets, p.structure.c_str(), p.step, p.stream_bytes,
                     p.stream_bytes ? double(p.raw_bytes) / double(p.stream_bytes) : 0.0);
+        for (const auto& at : p.attributes)
+            std::printf("    + %-24s %8s %7s %-9s %10s %10zu %8.1f\n", (at.name + " targets").c_str(),
+                        "", "", "", "", at.stream_bytes,
+                        at.stream_bytes ? double(at.raw_bytes) / double(at.stream_bytes) : 0.0);
+    }
     return 0;
 }
 
@@ -325,6 +375,9 @@ int cmd_convert(int argc, char** argv) {
     options.insert(options.begin(),
                    {"fps", "N", "frames per second of the animation (default 30)"});
     options.push_back({"no-compress", nullptr, "write plain float morph targets"});
+    options.push_back({"with-normals", nullptr,
+                       "also write each frame's area-weighted vertex normals (NORMAL attribute "
+                       "and NORMAL targets), as a smooth-shaded export carries them"});
     CommandSpec spec{
         "convert",
         "FRAMES_DIR OUT.glb|OUT.gltf [--fps 30] [--step S | --rms R | --bitrate B | --size "
@@ -365,7 +418,8 @@ int cmd_convert(int argc, char** argv) {
         try {
             return gltf::build_mesh_cache(s.positions.data(), s.vertex_count, s.frame_count,
                                           s.indices.data(), s.indices.size() / 3, fps, names,
-                                          is_glb(args.positional[1]), options);
+                                          is_glb(args.positional[1]), options,
+                                          args.flags.count("with-normals") > 0);
         } catch (const gltf::Error& e) {
             std::string what = e.what();
             for (const char* internal : {"(mesh cache): ", "meshes[0].primitives[0]: "})

@@ -30,9 +30,9 @@ export { HDMCDecoder, HDMCError };
 const EXTENSION_NAME = 'EXT_hdmc_morph_compression';
 const now = () => ( typeof performance !== 'undefined' ? performance.now() : Date.now() );
 
-// The base POSITION as float32 values, the way a loader reads it: dequantised when the
+// A base attribute (POSITION, NORMAL) as float32 xyz, the way a loader reads it: dequantised when the
 // attribute is normalized (KHR_mesh_quantization), de-interleaved when interleaved.
-function basePositions( attribute ) {
+function baseVectors( attribute ) {
 
 	if ( ! attribute.isInterleavedBufferAttribute && ! attribute.normalized && attribute.array instanceof Float32Array &&
 		attribute.itemSize === 3 && attribute.array.length === attribute.count * 3 ) return attribute.array;
@@ -105,7 +105,11 @@ export class GLTFHDMCExtension {
 
 			}
 
-			return parser.getDependency( 'bufferView', ext.bufferView );
+			// NORMAL streams (ext.attributes) decode into morphAttributes.normal; three.js has no
+			// tangent morphs, so TANGENT streams are not fetched.
+			const views = [ ext.bufferView ];
+			if ( ext.attributes && Number.isInteger( ext.attributes.NORMAL ) ) views.push( ext.attributes.NORMAL );
+			return Promise.all( views.map( ( v ) => parser.getDependency( 'bufferView', v ) ) );
 
 		} );
 
@@ -134,6 +138,38 @@ export class GLTFHDMCExtension {
 
 	}
 
+	_decodeNormals( geometry, targets, stream, where ) {
+
+		const normal = geometry.attributes.normal;
+		if ( ! normal ) throw new Error( `THREE.GLTFHDMCExtension: ${ where }: a NORMAL stream but no NORMAL attribute` );
+		const start = now();
+		let decoded;
+		try {
+
+			decoded = HDMCDecoder.decodeMorphTargets( stream, baseVectors( normal ), targets.length );
+
+		} catch ( e ) {
+
+			throw new Error( `THREE.GLTFHDMCExtension: ${ where }: NORMAL: ${ e.message }` );
+
+		}
+
+		this.stats.decodeMs += now() - start;
+		this.stats.streamBytes += stream.byteLength;
+		const morph = geometry.morphAttributes.normal || [];
+		for ( let t = 0; t < targets.length; t ++ ) {
+
+			if ( targets[ t ].NORMAL === undefined ) continue;
+			const attribute = targetAttribute( decoded[ t ], this.parser.json.accessors[ targets[ t ].NORMAL ] || {} );
+			if ( morph[ t ] ) attribute.name = morph[ t ].name;
+			morph[ t ] = attribute;
+
+		}
+
+		geometry.morphAttributes.normal = morph;
+
+	}
+
 	_decodePrimitive( geometry, primitiveDef, buffer, where ) {
 
 		if ( this._decoded.has( geometry ) ) return;
@@ -142,12 +178,13 @@ export class GLTFHDMCExtension {
 		const position = geometry.attributes.position;
 		if ( ! position || targets.length === 0 ) throw new Error( `THREE.GLTFHDMCExtension: ${ where }: needs POSITION and targets` );
 
-		const stream = new Uint8Array( buffer );
+		const [ positionBuffer, normalBuffer ] = buffer;
+		const stream = new Uint8Array( positionBuffer );
 		const start = now();
 		let decoded;
 		try {
 
-			decoded = HDMCDecoder.decodeMorphTargets( stream, basePositions( position ), targets.length );
+			decoded = HDMCDecoder.decodeMorphTargets( stream, baseVectors( position ), targets.length );
 
 		} catch ( e ) {
 
@@ -171,6 +208,7 @@ export class GLTFHDMCExtension {
 		}
 
 		geometry.morphAttributes.position = morph;
+		if ( normalBuffer ) this._decodeNormals( geometry, targets, new Uint8Array( normalBuffer ), where );
 		geometry.morphTargetsRelative = true;
 		this._decoded.add( geometry );
 

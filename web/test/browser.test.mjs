@@ -48,6 +48,11 @@ before( async () => {
 	hdmc( 'decode', 'sample.gltf', 'sample.plain.gltf' );
 	pairs.push( [ 'sample mesh cache .gltf', 'sample.gltf', 'sample.plain.gltf' ] );
 
+	// With NORMAL targets: their own HDMC stream, decoded into morphAttributes.normal.
+	hdmc( 'convert', 'sample', 'sample.normals.glb', '--with-normals' );
+	hdmc( 'decode', 'sample.normals.glb', 'sample.normals.plain.glb' );
+	pairs.push( [ 'sample mesh cache --with-normals', 'sample.normals.glb', 'sample.normals.plain.glb' ] );
+
 	// Shared real assets, when this checkout has them.
 	if ( existsSync( sharedGltf ) ) {
 
@@ -205,6 +210,7 @@ test( 'GLTFHDMCExtension: morphAttributes.position equals the targets `hdmc deco
 		assert.deepEqual( r.animations, r.animationsPlain, `${ name }: animations differ` );
 		assert.ok( r.maxAbs <= 1e-6, `${ name }: max |diff| ${ r.maxAbs } > 1e-6` );
 		assert.equal( r.exact, r.values, `${ name }: not bit-exact` );
+		if ( name.includes( '--with-normals' ) ) assert.ok( r.normalTargets > 0, `${ name }: no normal targets compared` );
 
 	}
 
