@@ -1,6 +1,6 @@
 #!/bin/sh
 # Round trip of EXT_hdmc_morph_compression through the Khronos glTF-Validator:
-# encode -> validate -> decode -> validate for the shared glTF assets (plain and --draco-base)
+# encode -> validate -> decode -> validate for the shared glTF assets (--raw-base and the default Draco base)
 # and for the shared OBJ sequences (hdmc convert), plus the CLI's bad-input contract
 # (non-zero exit, one-line message, no output file).
 # usage: tests/gltf/roundtrip.sh [path/to/hdmc]   (default: build/hdmc)
@@ -60,7 +60,7 @@ if [ -d "$SHARED/data/gltf" ]; then
     for f in Horse flamingo RobotExpressive; do
         in="$SHARED/data/gltf/$f.glb"
         for variant in plain draco; do
-            opt=""; [ $variant = draco ] && opt="--draco-base"
+            opt="--raw-base"; [ $variant = draco ] && opt=""
             out="$WORK/$f.$variant.glb"
             check "encode $f $opt" "$HDMC" encode "$in" "$out" $opt
             # RobotExpressive.glb itself has 752 validator errors (non-normalised skin weights

@@ -2,7 +2,7 @@
 //
 // Makes its inputs with the project's CLI (HDMC_CLI): the built-in sample as a raw .hdmc stream
 // and as a compressed mesh-cache .glb (always), plus the shared glTF assets (../shared/data/gltf,
-// when present) compressed with `hdmc encode` (plain and --draco-base). The references are the
+// when present) compressed with `hdmc encode` (Draco base, the default, and --raw-base). The references are the
 // C++ decoder's outputs: `hdmc decode X.hdmc DIR` (OBJ frames, %.9g, exact for float32) and
 // `hdmc decode X.glb Y.glb` (plain float targets). web/ is served on 127.0.0.1; Debian's
 // chromium is driven headless with playwright-core, on software GL.
@@ -75,6 +75,9 @@ before( async () => {
 			pairs.push( [ 'Horse.glb via gltfpack', 'Horse.packed.hdmc.glb', 'Horse.packed.plain.glb' ] );
 			hdmc( 'encode', join( sharedGltf, 'Horse.glb' ), 'Horse.fallback.glb', '--fallback' );
 			pairs.push( [ 'Horse.glb --fallback (plugin vs its own fallback data)', 'Horse.fallback.glb', 'Horse.plain.glb' ] );
+			hdmc( 'encode', join( sharedGltf, 'Horse.glb' ), 'Horse.raw.glb', '--raw-base' );
+			hdmc( 'decode', 'Horse.raw.glb', 'Horse.raw.plain.glb' );
+			pairs.push( [ 'Horse.glb --raw-base', 'Horse.raw.glb', 'Horse.raw.plain.glb' ] );
 			hdmc( 'encode', join( sharedGltf, 'Horse.glb' ), 'Horse.draco.glb', '--draco-base' );
 			hdmc( 'decode', 'Horse.draco.glb', 'Horse.draco.plain.glb' );
 			pairs.push( [ 'Horse.glb --draco-base', 'Horse.draco.glb', 'Horse.draco.plain.glb' ] );
