@@ -1,0 +1,65 @@
+#!/usr/bin/env node
+// Markdown tables from tools/normals/run.sh's results.jsonl.
+//
+//   node tools/normals/summarize.mjs WORK_DIR/results.jsonl
+//
+// "At equal RMS": hdmc's whole .glb size at the position RMS of a gltfpack output, interpolated
+// linearly in (log RMS, log bytes) between the two hdmc points (default normal step, varied
+// position step) that bracket it; "n/a" when no two points bracket it. The normal errors quoted
+// there are those of the bracketing point with the larger angle error (they depend on the normal
+// step, not on the position step).
+import fs from 'node:fs';
+
+const rows = fs.readFileSync(process.argv[2], 'utf8').trim().split('\n').map((l) => JSON.parse(l));
+const kb = (b) => (b / 1000).toFixed(1);
+const deg = (x) => (x === undefined ? '–' : x.toFixed(3));
+const groups = [];
+for (const r of rows) {
+  let g = groups.find((x) => x.seq === r.seq && x.input === r.input);
+  if (!g) groups.push((g = { seq: r.seq, input: r.input, rows: [] }));
+  g.rows.push(r);
+}
+
+const label = { blender: 'Blender 3.4 export', generator: 'hdmc convert --with-normals --no-compress' };
+const summary = [];
+for (const g of groups) {
+  const input = g.rows.find((r) => r.codec === 'input');
+  const gp = g.rows.find((r) => r.codec === 'gltfpack' && r.variant === '-cc');
+  console.log(`#### ${g.seq}, ${label[g.input] || g.input}\n`);
+  console.log(`Input ${kb(input.bytes)} KB (${kb(input.gzip_bytes)} KB gzipped); glTF-Validator: ${input.validator.replace(/^.*: /, '')}` +
+    ` ${g.rows[1] ? `${g.rows[1].frames} frames × ${g.rows[1].vertices} vertices.` : ''}\n`);
+  console.log('| output | .glb KB | gzip -9 KB | .glb / gltfpack -cc gzip | position RMS | PSNR dB | NORMAL stream KB | normal mean° | p99° | max° |');
+  console.log('|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|');
+  for (const r of g.rows) {
+    if (r.codec === 'input') continue;
+    const ns = r.encoder && r.encoder.primitives[0].attributes.find((a) => a.attribute === 'NORMAL');
+    const nstream = ns ? (ns.dropped ? 'dropped' : kb(ns.bytes)) : '–';
+    console.log(`| ${r.codec} ${r.variant} | ${kb(r.bytes)} | ${kb(r.gzip_bytes)} | ${(r.bytes / gp.gzip_bytes).toFixed(3)} | ` +
+      `${r.rms.toPrecision(4)} | ${r.psnr.toFixed(2)} | ${nstream} | ${deg(r.normal_mean_deg)} | ${deg(r.normal_p99_deg)} | ${deg(r.normal_max_deg)} |`);
+  }
+  console.log('');
+  // The position-step curve at the default normal step.
+  const curve = g.rows.filter((r) => r.codec === 'hdmc' && (r.variant === 'default' || /^diag\/\d+$/.test(r.variant)))
+    .sort((a, b) => a.rms - b.rms);
+  for (const peer of g.rows.filter((r) => r.codec === 'gltfpack')) {
+    let at = null;
+    for (let i = 0; i + 1 < curve.length; ++i) {
+      const a = curve[i], b = curve[i + 1];
+      if (a.rms <= peer.rms && peer.rms <= b.rms) {
+        const u = Math.log(peer.rms / a.rms) / Math.log(b.rms / a.rms);
+        const worse = (a.normal_max_deg || 0) >= (b.normal_max_deg || 0) ? a : b;
+        at = { bytes: Math.exp((1 - u) * Math.log(a.bytes) + u * Math.log(b.bytes)), from: [a.variant, b.variant], n: worse };
+      }
+    }
+    summary.push({ g, peer, at });
+  }
+}
+
+console.log('#### At equal position RMS\n');
+console.log('| sequence | input | gltfpack | its RMS | its gzip KB | hdmc .glb KB at that RMS (between) | hdmc / gltfpack gzip | normal mean° / max°, gltfpack | hdmc |');
+console.log('|---|---|---|---:|---:|---:|---:|---:|---:|');
+for (const { g, peer, at } of summary) {
+  console.log(`| ${g.seq} | ${g.input} | ${peer.variant} | ${peer.rms.toPrecision(4)} | ${kb(peer.gzip_bytes)} | ` +
+    (at ? `${kb(at.bytes)} (${at.from.join(', ')}) | ${(at.bytes / peer.gzip_bytes).toFixed(3)} | ` : 'n/a | n/a | ') +
+    `${deg(peer.normal_mean_deg)} / ${deg(peer.normal_max_deg)} | ` + (at ? `${deg(at.n.normal_mean_deg)} / ${deg(at.n.normal_max_deg)} |` : '– |'));
+}
