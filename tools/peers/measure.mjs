@@ -33,6 +33,7 @@
 import fs from 'node:fs';
 import path from 'node:path';
 import { MeshoptDecoder } from 'meshoptimizer/decoder';
+import { createRequire } from 'node:module';
 import draco3d from 'draco3d';
 
 let draco = null; // Google's Draco decoder module (npm `draco3d`, what three.js' DRACOLoader runs)
@@ -488,7 +489,12 @@ async function main() {
   let dec, report = {}, groups;
   if (opt('--glb')) {
     await MeshoptDecoder.ready;
-    draco = await draco3d.createDecoderModule({});
+    // Only files with a Draco base need it. The wasm is handed over as bytes: the module's own
+    // loader went through a failing fetch/readAsync path under load (seen once in ~150 runs).
+    if (/KHR_draco_mesh_compression/.test(JSON.stringify(loadGlb(opt('--glb')).gltf.extensionsUsed || []))) {
+      const wasm = fs.readFileSync(createRequire(import.meta.url).resolve('draco3d/draco_decoder.wasm'));
+      draco = await draco3d.createDecoderModule({ wasmBinary: wasm });
+    }
     const r = decodeGlb(opt('--glb'), orig.length, fps);
     dec = r.frames; report = r.report;
     groups = [dec.map((_, f) => f)];

@@ -403,8 +403,9 @@ def run_sequence(seq, params, pool):
                 out["points"][v["glb"]].append(p)
                 out["points"][v["glbgz"]].append(dict(p, bytes=p["gz_bytes"], raw_bytes=p["bytes"]))
             except (RuntimeError, ValueError) as e:  # e.g. a flag this build of `hdmc encode` does not have
-                msg = getattr(e, "stderr", "") or str(e)
-                v["error"] = v["error"] or (msg.splitlines() or ["failed"])[-1].strip()
+                lines = (getattr(e, "stderr", "") or str(e)).splitlines() or ["failed"]
+                named = [x for x in lines if re.search(r"error", x, re.I)]  # not a stack trace's last frame
+                v["error"] = v["error"] or (named or lines)[-1].strip()
         if v["error"]:
             for c in (v["codec"], v["glb"], v["glbgz"]):
                 out["points"][c] = []
