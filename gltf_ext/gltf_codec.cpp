@@ -90,14 +90,15 @@ std::vector<uint8_t> encode_frames(const std::vector<float>& frames, size_t V, s
                                    const std::vector<uint32_t>& indices, double step,
                                    const EncodeOptions& o, Progress& progress,
                                    std::vector<float>& recon, hdmc_structure& chosen,
-                                   const std::string& where, const std::string& file) {
+                                   const std::string& where, const std::string& file,
+                                   bool carry_triangles) {
     std::vector<hdmc_structure> candidates;
     if (o.auto_structure)
         candidates = {HDMC_STRUCTURE_IPP, HDMC_STRUCTURE_IBP, HDMC_STRUCTURE_LTR,
                       HDMC_STRUCTURE_HMOCC, HDMC_STRUCTURE_BASE};
     else
         candidates = {o.codec.structure};
-    const size_t T = o.codec.mode == HDMC_MODE_BEST ? indices.size() / 3 : 0;
+    const size_t T = carry_triangles ? indices.size() / 3 : 0;
     std::vector<uint8_t> best, stream(hdmc_encode_bound(V, F, T));
     std::vector<float> r(frames.size());
     for (hdmc_structure s : candidates) {
@@ -253,6 +254,49 @@ void permute_other_targets(Doc& d, Prim& r, const std::vector<uint32_t>& order,
         }
 }
 
+// The primitive's POSITION and indices accessors for r.base and r.indices: plain data, or
+// (plain == false) without bufferView, the stream supplying them (min/max still describe the
+// positions). A shared accessor is copied first.
+void supply_base(Doc& d, Prim& r, std::vector<int>& uses, bool plain) {
+    tinygltf::Model& m = d.model;
+    tinygltf::Primitive& pr = m.meshes[r.mesh].primitives[r.prim];
+    auto own = [&](int& index) -> tinygltf::Accessor& {
+        if (uses[size_t(index)] > 1) {
+            --uses[size_t(index)];
+            m.accessors.push_back(m.accessors[size_t(index)]);
+            uses.push_back(1);
+            index = int(m.accessors.size() - 1);
+        }
+        tinygltf::Accessor& a = m.accessors[size_t(index)];
+        a.byteOffset = 0;
+        a.sparse = decltype(a.sparse)();
+        a.bufferView = -1;
+        return a;
+    };
+    tinygltf::Accessor& pa = own(pr.attributes["POSITION"]);
+    pa.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
+    pa.normalized = false;
+    std::vector<double> stored;
+    std::vector<uint8_t> pos = pack_components(r.base, pa.componentType, false, stored);
+    set_min_max(pa, stored, 3);
+    if (plain) pa.bufferView = add_pending_view(d, std::move(pos), TINYGLTF_TARGET_ARRAY_BUFFER);
+    tinygltf::Accessor& ia = own(pr.indices);
+    bool small = r.V <= 65535;
+    ia.componentType =
+        small ? TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT : TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
+    ia.count = r.indices.size();
+    ia.minValues.clear();
+    ia.maxValues.clear();
+    if (plain) {
+        std::vector<uint8_t> b(r.indices.size() * (small ? 2 : 4));
+        for (size_t i = 0; i < r.indices.size(); ++i) {
+            uint32_t x = r.indices[i];
+            std::memcpy(&b[i * (small ? 2 : 4)], &x, small ? 2 : 4); // little-endian low bytes
+        }
+        ia.bufferView = add_pending_view(d, std::move(b), TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
+    }
+}
+
 // A mesh cache keys one frame at a time, so its `weights` output is frames x targets floats of
 // which one per key is non-zero: it grows with the square of the frame count. Rewritten as a
 // sparse accessor over zeros (core glTF, same values exactly) when that is smaller.
@@ -355,7 +399,12 @@ FileReport compress_doc(Doc& d, const EncodeOptions& o) {
         size_t V_in = r.V;
         std::map<std::string, std::vector<float>> input_base = r.base_attributes;
         std::vector<uint32_t> order;
-        if (o.draco_base && !r.draco) {
+        const tinygltf::Primitive& in_prim = d.model.meshes[r.mesh].primitives[r.prim];
+        // A primitive of positions and triangles alone needs no Draco: its stream already codes
+        // frame 0 and the triangles, so it supplies them (nothing stored twice).
+        const bool stream_base = o.draco_base && o.base_in_stream && !r.draco &&
+                                 in_prim.indices >= 0 && in_prim.attributes.size() == 1;
+        if (o.draco_base && !r.draco && !stream_base) {
             order = make_draco_base(d, r, o, uses);
             std::vector<float> f((r.T + 1) * r.V * 3);
             std::copy(r.base.begin(), r.base.end(), f.begin());
@@ -370,8 +419,15 @@ FileReport compress_doc(Doc& d, const EncodeOptions& o) {
         double step = mesh_step[r.mesh];
         std::vector<float> recon;
         hdmc_structure chosen = HDMC_STRUCTURE_IPP;
-        std::vector<uint8_t> stream = encode_frames(frames[i], r.V, r.T + 1, r.indices, step, o,
-                                                    progress, recon, chosen, r.where, d.file);
+        // Best mode predicts along the triangles, so its streams carry them; a stream that
+        // supplies the base carries them for the loader.
+        std::vector<uint8_t> stream =
+            encode_frames(frames[i], r.V, r.T + 1, r.indices, step, o, progress, recon, chosen,
+                          r.where, d.file, o.codec.mode == HDMC_MODE_BEST || stream_base);
+        if (stream_base) {
+            r.base.assign(recon.begin(), recon.begin() + long(r.V * 3));
+            supply_base(d, r, uses, false);
+        }
         // Targets: decoded frame minus the base the file carries.
         std::vector<float> deltas(r.V * 3);
         PrimitiveReport pr;
@@ -382,6 +438,7 @@ FileReport compress_doc(Doc& d, const EncodeOptions& o) {
         pr.step = step;
         pr.stream_bytes = stream.size();
         pr.draco_base = r.draco;
+        pr.stream_base = stream_base;
         double psq = 0;
         size_t ps = 0;
         for (size_t t = 0; t < r.T; ++t) {
@@ -412,6 +469,7 @@ FileReport compress_doc(Doc& d, const EncodeOptions& o) {
         rep.max_error = std::max(rep.max_error, pr.max_error);
         tinygltf::Value::Object ext;
         ext["bufferView"] = tinygltf::Value(add_pending_view(d, std::move(stream), 0));
+        if (stream_base) ext["base"] = tinygltf::Value(true);
         code_target_attributes(d, r, o, chosen, input_base, order, uses, pr, ext);
         d.model.meshes[r.mesh].primitives[r.prim].extensions[kExtensionName] = tinygltf::Value(ext);
         rep.primitives.push_back(pr);
@@ -469,6 +527,7 @@ Output decode_file(const std::string& in_path, bool glb, const Limits& limits) {
                 pr.raw_bytes += r.V * 12;
             }
         decode_target_attributes(d, r, &uses, &pr.attributes);
+        if (r.hdmc_ext.base) supply_base(d, r, uses, true);
         d.model.meshes[r.mesh].primitives[r.prim].extensions.erase(kExtensionName);
         out.report.primitives.push_back(pr);
     }

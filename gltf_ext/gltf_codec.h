@@ -110,6 +110,10 @@ struct EncodeOptions {
     // The base (POSITION, indices and the other attributes) as KHR_draco_mesh_compression: the
     // smallest sound file by default; false keeps plain base data for runtimes without Draco.
     bool draco_base = true;
+    // With draco_base: a primitive whose only attribute is POSITION (mesh caches) takes its base
+    // positions and triangles from its HDMC stream instead (frame 0 and the connectivity it
+    // codes anyway); false: Draco for every primitive.
+    bool base_in_stream = true;
     bool fallback = false; // keep plain (decoded) target data for loaders without the extension
     TargetAttributes normals = TargetAttributes::compress; // NORMAL and TANGENT targets
     // Quantizer step of their streams, in the units of a unit normal: each coordinate errs by at
@@ -131,6 +135,7 @@ struct PrimitiveReport {
     size_t raw_bytes = 0;          // float32 POSITION target data it replaces
     double rms = 0, max_error = 0; // of decoded targets against the input (target frames only)
     bool draco_base = false;
+    bool stream_base = false; // POSITION and indices supplied by the stream
     struct Attribute {      // a NORMAL or TANGENT stream, or targets dropped
         std::string name;   // "NORMAL", "TANGENT"
         size_t stream_bytes = 0, raw_bytes = 0;

@@ -85,8 +85,8 @@ std::vector<uint8_t> make_glb(std::string json_text, const std::vector<uint8_t>*
 
 // Reads and checks the container and the JSON ourselves first: tinygltf's messages do not name
 // byte positions, and it refuses index accessors without a bufferView, which every
-// KHR_draco_mesh_compression primitive has. Those `indices` are taken out here and put back
-// after tinygltf has parsed the rest.
+// KHR_draco_mesh_compression primitive (and every HDMC stream-base one) has. Those `indices` are
+// taken out here and put back after tinygltf has parsed the rest.
 Doc load_doc(const std::string& path, const Limits& limits) {
     Doc d;
     d.file = path;
@@ -162,12 +162,11 @@ Doc load_doc(const std::string& path, const Limits& limits) {
                 continue;
             for (size_t p = 0; p < mesh["primitives"].size(); ++p) {
                 nlohmann::json& prim = mesh["primitives"][p];
-                if (!prim.is_object() || !prim.contains("extensions") ||
-                    !prim["extensions"].is_object() ||
-                    !prim["extensions"].contains(kDracoExtension) || !prim.contains("indices"))
+                // Validated: indices is an accessor index. Without a bufferView an extension
+                // (Draco, or an HDMC stream that supplies the base) gives the indices.
+                if (!prim.contains("indices") ||
+                    j["accessors"][prim["indices"].get<size_t>()].contains("bufferView"))
                     continue;
-                if (!prim["indices"].is_number_integer())
-                    d.fail(prim_name(m, p) + ".indices: not an integer");
                 draco_indices[{m, p}] = prim["indices"].get<int>();
                 prim.erase("indices");
             }
@@ -479,6 +478,10 @@ HdmcExt parse_hdmc_ext(const Doc& d, const tinygltf::Value& v, const std::string
         d.fail(w + ".bufferView: " + std::to_string(bv) + " out of range");
     HdmcExt e;
     e.buffer_view = int(bv);
+    if (v.Has("base")) {
+        if (!v.Get("base").IsBool()) d.fail(w + ".base: not a boolean");
+        e.base = v.Get("base").Get<bool>();
+    }
     if (v.Has("attributes")) { // gltf_validate checked the indices
         const tinygltf::Value& a = v.Get("attributes");
         for (const std::string& k : a.Keys()) {
@@ -517,6 +520,37 @@ bool has_position_target(const tinygltf::Primitive& p) {
     for (const auto& t : p.targets)
         if (t.count("POSITION")) return true;
     return false;
+}
+
+// A primitive whose stream supplies its base: POSITION is the decoded frame 0 and the indices the
+// stream's connectivity, in the stream's triangle order; their accessors only give the counts.
+void read_stream_base(const Doc& d, Prim& r, const tinygltf::Primitive& pr) {
+    std::string w = r.where + ".extensions." + kExtensionName;
+    if (r.draco) d.fail(w + ".base: the primitive's base is already Draco-coded");
+    if (pr.indices < 0) d.fail(w + ".base: the primitive has no indices accessor to supply");
+    size_t length = 0;
+    const uint8_t* bytes = view_bytes(d, r.hdmc_ext.buffer_view, w, &length);
+    hdmc_stream_info info;
+    check_stream(d, r, bytes, length, info);
+    size_t index_count = accessor_at(d, pr.indices, r.where + ".indices").count;
+    if (size_t(info.triangle_count) * 3 != index_count || index_count == 0)
+        d.fail(w + ".base: the stream carries " + std::to_string(info.triangle_count) +
+               " triangles, the indices accessor counts " + std::to_string(index_count) +
+               " indices");
+    r.indices.assign(index_count, 0);
+    hdmc_result res = hdmc_decode_connectivity(r.indices.data(), r.indices.size(), bytes, length);
+    if (res != HDMC_OK) d.fail(w + ": " + hdmc_result_message(res));
+    hdmc_decoder_options o;
+    hdmc_decoder_options_default(&o);
+    o.max_memory = d.limits.max_memory;
+    hdmc_decoder* dec = nullptr;
+    res = hdmc_decoder_create_with_options(&dec, bytes, length, &o);
+    if (res == HDMC_OK) {
+        r.base.assign(r.V * 3, 0.0f);
+        res = hdmc_decoder_decode_frame(dec, 0, r.base.data(), r.base.size());
+        hdmc_decoder_destroy(dec);
+    }
+    if (res != HDMC_OK) d.fail(w + ": " + hdmc_result_message(res));
 }
 
 // Reads the base and the layout of one primitive with targets (not the target data).
@@ -640,6 +674,7 @@ Prim read_prim(const Doc& d, size_t m, size_t p) {
     if (h != pr.extensions.end()) {
         r.hdmc = true;
         r.hdmc_ext = parse_hdmc_ext(d, h->second, r.where);
+        if (r.hdmc_ext.base) read_stream_base(d, r, pr);
     }
     return r;
 }

@@ -45,6 +45,7 @@ constexpr const char* kStreamAttributes[] = {"NORMAL", "TANGENT"};
 struct HdmcExt {
     int buffer_view = -1;                  // the POSITION stream
     std::map<std::string, int> attributes; // further streams: NORMAL, TANGENT -> bufferView
+    bool base = false; // the stream supplies POSITION (its frame 0) and the indices
 };
 
 struct DracoExt {

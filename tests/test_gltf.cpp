@@ -248,8 +248,9 @@ TEST_CASE("glTF: bad input names the object and throws") {
     SUBCASE("accessor past the end of its bufferView") {
         Fixture f;
         f.j["accessors"][3]["byteOffset"] = 40;
-        CHECK(contains(error_of(f.write("past.gltf")),
-                       "accessors[3]: 4 elements of 12 bytes from byte 40 do not fit in bufferViews[3]"));
+        CHECK(contains(
+            error_of(f.write("past.gltf")),
+            "accessors[3]: 4 elements of 12 bytes from byte 40 do not fit in bufferViews[3]"));
     }
     SUBCASE("bufferView past the end of its buffer") {
         Fixture f;
@@ -298,7 +299,9 @@ TEST_CASE("glTF: bad input names the object and throws") {
     }
     SUBCASE("damaged HDMC stream") {
         Fixture f;
-        gltf::Output enc = gltf::encode_file(f.write("ok2.gltf"), false, gltf::EncodeOptions());
+        gltf::EncodeOptions raw; // bufferView 0 stays the base's positions
+        raw.draco_base = false;
+        gltf::Output enc = gltf::encode_file(f.write("ok2.gltf"), false, raw);
         json j = json::parse(std::string(enc.bytes.begin(), enc.bytes.end()));
         j["meshes"][0]["primitives"][0]["extensions"][gltf::kExtensionName]["bufferView"] =
             0; // the base
@@ -408,13 +411,18 @@ TEST_CASE("glTF: a dense one-hot weights output becomes sparse with the same val
     f.j["buffers"][0]["byteLength"] = f.bin.size();
     f.j["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", at}, {"byteLength", 36}});
     f.j["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", at + 36}, {"byteLength", 72}});
-    f.j["accessors"].push_back({{"bufferView", 4}, {"componentType", 5126}, {"count", 9},
-                                {"type", "SCALAR"}, {"min", {0}}, {"max", {8.0f / 30}}});
+    f.j["accessors"].push_back({{"bufferView", 4},
+                                {"componentType", 5126},
+                                {"count", 9},
+                                {"type", "SCALAR"},
+                                {"min", {0}},
+                                {"max", {8.0f / 30}}});
     f.j["accessors"].push_back(
         {{"bufferView", 5}, {"componentType", 5126}, {"count", 18}, {"type", "SCALAR"}});
     f.j["animations"] = json::array(
         {{{"samplers", json::array({{{"input", 4}, {"output", 5}}})},
-          {"channels", json::array({{{"sampler", 0}, {"target", {{"node", 0}, {"path", "weights"}}}}})}}});
+          {"channels",
+           json::array({{{"sampler", 0}, {"target", {{"node", 0}, {"path", "weights"}}}}})}}});
     std::string in = f.write("dense_weights.gltf");
     gltf::Output enc = gltf::encode_file(in, false, gltf::EncodeOptions());
     json j = json::parse(std::string(enc.bytes.begin(), enc.bytes.end()));
@@ -427,48 +435,75 @@ TEST_CASE("glTF: a dense one-hot weights output becomes sparse with the same val
     CHECK(gltf::load_morph_document(path).tracks[0].values == weights);
 }
 
-TEST_CASE("glTF: by default the base is Draco-coded and every frame stays within the step") {
+TEST_CASE("glTF: by default the base is compressed (stream or Draco) and every frame stays "
+          "within the step") {
     const uint32_t rings = 5, segments = 7, frames = 6;
     size_t V = hdmc_sample_vertex_count(rings, segments);
     std::vector<float> pos(V * 3 * frames);
     std::vector<uint32_t> idx(hdmc_sample_triangle_count(rings, segments) * 3);
     hdmc_generate_sample(pos.data(), idx.data(), rings, segments, frames);
-    gltf::EncodeOptions o;
-    o.step = 0.002;
-    gltf::Output out =
-        gltf::build_mesh_cache(pos.data(), V, frames, idx.data(), idx.size() / 3, 30, {}, true, &o);
-    std::string path = temp_dir() + "/cache_draco.glb";
-    write_bytes(path, out.bytes);
-    gltf::MorphDocument d = gltf::load_morph_document(path);
-    REQUIRE(d.primitives.size() == 1);
-    const gltf::MorphPrimitive& p = d.primitives[0];
-    CHECK(p.draco_base);
-    REQUIRE(p.vertex_count == V);
-    // Draco may reorder the vertices: each decoded vertex is matched to the original vertex
-    // nearest to its base, and must then follow that vertex in every frame within the
-    // position quantisation (2^-14 of the extent) plus the step's bound.
-    double extent = 0;
-    for (float v : pos)
-        extent = std::max(extent, double(std::fabs(v)));
-    double bound = 2 * extent * std::ldexp(1.0, -14) * std::sqrt(3.0) +
-                   (0.5 + o.codec.deadzone) * o.step * std::sqrt(3.0) + 1e-5;
-    for (size_t v = 0; v < V; ++v) {
-        double best = INFINITY;
-        for (size_t u = 0; u < V; ++u) {
-            double worst = 0;
-            for (size_t f = 0; f < frames; ++f) {
-                double e2 = 0;
-                for (int a = 0; a < 3; ++a) {
-                    double shown = p.base[v * 3 + size_t(a)] +
-                                   (f ? p.targets[((f - 1) * V + v) * 3 + size_t(a)] : 0.0f);
-                    double e = shown - pos[(f * V + u) * 3 + size_t(a)];
-                    e2 += e * e;
+    for (bool in_stream : {true, false}) {
+        CAPTURE(in_stream);
+        gltf::EncodeOptions o;
+        o.step = 0.002;
+        o.base_in_stream = in_stream; // false: --draco-base
+        gltf::Output out = gltf::build_mesh_cache(pos.data(), V, frames, idx.data(), idx.size() / 3,
+                                                  30, {}, true, &o);
+        REQUIRE(out.report.primitives.size() == 1);
+        CHECK(out.report.primitives[0].stream_base == in_stream);
+        std::string path = temp_dir() + "/cache_base.glb";
+        write_bytes(path, out.bytes);
+        json j = json::parse(std::string(
+            out.bytes.begin() + 20,
+            out.bytes.begin() + 20 +
+                (out.bytes[12] | out.bytes[13] << 8 | out.bytes[14] << 16 | out.bytes[15] << 24)));
+        const json& prim = j["meshes"][0]["primitives"][0];
+        // Either way no plain base data remains: nothing is stored twice.
+        CHECK_FALSE(
+            j["accessors"][prim["attributes"]["POSITION"].get<int>()].contains("bufferView"));
+        CHECK_FALSE(j["accessors"][prim["indices"].get<int>()].contains("bufferView"));
+        CHECK(prim["extensions"][gltf::kExtensionName].value("base", false) == in_stream);
+        gltf::MorphDocument d = gltf::load_morph_document(path);
+        REQUIRE(d.primitives.size() == 1);
+        const gltf::MorphPrimitive& p = d.primitives[0];
+        CHECK(p.draco_base == !in_stream);
+        REQUIRE(p.vertex_count == V);
+        REQUIRE(p.indices.size() == idx.size());
+        // Draco may reorder the vertices: each decoded vertex is matched to the original vertex
+        // nearest to its base, and must then follow that vertex in every frame within the
+        // position quantisation (2^-14 of the extent) plus the step's bound.
+        double extent = 0;
+        for (float v : pos)
+            extent = std::max(extent, double(std::fabs(v)));
+        // (B frames: step * sqrt 2, FORMAT 5.7.)
+        double bound = (in_stream ? 0 : 2 * extent * std::ldexp(1.0, -14) * std::sqrt(3.0)) +
+                       (0.5 + o.codec.deadzone) * o.step * std::sqrt(2.0) * std::sqrt(3.0) + 1e-5;
+        for (size_t v = 0; v < V; ++v) {
+            double best = INFINITY;
+            for (size_t u = 0; u < V; ++u) {
+                double worst = 0;
+                for (size_t f = 0; f < frames; ++f) {
+                    double e2 = 0;
+                    for (int a = 0; a < 3; ++a) {
+                        double shown = p.base[v * 3 + size_t(a)] +
+                                       (f ? p.targets[((f - 1) * V + v) * 3 + size_t(a)] : 0.0f);
+                        double e = shown - pos[(f * V + u) * 3 + size_t(a)];
+                        e2 += e * e;
+                    }
+                    worst = std::max(worst, std::sqrt(e2));
                 }
-                worst = std::max(worst, std::sqrt(e2));
+                best = std::min(best, worst);
             }
-            best = std::min(best, worst);
+            CHECK(best <= bound);
         }
-        CHECK(best <= bound);
+        // decode writes the base as plain data, exactly what the loader decoded.
+        gltf::Output dec = gltf::decode_file(path, true);
+        std::string plain = temp_dir() + "/cache_base.dec.glb";
+        write_bytes(plain, dec.bytes);
+        gltf::MorphDocument e = gltf::load_morph_document(plain);
+        CHECK(e.primitives[0].base == p.base);
+        CHECK(e.primitives[0].indices == p.indices);
+        CHECK(e.primitives[0].targets == p.targets);
     }
 }
 
@@ -506,9 +541,8 @@ TEST_CASE("glTF: hostile files are refused by every entry point (issue 15 reprod
         for (int bad : {6, 999, 1000000000}) {
             Fixture f;
             f.j["accessors"][2]["bufferView"] = bad;
-            refused_everywhere(f.write("bv_acc.gltf"),
-                               "accessors[2].bufferView: bufferView " + std::to_string(bad) +
-                                   " out of range");
+            refused_everywhere(f.write("bv_acc.gltf"), "accessors[2].bufferView: bufferView " +
+                                                           std::to_string(bad) + " out of range");
         }
         Fixture f;
         f.j["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", 0}, {"byteLength", 16}});
@@ -532,12 +566,19 @@ TEST_CASE("glTF: hostile files are refused by every entry point (issue 15 reprod
             {"/scenes/0/nodes", json::array({1})},
             {"/scene", 1},
             {"/textures", json::array({{{"source", 0}}})},
-            {"/materials", json::array({{{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}}})},
+            {"/materials",
+             json::array({{{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}}})},
             {"/skins", json::array({{{"joints", json::array({7})}}})},
-            {"/animations", json::array({{{"samplers", json::array({{{"input", 0}, {"output", 77}}})},
-                                         {"channels", json::array({{{"sampler", 0}, {"target", {{"node", 0}, {"path", "weights"}}}}})}}})},
-            {"/animations", json::array({{{"samplers", json::array({{{"input", 0}, {"output", 0}}})},
-                                         {"channels", json::array({{{"sampler", 3}, {"target", {{"node", 0}, {"path", "weights"}}}}})}}})},
+            {"/animations",
+             json::array({{{"samplers", json::array({{{"input", 0}, {"output", 77}}})},
+                           {"channels",
+                            json::array({{{"sampler", 0},
+                                          {"target", {{"node", 0}, {"path", "weights"}}}}})}}})},
+            {"/animations",
+             json::array({{{"samplers", json::array({{{"input", 0}, {"output", 0}}})},
+                           {"channels",
+                            json::array({{{"sampler", 3},
+                                          {"target", {{"node", 0}, {"path", "weights"}}}}})}}})},
         };
         for (const auto& c : cases) {
             Fixture f;
@@ -551,8 +592,8 @@ TEST_CASE("glTF: hostile files are refused by every entry point (issue 15 reprod
         refused_everywhere(f.write("cycle.gltf"), "cycle");
     }
     SUBCASE("deeply nested JSON: arrays, and objects in asset.extras") {
-        std::string deep = R"({"asset": {"version": "2.0"}, "extras": )" +
-                           std::string(30000, '[') + std::string(30000, ']') + "}";
+        std::string deep = R"({"asset": {"version": "2.0"}, "extras": )" + std::string(30000, '[') +
+                           std::string(30000, ']') + "}";
         refused_everywhere(write_text("deep_arrays.gltf", deep), "nested deeper than 128");
         std::string objects;
         for (int i = 0; i < 10000; ++i)
@@ -596,8 +637,7 @@ TEST_CASE("glTF: hostile files are refused by every entry point (issue 15 reprod
                            std::string(".extensions.") + gltf::kExtensionName + ": not an object");
         Fixture g;
         g.j["meshes"][0]["primitives"][0]["targets"][0]["POSITION"] = "x";
-        refused_everywhere(g.write("position_x.gltf"),
-                           "targets[0].POSITION: not an integer index");
+        refused_everywhere(g.write("position_x.gltf"), "targets[0].POSITION: not an integer index");
     }
     SUBCASE("attributes whose counts differ") {
         Fixture f;
@@ -615,7 +655,8 @@ TEST_CASE("glTF: hostile files are refused by every entry point (issue 15 reprod
         CHECK(error_of(good) == ""); // re-encoding a sound compressed file passes it through
         gltf::Output text = gltf::encode_file(f.write("c2.gltf"), false, gltf::EncodeOptions());
         json j = json::parse(std::string(text.bytes.begin(), text.bytes.end()));
-        int view = j["meshes"][0]["primitives"][0]["extensions"][gltf::kExtensionName]["bufferView"];
+        int view =
+            j["meshes"][0]["primitives"][0]["extensions"][gltf::kExtensionName]["bufferView"];
         size_t length = j["bufferViews"][view]["byteLength"];
         // Damage the stream in place: the data URI is rewritten from the decoded buffer.
         std::string uri = j["buffers"][0]["uri"];
@@ -647,7 +688,8 @@ TEST_CASE("glTF: hostile files are refused by every entry point (issue 15 reprod
     }
 }
 
-TEST_CASE("glTF: NORMAL targets get a stream of their own, within the normal step; or are dropped") {
+TEST_CASE(
+    "glTF: NORMAL targets get a stream of their own, within the normal step; or are dropped") {
     const uint32_t rings = 6, segments = 9, frames = 8;
     size_t V = hdmc_sample_vertex_count(rings, segments);
     std::vector<float> pos(V * 3 * frames);
@@ -679,10 +721,10 @@ TEST_CASE("glTF: NORMAL targets get a stream of their own, within the normal ste
         CHECK(ats[0].mean_degrees <= ats[0].max_degrees);
         std::string packed = temp_dir() + "/normals.hdmc.glb";
         write_bytes(packed, enc.bytes);
-        json j = json::parse(std::string(enc.bytes.begin() + 20,
-                                         enc.bytes.begin() + 20 +
-                                             (enc.bytes[12] | enc.bytes[13] << 8 |
-                                              enc.bytes[14] << 16 | enc.bytes[15] << 24)));
+        json j = json::parse(std::string(
+            enc.bytes.begin() + 20,
+            enc.bytes.begin() + 20 +
+                (enc.bytes[12] | enc.bytes[13] << 8 | enc.bytes[14] << 16 | enc.bytes[15] << 24)));
         CHECK(j["meshes"][0]["primitives"][0]["extensions"][gltf::kExtensionName]["attributes"]
                   .contains("NORMAL"));
         // decode restores plain NORMAL targets: the input's normals within the bound. Without a

@@ -43,8 +43,9 @@ std::vector<OptionSpec> gltf_encode_options() {
     std::vector<OptionSpec> o = kEncodeOptions;
     o[0].help = "quantizer step (default: per mesh, bounding-box diagonal of all frames / 1000)";
     o[1].help = "prediction structure: ipp, ibp, ltr, hmocc (default: try all, keep the smallest)";
-    o.push_back(
-        {"draco-base", nullptr, "store the base with KHR_draco_mesh_compression (default)"});
+    o.push_back({"draco-base", nullptr,
+                 "every base with KHR_draco_mesh_compression (default: Draco, except that a "
+                 "primitive of positions and triangles alone takes them from its HDMC stream)"});
     o.push_back({"raw-base", nullptr, "keep the base mesh as plain data (runtimes without Draco)"});
     o.push_back({"draco-bits", "N", "Draco base: position quantisation bits (default 14)"});
     o.push_back({"fallback", nullptr,
@@ -73,6 +74,9 @@ gltf::EncodeOptions gltf_options_from(const Args& args) {
     o.step = args.has("step") ? o.codec.step : 0;
     o.auto_structure = !args.has("structure");
     o.draco_base = args.flags.count("raw-base") == 0;
+    o.base_in_stream = args.flags.count("draco-base") == 0;
+    if (!o.draco_base && !o.base_in_stream)
+        throw Error("--raw-base and --draco-base are mutually exclusive", 2);
     o.draco_position_bits = int(args.count("draco-bits", 14, 1, 30));
     o.fallback = args.flags.count("fallback") > 0;
     std::string normals = args.get("normals", "compress");
@@ -164,6 +168,7 @@ json primitives_json(const gltf::FileReport& r) {
                  {"rms", p.rms},
                  {"max_error", p.max_error},
                  {"draco_base", p.draco_base},
+                 {"stream_base", p.stream_base},
                  {"attributes", attributes_json(p)}});
     return a;
 }

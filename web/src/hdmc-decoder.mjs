@@ -224,6 +224,15 @@ export const HDMCDecoder = {
 
 	},
 
+	// The base a stream supplies (EXT_hdmc_morph_compression "base": true): { positions: frame 0
+	// as a Float32Array of vertexCount * 3, indices: Uint32Array, the stream's triangles }.
+	decodeBase( stream ) {
+
+		const positions = withDecoder( stream, ( decoder, info ) => decodeRange( decoder, info, 0, 1, null )[ 0 ] );
+		return { positions, indices: this.decodeConnectivity( stream ) };
+
+	},
+
 	// Decodes a whole stream: { info, frames: Float32Array[frameCount] (absolute positions),
 	// indices: Uint32Array (the stream's own connectivity, empty in glTF files) }.
 	decodeFrames( stream ) {

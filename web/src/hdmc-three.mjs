@@ -138,6 +138,36 @@ export class GLTFHDMCExtension {
 
 	}
 
+	// "base": true: GLTFLoader made POSITION and the index from accessors without a bufferView
+	// (zeros of the right counts); the stream's frame 0 and triangles fill them.
+	_decodeBase( geometry, stream, where ) {
+
+		const position = geometry.attributes.position, index = geometry.index;
+		let base;
+		try {
+
+			base = HDMCDecoder.decodeBase( stream );
+
+		} catch ( e ) {
+
+			throw new Error( `THREE.GLTFHDMCExtension: ${ where }: ${ e.message }` );
+
+		}
+
+		if ( ! index || position.isInterleavedBufferAttribute || ! ( position.array instanceof Float32Array ) ||
+			position.array.length !== base.positions.length || index.array.length !== base.indices.length ) {
+
+			throw new Error( `THREE.GLTFHDMCExtension: ${ where }: the stream's base does not match the POSITION and indices accessors` );
+
+		}
+
+		position.array.set( base.positions );
+		position.needsUpdate = true;
+		index.array.set( base.indices );
+		index.needsUpdate = true;
+
+	}
+
 	_decodeNormals( geometry, targets, stream, where ) {
 
 		const normal = geometry.attributes.normal;
@@ -181,6 +211,7 @@ export class GLTFHDMCExtension {
 		const [ positionBuffer, normalBuffer ] = buffer;
 		const stream = new Uint8Array( positionBuffer );
 		const start = now();
+		if ( primitiveDef.extensions[ EXTENSION_NAME ].base === true ) this._decodeBase( geometry, stream, where );
 		let decoded;
 		try {
 
