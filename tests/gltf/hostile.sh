@@ -31,7 +31,7 @@ print(rc, "%.2f" % (time.time() - t), resource.getrusage(resource.RUSAGE_CHILDRE
 PY
 }
 
-pass=0 fail=0
+pass=0 fail=0 slowest=0 largest=0
 check() { # NAME FILE OUT CMD...
     local name="$1" file="$2" out="$3"
     shift 3
@@ -40,6 +40,8 @@ check() { # NAME FILE OUT CMD...
     res="$(run "$@" 2>"$tmp/stderr")"
     read -r rc secs rss <<<"$res"
     lines=$(wc -l <"$tmp/stderr")
+    slowest=$(awk -v a="$slowest" -v b="$secs" 'BEGIN { print (b > a ? b : a) }')
+    [ "$rss" -gt "$largest" ] && largest=$rss
     local why=""
     if [ "$rc" -lt 0 ] || [ "$rc" -ge 128 ]; then why="crashed or hung (rc $rc)"; fi
     if awk -v s="$secs" 'BEGIN { exit !(s > 2.0) }'; then why="$why took ${secs}s"; fi
@@ -63,5 +65,6 @@ for f in "$tmp"/set/regress-gltf/*; do
     check "decode $n" "$f" "$tmp/out.glb" "$hdmc" decode "$f" "$tmp/out.glb"
     check "info $n" "$f" "$tmp/none" "$hdmc" info "$f"
 done
+echo "slowest run ${slowest} s, largest peak ${largest} KB"
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]
