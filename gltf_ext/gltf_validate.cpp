@@ -483,6 +483,11 @@ struct Checker {
                 if (!co.is_object()) bad(cw + ": not an object");
                 index_value(co, "sampler", "sampler", samplers->size(), cw, true);
                 const json* target = object(co, "target", cw, true);
+                // Optional in glTF (KHR_animation_pointer targets no node), but tinygltf drops
+                // the whole animation then: refused rather than lost.
+                if (!target->contains("node"))
+                    bad(cw + ".target.node: missing (channels that animate no node, as with "
+                             "KHR_animation_pointer, are not supported)");
                 index(*target, "node", "nodes", cw + ".target");
                 if (!target->contains("path") || !(*target)["path"].is_string())
                     bad(cw + ".target.path: missing or not a string");

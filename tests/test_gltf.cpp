@@ -586,6 +586,13 @@ TEST_CASE("glTF: hostile files are refused by every entry point (issue 15 reprod
             refused_everywhere(f.write("index.gltf"), "out of range");
         }
     }
+    SUBCASE("an animation channel without a node (tinygltf would drop the animation)") {
+        Fixture f;
+        f.j["animations"] = json::array(
+            {{{"samplers", json::array({{{"input", 0}, {"output", 0}}})},
+              {"channels", json::array({{{"sampler", 0}, {"target", {{"path", "weights"}}}}})}}});
+        refused_everywhere(f.write("no_node.gltf"), "channels[0].target.node: missing");
+    }
     SUBCASE("a node hierarchy with a cycle") {
         Fixture f;
         f.j["nodes"] = json::array({{{"mesh", 0}, {"children", {1}}}, {{"children", {0}}}});
