@@ -192,6 +192,38 @@ Doc load_doc(const std::string& path, const Limits& limits) {
         std::replace(err.begin(), err.end(), '\n', ';');
         d.fail(err.empty() ? std::string("tinygltf could not load the file") : err);
     }
+    // tinygltf skips what it cannot parse instead of failing; whatever it skipped would vanish
+    // from the output, so the counts must match the JSON's.
+    auto same = [&](const char* what, size_t parsed, const nlohmann::json& o, const char* key) {
+        size_t in_file = o.is_object() && o.contains(key) ? o[key].size() : 0;
+        if (parsed != in_file)
+            d.fail(std::string(what) + key + ": " + std::to_string(in_file) +
+                   " in the file, tinygltf read " + std::to_string(parsed));
+    };
+    const tinygltf::Model& md = d.model;
+    same("", md.accessors.size(), j, "accessors");
+    same("", md.animations.size(), j, "animations");
+    same("", md.bufferViews.size(), j, "bufferViews");
+    same("", md.images.size(), j, "images");
+    same("", md.materials.size(), j, "materials");
+    same("", md.meshes.size(), j, "meshes");
+    same("", md.nodes.size(), j, "nodes");
+    same("", md.scenes.size(), j, "scenes");
+    same("", md.skins.size(), j, "skins");
+    same("", md.textures.size(), j, "textures");
+    for (size_t a = 0; a < md.animations.size(); ++a) {
+        std::string w = "animations[" + std::to_string(a) + "].";
+        same(w.c_str(), md.animations[a].channels.size(), j["animations"][a], "channels");
+        same(w.c_str(), md.animations[a].samplers.size(), j["animations"][a], "samplers");
+    }
+    for (size_t m = 0; m < md.meshes.size(); ++m) {
+        std::string w = "meshes[" + std::to_string(m) + "].";
+        same(w.c_str(), md.meshes[m].primitives.size(), j["meshes"][m], "primitives");
+        for (size_t p = 0; p < md.meshes[m].primitives.size(); ++p)
+            same((w + "primitives[" + std::to_string(p) + "].").c_str(),
+                 md.meshes[m].primitives[p].targets.size(), j["meshes"][m]["primitives"][p],
+                 "targets");
+    }
     for (const auto& kv : draco_indices) {
         if (kv.first.first < d.model.meshes.size() &&
             kv.first.second < d.model.meshes[kv.first.first].primitives.size())
