@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <memory>
 #include <dirent.h>
 #include <fcntl.h>
 #include <limits>
@@ -692,13 +693,19 @@ Sequence decode_stream(const std::vector<uint8_t>& stream, const std::string& na
     Sequence s;
     s.vertex_count = info.vertex_count;
     s.frame_count = info.frame_count;
+    // Nothing bounds T by the connectivity block's size (zeros decode as repeated indices), so
+    // the indices go first into memory that is not touched in advance: a block that claims
+    // more than it codes fails at its first impossible index, long before the claim is paid.
+    const size_t index_count = size_t(info.triangle_count) * 3;
+    std::unique_ptr<uint32_t[]> indices(new uint32_t[index_count ? index_count : 1]);
+    r = hdmc_decode_connectivity(indices.get(), index_count, stream.data(), stream.size());
+    if (r != HDMC_OK) throw Error(name + ": " + hdmc_result_message(r));
+    s.indices.assign(indices.get(), indices.get() + index_count);
+    indices.reset();
     s.positions.resize(size_t(info.vertex_count) * 3 * info.frame_count);
-    s.indices.resize(size_t(info.triangle_count) * 3);
-    r = hdmc_decode_connectivity(s.indices.data(), s.indices.size(), stream.data(), stream.size());
     hdmc_decoder_options o = decoder_options(max_memory);
-    if (r == HDMC_OK)
-        r = hdmc_decode_with_options(s.positions.data(), s.positions.size(), stream.data(),
-                                     stream.size(), &o);
+    r = hdmc_decode_with_options(s.positions.data(), s.positions.size(), stream.data(),
+                                 stream.size(), &o);
     if (r != HDMC_OK) throw Error(name + ": " + hdmc_result_message(r));
     return s;
 }

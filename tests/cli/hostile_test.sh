@@ -153,6 +153,21 @@ refused "eval: a header claiming 2^24 vertices" "hugev.hdmc" "" \
 refused "simulate-loss: a header claiming 2^24 vertices" "hugev.hdmc" "" \
   "$hdmc" simulate-loss "$work/hugev.hdmc" --loss-rate 0.1 --json
 
+# The same with 2^26 triangles over a connectivity block of a few, in paper and best mode: the
+# block decodes to an impossible index long before 2^26 of them (the issue measured 793 MB).
+for mode in paper best; do
+  "$hdmc" encode "$work/frames" "$work/t-$mode.hdmc" --mode $mode --json >/dev/null
+  python3 - "$work/t-$mode.hdmc" "$work/huget-$mode.hdmc" <<'PY'
+import struct, sys, zlib
+b = bytearray(open(sys.argv[1], "rb").read())
+struct.pack_into("<I", b, 16, 1 << 26)                     # triangle_count
+struct.pack_into("<I", b, 36, zlib.crc32(bytes(b[:36])))  # the header's CRC-32
+open(sys.argv[2], "wb").write(b)
+PY
+  refused "decode: a $mode header claiming 2^26 triangles" "huget-$mode.hdmc" "$work/dec-huget" \
+    "$hdmc" decode "$work/huget-$mode.hdmc" "$work/dec-huget"
+done
+
 # Budgets: a sequence, a stream and a glTF file over --max-memory are refused before loading.
 refused "encode: a sequence over --max-memory 4K" "frames" "$work/o6.hdmc" \
   "$hdmc" encode "$work/frames" "$work/o6.hdmc" --max-memory 4K

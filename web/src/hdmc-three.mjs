@@ -146,6 +146,14 @@ export class GLTFHDMCExtension {
 		let base;
 		try {
 
+			// The header's counts first: nothing is sized on a claim the accessors do not make.
+			const info = HDMCDecoder.readInfo( stream );
+			if ( ! index || info.vertexCount !== position.count || info.triangleCount * 3 !== index.count ) {
+
+				throw new Error( `the stream's ${ info.vertexCount } vertices and ${ info.triangleCount } triangles do not match the POSITION and indices accessors` );
+
+			}
+
 			base = HDMCDecoder.decodeBase( stream );
 
 		} catch ( e ) {
