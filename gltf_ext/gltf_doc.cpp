@@ -11,6 +11,7 @@
 #include <iterator>
 #include <limits>
 #include <map>
+#include <memory>
 #include <numeric>
 #include <set>
 #include <sstream>
@@ -569,9 +570,12 @@ void read_stream_base(const Doc& d, Prim& r, const tinygltf::Primitive& pr) {
         d.fail(w + ".base: the stream carries " + std::to_string(info.triangle_count) +
                " triangles, the indices accessor counts " + std::to_string(index_count) +
                " indices");
-    r.indices.assign(index_count, 0);
-    hdmc_result res = hdmc_decode_connectivity(r.indices.data(), r.indices.size(), bytes, length);
+    // Into untouched memory first: a block that claims more than it codes fails at its first
+    // impossible index, before the claim costs anything (the CLI's decode does the same).
+    std::unique_ptr<uint32_t[]> decoded(new uint32_t[index_count]);
+    hdmc_result res = hdmc_decode_connectivity(decoded.get(), index_count, bytes, length);
     if (res != HDMC_OK) d.fail(w + ": " + hdmc_result_message(res));
+    r.indices.assign(decoded.get(), decoded.get() + index_count);
     hdmc_decoder_options o;
     hdmc_decoder_options_default(&o);
     o.max_memory = d.limits.max_memory;
