@@ -1,9 +1,12 @@
 #!/usr/bin/env python3
 """Peer comparison driver of tools/peers/run.sh (python3 standard library only).
 
-For every sequence: every HDMC variant of HDMC_VARIANTS (paper and best mode, IPP and IBP, and the
-ablation variants) at several steps (`hdmc encode`, RMS from `hdmc eval ORIGINAL STREAM`, i.e. our
-own decoder); gltfpack -cc -vp N -af 0 of the
+For every sequence: every HDMC variant of HDMC_VARIANTS (paper and best mode, IPP and IBP, the
+ablation variants and the defaults) at several steps, twice: the whole mesh-cache .glb of
+`hdmc convert` (as written and gzipped; `hdmc decode` to plain targets, measured by measure.mjs as the
+peers are; a byte breakdown of each file) and the bare stream of `hdmc encode` (stream only; RMS from
+`hdmc eval ORIGINAL STREAM`, i.e. our own decoder); a copy of the hdmc binary taken at the start is
+what is measured; gltfpack -cc -vp N -af 0 of the
 `hdmc convert --no-compress` mesh cache, gzip -9, decoded by meshoptimizer's MeshoptDecoder
 (measure.mjs); Draco per frame (draco_encoder -cl 10 -qp N, draco_decoder to PLY, measure.mjs).
 Then `hdmc bd` (the library's hdmc_bd_rate, piecewise cubic) at equal PSNR, SVG plots, and the
