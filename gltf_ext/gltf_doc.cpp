@@ -570,6 +570,12 @@ void read_stream_base(const Doc& d, Prim& r, const tinygltf::Primitive& pr) {
         d.fail(w + ".base: the stream carries " + std::to_string(info.triangle_count) +
                " triangles, the indices accessor counts " + std::to_string(index_count) +
                " indices");
+    // hdmc_decode_connectivity's traversal state grows with V and T, as a best-mode decoder's.
+    hdmc_stream_info as_best = info;
+    as_best.mode = HDMC_MODE_BEST;
+    if (d.limits.max_memory && hdmc_decoder_memory(&as_best) > d.limits.max_memory)
+        d.fail(w + ": decoding " + std::to_string(info.vertex_count) + " vertices and " +
+               std::to_string(info.triangle_count) + " triangles is over the memory budget");
     // Into untouched memory first: a block that claims more than it codes fails at its first
     // impossible index, before the claim costs anything (the CLI's decode does the same).
     std::unique_ptr<uint32_t[]> decoded(new uint32_t[index_count]);
