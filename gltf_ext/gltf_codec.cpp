@@ -746,7 +746,7 @@ Output build_mesh_cache(const float* positions, size_t V, size_t F, const uint32
     tinygltf::Mesh mesh;
     mesh.name = "mesh_cache";
     mesh.primitives.push_back(pr);
-    mesh.weights.assign(T, 0.0);
+    // No mesh.weights: all zero is the default, and the animation sets them from the first key.
     if (!names.empty()) {
         tinygltf::Value::Array arr;
         for (size_t t = 0; t < T; ++t)

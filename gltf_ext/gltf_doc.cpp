@@ -476,10 +476,10 @@ void set_min_max(tinygltf::Accessor& a, const std::vector<double>& stored, int n
     if (stored.empty()) a.minValues.clear(), a.maxValues.clear();
 }
 
-// v rounded to 4 significant decimal digits, away from the bounded values (up or down).
+// v rounded to 2 significant decimal digits, away from the bounded values (up or down).
 double round_outward(double v, bool up) {
     if (v == 0 || !std::isfinite(v)) return v;
-    double scale = std::pow(10.0, 3 - std::floor(std::log10(std::fabs(v))));
+    double scale = std::pow(10.0, 1 - std::floor(std::log10(std::fabs(v))));
     double r = (up ? std::ceil(v * scale) : std::floor(v * scale)) / scale;
     // The division can land a hair inside v; step once more outward if it did.
     if (up ? r < v : r > v) r = (up ? std::ceil(v * scale) + 1 : std::floor(v * scale) - 1) / scale;
@@ -871,8 +871,8 @@ void store_target_attribute(Doc& d, Prim& r, size_t t, const std::string& attrib
     a.bufferView = -1;
     if (!plain) {
         // The decoder supplies these values, so min/max only need to bound them (players use
-        // them for bounds): a few digits instead of 17 per number keep the JSON of a mesh cache,
-        // one accessor per frame, small.
+        // them for bounds, which stay within 10 % per component): 2 digits instead of 17 per
+        // number keep the JSON of a mesh cache, one accessor per frame, small.
         if (a.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT)
             for (size_t c = 0; c < a.minValues.size(); ++c) {
                 a.minValues[c] = round_outward(a.minValues[c], false);
