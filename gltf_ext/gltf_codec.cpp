@@ -167,15 +167,7 @@ std::vector<uint32_t> make_draco_base(Doc& d, Prim& r, const EncodeOptions& o,
             std::vector<float>& dv = enc.decoded.attributes[enc.ids["POSITION"]];
             set_min_max(a, std::vector<double>(dv.begin(), dv.end()), 3);
         }
-        // Reuse the accessor when nothing else refers to it, so the plain data goes away.
-        if (uses[size_t(kv.second)] == 1) {
-            m.accessors[size_t(kv.second)] = a;
-        } else {
-            --uses[size_t(kv.second)];
-            m.accessors.push_back(a);
-            uses.push_back(1);
-            kv.second = int(m.accessors.size() - 1);
-        }
+        kv.second = replace_accessor(d, uses, kv.second, a);
     }
     tinygltf::Accessor ia;
     ia.type = TINYGLTF_TYPE_SCALAR;
@@ -183,14 +175,7 @@ std::vector<uint32_t> make_draco_base(Doc& d, Prim& r, const EncodeOptions& o,
     ia.componentType = enc.decoded.point_count <= 65535 ? TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT
                                                         : TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
     ia.bufferView = -1;
-    if (pr.indices >= 0 && uses[size_t(pr.indices)] == 1) {
-        m.accessors[size_t(pr.indices)] = ia;
-    } else {
-        if (pr.indices >= 0) --uses[size_t(pr.indices)];
-        m.accessors.push_back(ia);
-        uses.push_back(1);
-        pr.indices = int(m.accessors.size() - 1);
-    }
+    pr.indices = replace_accessor(d, uses, pr.indices, ia);
     tinygltf::Value::Object ext, ids;
     ext["bufferView"] = tinygltf::Value(add_pending_view(d, enc.bytes, 0));
     for (const auto& kv : enc.ids)
@@ -242,15 +227,7 @@ void permute_other_targets(Doc& d, Prim& r, const std::vector<uint32_t>& order,
                 add_pending_view(d, pack_components(p, a.componentType, a.normalized, stored),
                                  TINYGLTF_TARGET_ARRAY_BUFFER);
             set_min_max(a, stored, n);
-            // In place when nothing else reads it, so the input-order data goes away.
-            if (uses[size_t(kv.second)] == 1) {
-                m.accessors[size_t(kv.second)] = a;
-            } else {
-                --uses[size_t(kv.second)];
-                m.accessors.push_back(a);
-                uses.push_back(1);
-                kv.second = int(m.accessors.size() - 1);
-            }
+            kv.second = replace_accessor(d, uses, kv.second, a);
         }
 }
 
@@ -341,14 +318,7 @@ void sparsify_weights(Doc& d, std::vector<int>& uses) {
             sa.sparse.indices.bufferView = add_pending_view(d, std::move(idx), 0);
             sa.sparse.values.byteOffset = 0;
             sa.sparse.values.bufferView = add_pending_view(d, std::move(val), 0);
-            if (uses[size_t(out)] == 1) {
-                m.accessors[size_t(out)] = sa;
-            } else {
-                --uses[size_t(out)];
-                m.accessors.push_back(sa);
-                uses.push_back(1);
-                an.samplers[size_t(ch.sampler)].output = int(m.accessors.size() - 1);
-            }
+            an.samplers[size_t(ch.sampler)].output = replace_accessor(d, uses, out, sa);
         }
     }
 }

@@ -841,6 +841,18 @@ std::vector<int> accessor_uses(const tinygltf::Model& m) {
 
 // Writes deltas (V * 3 floats) into target accessor `acc` of the primitive, as plain data or
 // (plain == false) as an accessor without bufferView whose min/max describe the decoded data.
+int replace_accessor(Doc& d, std::vector<int>& uses, int index, tinygltf::Accessor a) {
+    tinygltf::Model& m = d.model;
+    if (index >= 0 && uses[size_t(index)] == 1) {
+        m.accessors[size_t(index)] = std::move(a);
+        return index;
+    }
+    if (index >= 0) --uses[size_t(index)];
+    m.accessors.push_back(std::move(a));
+    uses.push_back(1);
+    return int(m.accessors.size() - 1);
+}
+
 void store_target(Doc& d, Prim& r, size_t t, const float* delta, bool plain,
                   std::vector<int>& uses) {
     store_target_attribute(d, r, t, "POSITION", delta, plain, uses);

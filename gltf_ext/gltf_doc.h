@@ -126,6 +126,9 @@ void add_unique(std::vector<std::string>& list, const std::string& s);
 void remove_all(std::vector<std::string>& list, const std::string& s);
 // How many places refer to each accessor (so a shared target accessor is copied, not cleared).
 std::vector<int> accessor_uses(const tinygltf::Model& m);
+// Puts a in place of accessor `index` when nothing else refers to it (so its old data goes away),
+// else (or for index -1) appends it; returns the index the referrer now uses.
+int replace_accessor(Doc& d, std::vector<int>& uses, int index, tinygltf::Accessor a);
 // Writes deltas (V * 3 floats) into POSITION target t of the primitive: as plain data, or
 // (plain == false) as an accessor without bufferView whose min/max bound the decoded data.
 // The same for another target attribute (NORMAL, TANGENT) that target t has.
