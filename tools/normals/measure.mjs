@@ -2,7 +2,7 @@
 // Position and normal error of a decoded mesh-cache glb against the file it was made from
 // (issue #16, NORMAL morph targets).
 //
-//   node tools/normals/measure.mjs REFERENCE.glb DECODED.glb
+//   node tools/normals/measure.mjs REFERENCE.glb DECODED.glb [--recompute-normals]
 //
 // REFERENCE is the encoder's input (a Blender export or `hdmc convert --with-normals
 // --no-compress`); DECODED is what a player shows: `hdmc decode` output (plain targets, a
@@ -125,6 +125,10 @@ function decodeDraco(doc, ext) {
       out[name] = Float64Array.from(new Float32Array(draco.HEAPF32.buffer, ptr, n));
       draco._free(ptr);
     }
+    const ni = mesh.num_faces() * 3, ptr = draco._malloc(ni * 4);
+    decoder.GetTrianglesUInt32Array(mesh, ni * 4, ptr);
+    out.indices = Array.from(new Uint32Array(draco.HEAPU32.buffer, ptr, ni));
+    draco._free(ptr);
     return out;
   } finally {
     draco.destroy(mesh);
@@ -207,18 +211,34 @@ function openMeshCache(doc) {
     }
     return w;
   };
-  return { V: position.length / 3, position, normal, targets, times: input ? Array.from(input) : [0], weightsAt, matrix };
+  const indices = dracoBase.indices || (prim.indices !== undefined ? Array.from(readAccessor(doc, prim.indices)) : null);
+  return { V: position.length / 3, position, normal, indices, targets, times: input ? Array.from(input) : [0], weightsAt, matrix };
 }
 
 // World-space morphed positions and unit normals (null without a NORMAL attribute) at time t.
-function evaluate(mc, t) {
+// With `recompute`, the normals are those a runtime recomputes from the morphed positions instead:
+// the sum of the unnormalised face normals around each vertex (area-weighted, as three.js'
+// computeVertexNormals).
+function evaluate(mc, t, recompute) {
   const w = mc.weightsAt(t);
-  const p = Float64Array.from(mc.position), n = mc.normal ? Float64Array.from(mc.normal) : null;
+  const p = Float64Array.from(mc.position);
+  let n = mc.normal && !recompute ? Float64Array.from(mc.normal) : null;
   mc.targets.forEach((tg, i) => {
     if (w[i] === 0) return;
     if (tg.position) for (let j = 0; j < p.length; ++j) p[j] += w[i] * tg.position[j];
     if (n && tg.normal) for (let j = 0; j < n.length; ++j) n[j] += w[i] * tg.normal[j];
   });
+  if (recompute) {
+    if (!mc.indices) throw new Error('--recompute-normals needs triangles');
+    n = new Float64Array(p.length);
+    const ix = mc.indices;
+    for (let k = 0; k + 2 < ix.length; k += 3) {
+      const [a, b, c] = [ix[k], ix[k + 1], ix[k + 2]];
+      const u = [0, 1, 2].map((r) => p[b * 3 + r] - p[a * 3 + r]), v = [0, 1, 2].map((r) => p[c * 3 + r] - p[a * 3 + r]);
+      const f = [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]];
+      for (const x of [a, b, c]) for (let r = 0; r < 3; ++r) n[x * 3 + r] += f[r];
+    }
+  }
   const m = mc.matrix, nm = normalMatrix(m);
   const wp = new Float64Array(p.length), wn = n ? new Float64Array(n.length) : null;
   for (let v = 0; v < mc.V; ++v) {
@@ -318,13 +338,15 @@ function correspond(ref, dec, diag) {
 }
 
 async function main() {
-  const [refFile, decFile] = process.argv.slice(2);
-  if (!refFile || !decFile) throw new Error('usage: node tools/normals/measure.mjs REFERENCE.glb DECODED.glb');
+  const args = process.argv.slice(2);
+  const recompute = args.includes('--recompute-normals');
+  const [refFile, decFile] = args.filter((a) => a !== '--recompute-normals');
+  if (!refFile || !decFile) throw new Error('usage: node tools/normals/measure.mjs REFERENCE.glb DECODED.glb [--recompute-normals]');
   await MeshoptDecoder.ready;
   draco = await draco3d.createDecoderModule({});
   const refMc = openMeshCache(loadGlb(refFile)), decMc = openMeshCache(loadGlb(decFile));
   const times = refMc.times;
-  const ref = times.map((t) => evaluate(refMc, t)), dec = times.map((t) => evaluate(decMc, t));
+  const ref = times.map((t) => evaluate(refMc, t)), dec = times.map((t) => evaluate(decMc, t, recompute));
   const lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
   for (const f of ref) for (let i = 0; i < f.p.length; ++i) lo[i % 3] = Math.min(lo[i % 3], f.p[i]), hi[i % 3] = Math.max(hi[i % 3], f.p[i]);
   const diag = Math.hypot(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]);
@@ -347,6 +369,7 @@ async function main() {
   const rms = Math.sqrt(e2 / (F * V));
   const out = {
     reference: refFile, decoded: decFile, frames: F, vertices: V, decoded_vertices: decMc.V,
+    ...(recompute ? { decoded_normals: 'recomputed from the decoded positions (area-weighted)' } : {}),
     correspondence: method, ...(ambiguous !== undefined ? { ambiguous_in_frame0: ambiguous } : {}),
     bounding_box_diagonal: diag, rms, psnr: 20 * Math.log10(diag / rms), max_error: Math.sqrt(emax),
     reference_vertices_sharing_a_decoded_vertex: V - new Set(match).size,

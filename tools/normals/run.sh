@@ -11,6 +11,7 @@
 #   NAME.generator.glb  hdmc convert --with-normals --no-compress (the CI-light stand-in)
 # and every input is encoded by
 #   hdmc encode IN OUT [--step diag/K] [--normal-step S] [--normals drop|keep]   then hdmc decode
+#     (the --normals drop output is also measured with normals recomputed from its positions)
 #   gltfpack -i IN -o OUT -cc [-vp B]                                              (decoded by MeshoptDecoder)
 # Appends one JSON line per output to WORK_DIR/results.jsonl: sizes as written and gzip -9, the
 # measure.mjs figures, and for hdmc the encoder's own --json report.
@@ -30,12 +31,12 @@ divisors="${DIVISORS:-600 1000 8000 12000 16000 24000}"
 normal_divisor="${NORMAL_DIVISOR:-12000}"
 normal_steps="${NORMAL_STEPS:-0.015625 0.0078125 0.001953125}"
 
-record() { # seq input codec variant args file encoder-json|null decoded-file
+record() { # seq input codec variant args file encoder-json|null decoded-file [measure.mjs option]
   local seq="$1" input="$2" codec="$3" variant="$4" args="$5" file="$6" enc="$7" decoded="$8"
   local bytes gz m
   bytes=$(stat -c %s "$file")
   gz=$(gzip -9 -c "$file" | wc -c)
-  m=$(node "$here/measure.mjs" "$work/$seq.$input.glb" "$decoded")
+  m=$(node "$here/measure.mjs" "$work/$seq.$input.glb" "$decoded" ${9:-})
   node -e '
     const [seq, input, codec, variant, args, bytes, gz, m, enc] = process.argv.slice(1);
     process.stdout.write(JSON.stringify({ seq, input, codec, variant, args, bytes: +bytes, gzip_bytes: +gz,
@@ -89,6 +90,11 @@ for frames in "$@"; do
     for ns in $normal_steps; do encode "diag/$normal_divisor normal-step $ns" --step "$s" --normal-step "$ns"; done
     encode "diag/$normal_divisor normals keep" --step "$s" --normals keep
     encode "diag/$normal_divisor normals drop" --step "$s" --normals drop
+    # The same file shaded as a runtime that recomputes normals would (area-weighted).
+    o="$work/$seq.$input.hdmc.diag_${normal_divisor}_normals_drop.glb"
+    record "$seq" "$input" hdmc "diag/$normal_divisor normals drop, recomputed" "--step $s --normals drop" "$o" \
+      "$(sed -n '$p' "$out" | node -e 'let s="";process.stdin.on("data",d=>s+=d).on("end",()=>console.log(JSON.stringify(JSON.parse(s).encoder)))')" \
+      "$o.decoded.glb" --recompute-normals
     encode "default normals drop" --normals drop
   done
 done
