@@ -35,7 +35,8 @@ std::vector<int> extension_views(const tinygltf::Primitive& pr) {
         auto it = pr.extensions.find(name);
         if (it == pr.extensions.end()) continue;
         number(it->second, "bufferView");
-        if (std::strcmp(name, kExtensionName) == 0 && it->second.IsObject() && it->second.Has("attributes")) {
+        if (std::strcmp(name, kExtensionName) == 0 && it->second.IsObject() &&
+            it->second.Has("attributes")) {
             const tinygltf::Value& at = it->second.Get("attributes");
             if (at.IsObject())
                 for (const std::string& k : at.Keys())

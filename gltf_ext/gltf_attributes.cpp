@@ -77,7 +77,7 @@ void code_target_attributes(Doc& d, Prim& r, const EncodeOptions& o, hdmc_struct
         auto input_it = input_base.find(name);
         if (base_it == r.base_attributes.end() || input_it == input_base.end())
             d.fail(r.where + ": " + name + " morph targets but no " + name + " attribute");
-        const std::vector<float>& base = base_it->second; // the file's (Draco-decoded) base
+        const std::vector<float>& base = base_it->second;   // the file's (Draco-decoded) base
         const std::vector<float>& input = input_it->second; // the input's, in input order
         size_t n = r.V * 3;
         std::vector<float> frames((r.T + 1) * n);
@@ -88,9 +88,9 @@ void code_target_attributes(Doc& d, Prim& r, const EncodeOptions& o, hdmc_struct
                 std::copy(base.begin(), base.end(), f);
                 continue;
             }
-            std::vector<double> delta = read_accessor(
-                d, acc[t], r.where + ".targets[" + std::to_string(t) + "]." + name,
-                TINYGLTF_TYPE_VEC3);
+            std::vector<double> delta =
+                read_accessor(d, acc[t], r.where + ".targets[" + std::to_string(t) + "]." + name,
+                              TINYGLTF_TYPE_VEC3);
             for (size_t p = 0; p < r.V; ++p) {
                 size_t src = order.empty() ? p : order[p];
                 for (size_t c = 0; c < 3; ++c)
@@ -105,11 +105,10 @@ void code_target_attributes(Doc& d, Prim& r, const EncodeOptions& o, hdmc_struct
         std::vector<uint8_t> stream(hdmc_encode_bound(r.V, r.T + 1, triangles));
         std::vector<float> recon(frames.size());
         size_t written = 0;
-        hdmc_result res =
-            hdmc_encode(stream.data(), stream.size(), &written, frames.data(), r.V, r.T + 1,
-                        triangles ? r.indices.data() : nullptr, triangles, &c, recon.data(), nullptr);
-        if (res != HDMC_OK)
-            d.fail(r.where + ": " + name + " targets: " + hdmc_result_message(res));
+        hdmc_result res = hdmc_encode(stream.data(), stream.size(), &written, frames.data(), r.V,
+                                      r.T + 1, triangles ? r.indices.data() : nullptr, triangles,
+                                      &c, recon.data(), nullptr);
+        if (res != HDMC_OK) d.fail(r.where + ": " + name + " targets: " + hdmc_result_message(res));
         stream.resize(written);
         ar.stream_bytes = written;
         double sum = 0;

@@ -614,7 +614,7 @@ MorphDocument load_morph_document(const std::string& path, bool decode_targets,
 
 // Unit area-weighted vertex normals of one frame; (0, 0, 1) where a vertex has no area.
 static std::vector<float> vertex_normals(const float* p, size_t V, const uint32_t* indices,
-                                  size_t triangle_count) {
+                                         size_t triangle_count) {
     std::vector<double> acc(V * 3, 0.0);
     for (size_t t = 0; t < triangle_count; ++t) {
         const uint32_t* v = &indices[t * 3];

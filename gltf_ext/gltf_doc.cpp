@@ -95,8 +95,12 @@ Doc load_doc(const std::string& path, const Limits& limits) {
     std::ifstream in(path, std::ios::binary);
     if (!in) d.fail("cannot open");
     if (is_directory(path)) d.fail("is a folder, not a glTF file");
-    std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)),
-                               std::istreambuf_iterator<char>());
+    in.seekg(0, std::ios::end);
+    std::streamoff file_size = in.tellg();
+    in.seekg(0, std::ios::beg);
+    if (file_size < 0) d.fail("cannot read");
+    std::vector<uint8_t> bytes(static_cast<size_t>(file_size));
+    if (!in.read(reinterpret_cast<char*>(bytes.data()), file_size)) d.fail("cannot read");
     d.in_bytes = bytes.size();
 
     bool glb = bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0;
@@ -224,6 +228,25 @@ Doc load_doc(const std::string& path, const Limits& limits) {
             same((w + "primitives[" + std::to_string(p) + "].").c_str(),
                  md.meshes[m].primitives[p].targets.size(), j["meshes"][m]["primitives"][p],
                  "targets");
+    }
+    // Sparse indices are data, not JSON: checked here for every accessor, also those this layer
+    // only passes through (an animation's), so no output carries an index past its count.
+    for (size_t a = 0; a < md.accessors.size(); ++a) {
+        const tinygltf::Accessor& acc = md.accessors[a];
+        if (!acc.sparse.isSparse) continue;
+        std::string w = "accessors[" + std::to_string(a) + "].sparse.indices";
+        int ict = acc.sparse.indices.componentType;
+        size_t sc = size_t(acc.sparse.count), cs = component_size(ict), length = 0;
+        const uint8_t* p = view_bytes(d, acc.sparse.indices.bufferView, w, &length);
+        size_t offset = size_t(acc.sparse.indices.byteOffset);
+        if (offset > length || sc * cs > length - offset) d.fail(w + ": past its bufferView");
+        for (size_t i = 0; i < sc; ++i) {
+            uint32_t v = 0;
+            std::memcpy(&v, p + offset + i * cs, cs); // little-endian low bytes
+            if (v >= acc.count)
+                d.fail(w + "[" + std::to_string(i) + "]: " + std::to_string(v) + " >= count " +
+                       std::to_string(acc.count));
+        }
     }
     for (const auto& kv : draco_indices) {
         if (kv.first.first < d.model.meshes.size() &&
@@ -640,8 +663,9 @@ Prim read_prim(const Doc& d, size_t m, size_t p) {
             auto at = r.draco_ext.attributes.find(name);
             if (at == r.draco_ext.attributes.end() || !dm.attributes.count(at->second)) continue;
             int n = dm.components[at->second];
-            if (n < 3) d.fail(r.where + ": the Draco " + name + " attribute has " +
-                              std::to_string(n) + " components");
+            if (n < 3)
+                d.fail(r.where + ": the Draco " + name + " attribute has " + std::to_string(n) +
+                       " components");
             std::vector<float>& xyz = r.base_attributes[name];
             xyz.resize(r.V * 3);
             for (size_t i = 0; i < r.V; ++i)

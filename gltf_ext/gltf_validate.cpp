@@ -471,8 +471,13 @@ struct Checker {
                 std::string sw = item(w + ".samplers", s);
                 const json& so = (*samplers)[s];
                 if (!so.is_object()) bad(sw + ": not an object");
-                index(so, "input", "accessors", sw, true);
+                int64_t in = index(so, "input", "accessors", sw, true);
                 index(so, "output", "accessors", sw, true);
+                const json& ia = doc["accessors"][size_t(in)];
+                if (ia.value("type", std::string()) != "SCALAR" ||
+                    ia.value("componentType", int64_t(0)) != 5126)
+                    bad(sw + ".input: accessor " + std::to_string(in) +
+                        " is not a SCALAR of floats (key times)");
                 if (so.contains("interpolation") && !so["interpolation"].is_string())
                     bad(sw + ".interpolation: not a string");
             }
@@ -491,6 +496,18 @@ struct Checker {
                 index(*target, "node", "nodes", cw + ".target");
                 if (!target->contains("path") || !(*target)["path"].is_string())
                     bad(cw + ".target.path: missing or not a string");
+                // The output's type follows the path (glTF 2.0, 5.22.2).
+                std::string path = (*target)["path"].get<std::string>();
+                const char* want = path == "weights"       ? "SCALAR"
+                                   : path == "rotation"    ? "VEC4"
+                                   : path == "translation" ? "VEC3"
+                                   : path == "scale"       ? "VEC3"
+                                                           : nullptr;
+                int64_t s = co.value("sampler", int64_t(0));
+                int64_t out = (*samplers)[size_t(s)].value("output", int64_t(-1));
+                if (want && doc["accessors"][size_t(out)].value("type", std::string()) != want)
+                    bad(cw + ": a " + path + " channel needs a " + want + " output, accessor " +
+                        std::to_string(out) + " is not");
             }
         }
     }

@@ -570,28 +570,62 @@ TEST_CASE("glTF: hostile files are refused by every entry point (issue 15 reprod
              json::array({{{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}}})},
             {"/skins", json::array({{{"joints", json::array({7})}}})},
             {"/animations",
-             json::array({{{"samplers", json::array({{{"input", 0}, {"output", 77}}})},
+             json::array({{{"samplers", json::array({{{"input", 4}, {"output", 77}}})},
                            {"channels",
                             json::array({{{"sampler", 0},
                                           {"target", {{"node", 0}, {"path", "weights"}}}}})}}})},
             {"/animations",
-             json::array({{{"samplers", json::array({{{"input", 0}, {"output", 0}}})},
+             json::array({{{"samplers", json::array({{{"input", 4}, {"output", 4}}})},
                            {"channels",
                             json::array({{{"sampler", 3},
                                           {"target", {{"node", 0}, {"path", "weights"}}}}})}}})},
         };
         for (const auto& c : cases) {
-            Fixture f;
+            Fixture f; // accessors[4]: key times for the animation cases
+            f.j["accessors"].push_back(
+                {{"bufferView", 0}, {"componentType", 5126}, {"count", 4}, {"type", "SCALAR"}});
             f.j[json::json_pointer(c.first)] = c.second;
             refused_everywhere(f.write("index.gltf"), "out of range");
         }
     }
     SUBCASE("an animation channel without a node (tinygltf would drop the animation)") {
         Fixture f;
+        f.j["accessors"].push_back(
+            {{"bufferView", 0}, {"componentType", 5126}, {"count", 4}, {"type", "SCALAR"}});
         f.j["animations"] = json::array(
-            {{{"samplers", json::array({{{"input", 0}, {"output", 0}}})},
+            {{{"samplers", json::array({{{"input", 4}, {"output", 4}}})},
               {"channels", json::array({{{"sampler", 0}, {"target", {{"path", "weights"}}}}})}}});
         refused_everywhere(f.write("no_node.gltf"), "channels[0].target.node: missing");
+    }
+    SUBCASE("animation data that encode passed through (found by fuzz_gltf_encode)") {
+        Fixture f; // key times of type VEC3
+        f.j["animations"] = json::array(
+            {{{"samplers", json::array({{{"input", 0}, {"output", 0}}})},
+              {"channels",
+               json::array({{{"sampler", 0}, {"target", {{"node", 0}, {"path", "weights"}}}}})}}});
+        refused_everywhere(f.write("vec3_times.gltf"), "is not a SCALAR of floats");
+        Fixture g; // a weights output whose sparse index is past its count
+        uint32_t index = 9;
+        size_t at = g.bin.size();
+        g.bin.resize(at + 8);
+        std::memcpy(&g.bin[at], &index, 4);
+        g.j["buffers"][0]["byteLength"] = g.bin.size();
+        g.j["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", at}, {"byteLength", 8}});
+        g.j["accessors"].push_back(
+            {{"bufferView", 0}, {"componentType", 5126}, {"count", 4}, {"type", "SCALAR"}});
+        g.j["accessors"].push_back({{"componentType", 5126},
+                                    {"count", 8},
+                                    {"type", "SCALAR"},
+                                    {"sparse",
+                                     {{"count", 1},
+                                      {"indices", {{"bufferView", 4}, {"componentType", 5125}}},
+                                      {"values", {{"bufferView", 4}, {"byteOffset", 4}}}}}});
+        g.j["animations"] = json::array(
+            {{{"samplers", json::array({{{"input", 4}, {"output", 5}}})},
+              {"channels",
+               json::array({{{"sampler", 0}, {"target", {{"node", 0}, {"path", "weights"}}}}})}}});
+        refused_everywhere(g.write("sparse_output.gltf"),
+                           "accessors[5].sparse.indices[0]: 9 >= count 8");
     }
     SUBCASE("a node hierarchy with a cycle") {
         Fixture f;
