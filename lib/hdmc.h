@@ -335,7 +335,9 @@ size_t hdmc_decoder_memory(const hdmc_stream_info* info);
  * connectivity block must be intact (their errors are returned as by hdmc_read_info); damaged,
  * missing, duplicated or trailing packet bytes are skipped, the packet framing is re-found by
  * scanning for the next packet whose CRC verifies, and every frame without an intact packet is
- * concealed. hdmc_decoder_decode_frame then never returns a data error.
+ * concealed. hdmc_decoder_decode_frame then never returns a data error. The scan takes time
+ * linear in size whatever the damage; a stream that needs it holds size / 16 bytes more (prefix
+ * CRCs, beyond hdmc_decoder_memory()) during this call.
  * Returns HDMC_OK and sets *decoder, a header error, HDMC_ERROR_INVALID_ARGUMENT (unknown
  * concealment, lost frames with NONE), HDMC_ERROR_FRAME_RANGE (a lost frame >= frame_count),
  * HDMC_ERROR_TRUNCATED (with concealment: frame_count above max(4096, bytes after the

@@ -197,9 +197,9 @@ hdmc_result parse_prefix(ParsedStream& s, ByteReader& r, const uint8_t* data, si
     return HDMC_OK;
 }
 
-// One packet's fields up to and including its CRC check, at r's position (r's base is data).
-// Cross-packet checks (index ranges, references) are the caller's.
-hdmc_result read_packet(ByteReader& r, const uint8_t* data, PacketEntry& e) {
+// One packet's fields at r's position (r's base is data), its stored CRC returned unchecked in
+// *stored. Cross-packet checks (index ranges, references) are the caller's.
+hdmc_result read_packet_fields(ByteReader& r, PacketEntry& e, uint32_t* stored) {
     hdmc_result res;
     size_t start = r.position();
     if (r.remaining() < 1) return HDMC_ERROR_TRUNCATED;
@@ -223,10 +223,18 @@ hdmc_result read_packet(ByteReader& r, const uint8_t* data, PacketEntry& e) {
     e.payload_offset = r.position();
     e.payload_size = payload_size;
     if (!r.skip(payload_size) || r.remaining() < 4) return HDMC_ERROR_TRUNCATED;
-    if (r.u32() != crc32(data + start, e.payload_offset + payload_size - start))
-        return HDMC_ERROR_CHECKSUM;
+    *stored = r.u32();
     e.start = start;
     e.end = r.position();
+    return HDMC_OK;
+}
+
+// One packet's fields up to and including its CRC check, at r's position (r's base is data).
+hdmc_result read_packet(ByteReader& r, const uint8_t* data, PacketEntry& e) {
+    uint32_t stored;
+    hdmc_result res = read_packet_fields(r, e, &stored);
+    if (res != HDMC_OK) return res;
+    if (stored != crc32(data + e.start, e.end - 4 - e.start)) return HDMC_ERROR_CHECKSUM;
     return HDMC_OK;
 }
 
@@ -284,13 +292,73 @@ struct Damage {
     size_t damaged_bytes = 0;
 };
 
+// The product of two polynomials mod the CRC-32 polynomial, in the reflected form of a CRC
+// register (bit 31 holds x^0).
+uint32_t crc_multiply(uint32_t a, uint32_t b) {
+    uint32_t p = 0;
+    // Without branches: a's bits are as good as random, so branches on them mispredict.
+    for (; a; a <<= 1) {
+        p ^= b & (0u - (a >> 31));
+        b = (b >> 1) ^ (0xedb88320u & (0u - (b & 1)));
+    }
+    return p;
+}
+
+// The CRC-32 of any span of a buffer in time independent of its length. A candidate packet
+// can claim up to 1 + 30V bytes, so checking each offset of a damaged region by running the
+// CRC over its span costs O(bytes x span): quadratic in the damage when V is large. But
+// crc(A B) = crc(A) x^(8|B|) + crc(B) (the register's pre- and post-inversion cancel), so a
+// span's CRC follows from the CRCs of the two prefixes ending where it starts and ends. They
+// are kept every kStep bytes (size / 16 bytes of memory) and completed from there.
+class SpanCrc {
+  public:
+    static constexpr size_t kStep = 64;
+
+    SpanCrc(const uint8_t* data, size_t size) : data_(data), marks_(size / kStep + 1, 0) {
+        for (size_t k = 1; k < marks_.size(); ++k)
+            marks_[k] = crc32(data + (k - 1) * kStep, kStep, marks_[k - 1]);
+    }
+
+    uint32_t operator()(size_t begin, size_t end) const {
+        static const PowerTable powers;
+        uint32_t head = prefix(begin);
+        for (size_t n = end - begin, j = 0; n; n >>= 8, ++j)
+            if (n & 0xff) head = crc_multiply(powers.x8[j][n & 0xff], head);
+        return head ^ prefix(end);
+    }
+
+  private:
+    // x8[j][k] = x^(8 k 256^j): shifting a register over n zero bytes is one product per
+    // non-zero byte of n.
+    struct PowerTable {
+        uint32_t x8[sizeof(size_t)][256];
+        PowerTable() {
+            uint32_t base = 0x80000000u >> 8; // x^8
+            for (size_t j = 0; j < sizeof(size_t); ++j) {
+                x8[j][0] = 0x80000000u;
+                for (size_t k = 1; k < 256; ++k)
+                    x8[j][k] = crc_multiply(x8[j][k - 1], base);
+                base = crc_multiply(x8[j][255], base); // x^(8 256^(j + 1))
+            }
+        }
+    };
+
+    uint32_t prefix(size_t at) const {
+        size_t k = at / kStep;
+        return crc32(data_ + k * kStep, at - k * kStep, marks_[k]);
+    }
+
+    const uint8_t* data_;
+    std::vector<uint32_t> marks_; // marks_[k]: the CRC of the first k kStep bytes
+};
+
 // Parses the packets of a possibly damaged stream: s.packets receives, in stream order, every
 // packet whose CRC verifies and whose fields are possible (index and references < F, distinct,
 // index not seen before); s.coding_order is left to the caller. Whatever lies between such
 // packets is damage. After a packet that does not verify, the next packet is looked for first
 // where the damaged packet's own lengths say it ends (only payload bytes were hit), then at
-// every following byte: the first offset where a whole packet verifies wins. A payload can be
-// at most 1 + 10N bytes (the raw fallback), which bounds the CRC work per candidate offset.
+// every following byte: the first offset where a whole packet verifies wins. O(size): every
+// candidate offset costs O(1) once the first resync has built a SpanCrc.
 hdmc_result parse_stream_resilient(ParsedStream& s, const uint8_t* data, size_t size,
                                    Damage& damage) {
     ByteReader r(data, size);
@@ -304,20 +372,27 @@ hdmc_result parse_stream_resilient(ParsedStream& s, const uint8_t* data, size_t 
     const uint64_t max_payload = 1 + 10 * uint64_t(info.vertex_count) * 3;
     std::vector<uint8_t> seen(info.frame_count, 0);
 
+    // Built at the first resync: until then every CRC run was over a packet that verified (the
+    // reading moved past it) but the one that failed.
+    std::unique_ptr<SpanCrc> spans;
+    constexpr size_t kDirectCrcBytes = 256; // shorter spans: crc32 is as fast as SpanCrc
+
     auto try_at = [&](size_t at, PacketEntry& e) {
+        if (at >= size) return false;
         ByteReader pr(data, size);
         pr.skip(at);
+        uint32_t stored;
         // Cheap field checks come before the CRC, which is the expensive one.
-        if (at >= size) return false;
-        uint32_t type_byte = data[at];
-        if ((type_byte & kPacketTypeMask) > format::kFrameStr || (type_byte >> kPacketRefShift) > 2)
-            return false;
-        if (read_packet(pr, data, e) != HDMC_OK) return false;
+        if (read_packet_fields(pr, e, &stored) != HDMC_OK) return false;
         if (e.payload_size > max_payload || e.index >= info.frame_count || seen[e.index])
             return false;
         for (uint32_t i = 0; i < e.reference_count; ++i)
             if (e.references[i] >= info.frame_count || e.references[i] == e.index) return false;
-        return !(e.reference_count == 2 && e.references[0] == e.references[1]);
+        if (e.reference_count == 2 && e.references[0] == e.references[1]) return false;
+        size_t crc_end = e.end - 4;
+        uint32_t crc = spans && crc_end - at > kDirectCrcBytes ? (*spans)(at, crc_end)
+                                                               : crc32(data + at, crc_end - at);
+        return crc == stored;
     };
 
     size_t at = first;
@@ -330,6 +405,7 @@ hdmc_result parse_stream_resilient(ParsedStream& s, const uint8_t* data, size_t 
             continue;
         }
         ++damage.resyncs;
+        if (!spans) spans.reset(new SpanCrc(data, size));
         size_t next = size;
         // Where this packet would end if only its payload was hit.
         size_t guess = packet_end_guess(data, size, at);

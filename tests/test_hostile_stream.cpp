@@ -372,3 +372,200 @@ TEST_CASE("a stream keeping too many frames referenced at once is refused, not h
         CHECK(decode_everything(bad, c, 0) == HDMC_ERROR_LIMIT);
     }
 }
+
+// Resynchronisation cost (issue #15: time bounded by a multiple of the input's size). A damaged
+// region of fake packet starts, each claiming a payload of up to the 1 + 30V bytes a packet may
+// have and running to near the end of the stream, costs O(bytes x span) if each candidate's CRC
+// is run over its span: quadratic in the region when V is large.
+#if defined(__SANITIZE_ADDRESS__)
+#define HDMC_HOSTILE_SANITIZED 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define HDMC_HOSTILE_SANITIZED 1
+#endif
+#endif
+
+namespace {
+
+#ifdef HDMC_HOSTILE_SANITIZED
+constexpr size_t kResyncBytes = 32 * 1024; // several times slower: N scaled down
+#else
+constexpr size_t kResyncBytes = 256 * 1024;
+#endif
+constexpr uint32_t kResyncVertices = 40002; // a packet may claim 1 + 30V = 1.2 MB
+
+// Seconds of CPU time of this thread, which other processes disturb less than wall time.
+double thread_seconds() {
+    timespec t;
+    if (clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t) == 0)
+        return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
+        .count();
+}
+
+// The best of three CPU times of creating a concealing decoder (one if a run takes over a
+// second: noise no longer matters, and a quadratic parser would take minutes), and its damage.
+double best_create_seconds(const std::vector<unsigned char>& s, hdmc_damage_info* damage) {
+    hdmc_decoder_options o;
+    hdmc_decoder_options_default(&o);
+    o.concealment = HDMC_CONCEAL_REPEAT;
+    double best = 1e300;
+    for (int rep = 0; rep < 3; ++rep) {
+        hdmc_decoder* d = nullptr;
+        double t0 = thread_seconds();
+        hdmc_result r = hdmc_decoder_create_with_options(&d, s.data(), s.size(), &o);
+        best = std::min(best, thread_seconds() - t0);
+        REQUIRE(r == HDMC_OK);
+        hdmc_decoder_damage(d, damage);
+        hdmc_decoder_destroy(d);
+        if (best > 1.0) break;
+    }
+    return best;
+}
+
+size_t varint_bytes(uint64_t v) {
+    size_t n = 1;
+    for (; v >= 0x80; v >>= 7)
+        ++n;
+    return n;
+}
+
+// The bytes fake_start appends.
+size_t fake_bytes(uint32_t index) {
+    return 1 + varint_bytes(index) + 3;
+}
+
+// Appends a fake packet start: an I frame of `index` whose 3-byte size varint claims as much as
+// a packet may (max_payload) and fits before `total`, less what would make its own lengths end
+// it where a real packet starts (real[offset]), which would hide the damage between. False
+// when the claim does not take three varint bytes.
+bool fake_start(std::vector<unsigned char>& s, uint32_t index, uint64_t max_payload, size_t total,
+                const std::vector<bool>& real) {
+    const size_t fields = s.size() + fake_bytes(index);
+    uint64_t length = std::min<uint64_t>(max_payload, total - fields - 4);
+    while (real[fields + length + 4])
+        --length;
+    hdmc::ByteWriter w(s);
+    w.u8(0x00);
+    w.varint(index);
+    s.insert(s.end(),
+             {uint8_t(length | 0x80), uint8_t((length >> 7) | 0x80), uint8_t(length >> 14)});
+    return length >= (1u << 14) && length < (1u << 21);
+}
+
+} // namespace
+
+TEST_CASE("resynchronising over fake packet starts costs time linear in their bytes") {
+    const std::vector<unsigned char> clean = sample_stream(HDMC_MODE_PAPER, 200, 200, 4);
+    hdmc_stream_info info;
+    REQUIRE(hdmc_read_info(&info, clean.data(), clean.size()) == HDMC_OK);
+    REQUIRE(info.vertex_count == kResyncVertices);
+    const uint64_t max_payload = 1 + 30 * uint64_t(info.vertex_count);
+    REQUIRE(max_payload > 4 * kResyncBytes);
+    std::vector<size_t> starts;
+    hdmc_decoder* d = nullptr;
+    REQUIRE(hdmc_decoder_create(&d, clean.data(), clean.size()) == HDMC_OK);
+    for (uint32_t f = 0; f < info.frame_count; ++f) {
+        size_t offset = 0, size = 0;
+        REQUIRE(hdmc_decoder_packet_range(d, f, &offset, &size) == HDMC_OK);
+        starts.push_back(offset);
+    }
+    hdmc_decoder_destroy(d);
+    const size_t cut = starts[1]; // after frame 0's packet (IPP: stream order is display order)
+    const size_t n = size_t(info.vertex_count) * 3;
+    std::vector<float> expected(n * info.frame_count);
+    REQUIRE(hdmc_decode(expected.data(), expected.size(), clean.data(), clean.size()) == HDMC_OK);
+
+    // Frame 0's packet, `bytes` of fake starts naming the last frame (not seen yet), the rest.
+    auto crafted = [&](size_t bytes) {
+        const size_t total = clean.size() + bytes;
+        std::vector<bool> real(total + 1, false);
+        for (size_t start : starts)
+            real[start < cut ? start : start + bytes] = true;
+        std::vector<unsigned char> s(clean.begin(), clean.begin() + ptrdiff_t(cut));
+        const uint32_t index = info.frame_count - 1;
+        bool fakes_ok = true;
+        while (s.size() + fake_bytes(index) <= cut + bytes)
+            fakes_ok &= fake_start(s, index, max_payload, total, real);
+        REQUIRE(fakes_ok);
+        s.resize(cut + bytes, 0xff);
+        s.insert(s.end(), clean.begin() + ptrdiff_t(cut), clean.end());
+        return s;
+    };
+    double seconds[2];
+    for (int i = 0; i < 2; ++i) {
+        const size_t bytes = kResyncBytes << (2 * i);
+        CAPTURE(bytes);
+        const std::vector<unsigned char> s = crafted(bytes);
+        hdmc_damage_info damage{};
+        seconds[i] = best_create_seconds(s, &damage);
+        CHECK(damage.lost_frames == 0);
+        CHECK(damage.resyncs == 1);
+        CHECK(damage.damaged_bytes == bytes);
+        // Every real packet found: the decode is the clean stream's.
+        std::vector<float> all(expected.size());
+        hdmc_decoder_options o;
+        hdmc_decoder_options_default(&o);
+        o.concealment = HDMC_CONCEAL_REPEAT;
+        REQUIRE(hdmc_decode_with_options(all.data(), all.size(), s.data(), s.size(), &o) ==
+                HDMC_OK);
+        CHECK(std::memcmp(all.data(), expected.data(), all.size() * sizeof(float)) == 0);
+    }
+    MESSAGE("fake starts: ", kResyncBytes / 1024, " KB ", seconds[0], " s, ",
+            4 * kResyncBytes / 1024, " KB ", seconds[1], " s");
+    CHECK(seconds[1] <= 8 * std::max(seconds[0], 1e-3));
+    CHECK(seconds[1] < 2.0);
+}
+
+TEST_CASE("a resync before every intact packet costs time linear in the bytes") {
+    // Each frame's smallest packet is preceded by a fake start of the same index: one resync
+    // per frame, each first checking a fake span of up to the rest of the stream. V is patched
+    // in (an all-zero frame costs one byte for any V). A tail of junk lets the last fakes claim
+    // as much as the others, and costs one resync more.
+    const size_t kTail = 1 << 15;
+    auto crafted = [&](uint32_t frames) {
+        const std::vector<unsigned char> head =
+            patched(forged_stream({}, frames), kOffsetVertices, kResyncVertices);
+        const uint64_t max_payload = 1 + 30 * uint64_t(kResyncVertices);
+        size_t total = head.size();
+        std::vector<size_t> starts;
+        for (uint32_t f = 0; f < frames; ++f) {
+            total += fake_bytes(f);
+            starts.push_back(total);
+            total += 7 + varint_bytes(f); // type, index, size, payload, CRC
+        }
+        total += kTail;
+        std::vector<bool> real(total + 1, false);
+        for (size_t start : starts)
+            real[start] = true;
+        std::vector<unsigned char> s = head;
+        bool fakes_ok = true;
+        for (uint32_t f = 0; f < frames; ++f) {
+            fakes_ok &= fake_start(s, f, max_payload, total, real);
+            const std::vector<unsigned char> one = forged_stream({{HDMC_FRAME_I, f, {}}}, frames);
+            s.insert(s.end(), one.end() - ptrdiff_t(7 + varint_bytes(f)), one.end());
+        }
+        REQUIRE(fakes_ok);
+        s.resize(total, 0xff);
+        return s;
+    };
+    const uint32_t frames = uint32_t(kResyncBytes / 16);
+    double seconds[2];
+    for (int i = 0; i < 2; ++i) {
+        const uint32_t f = frames << (2 * i);
+        CAPTURE(f);
+        const std::vector<unsigned char> s = crafted(f);
+        hdmc_damage_info damage{};
+        seconds[i] = best_create_seconds(s, &damage);
+        size_t fakes = 0;
+        for (uint32_t k = 0; k < f; ++k)
+            fakes += fake_bytes(k);
+        CHECK(damage.lost_frames == 0);
+        CHECK(damage.resyncs == f + 1);
+        CHECK(damage.damaged_bytes == fakes + kTail);
+    }
+    MESSAGE("resync per packet: ", frames, " frames ", seconds[0], " s, ", 4 * frames, " frames ",
+            seconds[1], " s");
+    CHECK(seconds[1] <= 8 * std::max(seconds[0], 1e-3));
+    CHECK(seconds[1] < 2.0);
+}
