@@ -117,8 +117,9 @@ struct EncodeOptions {
     bool fallback = false; // keep plain (decoded) target data for loaders without the extension
     TargetAttributes normals = TargetAttributes::compress; // NORMAL and TANGENT targets
     // Quantizer step of their streams, in the units of a unit normal: each coordinate errs by at
-    // most (0.5 + deadzone) * step, about 0.3 degrees at the default 1/256.
-    double normal_step = 1.0 / 256;
+    // most (0.5 + deadzone) * step: at the default 1/128, 0.26 degrees mean and 0.85 at most on
+    // Blender exports (gltfpack: 1.1-11 mean, 72-90 at most; docs/RESULTS.md, "NORMAL targets").
+    double normal_step = 1.0 / 128;
     int draco_position_bits = 14, draco_normal_bits = 10, draco_texcoord_bits = 12,
         draco_generic_bits = 12;
     bool quiet = true; // no progress on stderr

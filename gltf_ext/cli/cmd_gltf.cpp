@@ -54,8 +54,8 @@ std::vector<OptionSpec> gltf_encode_options() {
                  "NORMAL and TANGENT targets: compress (default: one HDMC stream each), keep "
                  "(plain), drop (players then shade every frame with the base's normals)"});
     o.push_back({"normal-step", "S",
-                 "quantizer step of normal streams, in unit-normal units (default 1/256: each "
-                 "coordinate within 0.8 S, about 0.3 degrees)"});
+                 "quantizer step of normal streams, in unit-normal units (default 1/128: each "
+                 "coordinate within 0.8 S; 0.26 degrees mean, 0.85 max on Blender exports)"});
     // kRateOptions' names, with what they measure in a glTF file.
     o.push_back({"rms", "R",
                  "rate control: the largest step (one for all primitives) whose RMS over the "
@@ -88,7 +88,7 @@ gltf::EncodeOptions gltf_options_from(const Args& args) {
         o.normals = gltf::TargetAttributes::drop;
     else
         throw Error("--normals " + normals + ": expected compress, keep or drop", 2);
-    o.normal_step = args.number("normal-step", 1.0 / 256);
+    o.normal_step = args.number("normal-step", 1.0 / 128);
     if (!(o.normal_step > 1e-7 && o.normal_step <= 1))
         throw Error("--normal-step must be in (1e-7, 1]", 2);
     o.quiet = args.json;
