@@ -371,8 +371,9 @@ FileReport compress_doc(Doc& d, const EncodeOptions& o) {
         std::vector<uint32_t> order;
         const tinygltf::Primitive& in_prim = d.model.meshes[r.mesh].primitives[r.prim];
         // A primitive of positions and triangles alone needs no Draco: its stream already codes
-        // frame 0 and the triangles, so it supplies them (nothing stored twice).
-        const bool stream_base = o.draco_base && o.base_in_stream && !r.draco &&
+        // frame 0 and the triangles, so it supplies them (nothing stored twice). Not with a
+        // fallback, which must play without the extension.
+        const bool stream_base = o.draco_base && o.base_in_stream && !o.fallback && !r.draco &&
                                  in_prim.indices >= 0 && in_prim.attributes.size() == 1;
         if (o.draco_base && !r.draco && !stream_base) {
             order = make_draco_base(d, r, o, uses);
