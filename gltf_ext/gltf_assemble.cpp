@@ -267,6 +267,12 @@ std::vector<uint8_t> assemble(Doc& d, bool glb) {
         else if (j.contains(it.key()))
             restore_extras(it.value(), j[it.key()]);
     }
+    // tinygltf writes an object with no members (a scene or node of only unknown members, which
+    // glTF allows) as null, which is not glTF: put the empty object back.
+    for (auto it = j.begin(); it != j.end(); ++it)
+        if (it->is_array())
+            for (auto& element : *it)
+                if (element.is_null()) element = nlohmann::json::object();
     if (glb) return make_glb(j.dump(), has_bin ? &bin : nullptr);
     std::string text = j.dump(2);
     return std::vector<uint8_t>(text.begin(), text.end());

@@ -5,6 +5,7 @@
 
 #include "gltf_validate.h"
 
+#include <algorithm>
 #include <cstdint>
 #include <cstdio>
 #include <vector>
@@ -174,7 +175,37 @@ struct Checker {
                     if (!(*a)[i].is_string()) bad(item(name, i) + ": not a string");
         if (doc.contains("extensions") && !doc["extensions"].is_object())
             bad("extensions: not an object");
+        std::vector<std::string> used;
+        if (const json* u = array(doc, "extensionsUsed", ""))
+            for (const json& e : *u)
+                used.push_back(e.get<std::string>());
+        if (const json* r = array(doc, "extensionsRequired", ""))
+            for (size_t i = 0; i < r->size(); ++i)
+                if (std::find(used.begin(), used.end(), (*r)[i].get<std::string>()) == used.end())
+                    bad(item("extensionsRequired", i) + ": " + (*r)[i].get<std::string>() +
+                        " is not in extensionsUsed");
+        declared_extensions(doc, "", used);
         index(doc, "scene", "scenes", "");
+    }
+
+    // Every extension object anywhere must be declared in extensionsUsed (a loader decides from
+    // that list whether it can read the file).
+    static void declared_extensions(const json& o, const std::string& w,
+                                    const std::vector<std::string>& used) {
+        if (o.is_object()) {
+            for (auto it = o.begin(); it != o.end(); ++it) {
+                if (it.key() == "extensions" && it->is_object())
+                    for (auto e = it->begin(); e != it->end(); ++e)
+                        if (std::find(used.begin(), used.end(), e.key()) == used.end())
+                            bad(w + ".extensions." + e.key() + ": not declared in extensionsUsed");
+                if (it.key() != "extras")
+                    declared_extensions(*it, w.empty() ? it.key() : w + "." + it.key(), used);
+            }
+        } else if (o.is_array()) {
+            for (size_t i = 0; i < o.size(); ++i)
+                if (o[i].is_object() || o[i].is_array())
+                    declared_extensions(o[i], item(w, i), used);
+        }
     }
 
     void buffers() {

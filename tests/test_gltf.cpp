@@ -318,6 +318,7 @@ TEST_CASE("glTF: bad input names the object and throws") {
     }
     SUBCASE("extension object of the wrong type") {
         Fixture f;
+        f.j["extensionsUsed"] = {gltf::kExtensionName};
         f.j["meshes"][0]["primitives"][0]["extensions"][gltf::kExtensionName] = {
             {"bufferView", "zero"}};
         CHECK(contains(error_of(f.write("ext.gltf")),
@@ -627,6 +628,27 @@ TEST_CASE("glTF: hostile files are refused by every entry point (issue 15 reprod
         refused_everywhere(g.write("sparse_output.gltf"),
                            "accessors[5].sparse.indices[0]: 9 >= count 8");
     }
+    SUBCASE("an extension not declared in extensionsUsed, a required one not used") {
+        Fixture f;
+        f.j["meshes"][0]["primitives"][0]["extensions"]["EXT_unknown"] = json::object();
+        refused_everywhere(f.write("undeclared.gltf"),
+                           "meshes[0].primitives[0].extensions.EXT_unknown: not declared");
+        Fixture g;
+        g.j["extensionsRequired"] = {"EXT_unknown"};
+        refused_everywhere(g.write("required.gltf"), "EXT_unknown is not in extensionsUsed");
+    }
+    SUBCASE("objects with no glTF members survive as objects (tinygltf writes them as null)") {
+        Fixture f; // found by fuzz_gltf_encode: a scene whose only member is unknown
+        f.j["scenes"][0] = {{"wodes", {0}}};
+        f.j["nodes"].push_back(json::object());
+        gltf::Output enc =
+            gltf::encode_file(f.write("empty_scene.gltf"), false, gltf::EncodeOptions());
+        json j = json::parse(std::string(enc.bytes.begin(), enc.bytes.end()));
+        CHECK(j["scenes"][0].is_object());
+        CHECK(j["nodes"][1].is_object());
+        std::string path = write_text("empty_scene.out.gltf", j.dump());
+        CHECK(gltf::load_morph_document(path).primitives.size() == 1);
+    }
     SUBCASE("a node hierarchy with a cycle") {
         Fixture f;
         f.j["nodes"] = json::array({{{"mesh", 0}, {"children", {1}}}, {{"children", {0}}}});
@@ -673,6 +695,7 @@ TEST_CASE("glTF: hostile files are refused by every entry point (issue 15 reprod
     }
     SUBCASE("members of the wrong type are refused, not dropped") {
         Fixture f;
+        f.j["extensionsUsed"] = {gltf::kExtensionName};
         f.j["meshes"][0]["primitives"][0]["extensions"][gltf::kExtensionName] = 5;
         refused_everywhere(f.write("ext_not_object.gltf"),
                            std::string(".extensions.") + gltf::kExtensionName + ": not an object");
