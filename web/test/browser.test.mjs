@@ -249,9 +249,13 @@ function coverage( png, background ) {
 
 }
 
-test( 'example page: loads a compressed .glb, plays it, shows decode time and size, is not blank', async () => {
+// A Draco base (Horse.glb, when the shared assets are here) and a base the stream supplies (the
+// sample mesh cache, always).
+for ( const wanted of [ 'Horse.glb', 'sample mesh cache' ] ) test( `example page (${ wanted }): loads a compressed .glb, plays it, shows decode time and size, is not blank`, async ( t ) => {
 
-	const file = pairs.find( ( p ) => p[ 0 ] === 'Horse.glb' ) || pairs[ 0 ];
+	const file = pairs.find( ( p ) => p[ 0 ] === wanted );
+	if ( ! file ) return t.skip( `${ wanted } not available` );
+	const shot = wanted === 'Horse.glb' ? 'example.png' : 'example-stream-base.png';
 	const page = await browser.newPage();
 	const errors = [];
 	page.on( 'pageerror', ( e ) => errors.push( e.message ) );
@@ -270,13 +274,13 @@ test( 'example page: loads a compressed .glb, plays it, shows decode time and si
 	await page.waitForTimeout( 350 );
 	const b = await page.screenshot();
 	mkdirSync( join( web, 'test-results' ), { recursive: true } );
-	writeFileSync( join( web, 'test-results', 'example.png' ), b );
+	writeFileSync( join( web, 'test-results', shot ), b );
 	await page.close();
 	assert.deepEqual( errors, [] );
 
 	const background = [ 0x20, 0x24, 0x2c ];
 	const ca = coverage( a, background ), cb = coverage( b, background );
-	console.log( `example page (${ file[ 0 ] }): ${ ( cb * 100 ).toFixed( 1 ) }% of the view covered; screenshot in web/test-results/example.png` );
+	console.log( `example page (${ file[ 0 ] }): ${ ( cb * 100 ).toFixed( 1 ) }% of the view covered; screenshot in web/test-results/${ shot }` );
 	assert.ok( ca > 0.005 && cb > 0.005, `screenshot blank (${ ca }, ${ cb } covered)` );
 	assert.ok( ! a.equals( b ), 'two screenshots 350 ms apart are identical: the animation does not play' );
 
