@@ -248,6 +248,34 @@ Doc load_doc(const std::string& path, const Limits& limits) {
                        std::to_string(acc.count));
         }
     }
+    // Float data must be finite (glTF 2.0, 3.6.2.4); checked in place for every accessor, also
+    // those passed through untouched, so an output never carries a NaN the reader then refuses.
+    for (size_t a = 0; a < md.accessors.size(); ++a) {
+        const tinygltf::Accessor& acc = md.accessors[a];
+        if (acc.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT) continue;
+        std::string w = "accessors[" + std::to_string(a) + "]";
+        size_t n = size_t(type_components(acc.type)), elem = n * 4;
+        auto scan = [&](int view, size_t offset, size_t count, size_t stride, const char* part) {
+            size_t length = 0;
+            const uint8_t* p = view_bytes(d, view, w, &length);
+            if (count && (offset > length || (count - 1) * stride + elem > length - offset))
+                d.fail(w + part + ": past its bufferView");
+            for (size_t i = 0; i < count; ++i)
+                for (size_t c = 0; c < n; ++c) {
+                    float v;
+                    std::memcpy(&v, p + offset + i * stride + c * 4, 4);
+                    if (!std::isfinite(v))
+                        d.fail(w + part + ": element " + std::to_string(i) + " is not finite");
+                }
+        };
+        if (acc.bufferView >= 0) {
+            size_t stride = size_t(md.bufferViews[size_t(acc.bufferView)].byteStride);
+            scan(acc.bufferView, acc.byteOffset, acc.count, stride ? stride : elem, "");
+        }
+        if (acc.sparse.isSparse)
+            scan(acc.sparse.values.bufferView, size_t(acc.sparse.values.byteOffset),
+                 size_t(acc.sparse.count), elem, ".sparse.values");
+    }
     for (const auto& kv : draco_indices) {
         if (kv.first.first < d.model.meshes.size() &&
             kv.first.second < d.model.meshes[kv.first.first].primitives.size())

@@ -649,6 +649,20 @@ TEST_CASE("glTF: hostile files are refused by every entry point (issue 15 reprod
         std::string path = write_text("empty_scene.out.gltf", j.dump());
         CHECK(gltf::load_morph_document(path).primitives.size() == 1);
     }
+    SUBCASE("non-finite floats in data only passed through (found by fuzz_gltf_encode)") {
+        Fixture f; // key times with a NaN
+        size_t at = f.bin.size();
+        append_floats(f.bin, {0.0f, std::nanf(""), 1.0f});
+        f.j["buffers"][0]["byteLength"] = f.bin.size();
+        f.j["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", at}, {"byteLength", 12}});
+        f.j["accessors"].push_back(
+            {{"bufferView", 4}, {"componentType", 5126}, {"count", 3}, {"type", "SCALAR"}});
+        f.j["animations"] = json::array(
+            {{{"samplers", json::array({{{"input", 4}, {"output", 4}}})},
+              {"channels",
+               json::array({{{"sampler", 0}, {"target", {{"node", 0}, {"path", "weights"}}}}})}}});
+        refused_everywhere(f.write("nan_times.gltf"), "accessors[4]: element 1 is not finite");
+    }
     SUBCASE("a node hierarchy with a cycle") {
         Fixture f;
         f.j["nodes"] = json::array({{{"mesh", 0}, {"children", {1}}}, {{"children", {0}}}});
