@@ -796,6 +796,11 @@ std::vector<Prim> morph_prims(const Doc& d) {
         for (size_t p = 0; p < d.model.meshes[m].primitives.size(); ++p) {
             const tinygltf::Primitive& pr = d.model.meshes[m].primitives[p];
             if (pr.targets.empty() && !pr.extensions.count(kExtensionName)) continue;
+            // Points, lines and primitives without positions keep their targets as they are:
+            // the file stays valid, only those targets stay uncompressed.
+            bool codable = (pr.mode == -1 || pr.mode == kModeTriangles) &&
+                           pr.attributes.count("POSITION");
+            if (!codable && !pr.extensions.count(kExtensionName)) continue;
             out.push_back(read_prim(d, m, p));
         }
     return out;

@@ -257,10 +257,14 @@ TEST_CASE("glTF: bad input names the object and throws") {
         f.j["bufferViews"][3]["byteLength"] = 4800;
         CHECK(error_of(f.write("bvpast.gltf")) != "");
     }
-    SUBCASE("non-triangle primitive with targets") {
+    SUBCASE("non-triangle primitive with targets: left as it is, the file stays valid") {
         Fixture f;
         f.j["meshes"][0]["primitives"][0]["mode"] = 1;
-        CHECK(contains(error_of(f.write("lines.gltf")), "meshes[0].primitives[0]: mode 1"));
+        gltf::Output enc = gltf::encode_file(f.write("lines.gltf"), false, gltf::EncodeOptions());
+        CHECK(enc.report.primitives.empty());
+        json j = json::parse(std::string(enc.bytes.begin(), enc.bytes.end()));
+        CHECK(j["accessors"][2].contains("bufferView")); // plain targets kept
+        CHECK_FALSE(j.contains("extensionsRequired"));
     }
     SUBCASE("target vertex count differs from the base") {
         Fixture f;
