@@ -192,12 +192,7 @@ std::vector<uint32_t> make_draco_base(Doc& d, Prim& r, const EncodeOptions& o,
         auto id = enc.ids.find(name);
         if (id == enc.ids.end()) continue;
         const std::vector<float>& v = enc.decoded.attributes[id->second];
-        size_t n = r.V ? v.size() / r.V : 0;
-        std::vector<float>& xyz = r.base_attributes[name];
-        xyz.resize(r.V * 3);
-        for (size_t i = 0; i < r.V; ++i)
-            for (size_t c = 0; c < 3; ++c)
-                xyz[i * 3 + c] = v[i * n + c];
+        r.base_attributes[name] = xyz_of(v.data(), r.V, r.V ? v.size() / r.V : 0);
     }
     return enc.point_to_vertex;
 }

@@ -694,11 +694,7 @@ Prim read_prim(const Doc& d, size_t m, size_t p) {
             if (n < 3)
                 d.fail(r.where + ": the Draco " + name + " attribute has " + std::to_string(n) +
                        " components");
-            std::vector<float>& xyz = r.base_attributes[name];
-            xyz.resize(r.V * 3);
-            for (size_t i = 0; i < r.V; ++i)
-                for (int c = 0; c < 3; ++c)
-                    xyz[i * 3 + size_t(c)] = dm.attributes[at->second][i * size_t(n) + size_t(c)];
+            r.base_attributes[name] = xyz_of(dm.attributes[at->second].data(), r.V, size_t(n));
         }
     } else {
         if (pa.type != TINYGLTF_TYPE_VEC3) d.fail(r.where + ".attributes.POSITION: not VEC3");
@@ -710,12 +706,8 @@ Prim read_prim(const Doc& d, size_t m, size_t p) {
             std::string aw = r.where + ".attributes." + name;
             int n = type_components(accessor_at(d, at->second, aw).type);
             if (n < 3) d.fail(aw + ": not VEC3 or VEC4");
-            std::vector<double> v = read_accessor(d, at->second, aw, -1);
-            std::vector<float>& xyz = r.base_attributes[name];
-            xyz.resize(r.V * 3);
-            for (size_t i = 0; i < r.V; ++i)
-                for (int c = 0; c < 3; ++c)
-                    xyz[i * 3 + size_t(c)] = float(v[i * size_t(n) + size_t(c)]);
+            r.base_attributes[name] =
+                xyz_of(read_accessor(d, at->second, aw, -1).data(), r.V, size_t(n));
         }
         if (pr.indices >= 0) {
             const tinygltf::Accessor& ia = accessor_at(d, pr.indices, r.where + ".indices");
@@ -798,8 +790,8 @@ std::vector<Prim> morph_prims(const Doc& d) {
             if (pr.targets.empty() && !pr.extensions.count(kExtensionName)) continue;
             // Points, lines and primitives without positions keep their targets as they are:
             // the file stays valid, only those targets stay uncompressed.
-            bool codable = (pr.mode == -1 || pr.mode == kModeTriangles) &&
-                           pr.attributes.count("POSITION");
+            bool codable =
+                (pr.mode == -1 || pr.mode == kModeTriangles) && pr.attributes.count("POSITION");
             if (!codable && !pr.extensions.count(kExtensionName)) continue;
             out.push_back(read_prim(d, m, p));
         }
@@ -807,8 +799,8 @@ std::vector<Prim> morph_prims(const Doc& d) {
 }
 
 void check_stream(const Doc& d, const Prim& r, const uint8_t* bytes, size_t length,
-                  hdmc_stream_info& info) {
-    std::string w = r.where + ".extensions." + kExtensionName;
+                  hdmc_stream_info& info, const std::string& where) {
+    std::string w = where.empty() ? r.where + ".extensions." + kExtensionName : where;
     hdmc_result res = hdmc_read_info(&info, bytes, length);
     if (res != HDMC_OK) d.fail(w + ": " + hdmc_result_message(res));
     if (info.vertex_count != r.V || info.frame_count != r.T + 1)
@@ -826,25 +818,14 @@ std::pair<const uint8_t*, size_t> prim_stream(const Doc& d, const Prim& r, hdmc_
     size_t length = 0;
     const uint8_t* bytes = view_bytes(d, r.hdmc_ext.buffer_view, w, &length);
     check_stream(d, r, bytes, length, info);
-    if (deltas) {
-        try {
-            decode_morph_stream(*deltas, bytes, length, r.base.data(), r.V, r.T, w);
-        } catch (const Error& e) {
-            d.fail(e.what());
-        }
-    }
+    if (deltas) decode_stream_deltas(d, r, bytes, length, r.base.data(), w, *deltas);
     return {bytes, length};
 }
 
 void decode_stream_deltas(const Doc& d, const Prim& r, const uint8_t* bytes, size_t length,
                           const float* base, const std::string& where, std::vector<float>& deltas) {
     hdmc_stream_info info;
-    hdmc_result res = hdmc_read_info(&info, bytes, length);
-    if (res != HDMC_OK) d.fail(where + ": " + hdmc_result_message(res));
-    if (info.vertex_count != r.V || info.frame_count != r.T + 1)
-        d.fail(where + ": the stream has " + std::to_string(info.frame_count) + " frames of " +
-               std::to_string(info.vertex_count) + " vertices, the primitive needs " +
-               std::to_string(r.T + 1) + " of " + std::to_string(r.V));
+    check_stream(d, r, bytes, length, info, where);
     try {
         decode_morph_stream(deltas, bytes, length, base, r.V, r.T, where);
     } catch (const Error& e) {

@@ -89,6 +89,14 @@ const tinygltf::Accessor& accessor_at(const Doc& d, int index, const std::string
 // -1 accepts any type.
 std::vector<double> read_accessor(const Doc& d, int index, const std::string& where, int want_type);
 std::vector<float> to_float(const std::vector<double>& v);
+// The first three of n components of each of V elements (NORMAL and TANGENT bases).
+template <typename T> std::vector<float> xyz_of(const T* v, size_t V, size_t n) {
+    std::vector<float> out(V * 3);
+    for (size_t i = 0; i < V; ++i)
+        for (size_t c = 0; c < 3; ++c)
+            out[i * 3 + c] = float(v[i * n + c]);
+    return out;
+}
 // Floats in an accessor's componentType (KHR_mesh_quantization rules); stored receives the
 // values as stored, for min/max.
 std::vector<uint8_t> pack_components(const std::vector<float>& v, int component_type,
@@ -109,8 +117,10 @@ Prim read_prim(const Doc& d, size_t mesh, size_t primitive);
 // Absolute frames: frame 0 = base, frame t + 1 = base + target t.
 std::vector<float> read_frames(const Doc& d, const Prim& r);
 std::vector<Prim> morph_prims(const Doc& d);
+// Reads a stream's header and checks its counts against r's; where names it in messages
+// (default: the primitive's extension).
 void check_stream(const Doc& d, const Prim& r, const uint8_t* bytes, size_t length,
-                  hdmc_stream_info& info);
+                  hdmc_stream_info& info, const std::string& where = "");
 // The primitive's HDMC stream, checked against its counts and decoded into target deltas unless
 // deltas is null.
 std::pair<const uint8_t*, size_t> prim_stream(const Doc& d, const Prim& r, hdmc_stream_info& info,

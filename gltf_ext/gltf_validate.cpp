@@ -368,7 +368,6 @@ struct Checker {
 
     void meshes() const {
         double claimed = 0; // bytes of frames the morph primitives decode to
-        std::string largest;
         for (size_t m = 0; m < size_of("meshes"); ++m) {
             const json& mesh = doc["meshes"][m];
             std::string mw = item("meshes", m);
@@ -423,7 +422,6 @@ struct Checker {
                 // Converting holds a few copies of every frame of a morph primitive.
                 double bytes = double(T + 1) * double(V > 0 ? V : 0) * 12 * 4;
                 claimed += bytes;
-                if (T && largest.empty()) largest = pw;
                 if (max_memory && claimed > double(max_memory))
                     bad(pw + ": " + std::to_string(T) + " morph targets of " + std::to_string(V) +
                         " vertices need about " + human_bytes(claimed) +
