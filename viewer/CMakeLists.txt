@@ -22,8 +22,13 @@ add_custom_command(
 
 add_executable(hdmc-view
   main.cpp
+  options.cpp
+  bench.cpp
   app.cpp
   ui.cpp
+  ui_readout.cpp
+  ui_overlay.cpp
+  ui_widgets.cpp
   renderer.cpp
   gl_loader.cpp
   decoder_thread.cpp

@@ -285,7 +285,8 @@ void app_draw_scene(const AppState& state, Renderer& renderer, int fb_width, int
     renderer.clear(fb_width, height);
     if (!state.sequence) return;
     const int x0 = std::clamp(int(state.scene_left * scale), 0, fb_width / 2);
-    const int width = fb_width - x0;
+    const int x1 = std::clamp(int(state.scene_right * scale), x0 + 1, fb_width);
+    const int width = x1 - x0;
     DrawOptions decoded;
     decoded.shaded = state.shaded;
     decoded.wireframe = state.wireframe;

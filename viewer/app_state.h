@@ -88,6 +88,26 @@ struct DecodedFrame {
 
 enum class ViewMode { Decoded, Original, SideBySide };
 
+// Where the UI put things on the last frame, in ImGui units (pixels at scale 1): the panels'
+// windows and the items a user must be able to see. The interactive --frames test prints it
+// (--json) and checks that every item lies inside its panel and each panel inside the window.
+struct UiRect {
+    std::string name;
+    std::string panel; // the window the item is in ("controls", "readout"); empty for a panel
+    float x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+};
+struct UiPanel {
+    UiRect rect;
+    float scroll_max = 0; // > 0: the content is taller than the panel (it scrolls)
+};
+struct UiLayout {
+    float display_w = 0, display_h = 0;
+    std::vector<UiPanel> panels; // drawn this frame
+    std::vector<UiRect> items;   // recorded this frame, in drawing order
+    std::string drawing;         // the panel being drawn (set by ui_panel)
+    float top[2] = {-1, -1};     // each panel's top edge on the last frame (-1: never drawn)
+};
+
 struct Camera {
     float target[3] = {0, 0, 0};
     float yaw = 0.6f, pitch = 0.35f; // radians
@@ -163,7 +183,9 @@ struct AppState {
 
     // Window.
     int framebuffer_width = 1280, framebuffer_height = 800;
-    float scene_left = 0; // ImGui x where the 3D view starts (right of the panel)
+    float scene_left = 0;     // ImGui x where the 3D view starts (right of the controls)
+    float scene_right = 1e9f; // ImGui x where it ends (left of the readout)
+    UiLayout layout;
 };
 
 } // namespace hdmc::view

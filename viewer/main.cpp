@@ -25,160 +25,12 @@
 #include "app.h"
 #include "encoder_thread.h"
 #include "input.h"
+#include "options.h"
 #include "ui.h"
 
 using namespace hdmc::view;
 
 namespace {
-
-const char* kUsage =
-    "usage: hdmc-view [FOLDER | FILE.glb | FILE.gltf | --sample] [options]\n"
-    "\n"
-    "Plays a dynamic mesh (a folder of OBJ frames, a glTF file, or the built-in sample),\n"
-    "decoding its HDMC stream frame by frame; the step slider re-encodes it live.\n"
-    "\n"
-    "options:\n"
-    "  --sample              open the built-in sample (a twisting, waving tube)\n"
-    "  --step S              quantizer step (default: bounding-box diagonal / 1000)\n"
-    "  --structure NAME      ibp (default), ipp, ltr, hmocc, base\n"
-    "  --mode NAME           best (default) or paper\n"
-    "  --frame N             frame to show first (0-based)\n"
-    "  --heatmap             per-vertex error heat map\n"
-    "  --heat-scale E        error shown as the hottest colour (default: the stream's max)\n"
-    "  --wireframe           wireframe overlay\n"
-    "  --view MODE           decoded (default), original, side-by-side\n"
-    "  --size WxH            window / screenshot size (default 1280x800)\n"
-    "  --screenshot OUT.png  headless: render frame N once, write OUT.png and exit\n"
-    "  --no-ui               hide the control panel (the heat-map legend stays)\n"
-    "  --drop-frames LIST    simulate losing these frames' packets, e.g. 10,20-22 (the decoder\n"
-    "                        conceals them; later frames that reference them drift)\n"
-    "  --conceal MODE        concealment of dropped frames: repeat (default), extrapolate\n"
-    "  --bench               no window: time re-encoding and per-frame decoding, print, exit\n"
-    "  --help                show this help\n";
-
-struct Options {
-    std::string input, screenshot, view = "decoded";
-    int frame = 0;
-    double step = 0;
-    bool step_given = false;
-    hdmc_structure structure = HDMC_STRUCTURE_IBP;
-    hdmc_mode mode = HDMC_MODE_BEST;
-    bool heatmap = false, wireframe = false, no_ui = false, bench = false;
-    float heat_scale = 0; // 0: fit to the stream
-    std::vector<uint32_t> drop_frames;
-    hdmc_concealment conceal = HDMC_CONCEAL_REPEAT;
-    int width = 1280, height = 800;
-};
-
-// Parses argv into o. Returns 0 to go on, otherwise the exit code (after printing).
-int parse(int argc, char** argv, Options& o) {
-    auto fail = [](const std::string& what) {
-        std::fprintf(stderr, "hdmc-view: error: %s (see hdmc-view --help)\n", what.c_str());
-        return 2;
-    };
-    for (int i = 1; i < argc; ++i) {
-        std::string a = argv[i];
-        auto value = [&](const char* name) -> const char* {
-            if (i + 1 >= argc) return nullptr;
-            (void)name;
-            return argv[++i];
-        };
-        auto number = [&](const char* text, double& out) {
-            char* end = nullptr;
-            out = std::strtod(text, &end);
-            return end != text && *end == 0;
-        };
-        if (a == "--help" || a == "-h") {
-            std::fputs(kUsage, stdout);
-            return -1;
-        } else if (a == "--sample") {
-            o.input = kSampleSource;
-        } else if (a == "--heatmap") {
-            o.heatmap = true;
-        } else if (a == "--wireframe") {
-            o.wireframe = true;
-        } else if (a == "--no-ui") {
-            o.no_ui = true;
-        } else if (a == "--bench") {
-            o.bench = true;
-        } else if (a == "--screenshot" || a == "--frame" || a == "--step" || a == "--size" ||
-                   a == "--structure" || a == "--mode" || a == "--view" || a == "--heat-scale" ||
-                   a == "--drop-frames" || a == "--conceal") {
-            const char* v = value(a.c_str());
-            if (!v) return fail(a + " needs a value");
-            double x = 0;
-            if (a == "--screenshot") {
-                o.screenshot = v;
-            } else if (a == "--frame") {
-                if (!number(v, x) || x < 0 || x != double(int(x)))
-                    return fail("bad --frame " + std::string(v));
-                o.frame = int(x);
-            } else if (a == "--step") {
-                if (!number(v, x) || !(x > 0)) return fail("bad --step " + std::string(v));
-                o.step = x;
-                o.step_given = true;
-            } else if (a == "--heat-scale") {
-                if (!number(v, x) || !(x > 0)) return fail("bad --heat-scale " + std::string(v));
-                o.heat_scale = float(x);
-            } else if (a == "--size") {
-                int w = 0, h = 0;
-                char tail = 0;
-                if (std::sscanf(v, "%dx%d%c", &w, &h, &tail) != 2 || w < 64 || h < 64 || w > 8192 ||
-                    h > 8192)
-                    return fail("bad --size " + std::string(v) + " (WxH, 64..8192)");
-                o.width = w;
-                o.height = h;
-            } else if (a == "--structure") {
-                std::string s = v;
-                if (s == "ipp")
-                    o.structure = HDMC_STRUCTURE_IPP;
-                else if (s == "ibp")
-                    o.structure = HDMC_STRUCTURE_IBP;
-                else if (s == "ltr")
-                    o.structure = HDMC_STRUCTURE_LTR;
-                else if (s == "hmocc")
-                    o.structure = HDMC_STRUCTURE_HMOCC;
-                else if (s == "base")
-                    o.structure = HDMC_STRUCTURE_BASE;
-                else
-                    return fail("unknown --structure " + s);
-            } else if (a == "--mode") {
-                std::string s = v;
-                if (s == "paper")
-                    o.mode = HDMC_MODE_PAPER;
-                else if (s == "best")
-                    o.mode = HDMC_MODE_BEST;
-                else
-                    return fail("unknown --mode " + s);
-            } else if (a == "--drop-frames") {
-                std::string error;
-                if (!parse_frame_list(v, o.drop_frames, error))
-                    return fail("bad --drop-frames: " + error);
-            } else if (a == "--conceal") {
-                std::string m = v;
-                if (m == "repeat")
-                    o.conceal = HDMC_CONCEAL_REPEAT;
-                else if (m == "extrapolate")
-                    o.conceal = HDMC_CONCEAL_EXTRAPOLATE;
-                else
-                    return fail("unknown --conceal " + m + " (repeat, extrapolate)");
-            } else if (a == "--view") {
-                o.view = v;
-                if (o.view != "decoded" && o.view != "original" && o.view != "side-by-side")
-                    return fail("unknown --view " + o.view);
-            }
-        } else if (a.size() > 1 && a[0] == '-' && a != "-") {
-            return fail("unknown option " + a);
-        } else if (o.input.empty()) {
-            o.input = a;
-        } else {
-            return fail("more than one input");
-        }
-    }
-    if (!o.screenshot.empty() && o.input.empty()) return fail("--screenshot needs an input");
-    if (o.bench && o.input.empty()) return fail("--bench needs an input");
-    return 0;
-}
 
 void glfw_error(int code, const char* description) {
     std::fprintf(stderr, "hdmc-view: GLFW error %d: %s\n", code, description);
@@ -189,87 +41,59 @@ void on_drop(GLFWwindow* window, int count, const char** paths) {
     if (state && count > 0) state->load_requested = paths[0]; // one sequence at a time
 }
 
-double seconds_since(std::chrono::steady_clock::time_point start) {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
-
-// --bench: what the viewer does after a slider move (encode_sequence: hdmc_encode plus the
-// readout's metrics) and during playback (hdmc_decoder_decode_frame of consecutive frames),
-// timed on this thread. Best of 3 encodes; every frame decoded 3 times over.
-int run_bench(const Options& o) {
-    std::shared_ptr<Sequence> seq;
-    auto t0 = std::chrono::steady_clock::now();
-    try {
-        seq = load_input(o.input, [](const char*, size_t, size_t) { return true; });
-    } catch (const std::exception& e) {
-        std::fprintf(stderr, "hdmc-view: error: %s\n", e.what());
-        return 1;
-    }
-    const double load_s = seconds_since(t0);
-    AppState state;
-    state.step = o.step_given ? o.step : default_step(*seq);
-    state.structure = o.structure;
-    state.mode = o.mode;
-    hdmc_encode_options options = encode_options(state);
-    double best_encode = 1e30;
-    std::shared_ptr<EncodedStream> stream;
-    for (int i = 0; i < 3; ++i) {
-        std::string error;
-        auto t = std::chrono::steady_clock::now();
-        stream = encode_sequence(*seq, options, nullptr, nullptr, error);
-        if (!stream) {
-            std::fprintf(stderr, "hdmc-view: error: %s\n", error.c_str());
-            return 1;
-        }
-        best_encode = std::min(best_encode, seconds_since(t));
-    }
-    hdmc_decoder* decoder = nullptr;
-    if (hdmc_decoder_create(&decoder, stream->bytes.data(), stream->bytes.size()) != HDMC_OK) {
-        std::fprintf(stderr, "hdmc-view: error: the stream does not decode\n");
-        return 1;
-    }
-    std::vector<float> frame(seq->vertex_count * 3);
-    double total = 0, worst = 0;
-    size_t decoded = 0;
-    for (int pass = 0; pass < 3; ++pass)
-        for (uint32_t f = 0; f < seq->frame_count; ++f) {
-            auto t = std::chrono::steady_clock::now();
-            int r = hdmc_decoder_decode_frame(decoder, f, frame.data(), frame.size());
-            double ms = seconds_since(t) * 1e3;
-            if (r != HDMC_OK) {
-                std::fprintf(stderr, "hdmc-view: error: frame %u: %s\n", f, hdmc_result_message(r));
-                hdmc_decoder_destroy(decoder);
-                return 1;
-            }
-            total += ms;
-            worst = std::max(worst, ms);
-            ++decoded;
-        }
-    hdmc_decoder_destroy(decoder);
-    const double mean = total / double(decoded);
-    std::printf("%s: %zu frames x %zu vertices, loaded in %.2f s\n", seq->name.c_str(),
-                seq->frame_count, seq->vertex_count, load_s);
-    std::printf(
-        "re-encode (step %.4g, %s, %s mode): %.0f ms (best of 3), %zu bytes, %.3f bpvf\n",
-        state.step, hdmc_structure_name(o.structure), o.mode == HDMC_MODE_BEST ? "best" : "paper",
-        best_encode * 1e3, stream->bytes.size(),
-        hdmc_bits_per_vertex_frame(stream->bytes.size(), seq->vertex_count, seq->frame_count));
-    std::printf("playback decode: %.3f ms per frame (max %.3f), %.0f frames/s on one core\n", mean,
-                worst, 1e3 / mean);
-    return 0;
-}
-
 bool write_png(const std::string& path, int w, int h, const std::vector<unsigned char>& rgb) {
-    return stbi_write_png(path.c_str(), w, h, 3, rgb.data(), w * 3) != 0;
+    // Through a temporary name, so a reader never sees half an image.
+    const std::string tmp = path + ".tmp";
+    if (stbi_write_png(tmp.c_str(), w, h, 3, rgb.data(), w * 3) == 0) return false;
+    return std::rename(tmp.c_str(), path.c_str()) == 0;
+}
+
+// The window's back buffer (what the next swap shows), RGB, top row first.
+std::vector<unsigned char> read_window(int w, int h) {
+    std::vector<unsigned char> rows(size_t(w) * h * 3), out(rows.size());
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    glReadBuffer(GL_BACK);
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glReadPixels(0, 0, w, h, GL_RGB, GL_UNSIGNED_BYTE, rows.data());
+    for (int y = 0; y < h; ++y)
+        std::memcpy(&out[size_t(y) * w * 3], &rows[size_t(h - 1 - y) * w * 3], size_t(w) * 3);
+    return out;
+}
+
+void json_rect(const UiRect& r) {
+    std::printf("[%.1f, %.1f, %.1f, %.1f]", r.x0, r.y0, r.x1, r.y1);
+}
+
+// --json: where the panels and their items were on the last frame (UiLayout), and what played.
+void print_json(const AppState& state, int frames_drawn) {
+    const UiLayout& l = state.layout;
+    std::printf("{\n  \"display\": [%.0f, %.0f],\n  \"frames_drawn\": %d,\n", l.display_w,
+                l.display_h, frames_drawn);
+    std::printf("  \"loaded\": %s,\n  \"frame\": %u,\n  \"panels\": {",
+                state.sequence ? "true" : "false", state.frame);
+    for (size_t i = 0; i < l.panels.size(); ++i) {
+        std::printf("%s\n    \"%s\": {\"rect\": ", i ? "," : "", l.panels[i].rect.name.c_str());
+        json_rect(l.panels[i].rect);
+        std::printf(", \"scroll_max\": %.1f}", l.panels[i].scroll_max);
+    }
+    std::printf("\n  },\n  \"items\": {");
+    for (size_t i = 0; i < l.items.size(); ++i) {
+        std::printf("%s\n    \"%s\": {\"panel\": \"%s\", \"rect\": ", i ? "," : "",
+                    l.items[i].name.c_str(), l.items[i].panel.c_str());
+        json_rect(l.items[i]);
+        std::printf("}");
+    }
+    std::printf("\n  }\n}\n");
 }
 
 } // namespace
 
 int main(int argc, char** argv) {
     Options opt;
-    if (int code = parse(argc, argv, opt)) return code < 0 ? 0 : code;
+    if (int code = parse_options(argc, argv, opt)) return code < 0 ? 0 : code;
     if (opt.bench) return run_bench(opt);
-    const bool headless = !opt.screenshot.empty();
+    const bool headless = opt.headless();
+    const bool timed_run = opt.frames > 0; // --frames: the interactive loop, for N frames
 
     // 1. GLFW, window, context.
     glfwSetErrorCallback(glfw_error);
@@ -346,8 +170,9 @@ int main(int argc, char** argv) {
         auto clock = std::chrono::steady_clock::now();
         const auto started = clock;
         int ready_frames = 0; // headless: loop iterations with the asked-for frame on screen
+        int frames_drawn = 0; // --frames: frames drawn since the first stream was on screen
         while (!glfwWindowShouldClose(window) && !state.quit_requested) {
-            if (headless)
+            if (headless || timed_run)
                 glfwPollEvents();
             else if (state.playing || state.job.busy || !state.shown_valid)
                 glfwPollEvents();
@@ -359,6 +184,18 @@ int main(int argc, char** argv) {
             clock = now;
             app_update(state, workers, renderer, dt);
             if (opt.heat_scale > 0) state.heat_scale = opt.heat_scale;
+            if (timed_run) {
+                if (!state.error.empty()) {
+                    std::fprintf(stderr, "hdmc-view: error: %s\n", state.error.c_str());
+                    exit_code = 1;
+                    break;
+                }
+                if (std::chrono::duration<double>(now - started).count() > 600) {
+                    std::fprintf(stderr, "hdmc-view: error: timed out waiting for the input\n");
+                    exit_code = 1;
+                    break;
+                }
+            }
 
             if (headless) {
                 if (!state.error.empty()) {
@@ -437,7 +274,23 @@ int main(int argc, char** argv) {
                                  opt.screenshot.c_str());
                     exit_code = 1;
                 }
+                if (opt.json) print_json(state, ready_frames);
                 break;
+            }
+            if (timed_run) {
+                // Counted from the first frame that shows a decoded stream: the frames before it
+                // (the panel with nothing loaded, then loading) run through the same loop.
+                if (state.stream && state.shown_valid) ++frames_drawn;
+                if (frames_drawn >= opt.frames) {
+                    if (!opt.screenshot.empty() &&
+                        !write_png(opt.screenshot, w, h, read_window(w, h))) {
+                        std::fprintf(stderr, "hdmc-view: error: cannot write %s\n",
+                                     opt.screenshot.c_str());
+                        exit_code = 1;
+                    }
+                    if (opt.json) print_json(state, frames_drawn);
+                    break;
+                }
             }
             glfwSwapBuffers(window);
         }

@@ -1,136 +1,19 @@
-// hdmc-view: the Dear ImGui interface (see ui.h).
+// hdmc-view: the controls panel (see ui.h); the readout panel is ui_readout.cpp.
 
 #include "ui.h"
 
 #include <algorithm>
 #include <cmath>
-#include <cstdarg>
 #include <cstdio>
 
-#include <GLFW/glfw3.h> // key codes: ImGui 1.86 indexes io.KeysDown by the backend's codes
 #include <imgui.h>
 
 #include "app.h"
+#include "ui_widgets.h"
 
 namespace hdmc::view {
 
 namespace {
-
-const char* kStructureNames[] = {"ipp", "ibp", "ltr", "hmocc", "base"}; // by hdmc_structure value
-const char* kFrameTypeNames[] = {"I", "P", "B", "LTR", "STR"};
-
-std::string human_bytes(double bytes) {
-    char buf[64];
-    if (bytes < 1024)
-        std::snprintf(buf, sizeof buf, "%.0f B", bytes);
-    else if (bytes < 1024 * 1024)
-        std::snprintf(buf, sizeof buf, "%.1f KiB", bytes / 1024);
-    else
-        std::snprintf(buf, sizeof buf, "%.2f MiB", bytes / (1024 * 1024));
-    return buf;
-}
-
-void row(const char* label, const char* fmt, ...) IM_FMTARGS(2);
-void row(const char* label, const char* fmt, ...) {
-    ImGui::TableNextRow();
-    ImGui::TableSetColumnIndex(0);
-    ImGui::TextUnformatted(label);
-    ImGui::TableSetColumnIndex(1);
-    va_list args;
-    va_start(args, fmt);
-    ImGui::TextV(fmt, args);
-    va_end(args);
-}
-
-const ImU32 kStatusColours[3] = {IM_COL32(70, 150, 90, 255),   // exact
-                                 IM_COL32(235, 70, 55, 255),   // concealed
-                                 IM_COL32(245, 165, 40, 255)}; // drifted
-const char* kStatusNames[3] = {"exact", "concealed", "drifted"};
-
-// A PlotLines of values with the current frame marked; clicking it seeks there. Optionally
-// `under` (same length) is drawn in grey on the same scale (the clean decode under a loss), and
-// `status` (hdmc_frame_status per frame) as a strip of colours below, with the I/LTR frames of
-// `frames` ticked above it.
-void frame_plot(AppState& state, const char* label, const std::vector<float>& values,
-                const char* overlay, const std::vector<float>* under = nullptr,
-                const std::vector<uint8_t>* status = nullptr,
-                const std::vector<hdmc_frame_info>* frames = nullptr) {
-    if (values.empty()) return;
-    float hi = *std::max_element(values.begin(), values.end());
-    if (under && under->size() == values.size())
-        hi = std::max(hi, *std::max_element(under->begin(), under->end()));
-    else
-        under = nullptr;
-    if (!(hi > 0)) hi = 1e-12f;
-    const float scale_max = hi * 1.08f;
-    ImGui::PlotLines(label, values.data(), int(values.size()), 0, overlay, 0.0f, scale_max,
-                     ImVec2(0, 70));
-    ImVec2 a = ImGui::GetItemRectMin(), b = ImGui::GetItemRectMax();
-    // The labels are hidden ("##"), so the item is exactly the plot's frame.
-    const float width = b.x - a.x;
-    ImVec2 pad = ImGui::GetStyle().FramePadding;
-    float x0 = a.x + pad.x, x1 = a.x + width - pad.x;
-    const size_t n = values.size();
-    auto x_of = [&](double i) { return float(x0 + (n > 1 ? i / double(n - 1) : 0.5) * (x1 - x0)); };
-    ImDrawList* dl = ImGui::GetWindowDrawList();
-    if (under) {
-        const float y0 = a.y + pad.y, y1 = b.y - pad.y;
-        for (size_t i = 0; i + 1 < n; ++i) {
-            auto y_of = [&](float v) {
-                return y1 - std::clamp(v / scale_max, 0.0f, 1.0f) * (y1 - y0);
-            };
-            dl->AddLine(ImVec2(x_of(double(i)), y_of((*under)[i])),
-                        ImVec2(x_of(double(i + 1)), y_of((*under)[i + 1])),
-                        IM_COL32(170, 170, 180, 200), 1.0f);
-        }
-    }
-    float x = x_of(double(std::min<size_t>(state.frame, n - 1)));
-    dl->AddLine(ImVec2(x, a.y + pad.y), ImVec2(x, b.y - pad.y), IM_COL32(255, 90, 60, 255), 2.0f);
-    float bottom = b.y;
-    if (status && status->size() == n) {
-        // The strip: one cell per frame centred on its plot position.
-        const float top = b.y + 2, h = 11;
-        ImGui::Dummy(ImVec2(width, h + 4));
-        for (size_t i = 0; i < n; ++i) {
-            float l = std::max(x0, x_of(double(i) - 0.5)), r = std::min(x1, x_of(double(i) + 0.5));
-            dl->AddRectFilled(ImVec2(l, top), ImVec2(std::max(r, l + 1), top + h),
-                              kStatusColours[std::min<unsigned>((*status)[i], 2)]);
-        }
-        if (frames && frames->size() == n)
-            for (size_t i = 0; i < n; ++i) {
-                hdmc_frame_type t = (*frames)[i].type;
-                if (t != HDMC_FRAME_I && t != HDMC_FRAME_LTR) continue;
-                float xi = x_of(double(i));
-                dl->AddLine(ImVec2(xi, top - 1), ImVec2(xi, top + h + 2),
-                            IM_COL32(235, 235, 240, 255), 1.0f);
-            }
-        dl->AddLine(ImVec2(x, top), ImVec2(x, top + h), IM_COL32(255, 90, 60, 255), 2.0f);
-        bottom = top + h;
-    }
-    if (ImGui::IsMouseHoveringRect(ImVec2(x0, a.y), ImVec2(x1, bottom)) && n > 1) {
-        float u = std::clamp((ImGui::GetIO().MousePos.x - x0) / (x1 - x0), 0.0f, 1.0f);
-        size_t i = size_t(std::lround(u * float(n - 1)));
-        if (status && status->size() == n && ImGui::GetIO().MousePos.y > b.y)
-            ImGui::SetTooltip("frame %zu: %s", i,
-                              kStatusNames[std::min<unsigned>((*status)[i], 2)]);
-        if (ImGui::IsMouseDown(ImGuiMouseButton_Left)) {
-            state.frame = uint32_t(i);
-            state.playing = false;
-        }
-    }
-}
-
-// A slider over log10(value): ImGui 1.86's own logarithmic flag misbehaves with "%e" formats
-// (its zero epsilon comes from the format's precision), and steps span 4 decades.
-bool log_slider(const char* label, double* value, double lo, double hi) {
-    float e = float(std::log10(std::clamp(*value, lo, hi)));
-    char text[32];
-    std::snprintf(text, sizeof text, "%.3e", *value); // shown as is (no conversion in it)
-    if (!ImGui::SliderFloat(label, &e, float(std::log10(lo)), float(std::log10(hi)), text))
-        return false;
-    *value = std::clamp(std::pow(10.0, double(e)), lo, hi);
-    return true;
-}
 
 void section_input(AppState& state) {
     const Sequence* s = state.sequence.get();
@@ -218,103 +101,6 @@ void section_encoding(AppState& state) {
     } else if (state.stream) {
         ImGui::TextDisabled("encoded in %.0f ms (mode %s)", state.stream->encode_seconds * 1e3,
                             state.mode == HDMC_MODE_BEST ? "best" : "paper");
-    }
-}
-
-void section_readout(AppState& state) {
-    const Sequence* s = state.sequence.get();
-    const EncodedStream* st = state.stream.get();
-    if (!s || !st) {
-        ImGui::TextDisabled("waiting for the first stream");
-        return;
-    }
-    const bool live = state.shown_valid && is_current(state, state.shown);
-    if (!ImGui::BeginTable("readout", 2, ImGuiTableFlags_RowBg | ImGuiTableFlags_SizingStretchProp))
-        return;
-    const DecodedFrame& f = state.shown;
-    if (live) {
-        row("frame", "%u (%s), %u bytes", f.frame,
-            kFrameTypeNames[std::min<unsigned>(f.info.type, 4)], f.info.payload_bytes);
-        if (s->has_original) {
-            row("frame RMS", "%.4g", f.rms);
-            row("frame max error", "%.4g", f.max_error);
-        }
-        row("decode time", "%.2f ms (mean %.2f)", f.decode_ms, state.decode_ms_average);
-        if (state.loss.active()) {
-            ImGui::TableNextRow();
-            ImGui::TableSetColumnIndex(0);
-            ImGui::TextUnformatted("frame status");
-            ImGui::TableSetColumnIndex(1);
-            unsigned k = std::min<unsigned>(f.status, 2);
-            ImGui::PushStyleColor(ImGuiCol_Text, kStatusColours[k]);
-            ImGui::TextUnformatted(kStatusNames[k]);
-            ImGui::PopStyleColor();
-        }
-    } else {
-        row("frame", "%u (decoding)", state.frame);
-    }
-    const LossAnalysis* loss = current_loss(state);
-    if (s->has_original) {
-        if (loss)
-            row("sequence RMS", "%.4g (no loss %.4g)%s", loss->rms, st->metrics.rms,
-                loss->complete ? "" : " ...");
-        else
-            row("sequence RMS", "%.4g", st->metrics.rms);
-        row("KG error", "%.4g %%", st->metrics.kg);
-        row("PSNR", "%.2f dB", st->metrics.psnr);
-    }
-    row("stream size", "%s (%zu B)", human_bytes(double(st->bytes.size())).c_str(),
-        st->bytes.size());
-    row("bits/vertex/frame", "%.3f",
-        hdmc_bits_per_vertex_frame(st->bytes.size(), s->vertex_count, s->frame_count));
-    row("ratio", "%.1f : 1", double(s->raw_bytes) / double(std::max<size_t>(st->bytes.size(), 1)));
-    row("stream", "%s, step %.3e", hdmc_structure_name(st->info.structure), st->info.step);
-    ImGui::EndTable();
-}
-
-void status_legend() {
-    for (int k = 0; k < 3; ++k) {
-        if (k) ImGui::SameLine();
-        ImGui::PushStyleColor(ImGuiCol_Text, kStatusColours[k]);
-        ImGui::TextUnformatted(k == 0 ? "exact" : k == 1 ? "| concealed" : "| drifted");
-        ImGui::PopStyleColor();
-    }
-    ImGui::SameLine();
-    ImGui::TextDisabled("| tick: I/LTR");
-    if (ImGui::IsItemHovered())
-        ImGui::SetTooltip(
-            "Strip: the status of every frame of the damaged decode; white ticks mark\n"
-            "the I and LTR frames. Grey line: RMS per frame without the loss.");
-}
-
-void section_plots(AppState& state) {
-    const EncodedStream* st = state.stream.get();
-    if (!st) return;
-    ImGui::SetNextItemWidth(-1);
-    char overlay[64];
-    std::snprintf(overlay, sizeof overlay, "bits per frame (max %.0f)",
-                  *std::max_element(st->frame_bits.begin(), st->frame_bits.end()));
-    frame_plot(state, "##bits", st->frame_bits, overlay);
-    const LossAnalysis* loss = current_loss(state);
-    const bool original = state.sequence && state.sequence->has_original;
-    if (loss && original) {
-        // The damaged decode, with the undamaged one in grey under it and the status strip.
-        std::snprintf(overlay, sizeof overlay, "RMS per frame, loss vs none (max %.3g)",
-                      *std::max_element(loss->frame_rms.begin(), loss->frame_rms.end()));
-        ImGui::SetNextItemWidth(-1);
-        frame_plot(state, "##rms", loss->frame_rms, overlay, &st->frame_rms, &loss->status,
-                   &st->frames);
-        status_legend();
-    } else if (loss) {
-        ImGui::SetNextItemWidth(-1);
-        frame_plot(state, "##rms", st->frame_bits, "frame status (no original: no RMS)", nullptr,
-                   &loss->status, &st->frames);
-        status_legend();
-    } else if (original) {
-        std::snprintf(overlay, sizeof overlay, "RMS per frame (max %.3g)",
-                      *std::max_element(st->frame_rms.begin(), st->frame_rms.end()));
-        ImGui::SetNextItemWidth(-1);
-        frame_plot(state, "##rms", st->frame_rms, overlay);
     }
 }
 
@@ -412,6 +198,7 @@ void section_loss(AppState& state) {
             state.structure = HDMC_STRUCTURE_LTR;
             state.encode_requested = true;
         }
+        record(state, "use_ltr");
         if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", tip);
     } else {
         ImGui::TextDisabled("ltr: the damage ends at the next LTR frame");
@@ -439,8 +226,9 @@ void section_loss(AppState& state) {
     std::vector<uint32_t> damaged;
     for (size_t i = 0; i < a->status.size(); ++i)
         if (a->status[i] != HDMC_FRAME_EXACT) damaged.push_back(uint32_t(i));
-    ImGui::Text("%u concealed, %u drifted: %zu of %zu frames damaged%s", a->concealed, a->drifted,
-                damaged.size(), a->status.size(), a->complete ? "" : " ...");
+    ImGui::TextWrapped("%u concealed, %u drifted: %zu of %zu frames damaged%s", a->concealed,
+                       a->drifted, damaged.size(), a->status.size(), a->complete ? "" : " ...");
+    record(state, "loss_damaged");
     std::string list = format_frame_list(damaged);
     if (list.size() > 200) list = list.substr(0, 200) + " ...";
     if (!list.empty()) ImGui::TextWrapped("damaged: %s", list.c_str());
@@ -480,173 +268,81 @@ void section_view(AppState& state) {
 
 } // namespace
 
-void heat_color(float t, float rgb[3]) {
-    static const float stops[5][3] = {{0.19f, 0.23f, 0.60f},
-                                      {0.12f, 0.60f, 0.85f},
-                                      {0.30f, 0.78f, 0.40f},
-                                      {0.98f, 0.80f, 0.18f},
-                                      {0.85f, 0.15f, 0.12f}};
-    float x = std::clamp(t, 0.0f, 1.0f) * 4.0f;
-    int i = std::min(int(x), 3);
-    float u = x - float(i);
-    for (int k = 0; k < 3; ++k)
-        rgb[k] = stops[i][k] + (stops[i + 1][k] - stops[i][k]) * u;
+namespace {
+
+constexpr float kMargin = 10;
+
+// Begins panel `index` of UiLayout: fitted to its content on every frame (so a file that loads
+// after the first frame gets the whole panel) at a fixed width, never taller than the window
+// below its top edge; only then does it scroll. The right panel stays docked to the right edge.
+void begin_panel(AppState& state, int index, const char* title, const char* name, float width,
+                 bool right) {
+    const ImGuiIO& io = ImGui::GetIO();
+    UiLayout& l = state.layout;
+    const float top = l.top[index] >= 0 ? std::max(l.top[index], 0.0f) : kMargin;
+    const float max_height = std::max(io.DisplaySize.y - top - kMargin, 120.0f);
+    ImGuiWindowFlags flags = ImGuiWindowFlags_AlwaysAutoResize;
+    if (right) {
+        ImGui::SetNextWindowPos(ImVec2(io.DisplaySize.x - kMargin, kMargin), ImGuiCond_Always,
+                                ImVec2(1, 0));
+        flags |= ImGuiWindowFlags_NoMove;
+    } else {
+        ImGui::SetNextWindowPos(ImVec2(kMargin, kMargin), ImGuiCond_FirstUseEver);
+    }
+    ImGui::SetNextWindowSizeConstraints(ImVec2(width, 0), ImVec2(width, max_height));
+    ImGui::SetNextWindowBgAlpha(0.88f);
+    ImGui::Begin(title, nullptr, flags);
+    l.drawing = name;
 }
 
+// Ends panel index, noting where it is.
+UiRect end_panel(AppState& state, int index) {
+    UiLayout& l = state.layout;
+    ImVec2 pos = ImGui::GetWindowPos(), size = ImGui::GetWindowSize();
+    UiPanel p;
+    p.rect = UiRect{l.drawing, "", pos.x, pos.y, pos.x + size.x, pos.y + size.y};
+    p.scroll_max = ImGui::GetScrollMaxY();
+    l.panels.push_back(p);
+    l.top[index] = pos.y;
+    l.drawing.clear();
+    ImGui::End();
+    return p.rect;
+}
+
+} // namespace
+
 void ui_panel(AppState& state) {
-    ImGui::SetNextWindowPos(ImVec2(10, 10), ImGuiCond_FirstUseEver);
-    ImGui::SetNextWindowSize(ImVec2(380, 0), ImGuiCond_FirstUseEver);
-    ImGui::SetNextWindowBgAlpha(0.88f);
-    ImGui::Begin("hdmc-view");
+    const ImGuiIO& io = ImGui::GetIO();
+    UiLayout& layout = state.layout;
+    layout.items.clear();
+    layout.panels.clear();
+    layout.display_w = io.DisplaySize.x;
+    layout.display_h = io.DisplaySize.y;
+
+    begin_panel(state, 0, "hdmc-view", "controls", 390, false);
     section_input(state);
     if (ImGui::CollapsingHeader("Playback", ImGuiTreeNodeFlags_DefaultOpen))
         section_playback(state);
     if (ImGui::CollapsingHeader("Encoding", ImGuiTreeNodeFlags_DefaultOpen))
         section_encoding(state);
     if (ImGui::CollapsingHeader("Loss", ImGuiTreeNodeFlags_DefaultOpen)) section_loss(state);
-    if (ImGui::CollapsingHeader("Readout", ImGuiTreeNodeFlags_DefaultOpen)) section_readout(state);
-    if (ImGui::CollapsingHeader("Plots", ImGuiTreeNodeFlags_DefaultOpen)) section_plots(state);
     if (ImGui::CollapsingHeader("View", ImGuiTreeNodeFlags_DefaultOpen)) section_view(state);
-    if (ImGui::CollapsingHeader("Controls")) {
-        ImGui::TextWrapped(
-            "Left drag: orbit. Right or middle drag, or Shift+left drag: pan. Wheel: zoom.\n"
-            "Space: play/pause. Left/Right: previous/next frame. Home/End: first/last frame.\n"
-            "F: fit view. W: wireframe. H: heat map. O: decoded / original / side by side.");
+    if (ImGui::CollapsingHeader("Keys", ImGuiTreeNodeFlags_DefaultOpen)) {
+        ImGui::TextWrapped("Space play/pause, Left/Right step a frame, Home/End first/last, "
+                           "R or F reset view, C follow centre, H heat map, W wireframe, "
+                           "O decoded/original/side by side. Mouse: left drag orbits; right, "
+                           "middle or Shift+left drag pans; wheel zooms.");
+        record(state, "keys");
     }
-    // The 3D view starts right of the panel unless the panel is moved away from the left edge.
-    ImVec2 pos = ImGui::GetWindowPos(), size = ImGui::GetWindowSize();
-    state.scene_left = pos.x < 40 ? pos.x + size.x : 0.0f;
-    ImGui::End();
-}
+    const UiRect left = end_panel(state, 0);
 
-void ui_overlays(AppState& state) {
-    ImGuiIO& io = ImGui::GetIO();
-    if (!state.show_ui) state.scene_left = 0;
-    const float left = state.scene_left, width = io.DisplaySize.x - left;
-    ImDrawList* dl = ImGui::GetBackgroundDrawList();
-    const ImU32 text = IM_COL32(235, 235, 235, 255), dim = IM_COL32(170, 170, 175, 255);
+    begin_panel(state, 1, "Readout", "readout", 360, true);
+    readout_contents(state);
+    const UiRect right = end_panel(state, 1);
 
-    if (!state.sequence && !state.job.busy) {
-        const char* hint = "Drop a folder of OBJ frames or a .glb/.gltf file here, "
-                           "or press Sample.";
-        ImVec2 size = ImGui::CalcTextSize(hint);
-        dl->AddText(ImVec2(left + (width - size.x) * 0.5f, io.DisplaySize.y * 0.5f), dim, hint);
-    }
-    if (state.job.busy && (!state.stream || !state.show_ui)) {
-        char msg[96];
-        std::snprintf(msg, sizeof msg, "%s %zu/%zu ...", state.job.label.c_str(), state.job.done,
-                      state.job.total);
-        ImVec2 size = ImGui::CalcTextSize(msg);
-        dl->AddText(ImVec2(left + (width - size.x) * 0.5f, io.DisplaySize.y - 40), text, msg);
-    }
-    if (state.sequence && state.view_mode == ViewMode::SideBySide) {
-        const float y = 12;
-        ImVec2 s1 = ImGui::CalcTextSize("original"), s2 = ImGui::CalcTextSize("decoded");
-        dl->AddText(ImVec2(left + width * 0.25f - s1.x * 0.5f, y), text, "original");
-        dl->AddText(ImVec2(left + width * 0.75f - s2.x * 0.5f, y), text, "decoded");
-        dl->AddLine(ImVec2(left + width * 0.5f, 0), ImVec2(left + width * 0.5f, io.DisplaySize.y),
-                    IM_COL32(90, 90, 100, 255));
-    }
-    if (state.show_ui && state.loss.active() && state.shown_valid &&
-        is_current(state, state.shown) && state.shown.status != HDMC_FRAME_EXACT) {
-        // What the frame on screen is, over the 3D view (not in --no-ui images).
-        char msg[96];
-        std::snprintf(msg, sizeof msg, "frame %u %s", state.shown.frame,
-                      state.shown.status == HDMC_FRAME_CONCEALED
-                          ? "CONCEALED (its packet is lost)"
-                          : "DRIFTED (decoded on a damaged reference)");
-        ImVec2 size = ImGui::CalcTextSize(msg);
-        ImVec2 p(left + (width - size.x) * 0.5f, 36);
-        dl->AddRectFilled(ImVec2(p.x - 8, p.y - 4), ImVec2(p.x + size.x + 8, p.y + size.y + 4),
-                          IM_COL32(20, 20, 24, 210), 4.0f);
-        dl->AddText(p, kStatusColours[std::min<unsigned>(state.shown.status, 2)], msg);
-    }
-    if (state.heatmap && state.sequence) {
-        // Legend: a horizontal bar in the bottom right with the scale at both ends.
-        const float w = 260, h = 16, margin = 20;
-        ImVec2 a(io.DisplaySize.x - w - margin, io.DisplaySize.y - h - margin - 18);
-        dl->AddRectFilled(ImVec2(a.x - 10, a.y - 26), ImVec2(a.x + w + 10, a.y + h + 26),
-                          IM_COL32(20, 20, 24, 200), 4.0f);
-        const int pieces = 32;
-        for (int i = 0; i < pieces; ++i) {
-            float c0[3], c1[3];
-            heat_color(float(i) / pieces, c0);
-            heat_color(float(i + 1) / pieces, c1);
-            ImU32 left = ImGui::ColorConvertFloat4ToU32(ImVec4(c0[0], c0[1], c0[2], 1));
-            ImU32 right = ImGui::ColorConvertFloat4ToU32(ImVec4(c1[0], c1[1], c1[2], 1));
-            dl->AddRectFilledMultiColor(ImVec2(a.x + w * i / pieces, a.y),
-                                        ImVec2(a.x + w * (i + 1) / pieces, a.y + h), left, right,
-                                        right, left);
-        }
-        dl->AddRect(a, ImVec2(a.x + w, a.y + h), IM_COL32(200, 200, 200, 255));
-        dl->AddText(ImVec2(a.x, a.y - 20), text, "vertex error vs original");
-        char label[32];
-        dl->AddText(ImVec2(a.x, a.y + h + 3), text, "0");
-        std::snprintf(label, sizeof label, "%.3g", state.heat_scale * 0.5);
-        ImVec2 s = ImGui::CalcTextSize(label);
-        dl->AddText(ImVec2(a.x + w * 0.5f - s.x * 0.5f, a.y + h + 3), text, label);
-        std::snprintf(label, sizeof label, ">= %.3g", double(state.heat_scale));
-        s = ImGui::CalcTextSize(label);
-        dl->AddText(ImVec2(a.x + w - s.x, a.y + h + 3), text, label);
-    }
-    if (!state.error.empty()) {
-        ImGui::SetNextWindowPos(ImVec2(left + width * 0.5f, io.DisplaySize.y * 0.3f),
-                                ImGuiCond_Always, ImVec2(0.5f, 0.5f));
-        ImGui::SetNextWindowSize(ImVec2(std::min(520.0f, width - 20), 0));
-        ImGui::Begin("Cannot open", nullptr,
-                     ImGuiWindowFlags_NoCollapse | ImGuiWindowFlags_NoSavedSettings |
-                         ImGuiWindowFlags_NoResize);
-        ImGui::PushStyleColor(ImGuiCol_Text, IM_COL32(255, 140, 120, 255));
-        ImGui::TextWrapped("%s", state.error.c_str());
-        ImGui::PopStyleColor();
-        if (ImGui::Button("Dismiss")) state.error.clear();
-        ImGui::End();
-    }
-}
-
-void ui_handle_input(AppState& state) {
-    ImGuiIO& io = ImGui::GetIO();
-    Camera& c = state.camera;
-    if (!io.WantCaptureMouse) {
-        const bool shift = io.KeyShift;
-        const ImVec2 d = io.MouseDelta;
-        if (io.MouseDown[ImGuiMouseButton_Left] && !shift) {
-            c.yaw -= d.x * 0.008f;
-            c.pitch = std::clamp(c.pitch + d.y * 0.008f, -1.55f, 1.55f);
-        } else if (io.MouseDown[ImGuiMouseButton_Right] || io.MouseDown[ImGuiMouseButton_Middle] ||
-                   (io.MouseDown[ImGuiMouseButton_Left] && shift)) {
-            // Move the target in the view plane, by as much as the surface under the cursor.
-            float scale =
-                2.0f * c.distance * std::tan(c.fov_y * 0.5f) / std::max(io.DisplaySize.y, 1.0f);
-            float right[3] = {std::cos(c.yaw), 0, -std::sin(c.yaw)};
-            float up[3] = {-std::sin(c.pitch) * std::sin(c.yaw), std::cos(c.pitch),
-                           -std::sin(c.pitch) * std::cos(c.yaw)};
-            for (int k = 0; k < 3; ++k)
-                c.target[k] += (-d.x * right[k] + d.y * up[k]) * scale;
-        }
-        if (io.MouseWheel != 0.0f)
-            c.distance = std::clamp(c.distance * std::pow(0.88f, io.MouseWheel), c.radius * 0.05f,
-                                    c.radius * 50.0f);
-    }
-    if (!io.WantCaptureKeyboard && state.sequence) {
-        const uint32_t last = uint32_t(state.sequence->frame_count - 1);
-        if (ImGui::IsKeyPressed(GLFW_KEY_SPACE, false)) state.playing = !state.playing;
-        if (ImGui::IsKeyPressed(GLFW_KEY_LEFT) && state.frame > 0) {
-            --state.frame;
-            state.playing = false;
-        }
-        if (ImGui::IsKeyPressed(GLFW_KEY_RIGHT) && state.frame < last) {
-            ++state.frame;
-            state.playing = false;
-        }
-        if (ImGui::IsKeyPressed(GLFW_KEY_HOME, false)) state.frame = 0;
-        if (ImGui::IsKeyPressed(GLFW_KEY_END, false)) state.frame = last;
-        if (ImGui::IsKeyPressed(GLFW_KEY_F, false)) state.fit_requested = true;
-        if (ImGui::IsKeyPressed(GLFW_KEY_W, false)) state.wireframe = !state.wireframe;
-        if (ImGui::IsKeyPressed(GLFW_KEY_H, false)) state.heatmap = !state.heatmap;
-        if (ImGui::IsKeyPressed(GLFW_KEY_O, false))
-            state.view_mode = ViewMode((int(state.view_mode) + 1) % 3);
-    }
+    // The 3D view lies between the panels (unless the left one is moved off the left edge).
+    state.scene_left = left.x0 < 40 ? left.x1 : 0.0f;
+    state.scene_right = right.x0 > state.scene_left + 100 ? right.x0 : io.DisplaySize.x;
 }
 
 } // namespace hdmc::view

@@ -11,6 +11,11 @@
 # LTR stream (period 8: LTR frames 0, 8, 16, ...) dropping frame 10 changes the heat map of
 # frame 13 (drifted) and leaves frames 16 and 20 (at and after the next LTR frame) unchanged;
 # in IPP it changes frame 20 too; a dropped frame out of range exits 1.
+# Interactive path: --frames N runs the real event loop in a visible window (the input loads
+# after the first frames, as for a user) and --json prints where the panels and their items
+# were on the last frame; layout_check.py asserts that the readout, the plots, the loss lines
+# and the key list lie inside their panels and the panels inside the window, that nothing
+# scrolls in a window large enough, and that the panel scrolls (and stays inside) in a small one.
 set -eu
 
 BUILD=${1:-build}
@@ -96,6 +101,25 @@ check "in ipp the damage reaches frame 20" "$CMP" "$OUT/ipp20.png" "$OUT/ipp20_d
 check "full UI with a loss (plot, status strip)" shot --structure ltr --frame 13 --heatmap \
     --drop-frames 10,40-41 --screenshot "$OUT/loss_ui.png"
 check "the loss UI image is not blank" "$CMP" "$OUT/loss_ui.png"
+
+# The interactive window, as a user meets it.
+HERE=$(dirname "$0")
+interactive() { # OUT.json OUT.png, then arguments
+    json=$1
+    png=$2
+    shift 2
+    "$VIEW" --sample --frames 5 --json --screenshot "$png" "$@" >"$json"
+}
+ALL_ITEMS=use_ltr,loss_damaged,keys,readout_rms,plot_bits,plot_rms
+check "interactive launch, 1280x800, with a loss" interactive "$OUT/launch.json" "$OUT/launch.png" \
+    --size 1280x800 --drop-frames 10
+check "... the window's image is not blank" "$CMP" "$OUT/launch.png"
+check "... every control inside its panel, panels inside the window, no scrolling" \
+    "$HERE/layout_check.py" "$OUT/launch.json" --items "$ALL_ITEMS" --no-scroll
+check "interactive launch, 1280x480 (too small for the panel)" interactive "$OUT/small.json" \
+    "$OUT/small.png" --size 1280x480 --drop-frames 10
+check "... the panels stay inside the window and the controls scroll" \
+    "$HERE/layout_check.py" "$OUT/small.json" --items readout_rms --scrolls controls
 
 check "a missing input exits 1 with a message" expect_error "no such file" "$OUT/missing"
 mkdir "$OUT/empty"

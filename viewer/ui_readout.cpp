@@ -1,0 +1,120 @@
+// hdmc-view: the readout panel: figures of the stream and of the frame on screen, and the
+// per-frame plots (see ui_widgets.h).
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "app.h"
+#include "ui_widgets.h"
+
+namespace hdmc::view {
+
+namespace {
+
+void section_readout(AppState& state) {
+    const Sequence* s = state.sequence.get();
+    const EncodedStream* st = state.stream.get();
+    if (!s || !st) {
+        ImGui::TextDisabled("waiting for the first stream");
+        return;
+    }
+    const bool live = state.shown_valid && is_current(state, state.shown);
+    if (!ImGui::BeginTable("readout", 2, ImGuiTableFlags_RowBg | ImGuiTableFlags_SizingStretchProp))
+        return;
+    const DecodedFrame& f = state.shown;
+    if (live) {
+        row("frame", "%u (%s), %u bytes", f.frame,
+            kFrameTypeNames[std::min<unsigned>(f.info.type, 4)], f.info.payload_bytes);
+        if (s->has_original) {
+            row("frame RMS", "%.4g", f.rms);
+            row("frame max error", "%.4g", f.max_error);
+        }
+        row("decode time", "%.2f ms (mean %.2f)", f.decode_ms, state.decode_ms_average);
+        if (state.loss.active()) {
+            ImGui::TableNextRow();
+            ImGui::TableSetColumnIndex(0);
+            ImGui::TextUnformatted("frame status");
+            ImGui::TableSetColumnIndex(1);
+            unsigned k = std::min<unsigned>(f.status, 2);
+            ImGui::PushStyleColor(ImGuiCol_Text, kStatusColours[k]);
+            ImGui::TextUnformatted(kStatusNames[k]);
+            ImGui::PopStyleColor();
+        }
+    } else {
+        row("frame", "%u (decoding)", state.frame);
+    }
+    const LossAnalysis* loss = current_loss(state);
+    if (s->has_original) {
+        if (loss)
+            row("sequence RMS", "%.4g (no loss %.4g)%s", loss->rms, st->metrics.rms,
+                loss->complete ? "" : " ...");
+        else
+            row("sequence RMS", "%.4g", st->metrics.rms);
+        record(state, "readout_rms");
+        row("KG error", "%.4g %%", st->metrics.kg);
+        row("PSNR", "%.2f dB", st->metrics.psnr);
+    }
+    row("stream size", "%s (%zu B)", human_bytes(double(st->bytes.size())).c_str(),
+        st->bytes.size());
+    row("bits/vertex/frame", "%.3f",
+        hdmc_bits_per_vertex_frame(st->bytes.size(), s->vertex_count, s->frame_count));
+    row("ratio", "%.1f : 1", double(s->raw_bytes) / double(std::max<size_t>(st->bytes.size(), 1)));
+    row("stream", "%s, step %.3e", hdmc_structure_name(st->info.structure), st->info.step);
+    ImGui::EndTable();
+}
+
+void status_legend() {
+    for (int k = 0; k < 3; ++k) {
+        if (k) ImGui::SameLine();
+        ImGui::PushStyleColor(ImGuiCol_Text, kStatusColours[k]);
+        ImGui::TextUnformatted(k == 0 ? "exact" : k == 1 ? "| concealed" : "| drifted");
+        ImGui::PopStyleColor();
+    }
+    ImGui::SameLine();
+    ImGui::TextDisabled("| tick: I/LTR");
+    if (ImGui::IsItemHovered())
+        ImGui::SetTooltip(
+            "Strip: the status of every frame of the damaged decode; white ticks mark\n"
+            "the I and LTR frames. Grey line: RMS per frame without the loss.");
+}
+
+void section_plots(AppState& state) {
+    const EncodedStream* st = state.stream.get();
+    if (!st) return;
+    ImGui::SetNextItemWidth(-1);
+    char overlay[64];
+    std::snprintf(overlay, sizeof overlay, "bits per frame (max %.0f)",
+                  *std::max_element(st->frame_bits.begin(), st->frame_bits.end()));
+    frame_plot(state, "##bits", "plot_bits", st->frame_bits, overlay);
+    const LossAnalysis* loss = current_loss(state);
+    const bool original = state.sequence && state.sequence->has_original;
+    if (loss && original) {
+        // The damaged decode, with the undamaged one in grey under it and the status strip.
+        std::snprintf(overlay, sizeof overlay, "RMS per frame, loss vs none (max %.3g)",
+                      *std::max_element(loss->frame_rms.begin(), loss->frame_rms.end()));
+        ImGui::SetNextItemWidth(-1);
+        frame_plot(state, "##rms", "plot_rms", loss->frame_rms, overlay, &st->frame_rms,
+                   &loss->status, &st->frames);
+        status_legend();
+    } else if (loss) {
+        ImGui::SetNextItemWidth(-1);
+        frame_plot(state, "##rms", "plot_rms", st->frame_bits, "frame status (no original: no RMS)",
+                   nullptr, &loss->status, &st->frames);
+        status_legend();
+    } else if (original) {
+        std::snprintf(overlay, sizeof overlay, "RMS per frame (max %.3g)",
+                      *std::max_element(st->frame_rms.begin(), st->frame_rms.end()));
+        ImGui::SetNextItemWidth(-1);
+        frame_plot(state, "##rms", "plot_rms", st->frame_rms, overlay);
+    }
+}
+
+} // namespace
+
+void readout_contents(AppState& state) {
+    section_readout(state); // the window's title says "Readout"
+    if (ImGui::CollapsingHeader("Plots", ImGuiTreeNodeFlags_DefaultOpen)) section_plots(state);
+}
+
+} // namespace hdmc::view
