@@ -11,7 +11,9 @@ add_executable(hdmc_tool
   cli/cmd_rd.cpp
   cli/cmd_loss.cpp
   cli/cmd_peers.cpp
-  cli/cmd_gltf.cpp)
+  cli/cmd_gltf.cpp
+  cli/cmd_conformance.cpp
+  cli/sha256.cpp)
 set_target_properties(hdmc_tool PROPERTIES OUTPUT_NAME hdmc RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 target_link_libraries(hdmc_tool PRIVATE hdmc_cli_common Threads::Threads)
 

@@ -13,6 +13,7 @@ int cmd_rd(int argc, char** argv);
 int cmd_bench(int argc, char** argv);
 int cmd_simulate_loss(int argc, char** argv); // cmd_loss.cpp
 int cmd_bd(int argc, char** argv);            // in cmd_peers.cpp
+int cmd_conformance(int argc, char** argv);   // cmd_conformance.cpp
 
 // glTF inputs of encode/decode/info (EXT_hdmc_morph_compression), in cmd_gltf.cpp.
 int cmd_encode_gltf(int argc, char** argv);

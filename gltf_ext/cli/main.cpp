@@ -31,6 +31,8 @@ const Command kCommands[] = {
     {"convert", cmd_convert,
      "turn an OBJ sequence into a mesh-cache glTF (morph targets, compressed)"},
     {"compare-iframe", cmd_compare_iframe, "I-frame bytes and RMS: HDMC intra coding vs Draco"},
+    {"conformance", cmd_conformance,
+     "check a decoder's output against the conformance suite (tests/conformance)"},
 };
 
 void print_help() {
