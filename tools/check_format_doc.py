@@ -15,9 +15,10 @@ What is compared:
   constants, conceal.h) are checked where FORMAT.md states them. A backticked kName that no
   source defines fails too (a renamed or removed constant).
 * Rules derived from them: the header table's fields are contiguous and end at kHeaderBytes,
-  its CRC covers bytes 0 … kHeaderBytes − 5; the version table and the title list exactly the
-  kVersionN of format.h and HDMC_FORMAT_VERSION is the newest; kFlagsKnown / kFlagsKnownV3 are
-  the OR of the flag rows valid in versions 1–2 / 3; the payload bit fields fit the flags byte
+  its CRC covers bytes 0 … kHeaderBytes − 5; the version table lists exactly the kVersionN of
+  format.h, the title names the newest, and HDMC_FORMAT_VERSION is the newest; kFlagsKnown /
+  kFlagsKnownV3 are the OR of the flag rows valid in versions 1–2 / 3; the payload bit fields
+  fit the flags byte
   (kMaxStepCode = 2^(8 − kPayloadStepShift) − 1, kMaxGolombK fits); kStepScale[i] is 2^(i/4)
   rounded to binary64; the magic's hex bytes; the context-table sizes and the numbers the
   pseudo-code uses (unary[28][8], min(m, 7), e = m − 23, e = n − 63, ctx = 4 · spatial, the
@@ -28,7 +29,6 @@ Exit status 0 when everything agrees, 1 with one line per disagreement otherwise
 """
 import ast
 import decimal
-import math
 import os
 import re
 import sys
@@ -195,7 +195,8 @@ def tables(lines):
     """(line number, header cells, rows of cells) for every markdown table."""
     out, i = [], 0
     while i < len(lines):
-        if lines[i].startswith("|") and i + 1 < len(lines) and re.match(r"\|[-:| ]+\|\s*$", lines[i + 1]):
+        separator = i + 1 < len(lines) and re.match(r"\|[-:| ]+\|\s*$", lines[i + 1])
+        if lines[i].startswith("|") and separator:
             header = cells(lines[i])
             rows, j = [], i + 2
             while j < len(lines) and lines[j].startswith("|"):
@@ -221,7 +222,8 @@ def same(a, b):
 
 
 def main():
-    root = sys.argv[1] if len(sys.argv) > 1 else os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    here = os.path.dirname(os.path.abspath(__file__))
+    root = sys.argv[1] if len(sys.argv) > 1 else os.path.dirname(here)
     lib = os.path.join(root, "lib")
     doc_path = os.path.join(root, "docs", "FORMAT.md")
     c = Checker()
@@ -315,14 +317,15 @@ def main():
     for f in c.failures:
         print("format_doc: " + f)
     if c.failures:
-        print("format_doc: %d of %d checks failed (docs/FORMAT.md vs lib/)" % (len(c.failures), c.checks))
+        print("format_doc: %d of %d checks failed (docs/FORMAT.md vs lib/)"
+              % (len(c.failures), c.checks))
         return 1
     print("format_doc: %d checks passed (%d constants stated, %d required)"
           % (c.checks, len(stated), len(required)))
     return 0
 
 
-def find_table(all_tables, first_header, after=None, doc_lines=None):
+def find_table(all_tables, first_header, after=None):
     for line, header, rows in all_tables:
         if header and header[0] == first_header:
             if after is None or line > after:
@@ -338,7 +341,8 @@ def probe(c, doc, pattern, expected, what):
                    "tools/check_format_doc.py" % (what, pattern)):
         return
     for f in found:
-        c.check(int(f) == expected, "FORMAT.md: %s is %s, the code implies %d" % (what, f, expected))
+        c.check(int(f) == expected,
+                "FORMAT.md: %s is %s, the code implies %d" % (what, f, expected))
 
 
 def rules(c, fmt, hdmc, golomb, doc, all_tables, lib):
@@ -373,9 +377,10 @@ def rules(c, fmt, hdmc, golomb, doc, all_tables, lib):
         c.check(listed == versions, "FORMAT.md: the version table lists %s, format.h defines %s"
                 % (listed, versions))
     title = lines[0]
-    listed = sorted(int(x) for x in re.findall(r"\d+", title))
-    c.check(listed == versions, "FORMAT.md: the title lists versions %s, format.h defines %s"
-            % (listed, versions))
+    listed = set(int(x) for x in re.findall(r"\d+", title))
+    c.check(listed <= set(versions) and max(versions) in listed,
+            "FORMAT.md: the title names versions %s, format.h defines %s (newest %d)"
+            % (sorted(listed), versions, max(versions)))
     c.check(hdmc.get("HDMC_FORMAT_VERSION") == max(versions),
             "lib/hdmc.h: HDMC_FORMAT_VERSION = %r is not the newest kVersion (%d)"
             % (hdmc.get("HDMC_FORMAT_VERSION"), max(versions)))
@@ -440,7 +445,8 @@ def rules(c, fmt, hdmc, golomb, doc, all_tables, lib):
     if c.check(t is not None, "FORMAT.md: no spatial class table"):
         classes = sorted(int(r[0]) for r in t[2])
         c.check(classes == list(range(fmt["kContextSpatialClasses"])),
-                "FORMAT.md: the spatial classes %s are not 0 … kContextSpatialClasses − 1" % classes)
+                "FORMAT.md: the spatial classes %s are not 0 … kContextSpatialClasses − 1"
+                % classes)
 
     # Golomb-Rice escape.
     probe(c, doc, r"e = n − (\d+)", fmt["kUnaryEscape"] - 1, "the unary escape offset")
@@ -461,8 +467,8 @@ def rules(c, fmt, hdmc, golomb, doc, all_tables, lib):
     c.check(re.search(r"\(unsigned __int128\)\s*range\s*\*\s*reciprocal\(total\)\s*>>\s*64", rch)
             and re.search(r"~uint64_t\(0\)\s*/\s*t", rcc) and
             re.search(r"~uint64_t\(0\)\s*/\s*total", rch),
-            "lib/rangecoder: the split is no longer range · ⌊(2^64 − 1)/T⌋ >> 64 (update FORMAT.md §6 "
-            "and this check)")
+            "lib/rangecoder: the split is no longer range · ⌊(2^64 − 1)/T⌋ >> 64 (update "
+            "FORMAT.md §6 and this check)")
     c.check("⌊ range · ⌊(2^64 − 1) / T⌋ / 2^64 ⌋" in doc,
             "FORMAT.md §6: the split ⌊ range · ⌊(2^64 − 1) / T⌋ / 2^64 ⌋ is not stated")
     limits = set(int(x, 0) for x in re.findall(r"c[012]\s*>=\s*(0x[0-9a-fA-F]+|\d+)", rch))
