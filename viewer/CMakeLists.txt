@@ -35,6 +35,7 @@ add_executable(hdmc-view
   encoder_thread.cpp
   loss_thread.cpp
   input.cpp
+  input_stream.cpp
   ${HDMC_SHADERS_HEADER})
 target_include_directories(hdmc-view PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated ${IMGUI_BACKENDS_DIR})
 target_link_libraries(hdmc-view PRIVATE

@@ -8,6 +8,8 @@
 #include <cstdio>
 #include <cstring>
 
+#include "cli.h" // check_step: the step range `hdmc encode` accepts
+
 namespace hdmc::view {
 
 hdmc_encode_options encode_options(const AppState& state) {
@@ -28,27 +30,68 @@ double default_step(const Sequence& s) {
 void step_range(const Sequence& s, double& lo, double& hi) {
     lo = s.diagonal * 1e-5;
     hi = s.diagonal * 1e-1;
+    if (s.stored) { // a stored step outside the usual span stays reachable
+        lo = std::min(lo, s.stored->info.step);
+        hi = std::max(hi, s.stored->info.step);
+    }
 }
 
-void fit_camera(Camera& camera, const Sequence& s, uint32_t frame) {
-    // The frame on screen, not the whole sequence: a character that walks across the scene
-    // (chickenCrossing) would otherwise be a speck in the middle of its path.
-    float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
-    const float* p = s.frame(std::min<size_t>(frame, s.frame_count - 1));
-    for (size_t i = 0; i < s.vertex_count * 3; i += 3)
-        for (int a = 0; a < 3; ++a) {
-            lo[a] = std::min(lo[a], p[i + a]);
-            hi[a] = std::max(hi[a], p[i + a]);
-        }
-    double r2 = 0;
+double heat_step_scale(const EncodedStream& stream) {
+    const hdmc_encode_options& o = stream.options;
+    return (0.5 + (o.mode == HDMC_MODE_BEST ? o.deadzone : 0.0)) * stream.info.step;
+}
+
+void fit_camera(Camera& camera, const Sequence& s, bool follow, uint32_t frame, float aspect,
+                bool reset_angles) {
+    float ext[3], centre[3];
     for (int a = 0; a < 3; ++a) {
-        camera.target[a] = 0.5f * (lo[a] + hi[a]);
-        double half = 0.5 * (hi[a] - lo[a]);
-        r2 += half * half;
+        ext[a] = s.bbox_max[a] - s.bbox_min[a];
+        centre[a] = 0.5f * (s.bbox_min[a] + s.bbox_max[a]);
     }
-    camera.radius = float(std::max(std::sqrt(r2), 1e-6));
-    camera.scene_radius = std::max(camera.radius, float(s.diagonal));
-    camera.distance = camera.radius / std::sin(camera.fov_y * 0.5f) * 1.05f;
+    if (reset_angles) {
+        // A path much longer along z than x (chickenCrossing walks along z) goes across the
+        // screen rather than into it.
+        camera.yaw = ext[2] > 2 * ext[0] ? 1.57f - 0.45f : 0.6f;
+        camera.pitch = 0.35f;
+    }
+    const float all = 0.5f * std::sqrt(ext[0] * ext[0] + ext[1] * ext[1] + ext[2] * ext[2]);
+    camera.scene_radius = std::max(all, 1e-6f);
+    if (follow && frame < s.frame_count && s.centres.size() == s.frame_count * 3) {
+        // The centre of the frame on screen, as close as the largest single frame fits.
+        for (int a = 0; a < 3; ++a)
+            camera.target[a] = s.centres[frame * 3 + a];
+        camera.radius = std::max(s.frame_radius, 1e-6f);
+        camera.scene_radius = 2 * camera.scene_radius; // clipping planes from any target
+        camera.distance = camera.radius / std::sin(camera.fov_y * 0.5f) * 1.05f;
+        return;
+    }
+    // The whole animation's box: every corner inside the view at the viewport's aspect (the
+    // renderer widens the vertical angle when the view is taller than wide).
+    for (int a = 0; a < 3; ++a)
+        camera.target[a] = centre[a];
+    camera.radius = camera.scene_radius;
+    const float cp = std::cos(camera.pitch), sp = std::sin(camera.pitch);
+    const float back[3] = {cp * std::sin(camera.yaw), sp, cp * std::cos(camera.yaw)};
+    float right[3] = {back[2], 0, -back[0]}; // (0, 1, 0) x back, normalised below
+    const float rl = std::max(std::sqrt(right[0] * right[0] + right[2] * right[2]), 1e-6f);
+    right[0] /= rl, right[2] /= rl;
+    const float up[3] = {back[1] * right[2] - back[2] * right[1],
+                         back[2] * right[0] - back[0] * right[2],
+                         back[0] * right[1] - back[1] * right[0]};
+    aspect = aspect > 0.05f ? aspect : 1.0f;
+    float tan_y = std::tan(camera.fov_y * 0.5f), tan_x = tan_y * aspect;
+    if (aspect < 1.0f) tan_x = tan_y, tan_y = tan_y / aspect;
+    float distance = 0;
+    for (int c = 0; c < 8; ++c) {
+        float d[3];
+        for (int a = 0; a < 3; ++a)
+            d[a] = ((c >> a) & 1 ? 0.5f : -0.5f) * ext[a];
+        const float x = d[0] * right[0] + d[1] * right[1] + d[2] * right[2];
+        const float y = d[0] * up[0] + d[1] * up[1] + d[2] * up[2];
+        const float z = d[0] * back[0] + d[1] * back[1] + d[2] * back[2];
+        distance = std::max({distance, z + std::fabs(x) / tan_x, z + std::fabs(y) / tan_y});
+    }
+    camera.distance = std::max(distance * 1.08f, camera.scene_radius * 0.05f);
 }
 
 bool is_current(const AppState& state, const DecodedFrame& f) {
@@ -149,13 +192,36 @@ void restart_decoding(AppState& state, Workers& workers) {
     workers.loss.analyse(state.stream, state.sequence, state.loss);
 }
 
+// A new stream plays: decoding restarts, the timing readout starts over, and the heat map's
+// scale follows its mode.
+void set_stream(AppState& state, Workers& workers, std::shared_ptr<const EncodedStream> stream) {
+    state.stream = std::move(stream);
+    state.playback_decodes.clear();
+    state.seek_ms = -1;
+    restart_decoding(state, workers);
+    if (state.heat_mode == AppState::HeatScale::Auto && state.stream->measured)
+        state.heat_scale = float(std::max(state.stream->metrics.max_error, 1e-12));
+}
+
+// Plays the file's own stream, with the encoding controls showing its parameters.
+void play_stored(AppState& state, Workers& workers) {
+    const EncodedStream& st = *state.sequence->stored;
+    state.step = st.info.step;
+    state.structure = st.info.structure;
+    state.mode = st.info.mode;
+    if (st.info.b_frames >= 1) state.b_frames = int(std::min<uint32_t>(st.info.b_frames, 8));
+    if (st.info.ltr_period >= 1) state.ltr_period = int(std::min<uint32_t>(st.info.ltr_period, 32));
+    workers.encoder.cancel(); // a re-encode still running must not replace it
+    state.encode_requested = false;
+    set_stream(state, workers, state.sequence->stored);
+}
+
 void on_loaded(AppState& state, Workers& workers, Renderer& renderer,
                std::shared_ptr<const Sequence> seq, bool keep_step) {
     state.sequence = std::move(seq);
     state.stream.reset();
     state.shown = DecodedFrame{};
     state.shown_valid = false;
-    state.decode_ms_average = 0;
     workers.decoder.set_stream(nullptr, nullptr);
     workers.loss.analyse(nullptr, nullptr, state.loss);
     state.loss_analysis.reset();
@@ -164,26 +230,46 @@ void on_loaded(AppState& state, Workers& workers, Renderer& renderer,
         ++state.loss.id;
         sync_loss_text(state);
     }
-    double lo, hi;
-    step_range(s, lo, hi);
-    if (!keep_step || !(state.step >= lo && state.step <= hi)) state.step = default_step(s);
+    if (keep_step) {
+        try { // the range the CLI accepts, with its message
+            cli::check_step(state.step, cli::max_abs_coordinate(s.positions), s.vertex_count,
+                            state.source);
+        } catch (const std::exception& e) {
+            state.error = e.what();
+            keep_step = false;
+        }
+    }
+    if (!keep_step) state.step = s.stored ? s.stored->info.step : default_step(s);
     state.frame = std::min<uint32_t>(state.frame, uint32_t(s.frame_count - 1));
     state.frame_clock = 0;
-    state.encode_requested = true;
-    state.heat_fit_pending = true;
     state.fit_requested = true;
+    state.reset_angles = true;
+    if (s.stored && !state.reencode_on_load) {
+        play_stored(state, workers);
+    } else {
+        state.encode_requested = true;
+    }
+    state.reencode_on_load = false;
     renderer.set_topology(s.indices, s.vertex_count);
     state.original_uploaded = UINT32_MAX;
 }
 
 } // namespace
 
+void note_drawn_frame(AppState& state) {
+    std::vector<double>& t = state.drawn_times;
+    t.push_back(state.clock);
+    t.erase(t.begin(), std::lower_bound(t.begin(), t.end(), state.clock - 1.0));
+}
+
 void app_update(AppState& state, Workers& workers, Renderer& renderer, double dt) {
+    state.clock += dt;
     if (!state.load_requested.empty()) {
         state.source = state.load_requested;
         state.load_requested.clear();
         state.error.clear();
-        workers.encoder.load(state.source);
+        workers.encoder.load(state.source, state.load_original);
+        state.load_original.clear();
     }
 
     JobResult r;
@@ -194,22 +280,22 @@ void app_update(AppState& state, Workers& workers, Renderer& renderer, double dt
             state.keep_step_on_load = false;
             break;
         case JobResult::Encoded:
-            state.stream = r.stream;
-            restart_decoding(state, workers);
-            if (state.heat_fit_pending || state.heat_auto) {
-                state.heat_scale = float(std::max(state.stream->metrics.max_error, 1e-12));
-                state.heat_fit_pending = false;
-            }
+            set_stream(state, workers, r.stream);
             break;
         case JobResult::Failed:
             state.error = r.error;
             break;
         }
     }
+    if (state.use_stored_requested && state.sequence && state.sequence->stored)
+        play_stored(state, workers);
+    state.use_stored_requested = false;
     if (state.encode_requested && state.sequence) {
         state.encode_requested = false;
         workers.encoder.encode(state.sequence, encode_options(state));
     }
+    if (state.stream && state.heat_mode == AppState::HeatScale::Step)
+        state.heat_scale = float(heat_step_scale(*state.stream));
     state.job = workers.encoder.status();
 
     if (state.loss_changed) {
@@ -225,7 +311,12 @@ void app_update(AppState& state, Workers& workers, Renderer& renderer, double dt
     state.loss_job = workers.loss.status();
 
     if (state.fit_requested && state.sequence) {
-        fit_camera(state.camera, *state.sequence, state.frame);
+        const float w = std::min(state.scene_right, state.layout.display_w) - state.scene_left;
+        const float h = state.layout.display_h;
+        fit_camera(state.camera, *state.sequence, state.follow, state.frame,
+                   w > 0 && h > 0 ? w / h : 1.0f, state.reset_angles);
+        state.reset_angles = false;
+        state.follow_frame = state.frame;
         state.fit_requested = false;
     }
     if (!state.sequence) return;
@@ -253,6 +344,15 @@ void app_update(AppState& state, Workers& workers, Renderer& renderer, double dt
         state.frame_clock = 0;
     }
     state.frame = std::min(state.frame, frame_count - 1);
+    if (state.follow && state.follow_frame != state.frame &&
+        state.sequence->centres.size() == size_t(frame_count) * 3) {
+        // Moved by the centre's step, so a pan the user made stays.
+        const float* c = state.sequence->centres.data();
+        const uint32_t from = std::min(state.follow_frame, frame_count - 1);
+        for (int a = 0; a < 3; ++a)
+            state.camera.target[a] += c[state.frame * 3 + a] - c[from * 3 + a];
+    }
+    state.follow_frame = state.frame;
 
     if (state.stream) {
         workers.decoder.request(state.frame, state.playing ? 3 : 0, state.loop);
@@ -266,15 +366,22 @@ void app_update(AppState& state, Workers& workers, Renderer& renderer, double dt
                 state.playing = false;
             } else {
                 renderer.upload(Renderer::kDecoded, f.positions.data(), f.vertex_error.data());
-                state.decode_ms_average = state.decode_ms_average == 0
-                                              ? f.decode_ms
-                                              : 0.9 * state.decode_ms_average + 0.1 * f.decode_ms;
+                if (f.sequential) {
+                    state.playback_decodes.emplace_back(state.clock, f.decode_ms);
+                } else {
+                    state.seek_ms = f.decode_ms;
+                    state.seek_frame = f.frame;
+                }
             }
             state.shown = std::move(f);
             state.shown_valid = true;
         }
     }
-    if (state.original_uploaded != state.frame && state.sequence->has_original) {
+    auto old = [&](const std::pair<double, double>& p) { return p.first < state.clock - 1.0; };
+    state.playback_decodes.erase(
+        std::remove_if(state.playback_decodes.begin(), state.playback_decodes.end(), old),
+        state.playback_decodes.end());
+    if (state.original_uploaded != state.frame) {
         renderer.upload(Renderer::kOriginal, state.sequence->frame(state.frame), nullptr);
         state.original_uploaded = state.frame;
     }
@@ -290,7 +397,7 @@ void app_draw_scene(const AppState& state, Renderer& renderer, int fb_width, int
     DrawOptions decoded;
     decoded.shaded = state.shaded;
     decoded.wireframe = state.wireframe;
-    decoded.heatmap = state.heatmap && state.sequence->has_original;
+    decoded.heatmap = state.heatmap && state.stream && state.stream->measured;
     decoded.heat_scale = state.heat_scale;
     DrawOptions original = decoded;
     original.heatmap = false; // the original has no error to show

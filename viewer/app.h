@@ -32,9 +32,17 @@ std::string format_frame_list(const std::vector<uint32_t>& frames);
 // The options of the next encode, from the UI's step and structure.
 hdmc_encode_options encode_options(const AppState& state);
 
-// Step slider range for a sequence: a logarithmic span around its default step.
+// Step slider range for a sequence: a logarithmic span around its default step (and its
+// stored stream's step).
 double default_step(const Sequence& s);
 void step_range(const Sequence& s, double& lo, double& hi);
+
+// (0.5 + deadzone) x step: the quantizer's bound on one coordinate's error, the heat map's
+// default scale (the deadzone of paper mode is 0; a stored stream's is taken as the default).
+double heat_step_scale(const EncodedStream& stream);
+
+// Notes that a frame is being drawn at state.clock (for the frames-per-second readout).
+void note_drawn_frame(AppState& state);
 
 // One iteration's work; dt is the wall time since the previous call, in seconds.
 void app_update(AppState& state, Workers& workers, Renderer& renderer, double dt);
@@ -43,7 +51,10 @@ void app_update(AppState& state, Workers& workers, Renderer& renderer, double dt
 // part right of state.scene_left; scale is framebuffer pixels per ImGui unit.
 void app_draw_scene(const AppState& state, Renderer& renderer, int width, int height, float scale);
 
-// Points the camera at the bounding box of one frame of the sequence.
-void fit_camera(Camera& camera, const Sequence& s, uint32_t frame);
+// Points the camera at the bounding box of every frame of the sequence, fitted to a view of
+// aspect (width / height); with follow, at the centre of frame, as close as the largest frame
+// still fits. reset_angles: also the default orientation (a long path across the screen).
+void fit_camera(Camera& camera, const Sequence& s, bool follow, uint32_t frame, float aspect,
+                bool reset_angles);
 
 } // namespace hdmc::view

@@ -15,6 +15,8 @@
 
 namespace hdmc::view {
 
+struct EncodedStream;
+
 // A dynamic mesh as loaded: frame-major positions and one triangle list. Immutable once loaded,
 // shared (read-only) by the UI, the encoder thread and the decoder thread.
 struct Sequence {
@@ -22,10 +24,18 @@ struct Sequence {
     size_t vertex_count = 0, frame_count = 0;
     std::vector<float> positions; // frame_count * vertex_count * 3
     std::vector<uint32_t> indices;
-    bool has_original = true; // false for EXT_hdmc_morph_compression input (decoded frames only)
+    // What `positions` are: the original (OBJ frames, plain glTF targets, the sample, or the
+    // --original folder of a stored stream), or, when false, the stored stream's own decoding.
+    bool has_original = true;
+    // The stream the file holds (.hdmc, or a glTF primitive with EXT_hdmc_morph_compression):
+    // what plays first, as stored. Null for inputs that hold no stream.
+    std::shared_ptr<const EncodedStream> stored;
+    std::string original_source; // the --original folder, when one was given
     float bbox_min[3] = {0, 0, 0}, bbox_max[3] = {0, 0, 0}; // over every frame
     double diagonal = 1.0;
-    size_t raw_bytes = 0; // float32 positions + uint32 indices: what the ratio refers to
+    std::vector<float> centres; // frame_count * 3: each frame's bounding-box centre
+    float frame_radius = 0;     // largest half-diagonal of one frame's bounding box
+    size_t raw_bytes = 0;       // float32 positions + uint32 indices: what the ratio refers to
 
     const float* frame(size_t f) const { return positions.data() + f * vertex_count * 3; }
 };
@@ -34,6 +44,11 @@ struct Sequence {
 // published; the decoder thread decodes frames from `bytes` as playback advances.
 struct EncodedStream {
     uint64_t generation = 0; // increases with every new stream
+    bool stored = false;     // read from the file (Sequence::stored), not encoded here
+    // frame_rms, frame_max_error, metrics and the decoder's vertex errors are measured against
+    // Sequence::positions; false for a stored stream without an original (nothing to compare).
+    bool measured = true;
+    bool deadzone_known = true; // false when stored: the stream does not record the deadzone
     std::vector<unsigned char> bytes;
     hdmc_encode_options options{};
     hdmc_stream_info info{};
@@ -83,6 +98,7 @@ struct DecodedFrame {
     std::vector<float> vertex_error; // Euclidean error per vertex vs the original
     double rms = 0, max_error = 0;   // of this frame
     double decode_ms = 0;            // time inside hdmc_decoder_decode_frame
+    bool sequential = false;         // the decoder's previous frame was frame - 1 (playback)
     hdmc_frame_info info{};          // hdmc_decoder_frame_info after decoding
 };
 
@@ -113,7 +129,7 @@ struct Camera {
     float yaw = 0.6f, pitch = 0.35f; // radians
     float distance = 3.0f;
     float fov_y = 0.7f;        // radians
-    float radius = 1.0f;       // of the fitted frame's bounding sphere: scales pan and zoom
+    float radius = 1.0f;       // of the fitted bounding sphere: scales pan and zoom
     float scene_radius = 1.0f; // of the whole sequence's bounding box: sets the clipping planes
 };
 
@@ -134,7 +150,15 @@ struct AppState {
     std::shared_ptr<const EncodedStream> stream;
     DecodedFrame shown; // positions on screen (generation 0: nothing yet)
     bool shown_valid = false;
-    double decode_ms_average = 0; // running mean of decode_ms while playing
+
+    // Timing readout. Playback: decode times of the frames shown in the last second that the
+    // decoder reached from the frame before (seconds since start, ms); a seek (any other frame)
+    // costs its reference chain and is shown apart. App: frames drawn in the last second.
+    std::vector<std::pair<double, double>> playback_decodes;
+    double seek_ms = -1; // the last seek's decode time (-1: none yet)
+    uint32_t seek_frame = 0;
+    std::vector<double> drawn_times;
+    double clock = 0; // seconds since the start, as of the last app_update
 
     // Playback.
     uint32_t frame = 0; // frame being shown or asked for
@@ -167,17 +191,25 @@ struct AppState {
     bool shaded = true;
     bool wireframe = false;
     bool heatmap = false;
-    bool heat_auto = false;       // scale follows each new stream's largest error
-    bool heat_fit_pending = true; // fit the scale to the first stream of a new sequence
-    float heat_scale = 0.001f;    // error shown as the hottest colour
-    bool show_ui = true;          // headless --no-ui hides the panels (the legend stays)
+    // Step: (0.5 + deadzone) x the stream's step, the quantizer's bound on one coordinate's
+    // error; Auto: each new stream's largest error; Manual: the slider's value.
+    enum class HeatScale { Step, Auto, Manual } heat_mode = HeatScale::Step;
+    float heat_scale = 0.001f; // error shown as the hottest colour
+    bool show_ui = true;       // headless --no-ui hides the panels (the legend stays)
     Camera camera;
     bool fit_requested = true;
+    bool reset_angles = true;  // with it: the default orientation too (reset view, new input)
+    bool follow = false;       // the camera's target moves with the centre of the frame on screen
+    uint32_t follow_frame = 0; // the frame whose centre the target last followed
     uint32_t original_uploaded = UINT32_MAX; // frame in the renderer's original slot
 
     // Requests to the main loop.
     std::string load_requested; // a path or "--sample"; empty when none
-    char open_path[1024] = {0}; // text field of the Open box
+    std::string load_original;  // with it: the --original folder ("" for none)
+    char open_path[1024] = {0}; // text fields of the Open box
+    char original_path[1024] = {0};
+    bool use_stored_requested = false; // back to the file's own stream (after a re-encode)
+    bool reencode_on_load = false;     // --step or --structure given: re-encode a stored stream
     bool quit_requested = false;
     bool keep_step_on_load = false; // --step given: the first load keeps it
 

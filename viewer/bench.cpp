@@ -28,7 +28,7 @@ int run_bench(const Options& o) {
     std::shared_ptr<Sequence> seq;
     auto t0 = std::chrono::steady_clock::now();
     try {
-        seq = load_input(o.input, [](const char*, size_t, size_t) { return true; });
+        seq = load_input(o.input, o.original, [](const char*, size_t, size_t) { return true; });
     } catch (const std::exception& e) {
         std::fprintf(stderr, "hdmc-view: error: %s\n", e.what());
         return 1;

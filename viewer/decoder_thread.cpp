@@ -93,6 +93,7 @@ void DecoderThread::run() {
     LossSettings loss;
     hdmc_decoder* decoder = nullptr;
     int create_result = HDMC_OK;
+    uint32_t previous = UINT32_MAX; // the frame decoded last by this decoder
 
     std::unique_lock<std::mutex> lock(mutex_);
     for (;;) {
@@ -106,6 +107,7 @@ void DecoderThread::run() {
             lock.unlock();
             hdmc_decoder_destroy(decoder);
             decoder = nullptr;
+            previous = UINT32_MAX;
             create_result = create_loss_decoder(&decoder, *stream, loss);
             lock.lock();
             continue; // the wanted frames may have changed meanwhile
@@ -123,8 +125,10 @@ void DecoderThread::run() {
             out.result = create_result;
         } else {
             auto start = std::chrono::steady_clock::now();
+            out.sequential = previous != UINT32_MAX && frame == previous + 1;
             out.result = hdmc_decoder_decode_frame(decoder, frame, out.positions.data(),
                                                    out.positions.size());
+            previous = frame;
             out.decode_ms =
                 std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
                     .count();
@@ -133,8 +137,8 @@ void DecoderThread::run() {
                 hdmc_decoder_frame_status(decoder, frame, &out.status);
             }
         }
-        if (out.result == HDMC_OK && original && original->has_original &&
-            original->vertex_count == v && frame < original->frame_count) {
+        if (out.result == HDMC_OK && original && stream->measured && original->vertex_count == v &&
+            frame < original->frame_count) {
             const float* a = original->frame(frame);
             double sum = 0, worst = 0;
             for (size_t i = 0; i < v; ++i) {

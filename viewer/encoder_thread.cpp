@@ -22,6 +22,10 @@ double seconds_now() {
 
 } // namespace
 
+uint64_t next_stream_generation() {
+    return ++g_generation;
+}
+
 std::shared_ptr<EncodedStream> encode_sequence(const Sequence& seq,
                                                const hdmc_encode_options& options_in,
                                                hdmc_progress_fn progress, void* progress_user,
@@ -89,7 +93,7 @@ std::shared_ptr<EncodedStream> encode_sequence(const Sequence& seq,
     }
     sequence_metrics.join();
     out->encode_seconds = seconds_now() - start;
-    out->generation = ++g_generation;
+    out->generation = next_stream_generation();
     return out;
 }
 
@@ -118,11 +122,19 @@ void EncoderThread::submit(Job job) {
     wake_.notify_all();
 }
 
-void EncoderThread::load(const std::string& source) {
+void EncoderThread::load(const std::string& source, const std::string& original) {
     Job job;
     job.is_load = true;
     job.source = source;
+    job.original = original;
     submit(std::move(job));
+}
+
+void EncoderThread::cancel() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    latest_id_ = next_id_++; // newer than the running job: its progress callback says stop
+    pending_.clear();
+    if (running_id_ == 0) status_ = JobStatus{};
 }
 
 void EncoderThread::encode(std::shared_ptr<const Sequence> sequence,
@@ -178,13 +190,14 @@ void EncoderThread::run_job(const Job& job) {
     JobResult result;
     if (job.is_load) {
         try {
-            auto seq = load_input(job.source, [this](const char* label, size_t done, size_t total) {
-                std::lock_guard<std::mutex> lock(mutex_);
-                status_.label = label;
-                status_.done = done;
-                status_.total = total;
-                return true;
-            });
+            auto seq = load_input(job.source, job.original,
+                                  [this](const char* label, size_t done, size_t total) {
+                                      std::lock_guard<std::mutex> lock(mutex_);
+                                      status_.label = label;
+                                      status_.done = done;
+                                      status_.total = total;
+                                      return true;
+                                  });
             result.kind = JobResult::Loaded;
             result.sequence = std::move(seq);
         } catch (const std::exception& e) {

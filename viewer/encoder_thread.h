@@ -33,6 +33,9 @@ std::shared_ptr<EncodedStream> encode_sequence(const Sequence& sequence,
                                                hdmc_progress_fn progress, void* progress_user,
                                                std::string& error);
 
+// A new EncodedStream::generation (thread-safe; every stream, encoded or stored, takes one).
+uint64_t next_stream_generation();
+
 class EncoderThread {
   public:
     EncoderThread();
@@ -40,9 +43,12 @@ class EncoderThread {
     EncoderThread(const EncoderThread&) = delete;
     EncoderThread& operator=(const EncoderThread&) = delete;
 
-    void load(const std::string& source);
+    // Loads source (see load_input); original: the --original folder, or empty.
+    void load(const std::string& source, const std::string& original = "");
     void encode(std::shared_ptr<const Sequence> sequence, const hdmc_encode_options& options);
 
+    // Drops the pending job and stops the running one; neither reports a result.
+    void cancel();
     // Moves the oldest finished result into out; false when there is none.
     bool poll(JobResult& out);
     JobStatus status() const;
@@ -51,7 +57,7 @@ class EncoderThread {
     struct Job {
         uint64_t id = 0;
         bool is_load = false;
-        std::string source;
+        std::string source, original;
         std::shared_ptr<const Sequence> sequence;
         hdmc_encode_options options{};
     };

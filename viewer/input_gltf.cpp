@@ -5,13 +5,15 @@
 // plays what the file itself would play: its `weights` animation, sampled at the key times when
 // every key is one-hot (a mesh cache: each key is a frame) and at 30 fps otherwise (blend
 // shapes). Without an animation the targets are taken as the frames, in order. Each frame is
-// base + sum of weight * target delta. EXT_hdmc_morph_compression targets are decoded first,
-// so for such files the "original" is the file's decoding.
+// base + sum of weight * target delta. An EXT_hdmc_morph_compression primitive plays its
+// stream as stored instead: the stream's frames in order (frame 0 the base, frame t + 1
+// target t), its bytes, step and structure.
 
 #include <algorithm>
 #include <cmath>
 #include <tuple>
 
+#include "cli.h" // decode_stream
 #include "gltf_codec.h"
 #include "input.h"
 
@@ -66,10 +68,12 @@ bool one_hot_keys(const gltf::WeightsTrack& track, size_t targets) {
 
 } // namespace
 
-std::shared_ptr<Sequence> load_gltf(const std::string& path, const std::string& display_name) {
+std::shared_ptr<Sequence> load_gltf(const std::string& path, const std::string& display_name,
+                                    const Sequence* original) {
     gltf::MorphDocument doc;
     try {
-        doc = gltf::load_morph_document(path, /*decode_targets=*/true);
+        // Compressed targets stay undecoded here: they play from their stream.
+        doc = gltf::load_morph_document(path, /*decode_targets=*/false);
     } catch (const std::exception& e) {
         throw InputError(e.what());
     }
@@ -100,6 +104,26 @@ std::shared_ptr<Sequence> load_gltf(const std::string& path, const std::string& 
     }
     if (!best) throw InputError(path + ": no triangle primitive with morph targets");
     const gltf::MorphPrimitive& p = *best;
+    if (p.compressed) {
+        cli::Sequence decoded;
+        try {
+            decoded = cli::decode_stream(p.stream, path + ": " + p.where);
+        } catch (const std::exception& e) {
+            throw InputError(e.what());
+        }
+        if (decoded.vertex_count != p.vertex_count || decoded.frame_count != p.target_count + 1)
+            throw InputError(path + ": " + p.where + ": the stream's counts do not match");
+        auto s = std::make_shared<Sequence>();
+        s->vertex_count = p.vertex_count;
+        s->frame_count = decoded.frame_count;
+        s->indices = p.indices;
+        s->name = display_name + " " + p.where +
+                  (p.mesh_name.empty() ? "" : " '" + p.mesh_name + "'") +
+                  " (stored EXT_hdmc_morph_compression stream: frame 0 the base, frame k target k)";
+        attach_stored(*s, std::vector<unsigned char>(p.stream.begin(), p.stream.end()),
+                      std::move(decoded.positions), original, path);
+        return s;
+    }
     const gltf::WeightsTrack* track = track_of(p);
     const size_t v = p.vertex_count, targets = p.target_count;
     if (p.targets.size() != targets * v * 3 || p.base.size() != v * 3)
@@ -152,8 +176,7 @@ std::shared_ptr<Sequence> load_gltf(const std::string& path, const std::string& 
         }
     }
     s->name = display_name + " " + p.where + (p.mesh_name.empty() ? "" : " '" + p.mesh_name + "'") +
-              " (" + how +
-              (p.compressed ? "; EXT_hdmc_morph_compression decoded, re-encoded here" : "") + ")";
+              " (" + how + ")";
     return s;
 }
 

@@ -135,7 +135,7 @@ void LossThread::run_job(const Job& job) {
     }
 
     const Sequence* original = job.original.get();
-    const bool measure = original && original->has_original && original->vertex_count == v &&
+    const bool measure = original && stream.measured && original->vertex_count == v &&
                          original->frame_count == count;
     std::vector<float> positions(v * 3);
     double sum_squares = 0;

@@ -69,8 +69,19 @@ void print_json(const AppState& state, int frames_drawn) {
     const UiLayout& l = state.layout;
     std::printf("{\n  \"display\": [%.0f, %.0f],\n  \"frames_drawn\": %d,\n", l.display_w,
                 l.display_h, frames_drawn);
-    std::printf("  \"loaded\": %s,\n  \"frame\": %u,\n  \"panels\": {",
-                state.sequence ? "true" : "false", state.frame);
+    std::printf("  \"loaded\": %s,\n  \"frame\": %u,\n", state.sequence ? "true" : "false",
+                state.frame);
+    if (state.stream)
+        std::printf("  \"stream\": {\"stored\": %s, \"measured\": %s, \"bytes\": %zu, "
+                    "\"step\": %.9g, \"structure\": \"%s\"},\n",
+                    state.stream->stored ? "true" : "false",
+                    state.stream->measured ? "true" : "false", state.stream->bytes.size(),
+                    state.stream->info.step, hdmc_structure_name(state.stream->info.structure));
+    const Camera& c = state.camera;
+    std::printf("  \"camera\": {\"follow\": %s, \"target\": [%.6g, %.6g, %.6g], "
+                "\"distance\": %.6g},\n",
+                state.follow ? "true" : "false", c.target[0], c.target[1], c.target[2], c.distance);
+    std::printf("  \"heat_scale\": %.6g,\n  \"panels\": {", state.heat_scale);
     for (size_t i = 0; i < l.panels.size(); ++i) {
         std::printf("%s\n    \"%s\": {\"rect\": ", i ? "," : "", l.panels[i].rect.name.c_str());
         json_rect(l.panels[i].rect);
@@ -147,15 +158,25 @@ int main(int argc, char** argv) {
         glfwSetWindowUserPointer(window, &state);
         glfwSetDropCallback(window, on_drop);
         state.load_requested = opt.input;
+        state.load_original = opt.original;
+        std::snprintf(state.original_path, sizeof state.original_path, "%s", opt.original.c_str());
         state.frame = uint32_t(opt.frame);
         if (opt.step_given) {
             state.step = opt.step;
             state.keep_step_on_load = true;
         }
+        state.reencode_on_load = opt.step_given || opt.structure_given;
+        if (opt.heat_scale > 0) {
+            state.heat_mode = AppState::HeatScale::Manual;
+            state.heat_scale = opt.heat_scale;
+        } else if (opt.heat_auto) {
+            state.heat_mode = AppState::HeatScale::Auto;
+        }
         state.structure = opt.structure;
         state.mode = opt.mode;
         state.heatmap = opt.heatmap;
         state.wireframe = opt.wireframe;
+        state.follow = opt.follow;
         state.show_ui = !opt.no_ui;
         state.view_mode = opt.view == "original"       ? ViewMode::Original
                           : opt.view == "side-by-side" ? ViewMode::SideBySide
@@ -183,7 +204,6 @@ int main(int argc, char** argv) {
             double dt = std::chrono::duration<double>(now - clock).count();
             clock = now;
             app_update(state, workers, renderer, dt);
-            if (opt.heat_scale > 0) state.heat_scale = opt.heat_scale;
             if (timed_run) {
                 if (!state.error.empty()) {
                     std::fprintf(stderr, "hdmc-view: error: %s\n", state.error.c_str());
@@ -235,6 +255,7 @@ int main(int argc, char** argv) {
                 }
             }
 
+            note_drawn_frame(state);
             ImGui_ImplOpenGL3_NewFrame();
             ImGui_ImplGlfw_NewFrame();
             if (headless) { // a hidden window's size is whatever the X server says; use ours

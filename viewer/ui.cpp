@@ -23,15 +23,31 @@ void section_input(AppState& state) {
     else
         ImGui::TextDisabled("nothing loaded");
     ImGui::SetNextItemWidth(-110);
-    bool enter =
-        ImGui::InputTextWithHint("##open", "OBJ folder or .glb/.gltf", state.open_path,
-                                 sizeof state.open_path, ImGuiInputTextFlags_EnterReturnsTrue);
+    bool enter = ImGui::InputTextWithHint("##open", "OBJ folder, glTF, .hdmc (or drop one here)",
+                                          state.open_path, sizeof state.open_path,
+                                          ImGuiInputTextFlags_EnterReturnsTrue);
+    if (ImGui::IsItemHovered())
+        ImGui::SetTooltip("A folder of OBJ frames, a .glb/.gltf file or a .hdmc stream (what\n"
+                          "`hdmc encode` writes), by path; or drop it onto the window.");
     ImGui::SameLine();
-    if ((ImGui::Button("Open") || enter) && state.open_path[0])
+    if ((ImGui::Button("Open") || enter) && state.open_path[0]) {
         state.load_requested = state.open_path;
+        state.load_original = state.original_path;
+    }
     ImGui::SameLine();
     if (ImGui::Button("Sample")) state.load_requested = "--sample";
-    ImGui::TextDisabled("or drop a folder / file onto the window");
+    ImGui::SetNextItemWidth(-110);
+    enter = ImGui::InputTextWithHint("##original", "original OBJ folder (optional)",
+                                     state.original_path, sizeof state.original_path,
+                                     ImGuiInputTextFlags_EnterReturnsTrue);
+    if (ImGui::IsItemHovered())
+        ImGui::SetTooltip("For a stored stream (.hdmc, compressed glTF): the OBJ frames it was\n"
+                          "made from. RMS and the heat map are measured against them; without\n"
+                          "them there is nothing to measure against.");
+    if (enter && state.open_path[0]) {
+        state.load_requested = state.open_path;
+        state.load_original = state.original_path;
+    }
 }
 
 void section_playback(AppState& state) {
@@ -93,14 +109,26 @@ void section_encoding(AppState& state) {
         if (ImGui::SliderInt("LTR period", &state.ltr_period, 1, 32)) state.encode_requested = true;
     }
     if (state.job.busy) {
-        char text[64];
-        std::snprintf(text, sizeof text, "%s %zu/%zu", state.job.label.c_str(), state.job.done,
-                      state.job.total);
+        const std::string text = job_text(state.job);
         float f = state.job.total ? float(state.job.done) / float(state.job.total) : 0.0f;
-        ImGui::ProgressBar(f, ImVec2(-1, 0), text);
-    } else if (state.stream) {
-        ImGui::TextDisabled("encoded in %.0f ms (mode %s)", state.stream->encode_seconds * 1e3,
-                            state.mode == HDMC_MODE_BEST ? "best" : "paper");
+        ImGui::ProgressBar(f, ImVec2(-1, 0), text.c_str());
+    }
+    const EncodedStream* st = state.stream.get();
+    if (!st) return;
+    const Sequence& s = *state.sequence;
+    if (st->stored) {
+        ImGui::TextColored(ImVec4(0.55f, 0.85f, 0.6f, 1), "playing: the stream stored in the file");
+        if (ImGui::IsItemHovered())
+            ImGui::SetTooltip("Its own bytes, step, structure and per-frame bits. Moving a\n"
+                              "control re-encodes from %s.",
+                              s.has_original ? "the original" : "the file's decoding");
+    } else {
+        ImGui::TextDisabled("playing: %s in %.0f ms (%s)", stream_origin(s, *st),
+                            st->encode_seconds * 1e3,
+                            st->options.mode == HDMC_MODE_BEST ? "best" : "paper");
+        if (s.stored) {
+            if (ImGui::SmallButton("play the stored stream")) state.use_stored_requested = true;
+        }
     }
 }
 
@@ -232,7 +260,7 @@ void section_loss(AppState& state) {
     std::string list = format_frame_list(damaged);
     if (list.size() > 200) list = list.substr(0, 200) + " ...";
     if (!list.empty()) ImGui::TextWrapped("damaged: %s", list.c_str());
-    if (state.sequence->has_original && state.stream)
+    if (state.stream && state.stream->measured)
         ImGui::Text("max error %.4g (no loss %.4g)", a->max_error, state.stream->metrics.max_error);
     if (!a->complete && state.loss_job.busy)
         ImGui::ProgressBar(
@@ -244,7 +272,8 @@ void section_view(AppState& state) {
     int mode = int(state.view_mode);
     ImGui::RadioButton("decoded", &mode, int(ViewMode::Decoded));
     ImGui::SameLine();
-    ImGui::RadioButton("original", &mode, int(ViewMode::Original));
+    const bool original = !state.sequence || state.sequence->has_original;
+    ImGui::RadioButton(original ? "original" : "file's decoding", &mode, int(ViewMode::Original));
     ImGui::SameLine();
     ImGui::RadioButton("side by side", &mode, int(ViewMode::SideBySide));
     state.view_mode = ViewMode(mode);
@@ -253,17 +282,42 @@ void section_view(AppState& state) {
     ImGui::Checkbox("wireframe", &state.wireframe);
     ImGui::SameLine();
     ImGui::Checkbox("heat map", &state.heatmap);
-    if (state.heatmap) {
+    if (state.heatmap && state.stream && !state.stream->measured) {
+        ImGui::TextDisabled("heat map: no original to compare with (--original DIR)");
+    } else if (state.heatmap) {
+        using HS = AppState::HeatScale;
+        int m = int(state.heat_mode);
+        ImGui::TextUnformatted("scale:");
+        ImGui::SameLine();
+        bool changed = ImGui::RadioButton("step units", &m, int(HS::Step));
+        if (ImGui::IsItemHovered())
+            ImGui::SetTooltip("0 ... (0.5 + deadzone) x step: the quantizer's bound on the error\n"
+                              "of one coordinate, so colours mean the same at every step.");
+        ImGui::SameLine();
+        changed |= ImGui::RadioButton("auto", &m, int(HS::Auto));
+        if (ImGui::IsItemHovered()) ImGui::SetTooltip("0 ... each new stream's largest error.");
+        ImGui::SameLine();
+        changed |= ImGui::RadioButton("manual", &m, int(HS::Manual));
+        if (changed) {
+            state.heat_mode = HS(m);
+            if (state.heat_mode == HS::Auto && state.stream)
+                state.heat_scale = float(std::max(state.stream->metrics.max_error, 1e-12));
+        }
         double hi = state.sequence ? state.sequence->diagonal * 0.1 : 1.0, lo = hi * 1e-6;
         double scale = state.heat_scale;
-        ImGui::SetNextItemWidth(-110);
-        if (log_slider("scale", &scale, lo, hi)) state.heat_scale = float(scale);
-        ImGui::SameLine();
-        if (ImGui::Button("Fit") && state.stream)
-            state.heat_scale = float(std::max(state.stream->metrics.max_error, 1e-12));
-        ImGui::Checkbox("fit scale to every new stream", &state.heat_auto);
+        ImGui::SetNextItemWidth(-50);
+        if (log_slider("##heatscale", &scale, lo, hi)) {
+            state.heat_scale = float(scale);
+            state.heat_mode = HS::Manual;
+        }
     }
-    if (ImGui::Button("Fit view (F)")) state.fit_requested = true;
+    if (ImGui::Button("Reset view (R)")) state.fit_requested = state.reset_angles = true;
+    ImGui::SameLine();
+    if (ImGui::Checkbox("follow the centre (C)", &state.follow)) state.fit_requested = true;
+    if (ImGui::IsItemHovered())
+        ImGui::SetTooltip("Off: the camera shows the bounding box of every frame, so the mesh\n"
+                          "stays in view for the whole animation. On: it follows the centre of\n"
+                          "the frame on screen, as close as the largest frame fits.");
 }
 
 } // namespace

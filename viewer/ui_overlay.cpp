@@ -27,6 +27,44 @@ void heat_color(float t, float rgb[3]) {
         rgb[k] = stops[i][k] + (stops[i + 1][k] - stops[i][k]) * u;
 }
 
+namespace {
+
+// A colour bar with its scale: 0, 1/4, 1/2, 3/4 and the top (">="), placed in the bottom right
+// corner of the 3D view whose right edge is right.
+void heat_legend(ImDrawList* dl, float right, float bottom, const char* title, const char* note,
+                 float top_value, const char* unit) {
+    const ImU32 text = IM_COL32(235, 235, 235, 255), dim = IM_COL32(175, 175, 180, 255);
+    const float w = 300, h = 16, margin = 20;
+    const ImVec2 a(right - w - margin - 10, bottom - h - margin - 22);
+    dl->AddRectFilled(ImVec2(a.x - 10, a.y - 44), ImVec2(a.x + w + 14, a.y + h + 26),
+                      IM_COL32(20, 20, 24, 210), 4.0f);
+    const int pieces = 32;
+    for (int i = 0; i < pieces; ++i) {
+        float c0[3], c1[3];
+        heat_color(float(i) / pieces, c0);
+        heat_color(float(i + 1) / pieces, c1);
+        ImU32 l = ImGui::ColorConvertFloat4ToU32(ImVec4(c0[0], c0[1], c0[2], 1));
+        ImU32 r = ImGui::ColorConvertFloat4ToU32(ImVec4(c1[0], c1[1], c1[2], 1));
+        dl->AddRectFilledMultiColor(ImVec2(a.x + w * i / pieces, a.y),
+                                    ImVec2(a.x + w * (i + 1) / pieces, a.y + h), l, r, r, l);
+    }
+    dl->AddRect(a, ImVec2(a.x + w, a.y + h), IM_COL32(200, 200, 200, 255));
+    dl->AddText(ImVec2(a.x, a.y - 40), text, title);
+    dl->AddText(ImVec2(a.x, a.y - 21), dim, note);
+    for (int k = 0; k <= 4; ++k) {
+        char label[48];
+        const double v = double(top_value) * k / 4.0;
+        std::snprintf(label, sizeof label, "%s%.3g%s", k == 4 ? ">=" : "", v, unit);
+        const ImVec2 s = ImGui::CalcTextSize(label);
+        const float x = a.x + w * float(k) / 4.0f;
+        dl->AddLine(ImVec2(x, a.y + h), ImVec2(x, a.y + h + 3), IM_COL32(200, 200, 200, 255));
+        const float lx = std::clamp(x - s.x * 0.5f, a.x - 6, a.x + w + 8 - s.x);
+        dl->AddText(ImVec2(lx, a.y + h + 4), text, label);
+    }
+}
+
+} // namespace
+
 void ui_overlays(AppState& state) {
     ImGuiIO& io = ImGui::GetIO();
     if (!state.show_ui) {
@@ -39,22 +77,22 @@ void ui_overlays(AppState& state) {
     const ImU32 text = IM_COL32(235, 235, 235, 255), dim = IM_COL32(170, 170, 175, 255);
 
     if (!state.sequence && !state.job.busy) {
-        const char* hint = "Drop a folder of OBJ frames or a .glb/.gltf file here, "
-                           "or press Sample.";
+        const char* hint = "Drop a folder of OBJ frames, a .glb/.gltf file or a .hdmc stream "
+                           "here, or press Sample.";
         ImVec2 size = ImGui::CalcTextSize(hint);
         dl->AddText(ImVec2(left + (width - size.x) * 0.5f, io.DisplaySize.y * 0.5f), dim, hint);
     }
     if (state.job.busy && (!state.stream || !state.show_ui)) {
-        char msg[96];
-        std::snprintf(msg, sizeof msg, "%s %zu/%zu ...", state.job.label.c_str(), state.job.done,
-                      state.job.total);
-        ImVec2 size = ImGui::CalcTextSize(msg);
-        dl->AddText(ImVec2(left + (width - size.x) * 0.5f, io.DisplaySize.y - 40), text, msg);
+        const std::string msg = job_text(state.job);
+        ImVec2 size = ImGui::CalcTextSize(msg.c_str());
+        dl->AddText(ImVec2(left + (width - size.x) * 0.5f, io.DisplaySize.y - 40), text,
+                    msg.c_str());
     }
     if (state.sequence && state.view_mode == ViewMode::SideBySide) {
         const float y = 12;
-        ImVec2 s1 = ImGui::CalcTextSize("original"), s2 = ImGui::CalcTextSize("decoded");
-        dl->AddText(ImVec2(left + width * 0.25f - s1.x * 0.5f, y), text, "original");
+        const char* ref = state.sequence->has_original ? "original" : "file's decoding";
+        ImVec2 s1 = ImGui::CalcTextSize(ref), s2 = ImGui::CalcTextSize("decoded");
+        dl->AddText(ImVec2(left + width * 0.25f - s1.x * 0.5f, y), text, ref);
         dl->AddText(ImVec2(left + width * 0.75f - s2.x * 0.5f, y), text, "decoded");
         dl->AddLine(ImVec2(left + width * 0.5f, 0), ImVec2(left + width * 0.5f, io.DisplaySize.y),
                     IM_COL32(90, 90, 100, 255));
@@ -73,33 +111,24 @@ void ui_overlays(AppState& state) {
                           IM_COL32(20, 20, 24, 210), 4.0f);
         dl->AddText(p, kStatusColours[std::min<unsigned>(state.shown.status, 2)], msg);
     }
-    if (state.heatmap && state.sequence) {
-        // Legend: a horizontal bar in the bottom right with the scale at both ends.
-        const float w = 260, h = 16, margin = 20;
-        ImVec2 a(left + width - w - margin, io.DisplaySize.y - h - margin - 18);
-        dl->AddRectFilled(ImVec2(a.x - 10, a.y - 26), ImVec2(a.x + w + 10, a.y + h + 26),
-                          IM_COL32(20, 20, 24, 200), 4.0f);
-        const int pieces = 32;
-        for (int i = 0; i < pieces; ++i) {
-            float c0[3], c1[3];
-            heat_color(float(i) / pieces, c0);
-            heat_color(float(i + 1) / pieces, c1);
-            ImU32 left = ImGui::ColorConvertFloat4ToU32(ImVec4(c0[0], c0[1], c0[2], 1));
-            ImU32 right = ImGui::ColorConvertFloat4ToU32(ImVec4(c1[0], c1[1], c1[2], 1));
-            dl->AddRectFilledMultiColor(ImVec2(a.x + w * i / pieces, a.y),
-                                        ImVec2(a.x + w * (i + 1) / pieces, a.y + h), left, right,
-                                        right, left);
+    if (state.heatmap && state.sequence && state.stream && state.stream->measured) {
+        const EncodedStream& st = *state.stream;
+        std::string title = std::string("vertex error vs ") + error_reference(*state.sequence);
+        std::string note;
+        char buf[160];
+        if (state.heat_mode == AppState::HeatScale::Step) {
+            const double dz = st.options.mode == HDMC_MODE_BEST ? st.options.deadzone : 0.0;
+            std::snprintf(buf, sizeof buf, "scale: (0.5 + %.2g) x step %.3g%s", dz, st.info.step,
+                          st.deadzone_known || st.options.mode != HDMC_MODE_BEST
+                              ? ""
+                              : " (default deadzone)");
+            note = buf;
+        } else {
+            note = state.heat_mode == AppState::HeatScale::Auto ? "scale: the stream's largest"
+                                                                : "scale: manual";
         }
-        dl->AddRect(a, ImVec2(a.x + w, a.y + h), IM_COL32(200, 200, 200, 255));
-        dl->AddText(ImVec2(a.x, a.y - 20), text, "vertex error vs original");
-        char label[32];
-        dl->AddText(ImVec2(a.x, a.y + h + 3), text, "0");
-        std::snprintf(label, sizeof label, "%.3g", state.heat_scale * 0.5);
-        ImVec2 s = ImGui::CalcTextSize(label);
-        dl->AddText(ImVec2(a.x + w * 0.5f - s.x * 0.5f, a.y + h + 3), text, label);
-        std::snprintf(label, sizeof label, ">= %.3g", double(state.heat_scale));
-        s = ImGui::CalcTextSize(label);
-        dl->AddText(ImVec2(a.x + w - s.x, a.y + h + 3), text, label);
+        heat_legend(dl, left + width, io.DisplaySize.y, title.c_str(), note.c_str(),
+                    state.heat_scale, "");
     }
     if (!state.error.empty()) {
         ImGui::SetNextWindowPos(ImVec2(left + width * 0.5f, io.DisplaySize.y * 0.3f),
@@ -153,7 +182,12 @@ void ui_handle_input(AppState& state) {
         }
         if (ImGui::IsKeyPressed(GLFW_KEY_HOME, false)) state.frame = 0;
         if (ImGui::IsKeyPressed(GLFW_KEY_END, false)) state.frame = last;
-        if (ImGui::IsKeyPressed(GLFW_KEY_F, false)) state.fit_requested = true;
+        if (ImGui::IsKeyPressed(GLFW_KEY_F, false) || ImGui::IsKeyPressed(GLFW_KEY_R, false))
+            state.fit_requested = state.reset_angles = true;
+        if (ImGui::IsKeyPressed(GLFW_KEY_C, false)) {
+            state.follow = !state.follow;
+            state.fit_requested = true;
+        }
         if (ImGui::IsKeyPressed(GLFW_KEY_W, false)) state.wireframe = !state.wireframe;
         if (ImGui::IsKeyPressed(GLFW_KEY_H, false)) state.heatmap = !state.heatmap;
         if (ImGui::IsKeyPressed(GLFW_KEY_O, false))

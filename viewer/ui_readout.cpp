@@ -20,17 +20,27 @@ void section_readout(AppState& state) {
         return;
     }
     const bool live = state.shown_valid && is_current(state, state.shown);
+    if (st->stored)
+        ImGui::TextColored(ImVec4(0.55f, 0.85f, 0.6f, 1), "stream stored in the file");
+    else
+        ImGui::TextDisabled("stream %s", stream_origin(*s, *st));
+    if (!st->measured) {
+        // The stream's own figures stay; there is no original to measure the error against.
+        ImGui::TextColored(ImVec4(1, 0.75f, 0.45f, 1), "RMS: unavailable (no original)");
+        record(state, "readout_rms");
+        if (ImGui::IsItemHovered())
+            ImGui::SetTooltip("Open with --original DIR (or the Open box's second field): the\n"
+                              "OBJ frames the stream was made from.");
+    } else if (!s->has_original) {
+        ImGui::TextDisabled("errors vs the file's decoding (no original)");
+    }
     if (!ImGui::BeginTable("readout", 2, ImGuiTableFlags_RowBg | ImGuiTableFlags_SizingStretchProp))
         return;
     const DecodedFrame& f = state.shown;
     if (live) {
         row("frame", "%u (%s), %u bytes", f.frame,
             kFrameTypeNames[std::min<unsigned>(f.info.type, 4)], f.info.payload_bytes);
-        if (s->has_original) {
-            row("frame RMS", "%.4g", f.rms);
-            row("frame max error", "%.4g", f.max_error);
-        }
-        row("decode time", "%.2f ms (mean %.2f)", f.decode_ms, state.decode_ms_average);
+        if (st->measured) row("frame RMS / max", "%.4g / %.4g", f.rms, f.max_error);
         if (state.loss.active()) {
             ImGui::TableNextRow();
             ImGui::TableSetColumnIndex(0);
@@ -44,8 +54,27 @@ void section_readout(AppState& state) {
     } else {
         row("frame", "%u (decoding)", state.frame);
     }
+    // Playback cost: frames the decoder reached from the frame before, over the last second;
+    // a seek decodes a reference chain and is shown apart.
+    const auto& pd = state.playback_decodes;
+    if (!pd.empty()) {
+        double sum = 0, worst = 0;
+        for (const auto& p : pd) {
+            sum += p.second;
+            worst = std::max(worst, p.second);
+        }
+        row("decode / frame", "%.2f ms mean, %.2f worst", sum / double(pd.size()), worst);
+        if (ImGui::IsItemHovered())
+            ImGui::SetTooltip("hdmc_decoder_decode_frame of the %zu frames shown in the last\n"
+                              "second that followed the frame decoded before them",
+                              pd.size());
+    } else {
+        row("decode / frame", "(not playing)");
+    }
+    if (state.seek_ms >= 0) row("seek", "%.2f ms (to frame %u)", state.seek_ms, state.seek_frame);
+    row("app", "%zu frames/s", state.drawn_times.size());
     const LossAnalysis* loss = current_loss(state);
-    if (s->has_original) {
+    if (st->measured) {
         if (loss)
             row("sequence RMS", "%.4g (no loss %.4g)%s", loss->rms, st->metrics.rms,
                 loss->complete ? "" : " ...");
@@ -60,7 +89,8 @@ void section_readout(AppState& state) {
     row("bits/vertex/frame", "%.3f",
         hdmc_bits_per_vertex_frame(st->bytes.size(), s->vertex_count, s->frame_count));
     row("ratio", "%.1f : 1", double(s->raw_bytes) / double(std::max<size_t>(st->bytes.size(), 1)));
-    row("stream", "%s, step %.3e", hdmc_structure_name(st->info.structure), st->info.step);
+    row("stream", "%s, %s, step %.3e", hdmc_structure_name(st->info.structure),
+        st->info.mode == HDMC_MODE_BEST ? "best" : "paper", st->info.step);
     ImGui::EndTable();
 }
 
@@ -88,7 +118,7 @@ void section_plots(AppState& state) {
                   *std::max_element(st->frame_bits.begin(), st->frame_bits.end()));
     frame_plot(state, "##bits", "plot_bits", st->frame_bits, overlay);
     const LossAnalysis* loss = current_loss(state);
-    const bool original = state.sequence && state.sequence->has_original;
+    const bool original = st->measured;
     if (loss && original) {
         // The damaged decode, with the undamaged one in grey under it and the status strip.
         std::snprintf(overlay, sizeof overlay, "RMS per frame, loss vs none (max %.3g)",

@@ -16,6 +16,25 @@ const ImU32 kStatusColours[3] = {IM_COL32(70, 150, 90, 255),   // exact
                                  IM_COL32(245, 165, 40, 255)}; // drifted
 const char* const kStatusNames[3] = {"exact", "concealed", "drifted"};
 
+std::string job_text(const JobStatus& job) {
+    char text[160];
+    if (job.total == 0)
+        std::snprintf(text, sizeof text, "%s ...", job.label.c_str());
+    else
+        std::snprintf(text, sizeof text, "%s %zu/%zu", job.label.c_str(), job.done, job.total);
+    return text;
+}
+
+const char* stream_origin(const Sequence& s, const EncodedStream& stream) {
+    if (stream.stored) return "stored in the file";
+    if (!s.stored) return "encoded from the original";
+    return s.has_original ? "re-encoded from the original" : "re-encoded from the file's decoding";
+}
+
+const char* error_reference(const Sequence& s) {
+    return s.has_original ? "original" : "the file's decoding";
+}
+
 std::string human_bytes(double bytes) {
     char buf[64];
     if (bytes < 1024)

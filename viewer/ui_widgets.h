@@ -33,6 +33,14 @@ void frame_plot(AppState& state, const char* label, const char* name,
                 const std::vector<uint8_t>* status = nullptr,
                 const std::vector<hdmc_frame_info>* frames = nullptr);
 
+// "reading 400 OBJ files ..." or "encoding 12/400" (a job whose size is unknown has no count).
+std::string job_text(const JobStatus& job);
+// What the stream on screen is: "stored in the file", "re-encoded from the file's decoding",
+// "re-encoded from the original", "encoded from the original".
+const char* stream_origin(const Sequence& s, const EncodedStream& stream);
+// What errors are measured against: "original" or "the file's decoding".
+const char* error_reference(const Sequence& s);
+
 // The readout panel's content: the figures of the stream and the frame, and the plots.
 void readout_contents(AppState& state);
 

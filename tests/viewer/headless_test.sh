@@ -121,6 +121,64 @@ check "interactive launch, 1280x480 (too small for the panel)" interactive "$OUT
 check "... the panels stay inside the window and the controls scroll" \
     "$HERE/layout_check.py" "$OUT/small.json" --items readout_rms --scrolls controls
 
+# Stored streams play as stored: a .hdmc written by `hdmc encode` (also without its extension)
+# and a compressed glTF written by `hdmc convert` show the file's own bytes and step; RMS is
+# unavailable without --original and measured with it; a given --step re-encodes.
+HDMC=$BUILD/hdmc
+json_field() { # FILE python-expression-on-j
+    python3 -c "import json,sys; j=json.load(open(sys.argv[1])); print($2)" "$1"
+}
+if [ -x "$HDMC" ]; then
+    "$HDMC" sample "$OUT/seq" --frames 30 >/dev/null 2>&1
+    "$HDMC" encode "$OUT/seq" "$OUT/s.hdmc" --step 0.004 --structure ltr >/dev/null 2>&1
+    cp "$OUT/s.hdmc" "$OUT/s_noext"
+    "$HDMC" convert "$OUT/seq" "$OUT/s.glb" --step 0.004 >/dev/null 2>&1
+    size=$(wc -c <"$OUT/s.hdmc" | tr -d ' ')
+    stream_is() { # JSON stored measured bytes-or-"" step-or-""
+        [ "$(json_field "$1" 'j["stream"]["stored"]')" = "$2" ] &&
+            [ "$(json_field "$1" 'j["stream"]["measured"]')" = "$3" ] &&
+            { [ -z "$4" ] || [ "$(json_field "$1" 'j["stream"]["bytes"]')" = "$4" ]; } &&
+            { [ -z "$5" ] || [ "$(json_field "$1" 'round(j["stream"]["step"], 9)')" = "$5" ]; }
+    }
+    view_json() { # OUT.json, arguments
+        json=$1
+        shift
+        "$VIEW" "$@" --frames 3 --json --size 1280x800 >"$json"
+    }
+    check ".hdmc opens" view_json "$OUT/h.json" "$OUT/s.hdmc"
+    check "... plays as stored: its bytes and step, no RMS without an original" \
+        stream_is "$OUT/h.json" True False "$size" 0.004
+    check "... the 'RMS unavailable' line and the plots inside the panel" \
+        "$HERE/layout_check.py" "$OUT/h.json" --items readout_rms,plot_bits --no-scroll
+    check ".hdmc without its extension opens as the same stream" view_json "$OUT/h2.json" \
+        "$OUT/s_noext"
+    check "... as stored" stream_is "$OUT/h2.json" True False "$size" 0.004
+    check ".hdmc with --original" view_json "$OUT/h3.json" "$OUT/s.hdmc" --original "$OUT/seq"
+    check "... is measured against the original" stream_is "$OUT/h3.json" True True "$size" 0.004
+    check ".hdmc with --step re-encodes" view_json "$OUT/h4.json" "$OUT/s.hdmc" --step 0.01
+    check "... from the file's decoding, measured against it" stream_is "$OUT/h4.json" False True \
+        "" 0.01
+    check "compressed glTF opens" view_json "$OUT/g.json" "$OUT/s.glb"
+    check "... plays its stored stream (step 0.004)" stream_is "$OUT/g.json" True False "" 0.004
+    "$HDMC" sample "$OUT/seq20" --frames 20 >/dev/null 2>&1
+    check "an original that does not match exits 1 with a message" expect_error \
+        "the stream has 30 frames x .*, but --original seq20 has 20 x" "$OUT/s.hdmc" \
+        --original "$OUT/seq20"
+else
+    echo "skip: stored streams ($HDMC not built)"
+fi
+echo "just text" >"$OUT/text.glb"
+check "a text file renamed .glb exits 1 with one line" expect_error "not a glTF file" "$OUT/text.glb"
+check "... and only one line" test "$(wc -l <"$OUT/stderr.txt")" -eq 1
+bench_refuses() {
+    set +e
+    "$VIEW" --sample --bench --step 1e9 >/dev/null 2>"$OUT/bench.txt"
+    code=$?
+    set -e
+    [ "$code" -ne 0 ] && grep -q "too large for this data" "$OUT/bench.txt"
+}
+check "--bench --step 1e9 is refused with the step range" bench_refuses
+
 check "a missing input exits 1 with a message" expect_error "no such file" "$OUT/missing"
 mkdir "$OUT/empty"
 check "a folder without OBJ files exits 1 with a message" expect_error "no .obj files" "$OUT/empty"
