@@ -340,6 +340,9 @@ Outcome check_entry(const Entry& e, const Manifest& m, const std::string& output
                 if (file_exists(base + ".f32"))
                     throw Error(base + ".err and " + e.name + ".f32 both exist");
             } else {
+                if (!file_exists(base + ".f32"))
+                    throw Error("neither " + e.name + ".f32 nor " + e.name + ".err in " +
+                                outputs_dir);
                 out.frames = read_file(base + ".f32", max_memory);
                 if (file_exists(base + ".tri")) {
                     out.tris = read_file(base + ".tri", max_memory);
