@@ -63,6 +63,7 @@ if(HDMC_BUILD_TESTS)
            COMMAND ${PROJECT_SOURCE_DIR}/tests/gltf/roundtrip.sh $<TARGET_FILE:hdmc_tool>)
   add_test(NAME cli COMMAND ${PROJECT_SOURCE_DIR}/tests/cli/cli_test.sh $<TARGET_FILE:hdmc_tool>)
   add_test(NAME cli_hostile COMMAND ${PROJECT_SOURCE_DIR}/tests/cli/hostile_test.sh $<TARGET_FILE:hdmc_tool>)
+  add_test(NAME conformance COMMAND ${PROJECT_SOURCE_DIR}/tests/conformance/run_test.sh $<TARGET_FILE:hdmc_tool>)
   # docs/FORMAT.md states the constants and rules of lib/format.h (and the limits) correctly.
   add_test(NAME format_doc COMMAND python3 ${PROJECT_SOURCE_DIR}/tools/check_format_doc.py ${PROJECT_SOURCE_DIR})
   # Hostile glTF files through the CLI: bounded time and memory, one-line errors, no output left.
