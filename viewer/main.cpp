@@ -23,6 +23,7 @@
 #include <stb_image_write.h>
 
 #include "app.h"
+#include "cli.h" // is_directory
 #include "encoder_thread.h"
 #include "input.h"
 #include "options.h"
@@ -36,9 +37,24 @@ void glfw_error(int code, const char* description) {
     std::fprintf(stderr, "hdmc-view: GLFW error %d: %s\n", code, description);
 }
 
+// One input at a time; a stream dropped together with a folder of OBJ frames takes the folder
+// as its original.
 void on_drop(GLFWwindow* window, int count, const char** paths) {
     auto* state = static_cast<AppState*>(glfwGetWindowUserPointer(window));
-    if (state && count > 0) state->load_requested = paths[0]; // one sequence at a time
+    if (!state || count <= 0) return;
+    state->load_requested = paths[0];
+    state->load_original.clear();
+    if (count == 2) {
+        const bool dir0 = hdmc::cli::is_directory(paths[0]);
+        const bool dir1 = hdmc::cli::is_directory(paths[1]);
+        if (dir0 != dir1) {
+            state->load_requested = dir0 ? paths[1] : paths[0];
+            state->load_original = dir0 ? paths[0] : paths[1];
+        }
+    }
+    std::snprintf(state->open_path, sizeof state->open_path, "%s", state->load_requested.c_str());
+    std::snprintf(state->original_path, sizeof state->original_path, "%s",
+                  state->load_original.c_str());
 }
 
 bool write_png(const std::string& path, int w, int h, const std::vector<unsigned char>& rgb) {
