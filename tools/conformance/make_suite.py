@@ -87,6 +87,9 @@ PAPER = [
      ["--structure", "hmocc", "--step", "1e-6", "--k-source", "indices", "--separate-remainder"]),
     ("jumps-base-k-values", "jumps", ["--structure", "base", "--step", "1e-6"]),
     ("messy-ipp", "messy", ["--structure", "ipp"]),
+    ("carry-hmocc", "carry", ["--structure", "hmocc", "--step", "1e-6", "--k-source", "indices"]),
+    ("carry-hmocc-separate", "carry",
+     ["--structure", "hmocc", "--step", "1e-6", "--k-source", "indices", "--separate-remainder"]),
 ]
 
 # Best-mode rows: (name, input, encode options), written as given (the version follows from the
@@ -104,6 +107,8 @@ BEST = [
     ("v2-best-jumps-hmocc", "jumps",
      ["--structure", "hmocc", "--step", "1e-6", "--k-source", "indices"] + NO_TOOLS),
     ("v2-best-messy-ipp", "messy", ["--structure", "ipp"] + NO_TOOLS),
+    ("v2-best-carry-hmocc", "carry",
+     ["--structure", "hmocc", "--step", "1e-6", "--k-source", "indices"] + NO_TOOLS),
     # Every combination of the three version-3 tools (none of them is version 2, above).
     ("v3-best-ipp-traversal", "tube", ["--structure", "ipp"] + tools_off("traversal")),
     ("v3-best-ipp-contexts", "tube", ["--structure", "ipp"] + tools_off("contexts")),
@@ -200,6 +205,14 @@ def make_inputs(hdmc, tmp):
     c = near(b, 700)
     inputs["jumps"] = os.path.join(tmp, "jumps")
     write_obj(inputs["jumps"], [zero, zero, zero, a, a1, a1, b, b, c, zero, zero, a], tube_faces)
+
+    # HMOCC carries its models from packet to packet, but raw and all-zero packets leave them
+    # untouched (issue #14 point 5): coded packets before and after each kind.
+    frames = [near(zero, 1000)]
+    for kind in "czrczzrc":
+        frames.append(frames[-1] if kind == "z" else near(frames[-1], 700))
+    inputs["carry"] = os.path.join(tmp, "carry")
+    write_obj(inputs["carry"], frames, tube_faces)
 
     # The tube plus what real meshes hold: a second component (a second traversal seed), a
     # vertex in no triangle, a degenerate triangle, a repeated one, one of opposite orientation
