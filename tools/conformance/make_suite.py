@@ -12,8 +12,8 @@ the stream bytes here, so nothing in the manifest is typed in.
 The suite is frozen once committed, like tests/golden: an entry that already exists keeps its
 stream, and the run fails if the encoder no longer reproduces that stream byte for byte, or if
 the decoder's digests of it changed. New rows (a new format version) are added by editing
-ROWS / PAPER_VERSIONS below and running the script once. --force rewrites everything (only for
-a deliberate change, never to make a failing decoder pass).
+PAPER / BEST / PAPER_VERSIONS below and running the script once. --force rewrites everything
+(only for a deliberate change, never to make a failing decoder pass).
 """
 
 import argparse
@@ -36,17 +36,33 @@ FLAG_NAMES = ["first_order", "k_from_values", "bipred_distance", "separate_remai
               "context_coding", "parallelograms"]
 CONNECTIVITY = {0: "delta", 1: "raw", 2: "traversal"}
 
-# How a paper-mode version's float32 output is compared. Version 1 is what libhdmc computes
-# (issue #14 point 3: it is implementation-sensitive). A version whose float output may differ
-# between conforming implementations gets "tolerance": its reference frames are stored in
-# reference/NAME.f32 and a decoder passes within the given max |difference|. To add version 4
-# paper streams, add e.g.
-#     4: {"args": [<the encode option that selects version 4>], "compare": "tolerance",
-#         "tolerance": 1e-6},
-# and run the script: every PAPER row is then also written as v4-paper-*, and any
-# tests/golden/v4-*.hdmc is picked up with the same comparison.
+def idct_tolerance(frames, vertices, frame_count):
+    """One max |difference| for a whole stream by the draft rule of docs/FORMAT.md 5.5 for
+    version 4 (check it against the final text): 2^-23 A + 2 (N + 16) 2^-53 R + 2^-149, with A
+    the largest |output| and R the largest per-frame Euclidean norm of the reconstruction,
+    taken here from the float32 output with a margin for its rounding (2^-20 relative)."""
+    n = 3 * vertices
+    values = struct.unpack("<%df" % (n * frame_count), frames)
+    a = max(abs(x) for x in values)
+    r = max(sum(x * x for x in values[f * n:(f + 1) * n]) ** 0.5 for f in range(frame_count))
+    return 2.0 ** -23 * a + 2 * (n + 16) * 2.0 ** -53 * r * (1 + 2.0 ** -20) + 2.0 ** -149
+
+
+# How each paper-mode version's float32 output is compared. Version 1 is exactly what libhdmc
+# computes (issue #14 point 3: it is implementation-sensitive). A version whose float output may
+# differ between conforming implementations gets "tolerance" (a number, or a function of the
+# reference frames, V and F): its reference frames go to reference/NAME.f32 and a decoder passes
+# within that max |difference|. Every PAPER row is written once per version here, as
+# v<N>-paper-*, and tests/golden/v<N>-*.hdmc gets the same comparison.
+#
+# Once the encoder writes more than one paper-mode version it must take PAPER_VERSION_OPTION
+# (found in `hdmc encode --help`), and every paper row is encoded with it; without the option,
+# only version 1 can be written (the encoder's only paper-mode version then). To add version 4,
+# uncomment its line and run the script.
+PAPER_VERSION_OPTION = "--paper-version"
 PAPER_VERSIONS = {
-    1: {"args": [], "compare": "sha256"},
+    1: {"compare": "sha256"},
+    # 4: {"compare": "tolerance", "tolerance": idct_tolerance},
 }
 BEST_COMPARE = {"compare": "sha256"}
 
@@ -534,7 +550,7 @@ def main():
             fresh["golden-" + g[:-5]] = b
             entries.append({"name": "golden-" + g[:-5], "file": os.path.relpath(path, suite),
                             "origin": "tests/golden (frozen by the unit tests)",
-                            **{k: v for k, v in compare.items() if k != "args"}})
+                            **dict(compare)})
 
         def encode(name, inp, opts, expect_version, compare):
             out = os.path.join(tmp, name + ".hdmc")
@@ -546,19 +562,28 @@ def main():
                 problems.append("%s: written as version %d, expected %d" % (name, data[4],
                                                                             expect_version))
             add(name, data, "hdmc encode <%s> %s" % (inp, " ".join(opts)),
-                {k: v for k, v in compare.items() if k != "args"})
+                dict(compare))
 
+        has_version_option = PAPER_VERSION_OPTION in run([hdmc, "encode", "--help"])
         for version, spec in PAPER_VERSIONS.items():
+            if has_version_option:
+                select = [PAPER_VERSION_OPTION, str(version)]
+            elif version == 1:
+                select = []
+            else:
+                problems.append("paper-mode version %d: hdmc encode has no %s"
+                                % (version, PAPER_VERSION_OPTION))
+                continue
             for name, inp, opts in PAPER:
-                encode("v%d-paper-%s" % (version, name), inp,
-                       ["--mode", "paper"] + spec["args"] + opts, version, spec)
+                encode("v%d-paper-%s" % (version, name), inp, ["--mode", "paper"] + select + opts,
+                       version, spec)
         for name, inp, opts in BEST:
             encode(name, inp, opts, int(name[1]), BEST_COMPARE)
         for name, base, inp in RAW_CONNECTIVITY:
             add(name, with_raw_connectivity(fresh[base], faces[inp]),
                 "%s with a raw (method 1) connectivity block of the same triangles" % base,
                 BEST_COMPARE if fresh[base][5] == 1 else
-                {k: v for k, v in PAPER_VERSIONS[fresh[base][4]].items() if k != "args"})
+                PAPER_VERSIONS[fresh[base][4]])
         for kind, base, code in DAMAGED:
             add("damaged-" + kind, damage(kind, fresh[base]), "%s: %s" % (base, kind),
                 {"expect": code})
@@ -596,7 +621,10 @@ def main():
                     ref = os.path.join(reference_dir, name + ".f32")
                     shutil.copyfile(f32, ref)
                     m["frames_reference"] = os.path.relpath(ref, suite)
-                    m["tolerance"] = e["tolerance"]
+                    tolerance = e["tolerance"]
+                    if callable(tolerance):
+                        tolerance = tolerance(open(f32, "rb").read(), m["vertices"], m["frames"])
+                    m["tolerance"] = tolerance
             m["origin"] = e["origin"]
             if name in old:
                 for k in ("frames_sha256", "triangles_sha256", "expect"):
