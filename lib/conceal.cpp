@@ -3,6 +3,14 @@
 #include <algorithm>
 #include <cstring>
 
+// Part of the reference chain every decoder must reproduce bit for bit (docs/FORMAT.md 5.2,
+// 5.5): each product and sum is rounded on its own. The build passes -ffp-contract=off; this
+// pragma keeps Clang from fusing multiply-adds even without it (GCC has no such pragma, hence
+// the flag). tests/test_determinism.cpp fails if they are fused.
+#if defined(__clang__)
+#pragma STDC FP_CONTRACT OFF
+#endif
+
 namespace hdmc {
 
 ConcealSources choose_conceal_sources(hdmc_concealment concealment, uint32_t frame,

@@ -30,7 +30,8 @@ ConcealSources choose_conceal_sources(hdmc_concealment concealment, uint32_t fra
                                       const std::vector<uint32_t>& received,
                                       const std::vector<uint32_t>& position, uint32_t limit);
 
-// out[0..n) = the concealment of frame `frame` from its sources' reconstructions (same layout):
+// out[0..n) = the concealment of frame `frame` from its sources' reconstructions (same layout,
+// positions or DCT coefficients: the concealment is linear, so it means the same in either):
 // a copy of the nearest, or rec0 + (frame - f0) / (f0 - f1) * (rec0 - rec1) for two, or zero.
 void conceal_frame(double* out, size_t n, uint32_t frame, const ConcealSources& sources,
                    const double* const* reconstructions);

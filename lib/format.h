@@ -11,6 +11,11 @@ constexpr uint8_t kMagic[4] = {'H', 'D', 'M', 'C'};
 constexpr uint8_t kVersion1 = 1;
 constexpr uint8_t kVersion2 = 2; // adds mode 1 (best); paper-mode streams are still written as 1
 constexpr uint8_t kVersion3 = 3; // best mode: traversal connectivity, context coding
+// Paper mode (mode 0) predicts in the DCT coefficient domain: the reference chain is exact
+// binary64 arithmetic, identical in every conforming decoder, and the inverse DCT only maps each
+// frame to its output (FORMAT.md 5.5). Versions 1-3 keep predicting from IDCT outputs, whose
+// rounding differs between IDCT implementations and can grow without bound down the chain.
+constexpr uint8_t kVersion4 = 4;
 
 // Stream header: fixed size, little-endian, CRC-32 over the bytes before the CRC.
 constexpr uint32_t kHeaderBytes = 40;

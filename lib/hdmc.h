@@ -28,8 +28,10 @@ extern "C" {
 #endif
 
 /* Newest bitstream version this library writes and reads. Paper-mode streams are written as
- * version 1 (unchanged); best-mode streams as version 3. Versions 1, 2 and 3 are read. */
-#define HDMC_FORMAT_VERSION 3
+ * version 4 (prediction in the DCT domain: decoders agree to a stated tolerance, docs/FORMAT.md
+ * 5.5), or version 1 on request (hdmc_encode_options.paper_version); best-mode streams as
+ * version 3 (or 2). Versions 1 to 4 are read. */
+#define HDMC_FORMAT_VERSION 4
 
 /* ------------------------------------------------------------------------------------------ */
 /* Results                                                                                    */
@@ -134,6 +136,9 @@ typedef struct hdmc_encode_options {
     double deadzone;              /* best mode: rounding offset of the quantizer, in [0, 0.5]:
                                      |x| / step - deadzone rounds to nearest (0 = plain
                                      rounding); encoder only, the stream does not record it */
+    uint32_t paper_version;       /* paper mode: format version to write, 0 (default) = 4 (DCT-
+                                     domain prediction), or 1 (the paper's loop, byte for byte as
+                                     before; decoders may drift apart on it); ignored in best mode */
     hdmc_progress_fn progress;    /* optional, may be NULL */
     void* progress_user;          /* passed to progress */
 } hdmc_encode_options;
@@ -143,7 +148,7 @@ const char* hdmc_structure_name(hdmc_structure structure);
 
 /* Fills options with the defaults: step 0.001, IBP, best mode with every tool, b_step_code 2 and
  * deadzone 0.3, b_frames 1, ltr_period 8, zero-order predictor, k from values (eq. 2 literally),
- * average bi-prediction, shared model. */
+ * average bi-prediction, shared model, paper_version 0 (version 4). */
 void hdmc_encode_options_default(hdmc_encode_options* options);
 
 /* ------------------------------------------------------------------------------------------ */
@@ -202,6 +207,15 @@ hdmc_result hdmc_encode(unsigned char* destination, size_t destination_size, siz
 /* ------------------------------------------------------------------------------------------ */
 /* Decoding                                                                                   */
 
+/* What a decoder keeps of each decoded frame as the reference for later frames (docs/FORMAT.md
+ * 5.5); hdmc_decoder_decode_reconstruction returns it. */
+typedef enum hdmc_reconstruction_domain {
+    HDMC_DOMAIN_POSITIONS = 0,   /* 3V binary64 positions in axis order, index a * V + v (best
+                                    mode; paper mode of versions 1 to 3) */
+    HDMC_DOMAIN_COEFFICIENTS = 1 /* 3V binary64 DCT coefficients of those positions (paper mode,
+                                    version 4 and later); positions = their inverse DCT */
+} hdmc_reconstruction_domain;
+
 typedef struct hdmc_stream_info {
     uint32_t version;             /* bitstream version */
     hdmc_mode mode;               /* coding mode */
@@ -217,6 +231,7 @@ typedef struct hdmc_stream_info {
     hdmc_bipred bipred;           /* B-frame combination */
     int separate_remainder_model; /* remainder model flag */
     uint32_t best_tools;          /* hdmc_best_tool bits the stream uses (0 in paper mode) */
+    hdmc_reconstruction_domain domain; /* what the decoder's reference frames hold */
     size_t header_bytes;          /* bytes of the stream header */
     size_t connectivity_bytes;    /* bytes of the connectivity block, its header included */
     size_t total_bytes;           /* bytes of the whole stream */
@@ -279,6 +294,17 @@ hdmc_result hdmc_decoder_frame_info(const hdmc_decoder* decoder, uint32_t frame,
  * position_count: capacity of positions, in floats */
 hdmc_result hdmc_decoder_decode_frame(hdmc_decoder* decoder, uint32_t frame, float* positions,
                                       size_t position_count);
+
+/* Decodes the frame with display index frame as hdmc_decoder_decode_frame does, but returns the
+ * binary64 reconstruction the decoder keeps as that frame's reference, in the stream's
+ * hdmc_stream_info.domain (3V values). In paper mode from version 4 and in best mode it is
+ * exactly reproducible: every conforming decoder computes the same bits (docs/FORMAT.md 5.5,
+ * the conformance rule); in paper mode of versions 1 to 3 it depends on the inverse DCT used.
+ * Returns as hdmc_decoder_decode_frame.
+ * values: receives 3V doubles, in index order (coefficient k, or position a * V + v)
+ * value_count: capacity of values, in doubles */
+hdmc_result hdmc_decoder_decode_reconstruction(hdmc_decoder* decoder, uint32_t frame,
+                                               double* values, size_t value_count);
 
 /* ------------------------------------------------------------------------------------------ */
 /* Damaged streams                                                                            */

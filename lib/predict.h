@@ -29,7 +29,8 @@ std::vector<FramePlan> plan_frames(hdmc_structure structure, uint32_t frame_coun
                                    hdmc_predictor predictor);
 
 // Forms the prediction of frame `index` of the given type from its references' reconstructions
-// (each `length` doubles, in reordered axis order).
+// (each `length` doubles: positions in reordered axis order, or, in paper mode from version 4,
+// DCT coefficients; the weights are the same, the DCT being linear).
 //   no reference: zero; one: the reference itself (zero-order);
 //   two, type B: bipred average, or linear interpolation by temporal distance;
 //   two, other types: linear extrapolation through both references (first-order).

@@ -1,8 +1,9 @@
 // The stream container: header, connectivity block and per-frame packets (docs/FORMAT.md),
 // the closed-loop encoder over whole sequences, and the streaming decoder.
 //
-// Encoder and decoder reconstruct a frame with the same function (reconstruct_frame), which is
-// what makes the encoder's reconstruction and the decoder's output bit-identical.
+// Encoder and decoder reconstruct a frame with the same function (reconstruct_frame) and turn it
+// into positions with the same function (output_frame), which is what makes the encoder's
+// reconstruction and the decoder's output bit-identical.
 
 #include <algorithm>
 #include <cassert>
@@ -24,6 +25,14 @@
 #include "predict.h"
 #include "quantizer.h"
 #include "reorder.h"
+
+// Part of the reference chain every decoder must reproduce bit for bit (docs/FORMAT.md 5.2,
+// 5.5): each product and sum is rounded on its own. The build passes -ffp-contract=off; this
+// pragma keeps Clang from fusing multiply-adds even without it (GCC has no such pragma, hence
+// the flag). tests/test_determinism.cpp fails if they are fused.
+#if defined(__clang__)
+#pragma STDC FP_CONTRACT OFF
+#endif
 
 namespace hdmc {
 namespace {
@@ -70,22 +79,45 @@ struct FrameWork {
     std::vector<double> a, b;     // scratch
     std::vector<int64_t> q;
     MeshPredictor mesh; // mode 1 (best): used instead of the DCT when active
+    // Paper mode from version 4: reconstructions (and so predictions) are DCT coefficients.
+    bool coefficients = false;
     FrameWork(size_t n, bool transform)
         : dct(transform ? new DctPlan(n) : nullptr), a(n), b(n), q(n) {}
 };
 
-// recon = prediction + IDCT(q * step) (paper) or + the neighbour-predicted residual (best):
-// the one reconstruction shared by encoder and decoder.
+hdmc_reconstruction_domain domain_of(uint32_t version, uint32_t mode) {
+    return mode == format::kModePaper && version >= format::kVersion4 ? HDMC_DOMAIN_COEFFICIENTS
+                                                                      : HDMC_DOMAIN_POSITIONS;
+}
+
+// recon = prediction + IDCT(q * step) (paper, versions 1-3), prediction + q * step (paper,
+// version 4: both in the coefficient domain) or prediction + the neighbour-predicted residual
+// (best): the one reconstruction shared by encoder and decoder. Version 4 keeps the IDCT out of
+// the reference chain, so the chain is a fixed sequence of binary64 operations that another
+// decoder with another (correct) IDCT reproduces bit for bit; versions 1-3 feed the IDCT's
+// rounding into every later prediction, where extrapolation can amplify it without bound.
 void reconstruct_frame(FrameWork& w, const double* prediction, double step, double* recon) {
     size_t n = w.q.size();
     if (w.mesh.active()) {
         mesh_inverse(w.mesh, w.b.data(), w.q.data(), step);
+    } else if (w.coefficients) {
+        dequantize(w.b.data(), w.q.data(), n, step);
     } else {
         dequantize(w.a.data(), w.q.data(), n, step);
         w.dct->inverse(w.b.data(), w.a.data());
     }
     for (size_t i = 0; i < n; ++i)
         recon[i] = prediction[i] + w.b[i];
+}
+
+// A reconstruction as float positions: through the IDCT when it holds coefficients. That IDCT
+// is the one implementation-dependent step of version 4, and nothing reads its output back.
+void output_frame(FrameWork& w, const double* recon, float* out, size_t vertex_count) {
+    if (w.coefficients) {
+        w.dct->inverse(w.b.data(), recon);
+        recon = w.b.data();
+    }
+    restore_axes(out, recon, vertex_count);
 }
 
 uint64_t sum_abs(const int64_t* q, size_t n) {
@@ -149,6 +181,7 @@ hdmc_result parse_header(hdmc_stream_info* info, ByteReader& r, const uint8_t* d
         info->triangle_count > HDMC_MAX_TRIANGLES)
         return HDMC_ERROR_LIMIT;
     info->mode = hdmc_mode(mode);
+    info->domain = domain_of(version, mode);
     info->structure = hdmc_structure(structure);
     info->predictor = (flags & format::kFlagFirstOrderPredictor) ? HDMC_PREDICTOR_FIRST_ORDER
                                                                  : HDMC_PREDICTOR_ZERO_ORDER;
@@ -548,7 +581,9 @@ extern "C" hdmc_result hdmc_encode(unsigned char* destination, size_t destinatio
         (o.k_source != HDMC_K_FROM_INDICES && o.k_source != HDMC_K_FROM_VALUES) ||
         (o.bipred != HDMC_BIPRED_AVERAGE && o.bipred != HDMC_BIPRED_DISTANCE) ||
         (o.best_tools & ~uint32_t(HDMC_BEST_TOOLS_ALL)) || o.b_step_code > format::kMaxStepCode ||
-        !(o.deadzone >= 0 && o.deadzone <= 0.5))
+        !(o.deadzone >= 0 && o.deadzone <= 0.5) ||
+        (o.paper_version != 0 && o.paper_version != format::kVersion1 &&
+         o.paper_version != format::kVersion4))
         return HDMC_ERROR_INVALID_ARGUMENT;
     // Best mode predicts along the connectivity: a stream without triangles cannot use it.
     if (o.mode == HDMC_MODE_BEST && triangle_count == 0) return HDMC_ERROR_INVALID_ARGUMENT;
@@ -562,11 +597,14 @@ extern "C" hdmc_result hdmc_encode(unsigned char* destination, size_t destinatio
         std::vector<uint8_t> out;
         ByteWriter w(out);
         out.insert(out.end(), format::kMagic, format::kMagic + 4);
-        // Paper-mode streams stay version 1, byte for byte, and best mode without its version-3
-        // tools stays version 2.
+        // Paper mode is version 4 unless version 1 is asked for (then byte for byte as before);
+        // best mode without its version-3 tools stays version 2.
         const bool best = o.mode == HDMC_MODE_BEST;
         const uint32_t tools = best ? o.best_tools : 0;
-        w.u8(!best ? format::kVersion1 : (tools ? format::kVersion3 : format::kVersion2));
+        const uint8_t version =
+            !best ? (o.paper_version == format::kVersion1 ? format::kVersion1 : format::kVersion4)
+                  : (tools ? format::kVersion3 : format::kVersion2);
+        w.u8(version);
         w.u8(uint8_t(o.mode));
         w.u8(uint8_t(o.structure));
         uint8_t flags = header_flags(o.predictor, o.k_source, o.bipred, o.separate_remainder_model);
@@ -598,6 +636,7 @@ extern "C" hdmc_result hdmc_encode(unsigned char* destination, size_t destinatio
         if (o.mode == HDMC_MODE_BEST)
             build_mesh_predictor(work.mesh, indices, triangle_count, uint32_t(vertex_count));
         work.mesh.blend = (tools & HDMC_TOOL_PARALLELOGRAMS) != 0;
+        work.coefficients = domain_of(version, uint32_t(o.mode)) == HDMC_DOMAIN_COEFFICIENTS;
         std::vector<double> input(n), prediction(n);
         EntropyModels models(!carries_models(o.structure));
         std::vector<uint8_t> payload;
@@ -618,13 +657,22 @@ extern "C" hdmc_result hdmc_encode(unsigned char* destination, size_t destinatio
                 refs[i] = recon.data() + size_t(f.references[i]) * n;
             predict_frame(prediction.data(), n, f.index, f.type, f.reference_count, f.references,
                           refs, o.bipred);
-            for (size_t i = 0; i < n; ++i)
-                work.a[i] = input[i] - prediction[i];
-            if (work.mesh.active()) {
+            if (work.coefficients) {
+                // The prediction is in the coefficient domain: transform the frame, not the
+                // residual (the same thing in exact arithmetic, the DCT being linear).
+                work.dct->forward(work.b.data(), input.data());
+                for (size_t i = 0; i < n; ++i)
+                    work.a[i] = work.b[i] - prediction[i];
+                if (!quantize(work.q.data(), work.a.data(), n, step)) return HDMC_ERROR_LIMIT;
+            } else if (work.mesh.active()) {
+                for (size_t i = 0; i < n; ++i)
+                    work.a[i] = input[i] - prediction[i];
                 if (!mesh_forward(work.mesh, work.q.data(), work.a.data(), step, o.deadzone,
                                   work.b.data()))
                     return HDMC_ERROR_LIMIT;
             } else {
+                for (size_t i = 0; i < n; ++i)
+                    work.a[i] = input[i] - prediction[i];
                 work.dct->forward(work.b.data(), work.a.data());
                 if (!quantize(work.q.data(), work.b.data(), n, step)) return HDMC_ERROR_LIMIT;
             }
@@ -669,7 +717,7 @@ extern "C" hdmc_result hdmc_encode(unsigned char* destination, size_t destinatio
         *written = out.size();
         if (reconstruction)
             for (size_t f = 0; f < frame_count; ++f)
-                restore_axes(reconstruction + f * n, recon.data() + f * n, vertex_count);
+                output_frame(work, recon.data() + f * n, reconstruction + f * n, vertex_count);
         return HDMC_OK;
     } catch (const std::bad_alloc&) {
         return HDMC_ERROR_OUT_OF_MEMORY;
@@ -1193,20 +1241,18 @@ extern "C" hdmc_result hdmc_decoder_packet_range(const hdmc_decoder* decoder, ui
     return HDMC_OK;
 }
 
-extern "C" hdmc_result hdmc_decoder_decode_frame(hdmc_decoder* decoder, uint32_t frame,
-                                                 float* positions, size_t position_count) {
-    assert(decoder);
-    hdmc_decoder& d = *decoder;
+// Decodes frame (checked < F) and returns it as float positions or, with values, as the
+// binary64 reconstruction the decoder holds (both have room for 3V).
+static hdmc_result decode_frame_into(hdmc_decoder& d, uint32_t frame, float* positions,
+                                     double* values) {
     const hdmc_stream_info& info = d.stream.info;
-    if (frame >= info.frame_count) return HDMC_ERROR_FRAME_RANGE;
-    if (position_count < size_t(info.vertex_count) * 3) return HDMC_ERROR_BUFFER_TOO_SMALL;
-    assert(positions);
     try {
         // O(V) buffers are made on first use: a hostile header alone (a huge vertex count in
         // 40 bytes) costs nothing until the caller commits an output buffer of that size.
         if (!d.work) {
             size_t n = size_t(info.vertex_count) * 3;
             std::unique_ptr<FrameWork> work(new FrameWork(n, info.mode != HDMC_MODE_BEST));
+            work->coefficients = info.domain == HDMC_DOMAIN_COEFFICIENTS;
             if (info.mode == HDMC_MODE_BEST) {
                 // The predictor's order comes from the connectivity (header checked T > 0).
                 std::vector<uint32_t> indices(size_t(info.triangle_count) * 3);
@@ -1282,7 +1328,12 @@ extern "C" hdmc_result hdmc_decoder_decode_frame(hdmc_decoder* decoder, uint32_t
             }
             if (res != HDMC_OK) return res;
         }
-        restore_axes(positions, d.find(frame)->recon.data(), info.vertex_count);
+        const std::vector<double>& recon = d.find(frame)->recon;
+        if (positions) {
+            output_frame(*d.work, recon.data(), positions, info.vertex_count);
+        } else {
+            std::memcpy(values, recon.data(), recon.size() * sizeof(double));
+        }
 
         // Keep what later steps read, the frame just returned, and frames decoded ahead of
         // display order (IBP anchors) until they are shown.
@@ -1310,6 +1361,26 @@ extern "C" hdmc_result hdmc_decoder_decode_frame(hdmc_decoder* decoder, uint32_t
     } catch (const std::bad_alloc&) {
         return HDMC_ERROR_OUT_OF_MEMORY;
     }
+}
+
+extern "C" hdmc_result hdmc_decoder_decode_frame(hdmc_decoder* decoder, uint32_t frame,
+                                                 float* positions, size_t position_count) {
+    assert(decoder);
+    const hdmc_stream_info& info = decoder->stream.info;
+    if (frame >= info.frame_count) return HDMC_ERROR_FRAME_RANGE;
+    if (position_count < size_t(info.vertex_count) * 3) return HDMC_ERROR_BUFFER_TOO_SMALL;
+    assert(positions);
+    return decode_frame_into(*decoder, frame, positions, nullptr);
+}
+
+extern "C" hdmc_result hdmc_decoder_decode_reconstruction(hdmc_decoder* decoder, uint32_t frame,
+                                                          double* values, size_t value_count) {
+    assert(decoder);
+    const hdmc_stream_info& info = decoder->stream.info;
+    if (frame >= info.frame_count) return HDMC_ERROR_FRAME_RANGE;
+    if (value_count < size_t(info.vertex_count) * 3) return HDMC_ERROR_BUFFER_TOO_SMALL;
+    assert(values);
+    return decode_frame_into(*decoder, frame, nullptr, values);
 }
 
 extern "C" hdmc_result hdmc_decode_with_options(float* positions, size_t position_count,

@@ -201,7 +201,7 @@ TEST_CASE("best mode: encoding is deterministic and beats paper mode on the samp
     CHECK(a == b);
     o.mode = HDMC_MODE_PAPER;
     REQUIRE(encode(paper, pos, idx, v, frames, o, nullptr, nullptr) == HDMC_OK);
-    CHECK(paper[4] == 1); // paper mode keeps writing version 1
+    CHECK(paper[4] == 4); // paper mode writes version 4 (version 1 only on request)
     CHECK(a[4] == 3);
     CHECK(a[5] == format::kModeBest);
     MESSAGE("sample 16x24, 20 frames, step 0.002: paper " << paper.size() << " B, best " << a.size()

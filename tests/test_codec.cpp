@@ -9,6 +9,7 @@
 #include <fstream>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "bitstream.h"
@@ -22,6 +23,17 @@
 #include "test_util.h"
 
 using namespace hdmc;
+
+namespace {
+// Every configuration in both paper-mode versions the encoder writes: 1 on request, 4 by default.
+std::vector<std::pair<Config, uint32_t>> paper_versions() {
+    std::vector<std::pair<Config, uint32_t>> out;
+    for (uint32_t version : {1u, 4u})
+        for (const Config& c : all_configs())
+            out.push_back({c, version});
+    return out;
+}
+} // namespace
 
 TEST_CASE("packet checksums are zlib's CRC-32") {
     const char* check = "123456789"; // the standard check input
@@ -273,9 +285,11 @@ TEST_CASE("encoder reconstruction equals decoder output for every structure") {
     const uint32_t frames = 23;
     make_sample(pos, idx, 10, 12, frames);
     size_t v = pos.size() / 3 / frames;
-    for (const Config& c : all_configs()) {
+    for (const auto& [c, version] : paper_versions()) {
         CAPTURE(c.name);
+        CAPTURE(version);
         hdmc_encode_options o = options_for(c, 0.002);
+        o.paper_version = version;
         std::vector<uint8_t> stream;
         std::vector<float> recon(pos.size());
         std::vector<hdmc_frame_info> info(frames);
@@ -300,6 +314,8 @@ TEST_CASE("encoder reconstruction equals decoder output for every structure") {
 
         hdmc_stream_info si;
         REQUIRE(hdmc_read_info(&si, stream.data(), stream.size()) == HDMC_OK);
+        CHECK(si.version == version);
+        CHECK(si.domain == (version == 4 ? HDMC_DOMAIN_COEFFICIENTS : HDMC_DOMAIN_POSITIONS));
         CHECK(si.structure == c.structure);
         CHECK(si.vertex_count == v);
         CHECK(si.frame_count == frames);
@@ -318,12 +334,14 @@ TEST_CASE("decoder gives the same frames in any request order") {
     make_sample(pos, idx, 8, 10, frames);
     size_t v = pos.size() / 3 / frames;
     std::mt19937 rng(11);
-    for (const Config& c : all_configs()) {
+    for (const auto& [c, version] : paper_versions()) {
         CAPTURE(c.name);
+        CAPTURE(version);
         std::vector<uint8_t> stream;
         std::vector<float> recon(pos.size());
-        REQUIRE(encode(stream, pos, idx, v, frames, options_for(c, 0.003), recon.data(), nullptr) ==
-                HDMC_OK);
+        hdmc_encode_options o = options_for(c, 0.003);
+        o.paper_version = version;
+        REQUIRE(encode(stream, pos, idx, v, frames, o, recon.data(), nullptr) == HDMC_OK);
         hdmc_decoder* d = nullptr;
         REQUIRE(hdmc_decoder_create(&d, stream.data(), stream.size()) == HDMC_OK);
         std::vector<float> frame(v * 3);
@@ -459,19 +477,42 @@ TEST_CASE("decoder survives 10000 random corruptions, checksums repaired or not"
     MESSAGE("corrupted streams accepted: " << accepted << ", rejected: " << rejected);
 }
 
-// Golden streams freeze format version 1: the encoder must reproduce them byte for byte, and
-// they must keep decoding. Regenerate (only on a deliberate format change, with a new version)
-// with HDMC_UPDATE_GOLDEN=1.
-TEST_CASE("encoder reproduces the version-1 golden streams") {
-    for (const Config& c : all_configs()) {
+// Golden streams freeze format versions 1 and 4 of paper mode: the encoder must reproduce them
+// byte for byte, and they must keep decoding, to what the encoder reconstructs. Version 1 is
+// written only on request (paper_version), as before version 4 existed. Regenerate (only on a
+// deliberate format change, with a new version) with HDMC_UPDATE_GOLDEN=1.
+TEST_CASE("encoder reproduces the version-1 and version-4 golden streams") {
+    std::vector<float> pos;
+    std::vector<uint32_t> idx;
+    make_sample(pos, idx, 4, 6, 12); // small_stream's input
+    const size_t v = pos.size() / 3 / 12;
+    for (const auto& [c, version] : paper_versions()) {
         CAPTURE(c.name);
-        std::vector<uint8_t> stream = small_stream(options_for(c, 0.01));
-        std::vector<uint8_t> golden = golden_stream(std::string("v1-") + c.name, stream);
+        CAPTURE(version);
+        // Version 4 at a finer step than version 1's 0.01, at which this sample's P frames are
+        // nearly all zero: its goldens exercise the coefficient-domain prediction.
+        hdmc_encode_options o = options_for(c, version == 1 ? 0.01 : 0.002);
+        o.paper_version = version;
+        std::vector<uint8_t> stream;
+        std::vector<float> recon(pos.size());
+        REQUIRE(encode(stream, pos, idx, v, 12, o, recon.data(), nullptr) == HDMC_OK);
+        std::vector<uint8_t> golden =
+            golden_stream("v" + std::to_string(version) + "-" + c.name, stream);
         CHECK(golden == stream);
         hdmc_stream_info info;
         REQUIRE(hdmc_read_info(&info, golden.data(), golden.size()) == HDMC_OK);
-        CHECK(info.version == 1);
+        CHECK(info.version == version);
         std::vector<float> out(size_t(info.vertex_count) * 3 * info.frame_count);
-        CHECK(hdmc_decode(out.data(), out.size(), golden.data(), golden.size()) == HDMC_OK);
+        REQUIRE(hdmc_decode(out.data(), out.size(), golden.data(), golden.size()) == HDMC_OK);
+        CHECK(std::memcmp(out.data(), recon.data(), out.size() * sizeof(float)) == 0);
+    }
+    // Without paper_version, paper mode writes version 4; other values are refused.
+    hdmc_encode_options o = options_for(all_configs()[0], 0.002);
+    std::vector<uint8_t> stream;
+    REQUIRE(encode(stream, pos, idx, v, 12, o, nullptr, nullptr) == HDMC_OK);
+    CHECK(stream[4] == hdmc::format::kVersion4);
+    for (uint32_t bad : {2u, 3u, 5u}) {
+        o.paper_version = bad;
+        CHECK(encode(stream, pos, idx, v, 12, o, nullptr, nullptr) == HDMC_ERROR_INVALID_ARGUMENT);
     }
 }

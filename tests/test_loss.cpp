@@ -313,10 +313,13 @@ TEST_CASE("concealment never fails or reads out of bounds, whatever is dropped o
     std::vector<std::vector<uint8_t>> streams;
     for (hdmc_structure s : {HDMC_STRUCTURE_IPP, HDMC_STRUCTURE_IBP, HDMC_STRUCTURE_LTR,
                              HDMC_STRUCTURE_HMOCC, HDMC_STRUCTURE_BASE}) {
-        streams.push_back(small_stream(options(s)));
-        hdmc_encode_options first = options(s);
-        first.predictor = HDMC_PREDICTOR_FIRST_ORDER;
-        streams.push_back(small_stream(first));
+        for (hdmc_mode mode : {HDMC_MODE_BEST, HDMC_MODE_PAPER}) { // paper: version 4
+            hdmc_encode_options o = options(s);
+            o.mode = mode;
+            streams.push_back(small_stream(o));
+            o.predictor = HDMC_PREDICTOR_FIRST_ORDER;
+            streams.push_back(small_stream(o));
+        }
     }
     int trials = 0;
     for (int t = 0; t < 3000; ++t) {
@@ -369,4 +372,92 @@ TEST_CASE("concealment never fails or reads out of bounds, whatever is dropped o
         ++trials;
     }
     CHECK(trials == 3000);
+}
+
+namespace {
+
+// The binary64 values the decoder holds for frame f (coefficients in paper mode version 4).
+std::vector<double> held_values(const std::vector<uint8_t>& stream, hdmc_concealment c,
+                                const std::vector<uint32_t>& lost, uint32_t f) {
+    hdmc_decoder_options o;
+    hdmc_decoder_options_default(&o);
+    o.concealment = c;
+    o.lost_frames = lost.data();
+    o.lost_frame_count = lost.size();
+    hdmc_decoder* d = nullptr;
+    REQUIRE(hdmc_decoder_create_with_options(&d, stream.data(), stream.size(), &o) == HDMC_OK);
+    std::vector<double> v(kN);
+    REQUIRE(hdmc_decoder_decode_reconstruction(d, f, v.data(), v.size()) == HDMC_OK);
+    hdmc_decoder_destroy(d);
+    return v;
+}
+
+} // namespace
+
+TEST_CASE("paper mode: concealment works in the domain the references are held in") {
+    // Version 4 holds DCT coefficients, version 1 positions; repeat and extrapolate are linear,
+    // so they conceal the same frames either way.
+    for (uint32_t version : {1u, 4u}) {
+        CAPTURE(version);
+        hdmc_encode_options o = options(HDMC_STRUCTURE_LTR, 4);
+        o.mode = HDMC_MODE_PAPER;
+        o.paper_version = version;
+        std::vector<uint8_t> stream = small_stream(o);
+        REQUIRE(stream[4] == version);
+        Decoded clean = decode_with(stream, HDMC_CONCEAL_NONE);
+        REQUIRE(clean.result == HDMC_OK);
+        for (hdmc_concealment c : {HDMC_CONCEAL_REPEAT, HDMC_CONCEAL_EXTRAPOLATE}) {
+            Decoded intact = decode_with(stream, c, {}, true);
+            REQUIRE(intact.result == HDMC_OK);
+            CHECK(intact.positions == clean.positions);
+            // A lost STR frame drifts the STR frames after it, up to the next LTR frame.
+            Decoded d = decode_with(drop_frame(stream, 5), c);
+            REQUIRE(d.result == HDMC_OK);
+            for (uint32_t f = 0; f < kFrames; ++f) {
+                CAPTURE(f);
+                if (f < 5 || f >= 8) {
+                    CHECK(d.status[f] == HDMC_FRAME_EXACT);
+                    CHECK(frame_equal(d, clean, f, kN));
+                } else if (f == 5) {
+                    CHECK(d.status[f] == HDMC_FRAME_CONCEALED);
+                } else {
+                    CHECK(d.status[f] == HDMC_FRAME_DRIFTED);
+                    CHECK_FALSE(frame_equal(d, clean, f, kN));
+                }
+            }
+        }
+        Decoded r = decode_with(stream, HDMC_CONCEAL_REPEAT, {6, 7});
+        Decoded e = decode_with(stream, HDMC_CONCEAL_EXTRAPOLATE, {6, 7});
+        for (uint32_t f : {6u, 7u}) {
+            CAPTURE(f);
+            CHECK(r.status[f] == HDMC_FRAME_CONCEALED);
+            CHECK(std::memcmp(r.positions.data() + f * kN, clean.positions.data() + 5 * kN,
+                              kN * 4) == 0);
+            // Held values: a copy of frame 5's, and the extrapolation of frames 5 and 4 in the
+            // held domain, exactly as FORMAT.md 9.3 computes it.
+            std::vector<double> h5 = held_values(stream, HDMC_CONCEAL_NONE, {}, 5);
+            std::vector<double> h4 = held_values(stream, HDMC_CONCEAL_NONE, {}, 4);
+            CHECK(held_values(stream, HDMC_CONCEAL_REPEAT, {6, 7}, f) == h5);
+            std::vector<double> he = held_values(stream, HDMC_CONCEAL_EXTRAPOLATE, {6, 7}, f);
+            for (size_t i = 0; i < kN; ++i) {
+                double w = (double(f) - 5.0) / (5.0 - 4.0);
+                REQUIRE(he[i] == h5[i] + w * (h5[i] - h4[i]));
+                double a = clean.positions[5 * kN + i], b = clean.positions[4 * kN + i];
+                CHECK(e.positions[f * kN + i] ==
+                      doctest::Approx(a + (f - 5.0) * (a - b)).epsilon(1e-5));
+            }
+        }
+        // In IPP every frame after a loss drifts, in either domain.
+        hdmc_encode_options ipp = options(HDMC_STRUCTURE_IPP);
+        ipp.mode = HDMC_MODE_PAPER;
+        ipp.paper_version = version;
+        std::vector<uint8_t> is = small_stream(ipp);
+        Decoded ic = decode_with(is, HDMC_CONCEAL_NONE);
+        Decoded id = decode_with(drop_frame(is, 3), HDMC_CONCEAL_EXTRAPOLATE);
+        REQUIRE(id.result == HDMC_OK);
+        for (uint32_t f = 4; f < kFrames; ++f) {
+            CHECK(id.status[f] == HDMC_FRAME_DRIFTED);
+            CHECK_FALSE(frame_equal(id, ic, f, kN));
+        }
+    }
 }
