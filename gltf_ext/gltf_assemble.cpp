@@ -5,6 +5,7 @@
 #include "gltf_doc.h"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -22,6 +23,148 @@
 namespace hdmc::gltf::detail {
 
 // Output assembly
+
+namespace {
+
+// Calls f(int&) on every accessor reference this layer knows; f may renumber them.
+template <class F> void for_each_accessor_ref(tinygltf::Model& m, F f) {
+    auto ref = [&](int& a) {
+        if (a >= 0) f(a);
+    };
+    for (auto& mesh : m.meshes)
+        for (auto& pr : mesh.primitives) {
+            ref(pr.indices);
+            for (auto& kv : pr.attributes)
+                ref(kv.second);
+            for (auto& t : pr.targets)
+                for (auto& kv : t)
+                    ref(kv.second);
+        }
+    for (auto& s : m.skins)
+        ref(s.inverseBindMatrices);
+    for (auto& an : m.animations)
+        for (auto& s : an.samplers)
+            ref(s.input), ref(s.output);
+    for (auto& n : m.nodes) {
+        auto it = n.extensions.find("EXT_mesh_gpu_instancing");
+        if (it == n.extensions.end() || !it->second.IsObject() ||
+            !it->second.Get("attributes").IsObject())
+            continue;
+        tinygltf::Value::Object ext = it->second.Get<tinygltf::Value::Object>();
+        tinygltf::Value::Object at = ext["attributes"].Get<tinygltf::Value::Object>();
+        bool moved = false;
+        for (auto& kv : at) {
+            if (!kv.second.IsNumber()) continue;
+            int a = int(kv.second.GetNumberAsDouble()), b = a;
+            ref(b);
+            if (b != a) kv.second = tinygltf::Value(b), moved = true;
+        }
+        if (!moved) continue;
+        ext["attributes"] = tinygltf::Value(std::move(at));
+        it->second = tinygltf::Value(std::move(ext));
+    }
+}
+
+bool same_layout(const tinygltf::Accessor& a, const tinygltf::Accessor& b) {
+    return a.componentType == b.componentType && a.normalized == b.normalized && a.type == b.type &&
+           a.count == b.count && a.minValues.size() == b.minValues.size() &&
+           a.maxValues.size() == b.maxValues.size();
+}
+
+} // namespace
+
+std::vector<int> accessor_uses(const tinygltf::Model& m) {
+    std::vector<int> uses(m.accessors.size(), 0);
+    // Counting renumbers nothing, so the model is not modified.
+    for_each_accessor_ref(const_cast<tinygltf::Model&>(m), [&](int& a) {
+        if (size_t(a) < uses.size()) ++uses[size_t(a)];
+    });
+    return uses;
+}
+
+bool accessor_refs_known(const tinygltf::Model& m) {
+    for (const std::string& e : m.extensionsUsed) {
+        bool known =
+            e.rfind("KHR_materials_", 0) == 0 || e == kExtensionName || e == kDracoExtension ||
+            e == "EXT_mesh_gpu_instancing" || e == "KHR_mesh_quantization" ||
+            e == "KHR_texture_transform" || e == "KHR_texture_basisu" || e == "EXT_texture_webp" ||
+            e == "EXT_texture_avif" || e == "KHR_lights_punctual" || e == "KHR_xmp_json_ld";
+        if (!known) return false;
+    }
+    return true;
+}
+
+std::vector<int> share_target_accessors(Doc& d, Prim& r, const std::string& attribute,
+                                        std::vector<int>& uses) {
+    tinygltf::Model& m = d.model;
+    auto& targets = m.meshes[r.mesh].primitives[r.prim].targets;
+    std::vector<int> own;
+    for (const auto& t : targets) {
+        auto it = t.find(attribute);
+        if (it == t.end()) continue;
+        int a = it->second;
+        if (a < 0 || size_t(a) >= m.accessors.size() || uses[size_t(a)] != 1) return {};
+        const tinygltf::Accessor& acc = m.accessors[size_t(a)];
+        // Only accessors that are nothing but the extension's placeholders: no data, and no
+        // name or extras a user could miss.
+        if (acc.bufferView >= 0 || acc.sparse.isSparse || !acc.name.empty() ||
+            acc.extras.Type() != tinygltf::NULL_TYPE || !acc.extensions.empty())
+            return {};
+        own.push_back(a);
+    }
+    if (own.size() < 2) return {};
+    tinygltf::Accessor& shared = m.accessors[size_t(own[0])];
+    for (int a : own)
+        if (!same_layout(m.accessors[size_t(a)], shared)) return {};
+    for (size_t i = 1; i < own.size(); ++i) {
+        const tinygltf::Accessor& a = m.accessors[size_t(own[i])];
+        for (size_t c = 0; c < shared.minValues.size(); ++c)
+            shared.minValues[c] = std::min(shared.minValues[c], a.minValues[c]);
+        for (size_t c = 0; c < shared.maxValues.size(); ++c)
+            shared.maxValues[c] = std::max(shared.maxValues[c], a.maxValues[c]);
+        uses[size_t(own[i])] = 0;
+    }
+    for (auto& t : targets) {
+        auto it = t.find(attribute);
+        if (it != t.end()) it->second = own[0];
+    }
+    uses[size_t(own[0])] = int(own.size());
+    if (attribute == "POSITION")
+        for (int& a : r.target_position)
+            if (a >= 0) a = own[0];
+    return std::vector<int>(own.begin() + 1, own.end());
+}
+
+void remove_accessors(Doc& d, std::vector<int> dead) {
+    tinygltf::Model& m = d.model;
+    std::vector<int> uses = accessor_uses(m);
+    std::vector<bool> drop(m.accessors.size(), false);
+    for (int a : dead) {
+        // Callers hand over what they freed; something still referred to is kept, not broken.
+        assert(a >= 0 && size_t(a) < m.accessors.size());
+        if (uses[size_t(a)] == 0) drop[size_t(a)] = true;
+    }
+    std::vector<int> remap(m.accessors.size(), -1);
+    std::vector<tinygltf::Accessor> kept;
+    nlohmann::json* original = d.original.is_object() && d.original.contains("accessors") &&
+                                       d.original["accessors"].is_array()
+                                   ? &d.original["accessors"]
+                                   : nullptr;
+    for (size_t i = 0; i < m.accessors.size(); ++i) {
+        if (drop[i]) continue;
+        remap[i] = int(kept.size());
+        kept.push_back(std::move(m.accessors[i]));
+    }
+    // restore_extras matches the input's JSON to the output by index: drop the same entries.
+    if (original)
+        for (size_t i = std::min(drop.size(), original->size()); i-- > 0;)
+            if (drop[i]) original->erase(i);
+    m.accessors = std::move(kept);
+    for_each_accessor_ref(m, [&](int& a) {
+        assert(size_t(a) < remap.size() && remap[size_t(a)] >= 0);
+        a = remap[size_t(a)];
+    });
+}
 
 // The bufferViews a primitive's Draco and HDMC extensions name (HDMC: the POSITION stream and
 // the streams of its `attributes`).

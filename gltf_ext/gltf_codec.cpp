@@ -357,6 +357,7 @@ FileReport compress_doc(Doc& d, const EncodeOptions& o) {
 
     double sum_sq = 0;
     size_t samples = 0;
+    std::vector<size_t> compressed; // prims coded here
     for (size_t i = 0; i < prims.size(); ++i) {
         Prim& r = prims[i];
         if (frames[i].empty()) continue;
@@ -433,6 +434,7 @@ FileReport compress_doc(Doc& d, const EncodeOptions& o) {
         sum_sq += psq;
         samples += ps;
         rep.max_error = std::max(rep.max_error, pr.max_error);
+        compressed.push_back(i);
         tinygltf::Value::Object ext;
         ext["bufferView"] = tinygltf::Value(add_pending_view(d, std::move(stream), 0));
         if (stream_base) ext["base"] = tinygltf::Value(true);
@@ -445,6 +447,17 @@ FileReport compress_doc(Doc& d, const EncodeOptions& o) {
         if (!o.fallback) add_unique(d.model.extensionsRequired, kExtensionName);
     }
     if (!rep.primitives.empty()) sparsify_weights(d, uses);
+    // Placeholders of a fallback carry data; files with extensions whose references this layer
+    // does not know keep their accessor numbers.
+    if (!o.fallback && accessor_refs_known(d.model)) {
+        std::vector<int> freed;
+        for (size_t i : compressed)
+            for (const char* attribute : {"POSITION", "NORMAL", "TANGENT"}) {
+                std::vector<int> f = share_target_accessors(d, prims[i], attribute, uses);
+                freed.insert(freed.end(), f.begin(), f.end());
+            }
+        remove_accessors(d, freed);
+    }
     rep.rms = samples ? std::sqrt(sum_sq / double(samples)) : 0;
     rep.seconds = double(clock()) / CLOCKS_PER_SEC - t0;
     return rep;

@@ -846,37 +846,6 @@ void remove_all(std::vector<std::string>& list, const std::string& s) {
 }
 
 // How many places refer to each accessor (so a shared target accessor is copied, not cleared).
-std::vector<int> accessor_uses(const tinygltf::Model& m) {
-    std::vector<int> uses(m.accessors.size(), 0);
-    auto use = [&](int a) {
-        if (a >= 0 && size_t(a) < uses.size()) ++uses[size_t(a)];
-    };
-    for (const auto& mesh : m.meshes)
-        for (const auto& pr : mesh.primitives) {
-            use(pr.indices);
-            for (const auto& kv : pr.attributes)
-                use(kv.second);
-            for (const auto& t : pr.targets)
-                for (const auto& kv : t)
-                    use(kv.second);
-        }
-    for (const auto& s : m.skins)
-        use(s.inverseBindMatrices);
-    for (const auto& an : m.animations)
-        for (const auto& s : an.samplers)
-            use(s.input), use(s.output);
-    for (const auto& n : m.nodes) {
-        auto it = n.extensions.find("EXT_mesh_gpu_instancing");
-        if (it != n.extensions.end() && it->second.IsObject() && it->second.Has("attributes")) {
-            const tinygltf::Value& at = it->second.Get("attributes");
-            if (at.IsObject())
-                for (const std::string& k : at.Keys())
-                    if (at.Get(k).IsNumber()) use(int(at.Get(k).GetNumberAsDouble()));
-        }
-    }
-    return uses;
-}
-
 // Writes deltas (V * 3 floats) into target accessor `acc` of the primitive, as plain data or
 // (plain == false) as an accessor without bufferView whose min/max describe the decoded data.
 int replace_accessor(Doc& d, std::vector<int>& uses, int index, tinygltf::Accessor a) {

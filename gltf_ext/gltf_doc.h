@@ -136,6 +136,18 @@ void add_unique(std::vector<std::string>& list, const std::string& s);
 void remove_all(std::vector<std::string>& list, const std::string& s);
 // How many places refer to each accessor (so a shared target accessor is copied, not cleared).
 std::vector<int> accessor_uses(const tinygltf::Model& m);
+// True when every extension the file uses is one whose accessor references this layer knows
+// (or that has none), so accessors can be renumbered safely.
+bool accessor_refs_known(const tinygltf::Model& m);
+// Points every `attribute` target of compressed primitive r at one accessor whose min/max bound
+// them all: the extension supplies target t's values by its position in `targets`, so the
+// per-target accessors only repeat JSON. Only when each is r's own placeholder (no data, name or
+// extras) of one layout; returns the accessors this left unused (none when it did nothing).
+std::vector<int> share_target_accessors(Doc& d, Prim& r, const std::string& attribute,
+                                        std::vector<int>& uses);
+// Removes those of `dead` that nothing refers to and renumbers every accessor reference (and
+// the input JSON that restore_extras matches by index).
+void remove_accessors(Doc& d, std::vector<int> dead);
 // Puts a in place of accessor `index` when nothing else refers to it (so its old data goes away),
 // else (or for index -1) appends it; returns the index the referrer now uses.
 int replace_accessor(Doc& d, std::vector<int>& uses, int index, tinygltf::Accessor a);

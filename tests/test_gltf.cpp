@@ -161,6 +161,57 @@ TEST_CASE("glTF: a quad with two targets round-trips within the step and keeps e
     CHECK_FALSE(j.contains("extensionsUsed"));
 }
 
+TEST_CASE("glTF: the targets of a compressed primitive share one accessor bounding them all") {
+    Fixture f;
+    // An accessor after the targets, with extras: it moves down when theirs are merged, and
+    // its extras must move with it.
+    f.j["accessors"].push_back(json::parse(
+        R"({"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3", "extras": {"tag": 7}})"));
+    f.j["accessors"].push_back(
+        json::parse(R"({"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3"})"));
+    f.j["meshes"][0]["primitives"][0]["attributes"]["_TAG"] = 4;
+    f.j["meshes"][0]["primitives"][0]["attributes"]["_PLAIN"] = 5;
+    std::string in = f.write("quad_shared.gltf");
+    gltf::EncodeOptions o;
+    o.draco_base = false;
+    o.step = 0.01;
+    gltf::Output enc = gltf::encode_file(in, false, o);
+    json j = json::parse(std::string(enc.bytes.begin(), enc.bytes.end()));
+    const json& prim = j["meshes"][0]["primitives"][0];
+    int shared = prim["targets"][0]["POSITION"].get<int>();
+    CHECK(prim["targets"][1]["POSITION"].get<int>() == shared);
+    CHECK(j["accessors"].size() == 5); // one of the two target accessors is gone
+    CHECK(j["accessors"][prim["attributes"]["_TAG"].get<int>()]["extras"]["tag"] == 7);
+    CHECK_FALSE(j["accessors"][prim["attributes"]["_PLAIN"].get<int>()].contains("extras"));
+    CHECK_FALSE(j["accessors"][shared].contains("bufferView"));
+
+    std::string packed = temp_dir() + "/quad_shared.out.gltf";
+    write_bytes(packed, enc.bytes);
+    gltf::MorphDocument comp = gltf::load_morph_document(packed);
+    REQUIRE(comp.primitives.size() == 1);
+    const gltf::MorphPrimitive& p = comp.primitives[0];
+    // Each target's decoded values lie within the shared bounds.
+    for (size_t t = 0; t < p.target_count; ++t)
+        for (size_t v = 0; v < p.vertex_count; ++v)
+            for (size_t c = 0; c < 3; ++c) {
+                double x = p.targets[(t * p.vertex_count + v) * 3 + c];
+                CHECK(x >= j["accessors"][shared]["min"][c].get<double>());
+                CHECK(x <= j["accessors"][shared]["max"][c].get<double>());
+            }
+    // The two targets still differ: data follows the target, not the accessor.
+    CHECK_FALSE(std::equal(p.targets.begin(), p.targets.begin() + long(p.vertex_count * 3),
+                           p.targets.begin() + long(p.vertex_count * 3)));
+
+    gltf::Output dec = gltf::decode_file(packed, false);
+    json jd = json::parse(std::string(dec.bytes.begin(), dec.bytes.end()));
+    const json& dp = jd["meshes"][0]["primitives"][0];
+    CHECK(dp["targets"][0]["POSITION"] != dp["targets"][1]["POSITION"]);
+    CHECK(jd["accessors"][dp["attributes"]["_TAG"].get<int>()]["extras"]["tag"] == 7);
+    std::string plain = temp_dir() + "/quad_shared.dec.gltf";
+    write_bytes(plain, dec.bytes);
+    CHECK(gltf::load_morph_document(plain).primitives[0].targets == p.targets);
+}
+
 TEST_CASE("glTF: --fallback keeps plain decoded targets and does not require the extension") {
     Fixture f;
     std::string in = f.write("quad_fb.gltf");
