@@ -472,3 +472,44 @@ TEST_CASE("predictions round every product and sum on their own (no fused multip
     REQUIRE(fused_differs > 0); // the check below can tell the two apart
     CHECK(std::memcmp(out.data(), unfused.data(), n * sizeof(double)) == 0);
 }
+
+TEST_CASE("the version byte selects the mode-0 reconstruction; mode 1 reads alike in 3 and 4") {
+    std::vector<float> pos;
+    std::vector<uint32_t> idx;
+    make_sample(pos, idx, 4, 6, 12);
+    const size_t v = pos.size() / 3 / 12;
+    auto with_version = [](std::vector<uint8_t> s, uint8_t version) {
+        s[4] = version;
+        refresh_checksums(s);
+        return s;
+    };
+    // Mode 0 in versions 2 and 3 (never written, but valid) is version 1's spatial loop.
+    std::vector<uint8_t> v1 = paper_stream(all_configs()[0], 1, pos, idx, 12, 0.002);
+    std::vector<float> out1 = library_decode(v1);
+    for (uint8_t version : {2, 3}) {
+        std::vector<float> out = library_decode(with_version(v1, version));
+        CHECK(std::memcmp(out.data(), out1.data(), out.size() * sizeof(float)) == 0);
+    }
+    // The same packets read as version 4 are coefficient-domain residuals: the decoder holds
+    // coefficients, and (IPP, zero order: nothing amplifies) the output is version 1's up to
+    // rounding, the two loops being one codec in exact arithmetic.
+    hdmc_stream_info info;
+    std::vector<uint8_t> as4 = with_version(v1, 4);
+    REQUIRE(hdmc_read_info(&info, as4.data(), as4.size()) == HDMC_OK);
+    CHECK(info.domain == HDMC_DOMAIN_COEFFICIENTS);
+    std::vector<double> h1 = library_held(v1), h4 = library_held(as4);
+    CHECK(std::memcmp(h1.data(), h4.data(), h1.size() * sizeof(double)) != 0);
+    std::vector<float> out4 = library_decode(as4);
+    for (size_t i = 0; i < out4.size(); ++i)
+        REQUIRE(std::fabs(out4[i] - out1[i]) <= 1e-6);
+    // Mode 1 has no DCT: version 4 changes nothing in it.
+    hdmc_encode_options o = options_for(all_configs()[0], 0.002, HDMC_MODE_BEST);
+    std::vector<uint8_t> best;
+    REQUIRE(encode(best, pos, idx, v, 12, o, nullptr, nullptr) == HDMC_OK);
+    REQUIRE(best[4] == 3);
+    std::vector<uint8_t> best4 = with_version(best, 4);
+    REQUIRE(hdmc_read_info(&info, best4.data(), best4.size()) == HDMC_OK);
+    CHECK(info.domain == HDMC_DOMAIN_POSITIONS);
+    std::vector<float> a = library_decode(best), b = library_decode(best4);
+    CHECK(std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0);
+}
