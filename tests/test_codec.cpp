@@ -26,8 +26,12 @@ using namespace hdmc;
 
 namespace {
 // Every configuration in both paper-mode versions the encoder writes: 1 on request, 4 by default.
-std::vector<std::pair<Config, uint32_t>> paper_versions() {
-    std::vector<std::pair<Config, uint32_t>> out;
+struct PaperCase {
+    Config c;
+    uint32_t version;
+};
+std::vector<PaperCase> paper_versions() {
+    std::vector<PaperCase> out;
     for (uint32_t version : {1u, 4u})
         for (const Config& c : all_configs())
             out.push_back({c, version});
@@ -285,7 +289,9 @@ TEST_CASE("encoder reconstruction equals decoder output for every structure") {
     const uint32_t frames = 23;
     make_sample(pos, idx, 10, 12, frames);
     size_t v = pos.size() / 3 / frames;
-    for (const auto& [c, version] : paper_versions()) {
+    for (const PaperCase& pc : paper_versions()) {
+        const Config& c = pc.c;
+        const uint32_t version = pc.version;
         CAPTURE(c.name);
         CAPTURE(version);
         hdmc_encode_options o = options_for(c, 0.002);
@@ -334,7 +340,9 @@ TEST_CASE("decoder gives the same frames in any request order") {
     make_sample(pos, idx, 8, 10, frames);
     size_t v = pos.size() / 3 / frames;
     std::mt19937 rng(11);
-    for (const auto& [c, version] : paper_versions()) {
+    for (const PaperCase& pc : paper_versions()) {
+        const Config& c = pc.c;
+        const uint32_t version = pc.version;
         CAPTURE(c.name);
         CAPTURE(version);
         std::vector<uint8_t> stream;
@@ -486,7 +494,9 @@ TEST_CASE("encoder reproduces the version-1 and version-4 golden streams") {
     std::vector<uint32_t> idx;
     make_sample(pos, idx, 4, 6, 12); // small_stream's input
     const size_t v = pos.size() / 3 / 12;
-    for (const auto& [c, version] : paper_versions()) {
+    for (const PaperCase& pc : paper_versions()) {
+        const Config& c = pc.c;
+        const uint32_t version = pc.version;
         CAPTURE(c.name);
         CAPTURE(version);
         // Version 4 at a finer step than version 1's 0.01, at which this sample's P frames are

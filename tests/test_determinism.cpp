@@ -361,7 +361,9 @@ TEST_CASE("version 4: another IDCT stays within the conformance tolerance; versi
         std::vector<uint8_t> s4 = paper_stream(c, 4, pos, idx, frames, step);
         std::vector<double> held = library_held(s4);
         std::vector<float> out = library_decode(s4);
-        for (const auto& [idct_name, idct] : idcts) {
+        for (const auto& entry : idcts) {
+            const char* idct_name = entry.first;
+            const Idct& idct = entry.second;
             CAPTURE(idct_name);
             MiniDecode alt = mini_decode(s4, idct);
             // The reference chain does not depend on the IDCT at all.
@@ -385,7 +387,9 @@ TEST_CASE("version 4: another IDCT stays within the conformance tolerance; versi
     std::vector<uint8_t> s1 = paper_stream(c, 1, pos, idx, frames, step);
     std::vector<uint8_t> s4 = paper_stream(c, 4, pos, idx, frames, step);
     std::vector<double> norms_from = library_held(s4);
-    for (const auto& [idct_name, idct] : idcts) {
+    for (const auto& entry : idcts) {
+        const char* idct_name = entry.first;
+        const Idct& idct = entry.second;
         CAPTURE(idct_name);
         Drift d1 =
             compare(mini_decode(s1, idct).positions, library_decode(s1), norms_from, n, frames);
