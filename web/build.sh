@@ -1,9 +1,12 @@
 #!/usr/bin/env bash
-# Builds the browser decoder into web/dist/ from the same C++ sources as the native library:
+# Builds the WASM decoder and encoder (browsers, workers, Node) into web/dist/ from the same
+# C++ sources as the native library:
 #   dist/hdmc.mjs          Emscripten's loader (ES module factory, no filesystem)
 #   dist/hdmc.wasm         every lib/*.cpp + web/src/hdmc_web.c
 #   dist/hdmc-decoder.mjs  HDMCDecoder (no three.js dependency)
 #   dist/hdmc-three.mjs    HDMCDecoder + GLTFHDMCExtension (imports 'three')
+#   dist/hdmc-encoder.mjs  HDMCEncoder: hdmc_encode, byte for byte the native encoder's streams
+#   dist/*.mjs             every other module of src/ (the glTF Transform extension ...)
 # Needs Debian's emscripten (apt-get install emscripten). No arguments.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -30,11 +33,18 @@ emcc "${cflags[@]}" -c "$here/src/hdmc_web.c" -o "$here/build/hdmc_web.o"
 objs+=("$here/build/hdmc_web.o")
 
 exports='_malloc,_free,_hdmc_result_message,_hdmc_decoder_destroy,_hdmc_decode_connectivity,_hdmc_web_read_info,_hdmc_web_decoder_info,_hdmc_web_decoder_create,_hdmc_web_decode_frame'
+# The encoder (hdmc-encoder.mjs) and the built-in sample.
+exports+=',_hdmc_web_encode,_hdmc_web_encode_defaults,_hdmc_encode_bound,_hdmc_sample_vertex_count,_hdmc_sample_triangle_count,_hdmc_generate_sample'
+# One module for browsers, workers and Node. Emscripten 3.1.6's Node support assumes CommonJS:
+# node-pre.js gives its ES module the __dirname it reads at start-up (the wasm bytes themselves
+# are handed over by the JS wrappers, so its require('fs') paths never run), and the two
+# NODEJS_CATCH flags keep it from installing process-wide exception handlers in the host app.
 em++ -O3 -ffp-contract=off "${objs[@]}" -o "$dist/hdmc.mjs" \
-  -sMODULARIZE=1 -sEXPORT_ES6=1 -sEXPORT_NAME=createHDMCModule \
-  -sENVIRONMENT=web,worker -sFILESYSTEM=0 -sALLOW_MEMORY_GROWTH=1 -sINITIAL_MEMORY=16777216 -sTOTAL_STACK=1048576 \
+  -sMODULARIZE=1 -sEXPORT_ES6=1 -sEXPORT_NAME=createHDMCModule --pre-js "$here/src/node-pre.js" \
+  -sNODEJS_CATCH_EXIT=0 -sNODEJS_CATCH_REJECTION=0 \
+  -sENVIRONMENT=web,worker,node -sFILESYSTEM=0 -sALLOW_MEMORY_GROWTH=1 -sINITIAL_MEMORY=16777216 -sTOTAL_STACK=1048576 \
   -sDISABLE_EXCEPTION_CATCHING=1 -sMALLOC=emmalloc \
   -sEXPORTED_FUNCTIONS="$exports" -sEXPORTED_RUNTIME_METHODS=UTF8ToString
 
-cp "$here/src/hdmc-decoder.mjs" "$here/src/hdmc-three.mjs" "$dist/"
+cp "$here"/src/*.mjs "$dist/"
 echo "built $(cd "$dist" && ls -1 | tr '\n' ' ')"

@@ -8,7 +8,10 @@
  *     array of doubles;
  *   - decoding one frame and subtracting the glTF base in float32, in C, so a morph target is
  *     computed exactly as gltf_ext/gltf_codec.cpp computes it (decoded frame - base, per
- *     component, IEEE float round to nearest).
+ *     component, IEEE float round to nearest);
+ *   - encoding (hdmc_web_encode): the options arrive as a flat array of doubles, for the same
+ *     reason, and are checked here so that a JS caller gets HDMC_ERROR_INVALID_ARGUMENT instead
+ *     of the library's asserts on misuse.
  */
 #include <stddef.h>
 #include <stdint.h>
@@ -70,4 +73,82 @@ EMSCRIPTEN_KEEPALIVE int hdmc_web_decode_frame(float* out, size_t count, hdmc_de
     for (size_t i = 0; i < count; ++i)
         out[i] = out[i] - base[i];
     return HDMC_OK;
+}
+
+/* Fields of the options array hdmc_web_encode reads, in this order. */
+enum {
+    OPT_STEP,
+    OPT_STRUCTURE,
+    OPT_MODE,
+    OPT_B_FRAMES,
+    OPT_LTR_PERIOD,
+    OPT_PREDICTOR,
+    OPT_K_SOURCE,
+    OPT_BIPRED,
+    OPT_SEPARATE_REMAINDER,
+    OPT_BEST_TOOLS,
+    OPT_B_STEP_CODE,
+    OPT_DEADZONE,
+    OPT_PAPER_VERSION,
+    HDMC_WEB_OPTION_FIELDS
+};
+
+/* Writes the library defaults (hdmc_encode_options_default) into out[HDMC_WEB_OPTION_FIELDS], so
+ * that JS never restates them. Returns HDMC_WEB_OPTION_FIELDS. */
+EMSCRIPTEN_KEEPALIVE int hdmc_web_encode_defaults(double* out) {
+    hdmc_encode_options o;
+    hdmc_encode_options_default(&o);
+    out[OPT_STEP] = o.step;
+    out[OPT_STRUCTURE] = o.structure;
+    out[OPT_MODE] = o.mode;
+    out[OPT_B_FRAMES] = o.b_frames;
+    out[OPT_LTR_PERIOD] = o.ltr_period;
+    out[OPT_PREDICTOR] = o.predictor;
+    out[OPT_K_SOURCE] = o.k_source;
+    out[OPT_BIPRED] = o.bipred;
+    out[OPT_SEPARATE_REMAINDER] = o.separate_remainder_model;
+    out[OPT_BEST_TOOLS] = o.best_tools;
+    out[OPT_B_STEP_CODE] = o.b_step_code;
+    out[OPT_DEADZONE] = o.deadzone;
+    out[OPT_PAPER_VERSION] = o.paper_version;
+    return HDMC_WEB_OPTION_FIELDS;
+}
+
+/* A double that holds an integer a uint32_t can take (converting any other is undefined). */
+static int is_uint32(double v) {
+    return v >= 0 && v <= 4294967295.0 && v == (double)(uint32_t)v;
+}
+
+/* hdmc_encode with the options of in[HDMC_WEB_OPTION_FIELDS] (laid out as
+ * hdmc_web_encode_defaults writes them). Returns HDMC_OK and sets *written, or a negative
+ * hdmc_result: hdmc_encode's, or HDMC_ERROR_INVALID_ARGUMENT for an integer field that is not
+ * an integer of uint32_t's range and for a missing buffer (where the library would assert).
+ * reconstruction: optional (NULL), frame_count * vertex_count * 3 floats. */
+EMSCRIPTEN_KEEPALIVE int hdmc_web_encode(unsigned char* destination, size_t destination_size,
+                                         size_t* written, const float* positions,
+                                         size_t vertex_count, size_t frame_count,
+                                         const uint32_t* indices, size_t triangle_count,
+                                         const double* in, float* reconstruction) {
+    if (!destination || !written || !positions || !in || (triangle_count && !indices))
+        return HDMC_ERROR_INVALID_ARGUMENT;
+    for (int i = 0; i < HDMC_WEB_OPTION_FIELDS; ++i)
+        if (i != OPT_STEP && i != OPT_DEADZONE && !is_uint32(in[i]))
+            return HDMC_ERROR_INVALID_ARGUMENT;
+    hdmc_encode_options o;
+    hdmc_encode_options_default(&o);
+    o.step = in[OPT_STEP];
+    o.structure = (hdmc_structure)(uint32_t)in[OPT_STRUCTURE];
+    o.mode = (hdmc_mode)(uint32_t)in[OPT_MODE];
+    o.b_frames = (uint32_t)in[OPT_B_FRAMES];
+    o.ltr_period = (uint32_t)in[OPT_LTR_PERIOD];
+    o.predictor = (hdmc_predictor)(uint32_t)in[OPT_PREDICTOR];
+    o.k_source = (hdmc_k_source)(uint32_t)in[OPT_K_SOURCE];
+    o.bipred = (hdmc_bipred)(uint32_t)in[OPT_BIPRED];
+    o.separate_remainder_model = in[OPT_SEPARATE_REMAINDER] != 0;
+    o.best_tools = (uint32_t)in[OPT_BEST_TOOLS];
+    o.b_step_code = (uint32_t)in[OPT_B_STEP_CODE];
+    o.deadzone = in[OPT_DEADZONE];
+    o.paper_version = (uint32_t)in[OPT_PAPER_VERSION];
+    return hdmc_encode(destination, destination_size, written, positions, vertex_count, frame_count,
+                       indices, triangle_count, &o, reconstruction, NULL);
 }

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Browser test of the web decoder (web/test/browser.test.mjs), self-contained:
+# Browser test of the web decoder (web/test/browser.test.mjs) and the WASM encoder against the
+# native one (web/test/encoder.test.mjs), self-contained:
 #   web/test/run.sh
 # installs the npm packages (npm ci), builds web/dist with web/build.sh, builds the hdmc CLI
 # unless HDMC_CLI names one, then runs the Playwright test in Debian's headless chromium.
@@ -35,4 +36,4 @@ if [[ -z "${HDMC_CLI:-}" ]]; then
   export HDMC_CLI="$web/build/cli/hdmc"
 fi
 
-node --test "$here/browser.test.mjs"
+node --test "$here/browser.test.mjs" "$here/encoder.test.mjs"
