@@ -61,6 +61,7 @@ if(HDMC_BUILD_TESTS)
   # Every file hdmc writes must pass the Khronos glTF-Validator (tools/gltf-validator, npm ci).
   add_test(NAME gltf_roundtrip
            COMMAND ${PROJECT_SOURCE_DIR}/tests/gltf/roundtrip.sh $<TARGET_FILE:hdmc_tool>)
+  add_test(NAME babylon COMMAND ${PROJECT_SOURCE_DIR}/tools/babylon/run_test.sh $<TARGET_FILE:hdmc_tool>)
   add_test(NAME cli COMMAND ${PROJECT_SOURCE_DIR}/tests/cli/cli_test.sh $<TARGET_FILE:hdmc_tool>)
   add_test(NAME cli_hostile COMMAND ${PROJECT_SOURCE_DIR}/tests/cli/hostile_test.sh $<TARGET_FILE:hdmc_tool>)
   add_test(NAME conformance COMMAND ${PROJECT_SOURCE_DIR}/tests/conformance/run_test.sh $<TARGET_FILE:hdmc_tool>)

@@ -8,6 +8,7 @@ cd "$(dirname "$0")/.."
 tools/install-deps.sh
 npm ci --prefix tools/gltf-validator --no-audit --no-fund --loglevel=error
 npm ci --prefix tools/peers --no-audit --no-fund --loglevel=error   # gltfpack for the pipeline test
+npm ci --prefix tools/babylon --no-audit --no-fund --loglevel=error # Babylon.js for ctest babylon
 
 echo "== unit suite under ASan+UBSan"
 cmake -S . -B build-asan -DHDMC_SANITIZE=ON -DHDMC_BUILD_VIEWER=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
