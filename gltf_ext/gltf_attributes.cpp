@@ -11,11 +11,8 @@
 
 #include "gltf_doc.h"
 
-namespace hdmc::gltf::detail {
+namespace hdmc::gltf {
 
-namespace {
-
-// Angle between two directions in degrees; -1 when either has no length.
 double degrees_between(const float* a, const float* b) {
     double dot = 0, cx = a[1] * double(b[2]) - a[2] * double(b[1]),
            cy = a[2] * double(b[0]) - a[0] * double(b[2]),
@@ -26,6 +23,12 @@ double degrees_between(const float* a, const float* b) {
     if (cross == 0 && dot == 0) return -1;
     return std::atan2(cross, dot) * (180 / M_PI);
 }
+
+} // namespace hdmc::gltf
+
+namespace hdmc::gltf::detail {
+
+namespace {
 
 void drop_targets(Doc& d, Prim& r, const char* name, std::vector<int>& uses,
                   PrimitiveReport::Attribute& report) {
@@ -111,6 +114,7 @@ void code_target_attributes(Doc& d, Prim& r, const EncodeOptions& o, hdmc_struct
         if (res != HDMC_OK) d.fail(r.where + ": " + name + " targets: " + hdmc_result_message(res));
         stream.resize(written);
         ar.stream_bytes = written;
+        ar.step = c.step;
         double sum = 0;
         size_t count = 0;
         std::vector<float> delta(n);
@@ -154,6 +158,8 @@ void decode_target_attributes(Doc& d, Prim& r, std::vector<int>* uses,
             PrimitiveReport::Attribute ar;
             ar.name = kv.first;
             ar.stream_bytes = length;
+            hdmc_stream_info info; // decode_stream_deltas read it already
+            if (hdmc_read_info(&info, bytes, length) == HDMC_OK) ar.step = info.step;
             reports->push_back(ar);
         }
         const tinygltf::Primitive& pr = d.model.meshes[r.mesh].primitives[r.prim];

@@ -549,10 +549,63 @@ FileReport describe_file(const std::string& path, const Limits& limits) {
     return rep;
 }
 
+// NORMAL of a primitive for MorphPrimitive: the base, and the target deltas from the extension's
+// NORMAL stream (kept as bytes; decoded when decode is true) or from plain accessors. `held`
+// counts the bytes returned so far, checked against the budget before each allocation.
+static void load_morph_normals(const Doc& d, const Prim& r, bool decode, MorphPrimitive& mp,
+                               double& held) {
+    auto need = [&](double bytes, const std::string& what) {
+        held += bytes;
+        if (d.limits.max_memory && held > double(d.limits.max_memory))
+            d.fail(r.where + ": " + what + " over the memory budget (" +
+                   std::to_string(d.limits.max_memory) + " bytes in all)");
+    };
+    auto base = r.base_attributes.find("NORMAL");
+    if (base == r.base_attributes.end()) return; // NORMAL target deltas would add to nothing
+    need(double(base->second.size()) * 4, "NORMAL");
+    mp.normals = base->second;
+    const tinygltf::Primitive& pr = d.model.meshes[r.mesh].primitives[r.prim];
+    std::vector<int> acc(r.T, -1);
+    bool any = false;
+    for (size_t t = 0; t < r.T; ++t) {
+        auto it = pr.targets[t].find("NORMAL");
+        if (it != pr.targets[t].end()) acc[t] = it->second, any = true;
+    }
+    auto stream = r.hdmc_ext.attributes.find("NORMAL");
+    if (!any && stream == r.hdmc_ext.attributes.end()) return;
+    const size_t n = r.V * 3;
+    if (stream != r.hdmc_ext.attributes.end()) {
+        std::string w = r.where + ".extensions." + kExtensionName + ".attributes.NORMAL";
+        size_t length = 0;
+        const uint8_t* bytes = view_bytes(d, stream->second, w, &length);
+        need(double(length), "the NORMAL stream");
+        mp.normal_stream.assign(bytes, bytes + length);
+        if (!decode) return;
+        need(double(r.T) * double(n) * 4, "NORMAL targets of " + std::to_string(r.T) + " x " +
+                                              std::to_string(r.V) + " vertices");
+        decode_stream_deltas(d, r, bytes, length, mp.normals.data(), w, mp.normal_targets);
+        for (size_t t = 0; t < r.T; ++t) // coded as the base; a player shows the base
+            if (acc[t] < 0) std::fill_n(&mp.normal_targets[t * n], n, 0.0f);
+        return;
+    }
+    need(double(r.T) * double(n) * 4,
+         "NORMAL targets of " + std::to_string(r.T) + " x " + std::to_string(r.V) + " vertices");
+    mp.normal_targets.assign(r.T * n, 0.0f);
+    for (size_t t = 0; t < r.T; ++t) {
+        if (acc[t] < 0) continue;
+        std::vector<double> delta = read_accessor(
+            d, acc[t], r.where + ".targets[" + std::to_string(t) + "].NORMAL", TINYGLTF_TYPE_VEC3);
+        // As read_frames forms positions: the frame in double, then its float delta.
+        for (size_t k = 0; k < n; ++k)
+            mp.normal_targets[t * n + k] = float(double(mp.normals[k]) + delta[k]) - mp.normals[k];
+    }
+}
+
 MorphDocument load_morph_document(const std::string& path, bool decode_targets,
                                   const Limits& limits) {
     Doc d = load_doc(path, limits);
     MorphDocument out;
+    double held = 0; // bytes of the primitives returned, against limits.max_memory
     for (Prim& r : morph_prims(d)) {
         MorphPrimitive mp;
         mp.mesh = int(r.mesh);
@@ -584,6 +637,8 @@ MorphDocument load_morph_document(const std::string& path, bool decode_targets,
             auto stream = prim_stream(d, r, info, &mp.targets);
             mp.stream.assign(stream.first, stream.first + stream.second);
             if (!decode_targets) std::vector<float>().swap(mp.targets);
+            // Every attribute stream checked; with decode_targets the NORMAL one is decoded
+            // again below, into the primitive.
             decode_target_attributes(d, r, nullptr, nullptr);
         } else {
             std::vector<float> frames = read_frames(d, r);
@@ -591,6 +646,12 @@ MorphDocument load_morph_document(const std::string& path, bool decode_targets,
             for (size_t i = 0; i < mp.targets.size(); ++i)
                 mp.targets[i] = frames[r.V * 3 + i] - r.base[i % (r.V * 3)];
         }
+        held += double(mp.base.size() + mp.targets.size() + mp.indices.size()) * 4 +
+                double(mp.stream.size());
+        if (limits.max_memory && held > double(limits.max_memory))
+            d.fail(r.where + ": its positions are over the memory budget (" +
+                   std::to_string(limits.max_memory) + " bytes in all)");
+        load_morph_normals(d, r, decode_targets, mp, held);
         out.primitives.push_back(std::move(mp));
     }
     const tinygltf::Model& m = d.model;
@@ -619,6 +680,102 @@ MorphDocument load_morph_document(const std::string& path, bool decode_targets,
             out.tracks.push_back(std::move(tr));
         }
     return out;
+}
+
+std::vector<uint32_t> match_vertices(const MorphPrimitive& a, const MorphPrimitive& b,
+                                     bool* identity) {
+    const size_t V = a.vertex_count, T = a.target_count;
+    if (b.vertex_count != V || b.target_count != T)
+        throw Error(b.where + ": " + std::to_string(b.target_count) + " targets of " +
+                    std::to_string(b.vertex_count) + " vertices, the original has " +
+                    std::to_string(T) + " of " + std::to_string(V));
+    std::vector<uint32_t> map(V);
+    std::iota(map.begin(), map.end(), 0u);
+    if (identity) *identity = true;
+    if (!b.draco_base || a.draco_base) return map;
+    if (identity) *identity = false;
+    if (a.base.size() != V * 3 || b.base.size() != V * 3 || a.targets.size() != T * V * 3 ||
+        b.targets.size() != T * V * 3)
+        throw Error(b.where + ": the targets must be decoded to match vertices");
+    // Candidates from a grid over the base positions (about two vertices a cell); each is scored
+    // on up to 16 frames spread over the sequence. A unit of normal difference weighs as much as
+    // 1/1000 of the diagonal (one default step): enough to tell a hard edge's coincident
+    // vertices apart, far too little to prefer a distant vertex.
+    float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    for (size_t i = 0; i < V * 3; ++i) {
+        lo[i % 3] = std::min(lo[i % 3], a.base[i]);
+        hi[i % 3] = std::max(hi[i % 3], a.base[i]);
+    }
+    double diag2 = 0;
+    for (int c = 0; c < 3; ++c)
+        diag2 += double(hi[c] - lo[c]) * (hi[c] - lo[c]);
+    const double diag = diag2 > 0 ? std::sqrt(diag2) : 1.0;
+    const double cell = std::max(diag / std::cbrt(std::max(double(V) / 2, 1.0)), diag * 1e-6);
+    long dims[3];
+    for (int c = 0; c < 3; ++c)
+        dims[c] = std::min<long>(long((hi[c] - lo[c]) / cell) + 1, 1 << 20);
+    auto cell_of = [&](const float* p, int c) {
+        return std::clamp<long>(long((p[c] - lo[c]) / cell), 0, dims[c] - 1);
+    };
+    auto key = [&](long x, long y, long z) { return (x * dims[1] + y) * dims[2] + z; };
+    std::map<long, std::vector<uint32_t>> grid;
+    for (uint32_t i = 0; i < V; ++i) {
+        const float* p = &a.base[i * 3];
+        grid[key(cell_of(p, 0), cell_of(p, 1), cell_of(p, 2))].push_back(i);
+    }
+    std::vector<size_t> frames; // 0 = base, t + 1 = target t
+    const size_t F = T + 1, used = std::min<size_t>(F, 16);
+    for (size_t k = 0; k < used; ++k)
+        frames.push_back(used == 1 ? 0 : k * (F - 1) / (used - 1));
+    const bool normals = a.normals.size() == V * 3 && b.normals.size() == V * 3;
+    const double w2 = (diag * 1e-3) * (diag * 1e-3);
+    auto score = [&](uint32_t j, uint32_t i) {
+        double s = 0;
+        for (size_t f : frames)
+            for (int c = 0; c < 3; ++c) {
+                size_t ka = j * 3 + size_t(c), kb = i * 3 + size_t(c);
+                double pa = a.base[ka] + (f ? a.targets[(f - 1) * V * 3 + ka] : 0.0f);
+                double pb = b.base[kb] + (f ? b.targets[(f - 1) * V * 3 + kb] : 0.0f);
+                s += (pa - pb) * (pa - pb);
+                if (!normals) continue;
+                auto n = [&](const MorphPrimitive& m, size_t k) {
+                    return double(m.normals[k]) + (f && !m.normal_targets.empty()
+                                                       ? m.normal_targets[(f - 1) * V * 3 + k]
+                                                       : 0.0f);
+                };
+                double dn = n(a, ka) - n(b, kb);
+                s += w2 * dn * dn;
+            }
+        return s;
+    };
+    for (uint32_t i = 0; i < V; ++i) {
+        const float* p = &b.base[i * 3];
+        const long cx = cell_of(p, 0), cy = cell_of(p, 1), cz = cell_of(p, 2);
+        double best = INFINITY;
+        uint32_t found = 0;
+        // Rings of cells until one holds a candidate and the next could hold no nearer one.
+        for (long r = 0; r <= std::max({dims[0], dims[1], dims[2]}); ++r) {
+            for (long x = cx - r; x <= cx + r; ++x)
+                for (long y = cy - r; y <= cy + r; ++y)
+                    for (long z = cz - r; z <= cz + r; ++z) {
+                        if (std::max({std::labs(x - cx), std::labs(y - cy), std::labs(z - cz)}) !=
+                                r || // inner rings were searched already
+                            x < 0 ||
+                            y < 0 || z < 0 || x >= dims[0] || y >= dims[1] || z >= dims[2])
+                            continue;
+                        auto it = grid.find(key(x, y, z));
+                        if (it == grid.end()) continue;
+                        for (uint32_t j : it->second) {
+                            double s = score(j, i);
+                            if (s < best) best = s, found = j;
+                        }
+                    }
+            // Every vertex outside ring r is over r * cell away in the base frame alone.
+            if (best < INFINITY && best <= (double(r) * cell) * (double(r) * cell)) break;
+        }
+        map[i] = found;
+    }
+    return map;
 }
 
 // Unit area-weighted vertex normals of one frame; (0, 0, 1) where a vertex has no area.

@@ -60,6 +60,17 @@ struct MorphPrimitive {
     bool compressed = false;               // the targets came from EXT_hdmc_morph_compression
     bool draco_base = false;               // the base came from KHR_draco_mesh_compression
     std::vector<uint8_t> stream; // the HDMC stream, when compressed (for hdmc_decoder_create)
+    // NORMAL of the base, vertex_count * 3, as the file gives it (dequantized, Draco-decoded);
+    // empty when the primitive has no NORMAL attribute.
+    std::vector<float> normals;
+    // target_count * vertex_count * 3 NORMAL deltas (shown normal of target t = normals +
+    // normal_targets[t], before normalisation), decoded from the extension's NORMAL stream when
+    // it has one, else read from the accessors; targets without NORMAL read as zeros. Empty when
+    // no target has NORMAL, and for a NORMAL stream when decode_targets is false.
+    std::vector<float> normal_targets;
+    // The extension's NORMAL stream (frame 0 = normals, frame t + 1 = target t's), when it has
+    // one: what a player decodes.
+    std::vector<uint8_t> normal_stream;
 };
 
 // A `weights` animation channel: keys for one node's mesh.
@@ -78,11 +89,25 @@ struct MorphDocument {
 
 // Loads a .glb or .gltf (external or data-URI buffers) and returns every primitive with
 // morph targets, with EXT_hdmc_morph_compression targets decoded when decode_targets is true
-// (otherwise `targets` stays empty for compressed primitives and `stream` holds the bytes; the
-// streams are decoded once all the same, so that a damaged one is refused here). Throws Error,
-// also when the file claims more than limits allow.
+// (otherwise `targets` and `normal_targets` stay empty for compressed streams and `stream` /
+// `normal_stream` hold the bytes; the streams are decoded once all the same, so that a damaged
+// one is refused here). Throws Error, also when the file claims more than limits allow or the
+// data returned (positions, normals, indices, streams) would exceed limits.max_memory.
 MorphDocument load_morph_document(const std::string& path, bool decode_targets = true,
                                   const Limits& limits = Limits());
+
+// The angle between two directions in degrees, 0 ... 180, whatever their lengths (what a
+// renderer shows after normalising them); -1 when either has zero length. The angular error of
+// NORMAL and TANGENT targets wherever hdmc reports one (encode, eval, the viewer).
+double degrees_between(const float* a, const float* b);
+
+// For each vertex of `decoded`, the vertex of `original` it shows: the identity, unless decoded
+// has a Draco base and original has not (KHR_draco_mesh_compression renumbers the vertices);
+// then the original vertex whose trajectory (base + every target, and the normals, which tell
+// apart the coincident vertices of a hard edge) lies nearest. *identity (may be null) says
+// which. Throws Error when the vertex or target counts differ.
+std::vector<uint32_t> match_vertices(const MorphPrimitive& original, const MorphPrimitive& decoded,
+                                     bool* identity = nullptr);
 
 // Decodes one EXT_hdmc_morph_compression stream into target deltas.
 // deltas: receives target_count * vertex_count * 3 floats (decoded frame t+1 minus base)
@@ -137,9 +162,10 @@ struct PrimitiveReport {
     double rms = 0, max_error = 0; // of decoded targets against the input (target frames only)
     bool draco_base = false;
     bool stream_base = false; // POSITION and indices supplied by the stream
-    struct Attribute {      // a NORMAL or TANGENT stream, or targets dropped
-        std::string name;   // "NORMAL", "TANGENT"
+    struct Attribute {        // a NORMAL or TANGENT stream, or targets dropped
+        std::string name;     // "NORMAL", "TANGENT"
         size_t stream_bytes = 0, raw_bytes = 0;
+        double step = 0; // of its stream, in unit-normal units (0: no stream)
         double mean_degrees = 0, max_degrees = 0; // angle of shown vs input, over target vertices
         bool dropped = false;
     };
