@@ -145,6 +145,7 @@ json attributes_json(const gltf::PrimitiveReport& p) {
     json a = json::array();
     for (const auto& at : p.attributes)
         a.push_back(json{{"attribute", at.name},
+                         {"step", at.step},
                          {"bytes", at.stream_bytes},
                          {"raw_bytes", at.raw_bytes},
                          {"dropped", at.dropped},
@@ -338,7 +339,9 @@ int cmd_info_gltf(int argc, char** argv) {
                      "FILE.glb|FILE.gltf [--json]",
                      "Lists the primitives with morph targets: vertices, targets, and for "
                      "EXT_hdmc_morph_compression ones the structure, step, stream bytes and ratio "
-                     "against float32 targets (for plain ones, the bytes of their target data).",
+                     "against float32 targets (for plain ones, the bytes of their target data), "
+                     "and each NORMAL / TANGENT stream's step (in unit-normal units) and bytes. "
+                     "Errors need the original: RMS and angular error (degrees): see hdmc eval.",
                      {kMaxMemoryOption},
                      1,
                      1};
@@ -354,8 +357,11 @@ int cmd_info_gltf(int argc, char** argv) {
         json j{{"file", args.positional[0]},
                {"bytes", r.in_bytes},
                {"primitives", primitives_json(r)}};
-        for (json& p : j["primitives"])
-            p.erase("rms"), p.erase("max_error");
+        for (json& p : j["primitives"]) {
+            p.erase("rms"), p.erase("max_error"); // unknown without the original (hdmc eval)
+            for (json& at : p["attributes"])
+                at.erase("mean_degrees"), at.erase("max_degrees");
+        }
         std::printf("%s\n", j.dump(2).c_str());
         return 0;
     }
@@ -368,8 +374,8 @@ int cmd_info_gltf(int argc, char** argv) {
                     p.targets, p.structure.c_str(), p.step, p.stream_bytes,
                     p.stream_bytes ? double(p.raw_bytes) / double(p.stream_bytes) : 0.0);
         for (const auto& at : p.attributes)
-            std::printf("    + %-24s %8s %7s %-9s %10s %10zu %8.1f\n", (at.name + " targets").c_str(),
-                        "", "", "", "", at.stream_bytes,
+            std::printf("    + %-24s %8s %7s %-9s %10.4g %10zu %8.1f\n",
+                        (at.name + " targets").c_str(), "", "", "", at.step, at.stream_bytes,
                         at.stream_bytes ? double(at.raw_bytes) / double(at.stream_bytes) : 0.0);
     }
     return 0;

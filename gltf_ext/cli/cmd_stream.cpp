@@ -1,10 +1,15 @@
-// Commands on raw .hdmc streams and OBJ sequences: sample, encode, decode, info, eval.
+// Commands on raw .hdmc streams and OBJ sequences: sample, encode, decode, info, eval (which
+// also compares glTF files).
 
+#include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <sys/stat.h>
 
 #include "cli.h"
 #include "commands.h"
+#include "gltf_codec.h"
 
 namespace hdmc::cli {
 
@@ -44,6 +49,174 @@ hdmc_error_metrics measure(const Sequence& a, const Sequence& b, const std::stri
                                        a.frame_count);
     if (r != HDMC_OK) throw Error(hdmc_result_message(r));
     return m;
+}
+
+// A .glb or .gltf by its first bytes (the "glTF" magic, or a JSON object), whatever its name.
+bool gltf_content(const std::string& path) {
+    if (is_directory(path)) return false;
+    FILE* f = std::fopen(path.c_str(), "rb");
+    if (!f) return false;
+    unsigned char h[64];
+    const size_t n = std::fread(h, 1, sizeof h, f);
+    std::fclose(f);
+    if (n >= 4 && std::memcmp(h, "glTF", 4) == 0) return true;
+    size_t i = n >= 3 && h[0] == 0xef && h[1] == 0xbb && h[2] == 0xbf ? 3 : 0; // UTF-8 BOM
+    while (i < n && std::isspace(h[i]))
+        ++i;
+    return i < n && h[i] == '{';
+}
+
+// eval of two glTF files: each morph primitive of ORIGINAL against the one at the same mesh and
+// primitive index in DECODED, frame 0 = the base, frame k = base + target k - 1 (what a player
+// shows with one-hot weights). Positions as for OBJ sequences; NORMAL as the angle between the
+// two normals shown (gltf::degrees_between, as `hdmc encode` reports it).
+int eval_gltf(const Args& args, size_t max_memory) {
+    const std::string& an = args.positional[0];
+    const std::string& bn = args.positional[1];
+    for (const std::string* p : {&an, &bn})
+        if (!gltf_content(*p))
+            throw Error(*p + ": not a glTF file (" + (p == &an ? bn : an) +
+                        " is one; eval compares glTF with glTF)");
+    gltf::Limits limits;
+    limits.max_memory = max_memory;
+    gltf::MorphDocument a, b;
+    try {
+        a = gltf::load_morph_document(an, true, limits);
+        b = gltf::load_morph_document(bn, true, limits);
+    } catch (const gltf::Error& e) {
+        throw Error(e.what());
+    }
+    if (a.primitives.empty()) throw Error(an + ": no mesh primitive with morph targets");
+    if (b.primitives.size() != a.primitives.size())
+        throw Error(bn + ": " + std::to_string(b.primitives.size()) +
+                    " primitives with morph targets, " + an + " has " +
+                    std::to_string(a.primitives.size()));
+    json prims = json::array();
+    double sum_sq = 0, max_error = 0, deg_sum = 0, deg_max = 0;
+    size_t samples = 0, deg_samples = 0, vertex_frames = 0;
+    bool any_normals = false;
+    std::string text;
+    for (const gltf::MorphPrimitive& pa : a.primitives) {
+        const gltf::MorphPrimitive* found = nullptr;
+        for (const gltf::MorphPrimitive& q : b.primitives)
+            if (q.mesh == pa.mesh && q.primitive == pa.primitive) found = &q;
+        if (!found)
+            throw Error(bn + ": " + pa.where + " has no morph targets (it has in " + an + ")");
+        const gltf::MorphPrimitive& pb = *found;
+        bool identity = true;
+        std::vector<uint32_t> map;
+        try {
+            map = gltf::match_vertices(pa, pb, &identity);
+        } catch (const gltf::Error& e) {
+            throw Error(bn + ": " + e.what());
+        }
+        const size_t V = pa.vertex_count, F = pa.target_count + 1, n = V * 3;
+        // Decoded vertex i against the original vertex it shows.
+        std::vector<float> fa(F * n), fb(F * n);
+        for (size_t f = 0; f < F; ++f)
+            for (size_t i = 0; i < V; ++i)
+                for (size_t c = 0; c < 3; ++c) {
+                    const size_t ka = map[i] * 3 + c, kb = i * 3 + c;
+                    fa[f * n + kb] = f ? pa.base[ka] + pa.targets[(f - 1) * n + ka] : pa.base[ka];
+                    fb[f * n + kb] = f ? pb.base[kb] + pb.targets[(f - 1) * n + kb] : pb.base[kb];
+                }
+        hdmc_error_metrics m;
+        hdmc_result r = hdmc_measure_error(&m, fa.data(), fb.data(), V, F);
+        if (r != HDMC_OK) throw Error(bn + ": " + pa.where + ": " + hdmc_result_message(r));
+        sum_sq += m.rms * m.rms * double(V * F);
+        samples += V * F;
+        max_error = std::max(max_error, m.max_error);
+        vertex_frames += V * F;
+        json pj{{"primitive", pa.where},
+                {"vertices", V},
+                {"targets", pa.target_count},
+                {"frames", F},
+                {"vertex_order", identity ? "same" : "matched"}};
+        pj.update(metrics_json(m));
+        char line[512];
+        std::snprintf(line, sizeof line,
+                      "%s: %zu frames x %zu vertices%s: RMS %.6g  (per coordinate %.6g)  max "
+                      "%.6g  KG %.4f  PSNR %.2f dB",
+                      pa.where.c_str(), F, V, identity ? "" : " (vertices matched)", m.rms,
+                      m.rms_coordinate, m.max_error, m.kg, m.psnr);
+        text += line;
+        // Normals as each player shows them: base + delta, a target without NORMAL showing the
+        // base (so dropped targets count with their visual cost).
+        const bool normals = pa.normals.size() == n && pb.normals.size() == n &&
+                             (!pa.normal_targets.empty() || !pb.normal_targets.empty());
+        if (normals) {
+            double sum = 0, worst = 0;
+            size_t count = 0;
+            for (size_t f = 0; f < F; ++f)
+                for (size_t i = 0; i < V; ++i) {
+                    float na[3], nb[3];
+                    for (size_t c = 0; c < 3; ++c) {
+                        const size_t ka = map[i] * 3 + c, kb = i * 3 + c;
+                        na[c] = f && !pa.normal_targets.empty()
+                                    ? pa.normals[ka] + pa.normal_targets[(f - 1) * n + ka]
+                                    : pa.normals[ka];
+                        nb[c] = f && !pb.normal_targets.empty()
+                                    ? pb.normals[kb] + pb.normal_targets[(f - 1) * n + kb]
+                                    : pb.normals[kb];
+                    }
+                    const double deg = gltf::degrees_between(na, nb);
+                    if (deg < 0) continue; // no direction to compare
+                    sum += deg;
+                    worst = std::max(worst, deg);
+                    ++count;
+                }
+            const double mean = count ? sum / double(count) : 0;
+            pj["normals"] = json{{"mean_degrees", mean},
+                                 {"max_degrees", worst},
+                                 {"samples", count},
+                                 {"original_targets", !pa.normal_targets.empty()},
+                                 {"decoded_targets", !pb.normal_targets.empty()}};
+            deg_sum += sum;
+            deg_samples += count;
+            deg_max = std::max(deg_max, worst);
+            any_normals = true;
+            std::snprintf(line, sizeof line, "; NORMAL angle mean %.4g, max %.4g degrees%s", mean,
+                          worst,
+                          pb.normal_targets.empty() ? " (decoded shows the base normals)" : "");
+            text += line;
+        } else {
+            pj["normals"] = nullptr;
+        }
+        text += "\n";
+        prims.push_back(pj);
+    }
+    size_t bytes = 0;
+    if (args.has("bytes"))
+        bytes = args.count("bytes", 0, 1, 0xffffffffu);
+    else if (struct stat st; stat(bn.c_str(), &st) == 0)
+        bytes = size_t(st.st_size); // the whole decoded file, base and JSON included
+    const double rms = samples ? std::sqrt(sum_sq / double(samples)) : 0;
+    const double bpvf = 8.0 * double(bytes) / double(std::max<size_t>(vertex_frames, 1));
+    json j{{"original", an},
+           {"decoded", bn},
+           {"gltf", true},
+           {"rms", rms},
+           {"max_error", max_error},
+           {"mean_degrees",
+            any_normals ? json(deg_samples ? deg_sum / double(deg_samples) : 0.0) : json(nullptr)},
+           {"max_degrees", any_normals ? json(deg_max) : json(nullptr)},
+           {"bytes", bytes},
+           {"bpvf", bpvf},
+           {"primitives", prims}};
+    if (args.json) {
+        std::printf("%s\n", j.dump(2).c_str());
+        return 0;
+    }
+    std::fputs(text.c_str(), stdout);
+    if (prims.size() > 1) {
+        std::printf("all %zu primitives: RMS %.6g  max %.6g", prims.size(), rms, max_error);
+        if (any_normals)
+            std::printf("; NORMAL angle mean %.4g, max %.4g degrees",
+                        deg_samples ? deg_sum / double(deg_samples) : 0.0, deg_max);
+        std::printf("\n");
+    }
+    std::printf("%zu bytes  %.3f bits per vertex and frame (the whole file)\n", bytes, bpvf);
+    return 0;
 }
 
 } // namespace
@@ -237,7 +410,11 @@ int cmd_info(int argc, char** argv) {
     CommandSpec spec{"info",
                      "FILE.hdmc [--json]   (or FILE.glb)",
                      "Describes a stream: header fields, block sizes, and per frame its type, "
-                     "references and packet payload bytes. Checks every checksum.",
+                     "references and packet payload bytes. Checks every checksum. With a "
+                     ".glb/.gltf: the primitives with morph targets, each stream's structure, "
+                     "step and bytes, NORMAL / TANGENT streams included (hdmc info FILE.glb "
+                     "--help). Errors need the original: RMS and angular error (degrees): see "
+                     "hdmc eval.",
                      {kMaxMemoryOption},
                      1,
                      1};
@@ -315,10 +492,18 @@ int cmd_eval(int argc, char** argv) {
         "eval",
         "ORIGINAL DECODED [--bytes N]",
         "Measures the error of DECODED against ORIGINAL. Each is a folder of OBJ "
-        "frames or an .hdmc stream (decoded first). RMS is the square root of the mean "
-        "over frames and vertices of the squared Euclidean vertex error; "
+        "frames or an .hdmc stream (decoded first), or both are glTF files (.glb/.gltf, "
+        "recognised by content; compressed ones are decoded). RMS is the square root of the "
+        "mean over frames and vertices of the squared Euclidean vertex error; "
         "rms_coordinate is the same per coordinate (RMS / sqrt 3); KG is the "
-        "Karni-Gotsman error; bpvf counts the .hdmc file (or --bytes).",
+        "Karni-Gotsman error; bpvf counts the .hdmc file (or --bytes). glTF: per primitive "
+        "with morph targets (matched by mesh and primitive index), over frame 0 = the base and "
+        "frame k = base + target k - 1; when the primitives have NORMAL targets, also the angle "
+        "between the original's and the decoded normals (base + delta, as a player shows them, "
+        "zero-length ones skipped), mean and max degrees over every frame and vertex, as "
+        "`hdmc encode` reports it over the targets; a decoded base coded with Draco (which "
+        "renumbers vertices) is matched vertex by vertex to the nearest original trajectory; "
+        "bpvf counts the whole decoded file.",
         {{"bytes", "N", "compressed size for bpvf when DECODED is not a stream"},
          {kMaxMemoryOption.name, kMaxMemoryOption.value,
           "memory budget for each input (e.g. 512M, 2G; default 1G, 0 = no limit)"}},
@@ -327,6 +512,8 @@ int cmd_eval(int argc, char** argv) {
     Args args;
     if (!parse_args(spec, argc, argv, args)) return 0;
     const size_t max_memory = max_memory_from(args);
+    if (gltf_content(args.positional[0]) || gltf_content(args.positional[1]))
+        return eval_gltf(args, max_memory);
     Sequence a = load_sequence(args.positional[0], true, max_memory);
     size_t bytes = 0;
     Sequence b = load_sequence(args.positional[1], true, max_memory, &bytes);

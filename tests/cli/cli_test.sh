@@ -136,6 +136,58 @@ import json; j=json.load(open('$work/rc-conv.json')); rc=j['rate_control']
 assert j['out_bytes'] == $(stat -c %s "$work/rc-conv.glb" 2>/dev/null || echo -1) <= $glb_size, j
 assert rc['target'] == 'size' and rc['bytes'] == j['out_bytes'], rc"
 
+# glTF eval: positions over base + targets and the angle of NORMAL targets, on the definition
+# `hdmc encode` reports them with (gltf::degrees_between, shown = base + delta).
+"$hdmc" convert "$work/frames" "$work/n-plain.glb" --no-compress --with-normals >/dev/null 2>&1
+"$hdmc" encode "$work/n-plain.glb" "$work/n-raw.glb" --raw-base --json >"$work/n-raw-enc.json" 2>/dev/null
+"$hdmc" encode "$work/n-plain.glb" "$work/n-enc.glb" --json >"$work/n-enc.json" 2>/dev/null
+"$hdmc" encode "$work/n-plain.glb" "$work/n-drop.glb" --normals drop --json >/dev/null 2>&1
+cp "$work/n-enc.glb" "$work/n-enc.bin" # recognised by content, not by name
+for e in self:n-plain.glb raw:n-raw.glb enc:n-enc.glb bin:n-enc.bin drop:n-drop.glb; do
+  "$hdmc" eval "$work/n-plain.glb" "$work/${e#*:}" --json >"$work/n-${e%%:*}-eval.json" 2>"$work/err.txt" ||
+    { bad "glTF eval against ${e#*:}"; cat "$work/err.txt"; }
+done
+check "glTF eval of a file against itself: 0 error, 0 degrees" json "$work/n-self-eval.json" \
+  "j['rms'] == 0 and j['max_error'] == 0 and j['mean_degrees'] == 0 and j['max_degrees'] == 0 and j['primitives'][0]['normals']['samples'] == 20 * j['primitives'][0]['vertices'] and j['primitives'][0]['vertex_order'] == 'same'"
+check "glTF eval of a --raw-base encode: encode's figures (frame 0 exact, so the same maxima)" python3 -c "
+import json; l=lambda f: json.load(open('$work/' + f + '.json'))
+e, v = l('n-raw-enc'), l('n-raw-eval'); p, q = e['primitives'][0], v['primitives'][0]
+a = p['attributes'][0]; n = q['normals']; T = q['targets']
+assert a['attribute'] == 'NORMAL' and not a['dropped'] and q['vertex_order'] == 'same', (a, q)
+assert n['max_degrees'] > 0 and abs(n['max_degrees'] - a['max_degrees']) <= 1e-4, (n, a)
+# encode's mean is over the targets; eval's also counts frame 0, where the angle is 0
+assert abs(n['mean_degrees'] * (T + 1) / T - a['mean_degrees']) <= 1e-4, (n, a)
+assert abs(q['max_error'] - p['max_error']) <= 1e-6 * p['max_error'], (q, p)"
+check "glTF eval of the default encode (Draco base): vertices matched, within encode's bounds" python3 -c "
+import json; l=lambda f: json.load(open('$work/' + f + '.json'))
+e, v, b = l('n-enc'), l('n-enc-eval'), l('n-bin-eval'); p, q = e['primitives'][0], v['primitives'][0]
+a = p['attributes'][0]; n = q['normals']
+assert p['draco_base'] and q['vertex_order'] == 'matched', (p, q)
+assert 0 < n['mean_degrees'] <= n['max_degrees'] <= a['max_degrees'] + 1e-4, (n, a)
+assert 0 < q['max_error'] <= p['max_error'] * (1 + 1e-6), (q, p)
+assert v['mean_degrees'] == n['mean_degrees'] and v['max_degrees'] == n['max_degrees'], v
+assert b['primitives'] == v['primitives'], 'a renamed file measures differently'"
+check "glTF eval of --normals drop: the base's normals shown, far worse than coded" python3 -c "
+import json; d=json.load(open('$work/n-drop-eval.json')); r=json.load(open('$work/n-raw-eval.json'))
+n = d['primitives'][0]['normals']
+assert not n['decoded_targets'] and n['mean_degrees'] > 10 * r['mean_degrees'], (n, r['mean_degrees'])"
+"$hdmc" eval "$work/n-plain.glb" "$work/n-enc.glb" >"$work/n-eval.txt"
+check "glTF eval prints the angle" grep -q "NORMAL angle mean [0-9.]*, max [0-9.]* degrees" "$work/n-eval.txt"
+"$hdmc" info "$work/n-enc.glb" --json >"$work/n-info.json"
+check "info: each NORMAL stream's step and bytes, no error it cannot know" json "$work/n-info.json" \
+  "[(a['attribute'], a['step']) for a in j['primitives'][0]['attributes']] == [('NORMAL', 1 / 128)] and j['primitives'][0]['attributes'][0]['bytes'] > 0 and 'max_degrees' not in j['primitives'][0]['attributes'][0]"
+"$hdmc" info "$work/n-enc.glb" >"$work/n-info.txt"
+check "info: the NORMAL row shows its step" grep -q "+ NORMAL targets  *0.007812 " "$work/n-info.txt"
+"$hdmc" info "$work/n-enc.glb" --help >"$work/help.txt" 2>&1
+check "info --help on glTF points to eval for the angular error" grep -q "angular error (degrees): see hdmc eval" "$work/help.txt"
+"$hdmc" eval --help >"$work/help.txt" 2>&1
+check "eval --help describes the glTF angle" grep -q "mean and max degrees" "$work/help.txt"
+fails_cleanly "eval: glTF against an OBJ folder" "" "$hdmc" eval "$work/n-plain.glb" "$work/frames"
+"$hdmc" sample "$work/frames8" --frames 20 --rings 8 --segments 12 >/dev/null
+"$hdmc" convert "$work/frames8" "$work/n8.glb" --no-compress --with-normals >/dev/null 2>&1
+fails_cleanly "eval: glTF primitives of other vertex counts" "" "$hdmc" eval "$work/n-plain.glb" "$work/n8.glb"
+grep -q "vertices, the original has" "$work/err.txt" && ok "the error gives both counts" || bad "the error gives both counts"
+
 # Rate-control errors (with --json, so the error is the only line on stderr).
 fails_cleanly "encode: --rms with --step" "$work/e1.hdmc" "$hdmc" encode "$work/frames" "$work/e1.hdmc" --rms 0.01 --step 0.01
 grep -q "mutually exclusive" "$work/err.txt" && ok "the error says why" || bad "the error says why"
