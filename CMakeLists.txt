@@ -26,6 +26,7 @@ if(HDMC_SANITIZE)
 endif()
 
 find_package(Threads REQUIRED)
+include(GNUInstallDirs)
 
 # libhdmc: the codec; depends on nothing graphical.
 add_library(hdmc STATIC
@@ -43,7 +44,10 @@ add_library(hdmc STATIC
   lib/conceal.cpp
   lib/metrics.cpp
   lib/sample.cpp)
-target_include_directories(hdmc PUBLIC lib)
+# The build tree sees every lib/ header; an installed libhdmc only the prefix's include dir (hdmc.h).
+target_include_directories(hdmc PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/lib>
+                                       $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+add_library(hdmc::hdmc ALIAS hdmc) # the installed package's name, for add_subdirectory users
 
 add_subdirectory(gltf_ext)
 if(HDMC_BUILD_VIEWER)
@@ -56,6 +60,7 @@ endif()
 if(HDMC_FUZZ)
   add_subdirectory(tools/fuzz)
 endif()
+include(cmake/hdmcInstall.cmake) # cmake --install: hdmc, hdmc-view, libhdmc, package config
 
 if(HDMC_BUILD_TESTS)
   # Every file hdmc writes must pass the Khronos glTF-Validator (tools/gltf-validator, npm ci).
@@ -69,7 +74,20 @@ if(HDMC_BUILD_TESTS)
   add_test(NAME format_doc COMMAND python3 ${PROJECT_SOURCE_DIR}/tools/check_format_doc.py ${PROJECT_SOURCE_DIR})
   # Hostile glTF files through the CLI: bounded time and memory, one-line errors, no output left.
   add_test(NAME gltf_hostile COMMAND ${PROJECT_SOURCE_DIR}/tests/gltf/hostile.sh $<TARGET_FILE:hdmc_tool>)
+  # cmake --install into a temporary prefix, then find_package(hdmc) and pkg-config consumers.
+  # Not for instrumented builds: their archive needs the sanitizer runtime the package omits.
+  if(NOT HDMC_SANITIZE AND NOT HDMC_FUZZ)
+    add_test(NAME install_consumer
+             COMMAND ${PROJECT_SOURCE_DIR}/tests/install/run_test.sh ${PROJECT_BINARY_DIR}
+                     ${CMAKE_CXX_COMPILER} ${CMAKE_C_COMPILER})
+    set_tests_properties(install_consumer PROPERTIES TIMEOUT 300)
+  endif()
   # The WASM decoder and three.js plugin in headless chromium, against this build's hdmc.
   add_test(NAME web_browser COMMAND ${PROJECT_SOURCE_DIR}/web/test/run.sh)
   set_tests_properties(web_browser PROPERTIES ENVIRONMENT "HDMC_CLI=$<TARGET_FILE:hdmc_tool>")
+  # npm pack of web/: the tarball's files, installed into an empty project, imported and typed.
+  add_test(NAME web_pack COMMAND ${PROJECT_SOURCE_DIR}/web/test/pack_check.sh)
+  set_tests_properties(web_pack PROPERTIES ENVIRONMENT "HDMC_CLI=$<TARGET_FILE:hdmc_tool>")
+  # Both reinstall web/node_modules and rebuild web/dist.
+  set_tests_properties(web_browser web_pack PROPERTIES RESOURCE_LOCK web_dist)
 endif()
