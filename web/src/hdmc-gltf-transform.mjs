@@ -1,0 +1,925 @@
+// EXT_hdmc_morph_compression for glTF Transform (gltf_ext/EXT_hdmc_morph_compression/README.md),
+// with the libhdmc decoder and encoder compiled to WebAssembly.
+//
+//   import { NodeIO } from '@gltf-transform/core';
+//   import { EXTHDMCMorphCompression, hdmc, ready } from 'hdmc-three/gltf-transform';
+//   await ready;
+//   const io = new NodeIO().registerExtensions( [ EXTHDMCMorphCompression ] );
+//   const doc = await io.read( 'in.glb' );          // compressed targets come back as plain ones
+//   await doc.transform( hdmc( { step: 0.001 } ) ); // mark morph primitives for compression
+//   await io.write( 'out.glb', doc );               // encoded here, as `hdmc encode` would
+//
+// Reading decodes every compressed primitive's streams into ordinary accessors (POSITION targets,
+// NORMAL / TANGENT targets named in "attributes", and with "base": true the POSITION and indices
+// the stream supplies), so every glTF Transform function sees a plain document; the extension is
+// then dropped from the document. Writing encodes the primitives that hdmc() marked, with the
+// native encoder's choices (gltf_ext/gltf_codec.cpp, compress_doc): one step per mesh
+// (bounding-box diagonal of all its frames / 1000 unless given), the smallest of the five
+// structures unless one is given, best mode, NORMAL / TANGENT streams at step 1/128, targets
+// written as accessors without data (one shared accessor per attribute where they are pure
+// placeholders) with min/max rounded outward to 2 digits, and the base taken from the stream
+// when the primitive has only POSITION and indices (and KHR_draco_mesh_compression is not used).
+// For the same plain input and options the streams are byte for byte `hdmc encode`'s.
+
+import { Extension, ExtensionProperty, GLB_BUFFER, PropertyType } from '@gltf-transform/core';
+import { HDMCDecoder } from './hdmc-decoder.mjs';
+import { HDMCEncoder } from './hdmc-encoder.mjs';
+
+const NAME = 'EXT_hdmc_morph_compression';
+const DRACO = 'KHR_draco_mesh_compression';
+const STREAM_ATTRIBUTES = [ 'NORMAL', 'TANGENT' ];
+const STRUCTURES = [ 'ipp', 'ibp', 'ltr', 'hmocc', 'base' ];
+const TRIANGLES = 4;
+const FLOAT = 5126, BYTE = 5120, UNSIGNED_BYTE = 5121, SHORT = 5122, UNSIGNED_SHORT = 5123, UNSIGNED_INT = 5125;
+
+// Resolves once the WASM decoder and encoder are loaded; reading and writing need it.
+export const ready = Promise.all( [ HDMCDecoder.ready, HDMCEncoder.ready ] ).then( () => {} );
+let loaded = false;
+ready.then( () => {
+
+	loaded = true;
+
+} );
+
+function requireLoaded() {
+
+	if ( ! loaded ) throw new Error( `[${ NAME }] the WASM codec is not loaded yet: await ready first` );
+
+}
+
+// ------------------------------------------------------------------------------------------------
+// Values, as the native glTF layer reads and stores them (gltf_doc.cpp)
+
+// An accessor's values as doubles: normalized integers scaled as read_component does.
+function readValues( accessor ) {
+
+	const array = accessor.getArray();
+	const out = new Float64Array( array.length );
+	const n = accessor.getNormalized();
+	const ct = accessor.getComponentType();
+	for ( let i = 0; i < array.length; i ++ ) {
+
+		const v = array[ i ];
+		out[ i ] = ! n ? v
+			: ct === BYTE ? Math.max( v / 127, - 1 )
+				: ct === UNSIGNED_BYTE ? v / 255
+					: ct === SHORT ? Math.max( v / 32767, - 1 )
+						: ct === UNSIGNED_SHORT ? v / 65535 : v;
+
+	}
+
+	return out;
+
+}
+
+// The x, y, z of each element (VEC3, or VEC4 tangents whose w is not morphed), as floats.
+function xyz( values, count, components ) {
+
+	const out = new Float32Array( count * 3 );
+	for ( let i = 0; i < count; i ++ ) for ( let c = 0; c < 3; c ++ ) out[ i * 3 + c ] = values[ i * components + c ];
+	return out;
+
+}
+
+const TYPED = { [ FLOAT ]: Float32Array, [ BYTE ]: Int8Array, [ UNSIGNED_BYTE ]: Uint8Array, [ SHORT ]: Int16Array,
+	[ UNSIGNED_SHORT ]: Uint16Array, [ UNSIGNED_INT ]: Uint32Array };
+
+// Floats in a component type (KHR_mesh_quantization: scale if normalized, round half away from
+// zero, clamp), as pack_components stores them.
+function storeValues( values, componentType, normalized ) {
+
+	if ( componentType === FLOAT ) return Float32Array.from( values );
+	const range = {
+		[ BYTE ]: [ 127, - 128, 127 ], [ UNSIGNED_BYTE ]: [ 255, 0, 255 ], [ SHORT ]: [ 32767, - 32768, 32767 ],
+		[ UNSIGNED_SHORT ]: [ 65535, 0, 65535 ], [ UNSIGNED_INT ]: [ 1, 0, 4294967295 ] }[ componentType ];
+	if ( ! range ) throw new Error( `[${ NAME }] unsupported component type ${ componentType }` );
+	const scale = normalized && componentType !== UNSIGNED_INT ? range[ 0 ] : 1;
+	const out = new TYPED[ componentType ]( values.length );
+	for ( let i = 0; i < values.length; i ++ ) {
+
+		const x = values[ i ] * scale;
+		const r = Math.sign( x ) * Math.round( Math.abs( x ) );
+		out[ i ] = Math.min( range[ 2 ], Math.max( range[ 1 ], r ) );
+
+	}
+
+	return out;
+
+}
+
+// v rounded to 2 significant digits away from the values it bounds (gltf_doc.cpp round_outward).
+// 10^k is taken from its decimal literal, correctly rounded as the C library's pow is.
+function roundOutward( v, up ) {
+
+	if ( v === 0 || ! Number.isFinite( v ) ) return v;
+	const scale = Number( '1e' + ( 1 - Math.floor( Math.log10( Math.abs( v ) ) ) ) );
+	let r = ( up ? Math.ceil( v * scale ) : Math.floor( v * scale ) ) / scale;
+	if ( up ? r < v : r > v ) r = ( up ? Math.ceil( v * scale ) + 1 : Math.floor( v * scale ) - 1 ) / scale;
+	return r;
+
+}
+
+function bounds( values, components = 3 ) {
+
+	const min = new Array( components ).fill( Infinity ), max = new Array( components ).fill( - Infinity );
+	for ( let i = 0; i < values.length; i ++ ) {
+
+		const c = i % components;
+		if ( values[ i ] < min[ c ] ) min[ c ] = values[ i ];
+		if ( values[ i ] > max[ c ] ) max[ c ] = values[ i ];
+
+	}
+
+	return { min, max };
+
+}
+
+function diagonal( p ) {
+
+	const { min, max } = bounds( p );
+	let s = 0;
+	for ( let a = 0; a < 3 && p.length; a ++ ) s += ( max[ a ] - min[ a ] ) * ( max[ a ] - min[ a ] );
+	return Math.sqrt( s );
+
+}
+
+function parentsBut( property, root ) {
+
+	return property.listParents().filter( ( p ) => p !== root );
+
+}
+
+// ------------------------------------------------------------------------------------------------
+// What one primitive becomes
+
+// The frames of a primitive marked for compression: frame 0 = base, frame t + 1 = base + target
+// t, in float32 as read_frames computes them. Throws on what the native encoder refuses.
+function primitiveFrames( prim, where ) {
+
+	if ( prim.getMode() !== TRIANGLES ) throw new Error( `${ where }: mode ${ prim.getMode() }: only triangle lists can be compressed` );
+	const position = prim.getAttribute( 'POSITION' );
+	if ( ! position ) throw new Error( `${ where }: morph targets but no POSITION attribute` );
+	if ( position.getType() !== 'VEC3' ) throw new Error( `${ where }.attributes.POSITION: not VEC3` );
+	const V = position.getCount();
+	const targets = prim.listTargets();
+	const T = targets.length;
+	const base = Float32Array.from( readValues( position ) );
+	const indexAccessor = prim.getIndices();
+	let indices;
+	if ( indexAccessor ) {
+
+		indices = Uint32Array.from( indexAccessor.getArray() );
+		for ( let i = 0; i < indices.length; i ++ ) {
+
+			if ( indices[ i ] >= V ) throw new Error( `${ where }.indices: index ${ indices[ i ] } >= vertex count ${ V }` );
+
+		}
+
+	} else {
+
+		indices = new Uint32Array( V ).map( ( _, i ) => i );
+
+	}
+
+	if ( indices.length % 3 ) throw new Error( `${ where }: ${ indices.length } indices is not a whole number of triangles` );
+	const n = V * 3;
+	const frames = new Float32Array( ( T + 1 ) * n );
+	frames.set( base );
+	targets.forEach( ( target, t ) => {
+
+		for ( const semantic of target.listSemantics() ) {
+
+			if ( target.getAttribute( semantic ).getCount() !== V ) throw new Error( `${ where }.targets[${ t }].${ semantic }: not ${ V } vertices` );
+
+		}
+
+		const f = frames.subarray( ( t + 1 ) * n, ( t + 2 ) * n );
+		f.set( base );
+		const acc = target.getAttribute( 'POSITION' );
+		if ( ! acc ) return;
+		if ( acc.getType() !== 'VEC3' ) throw new Error( `${ where }.targets[${ t }].POSITION: not VEC3` );
+		const delta = readValues( acc );
+		for ( let i = 0; i < n; i ++ ) f[ i ] = f[ i ] + delta[ i ]; // float(double + double)
+
+	} );
+	return { V, T, n, base, indices, frames, position, indexAccessor, targets };
+
+}
+
+function hasPositionTarget( prim ) {
+
+	return prim.listTargets().some( ( t ) => t.getAttribute( 'POSITION' ) );
+
+}
+
+// Whether the primitive is one the extension codes (the native encoder's morph_prims rule).
+function eligible( prim ) {
+
+	return prim.listTargets().length > 0 && prim.getMode() === TRIANGLES && prim.getAttribute( 'POSITION' ) && hasPositionTarget( prim );
+
+}
+
+// Encoder options of hdmc() that go to the codec.
+function codecOptions( o ) {
+
+	const { step, rms, structure, base, normals, normalStep, sparseWeights, ...codec } = o;
+	return codec;
+
+}
+
+// Encodes frames with the given structure, or the smallest of the five (first wins a tie).
+function encodeFrames( plan, step, options, carryTriangles ) {
+
+	const candidates = options.structure === undefined ? STRUCTURES : [ options.structure ];
+	let best = null;
+	for ( const structure of candidates ) {
+
+		const r = HDMCEncoder.encode( plan.frames, plan.V, carryTriangles ? plan.indices : [],
+			{ ...codecOptions( options ), step, structure, reconstruction: true } );
+		if ( ! best || r.stream.length < best.stream.length ) best = { ...r, structure };
+
+	}
+
+	return best;
+
+}
+
+// Everything a primitive's compression writes: streams, reconstructions, placeholder bounds.
+function encodePrimitive( plan, step, options, streamBase ) {
+
+	const mode = options.mode === undefined ? 'best' : options.mode;
+	const enc = encodeFrames( plan, step, options, mode === 'best' || streamBase );
+	const { V, T, n } = plan;
+	const base = streamBase ? enc.reconstruction.slice( 0, n ) : plan.base;
+	const deltas = [];
+	let sumSq = 0, samples = 0;
+	for ( let t = 0; t < T; t ++ ) {
+
+		const rec = enc.reconstruction.subarray( ( t + 1 ) * n, ( t + 2 ) * n );
+		const d = new Float32Array( n );
+		for ( let k = 0; k < n; k ++ ) d[ k ] = rec[ k ] - base[ k ];
+		deltas.push( d );
+		if ( ! plan.targets[ t ].getAttribute( 'POSITION' ) ) continue;
+		const original = plan.frames.subarray( ( t + 1 ) * n, ( t + 2 ) * n );
+		for ( let p = 0; p < V; p ++ ) {
+
+			let e2 = 0;
+			for ( let a = 0; a < 3; a ++ ) {
+
+				const e = Math.fround( base[ p * 3 + a ] + d[ p * 3 + a ] ) - original[ p * 3 + a ];
+				e2 += e * e;
+
+			}
+
+			sumSq += e2;
+			samples ++;
+
+		}
+
+	}
+
+	const result = { stream: enc.stream, structure: enc.structure, step, base, deltas, sumSq, samples, attributes: {} };
+	if ( options.normals === 'keep' ) return result;
+	const normalStep = options.normalStep === undefined ? 1 / 128 : options.normalStep;
+	for ( const name of STREAM_ATTRIBUTES ) {
+
+		const accs = plan.targets.map( ( t ) => t.getAttribute( name ) );
+		if ( ! accs.some( Boolean ) ) continue;
+		const baseAccessor = plan.position && plan.prim.getAttribute( name );
+		if ( ! baseAccessor ) throw new Error( `${ plan.where }: ${ name } morph targets but no ${ name } attribute` );
+		const components = baseAccessor.getElementSize();
+		if ( components < 3 ) throw new Error( `${ plan.where }.attributes.${ name }: not VEC3 or VEC4` );
+		const baseAttr = xyz( readValues( baseAccessor ), V, components );
+		const frames = new Float32Array( ( T + 1 ) * n );
+		frames.set( baseAttr );
+		accs.forEach( ( acc, t ) => {
+
+			const f = frames.subarray( ( t + 1 ) * n, ( t + 2 ) * n );
+			f.set( baseAttr );
+			if ( ! acc ) return;
+			if ( acc.getType() !== 'VEC3' ) throw new Error( `${ plan.where }.targets[${ t }].${ name }: not VEC3` );
+			const delta = readValues( acc );
+			for ( let k = 0; k < n; k ++ ) f[ k ] = baseAttr[ k ] + delta[ k ];
+
+		} );
+		const r = HDMCEncoder.encode( frames, V, mode === 'best' ? plan.indices : [],
+			{ ...codecOptions( options ), step: normalStep, structure: enc.structure, reconstruction: true } );
+		const attrDeltas = [];
+		for ( let t = 0; t < T; t ++ ) {
+
+			const rec = r.reconstruction.subarray( ( t + 1 ) * n, ( t + 2 ) * n );
+			const d = new Float32Array( n );
+			for ( let k = 0; k < n; k ++ ) d[ k ] = rec[ k ] - baseAttr[ k ];
+			attrDeltas.push( d );
+
+		}
+
+		result.attributes[ name ] = { stream: r.stream, deltas: attrDeltas };
+
+	}
+
+	return result;
+
+}
+
+// Marked primitives of a document with their plans, and one step per mesh.
+function planDocument( doc ) {
+
+	const plans = [];
+	const meshFrames = new Map();
+	doc.getRoot().listMeshes().forEach( ( mesh, m ) => mesh.listPrimitives().forEach( ( prim, p ) => {
+
+		const settings = prim.getExtension( NAME );
+		if ( ! settings || ! eligible( prim ) ) return;
+		const where = `meshes[${ m }].primitives[${ p }]`;
+		const plan = { ...primitiveFrames( prim, where ), prim, mesh, where, options: settings.getOptions() };
+		plans.push( plan );
+		if ( ! meshFrames.has( mesh ) ) meshFrames.set( mesh, [] );
+		meshFrames.get( mesh ).push( plan.frames );
+
+	} ) );
+	for ( const plan of plans ) {
+
+		if ( plan.options.step > 0 ) {
+
+			plan.step = plan.options.step;
+			continue;
+
+		}
+
+		// Default step per mesh, so that primitives of one mesh meet without cracks.
+		const all = meshFrames.get( plan.mesh );
+		const total = all.reduce( ( s, f ) => s + f.length, 0 );
+		const joined = new Float32Array( total );
+		let o = 0;
+		for ( const f of all ) {
+
+			joined.set( f, o );
+			o += f.length;
+
+		}
+
+		const d = diagonal( joined );
+		plan.step = d > 0 ? d / 1000 : 1e-3;
+
+	}
+
+	return plans;
+
+}
+
+// Whether the primitive's base can come from its stream: positions and triangles alone, accessors
+// used by this primitive only, no Draco coding the base.
+function streamBaseFor( doc, plan ) {
+
+	const mode = plan.options.base || 'auto';
+	if ( mode === 'plain' ) return false;
+	const root = doc.getRoot();
+	const draco = root.listExtensionsUsed().some( ( e ) => e.extensionName === DRACO );
+	const pure = ( acc ) => acc && parentsBut( acc, root ).every( ( p ) => p === plan.prim );
+	const ok = ! draco && plan.indexAccessor && plan.prim.listSemantics().length === 1 &&
+		pure( plan.position ) && pure( plan.indexAccessor ) && plan.V <= 0xffffffff;
+	if ( mode === 'stream' && ! ok ) {
+
+		throw new Error( `${ plan.where }: base 'stream' needs a primitive of POSITION and indices alone, used by no other primitive, and no ${ DRACO }` );
+
+	}
+
+	return ok;
+
+}
+
+// ------------------------------------------------------------------------------------------------
+// The extension
+
+// Marks a primitive for compression and carries the hdmc() options it is to be coded with.
+export class HDMCPrimitiveSettings extends ExtensionProperty {
+
+	init() {
+
+		this.extensionName = NAME;
+		this.propertyType = 'HDMCPrimitiveSettings';
+		this.parentTypes = [ PropertyType.PRIMITIVE ];
+
+	}
+
+	getDefaults() {
+
+		return Object.assign( super.getDefaults(), { options: {} } );
+
+	}
+
+	getOptions() {
+
+		return this.get( 'options' );
+
+	}
+
+	setOptions( options ) {
+
+		return this.set( 'options', { ...options } );
+
+	}
+
+}
+
+HDMCPrimitiveSettings.EXTENSION_NAME = NAME;
+
+export class EXTHDMCMorphCompression extends Extension {
+
+	extensionName = NAME;
+	prewriteTypes = [ PropertyType.ACCESSOR ];
+
+	static EXTENSION_NAME = NAME;
+
+	// A settings property; hdmc() attaches one to each primitive it marks.
+	createPrimitiveSettings() {
+
+		return new HDMCPrimitiveSettings( this.document.getGraph() );
+
+	}
+
+	read( context ) {
+
+		requireLoaded();
+		const json = context.jsonDoc.json;
+		const done = new Set(); // accessors filled so far: a shared one is given once, then copied
+		( json.meshes || [] ).forEach( ( meshDef, m ) => meshDef.primitives.forEach( ( primDef, p ) => {
+
+			const ext = primDef.extensions && primDef.extensions[ NAME ];
+			if ( ! ext ) return;
+			const where = `meshes[${ m }].primitives[${ p }].extensions.${ NAME }`;
+			const prim = context.meshes[ m ].listPrimitives()[ p ];
+			this._decodePrimitive( context, prim, primDef, ext, where, done );
+
+		} ) );
+		// Once decoded the document is plain: nothing of the extension is left to write unless
+		// hdmc() asks for it again.
+		this.dispose();
+		return this;
+
+	}
+
+	_view( context, index, where ) {
+
+		const views = context.jsonDoc.json.bufferViews || [];
+		if ( ! Number.isInteger( index ) || index < 0 || index >= views.length ) throw new Error( `${ where }: bufferView ${ index } out of range` );
+		return context.bufferViews[ index ];
+
+	}
+
+	_decodePrimitive( context, prim, primDef, ext, where, done ) {
+
+		const json = context.jsonDoc.json;
+		const stream = this._view( context, ext.bufferView, where );
+		if ( ( primDef.mode === undefined ? TRIANGLES : primDef.mode ) !== TRIANGLES ) throw new Error( `${ where }: the primitive is not a triangle list` );
+		const position = prim.getAttribute( 'POSITION' );
+		if ( ! position ) throw new Error( `${ where }: the primitive has no POSITION` );
+		const targets = prim.listTargets();
+		const T = targets.length;
+		const V = json.accessors[ primDef.attributes.POSITION ].count;
+		const info = HDMCDecoder.readInfo( stream );
+		if ( info.vertexCount !== V || info.frameCount !== T + 1 ) {
+
+			throw new Error( `${ where }: the stream has ${ info.frameCount } frames of ${ info.vertexCount } vertices, the primitive needs ${ T + 1 } of ${ V }` );
+
+		}
+
+		let base;
+		if ( ext.base === true ) {
+
+			if ( primDef.indices === undefined || ( primDef.extensions && primDef.extensions[ DRACO ] ) ) {
+
+				throw new Error( `${ where }: "base": true needs indices and no ${ DRACO }` );
+
+			}
+
+			const indexDef = json.accessors[ primDef.indices ];
+			if ( info.triangleCount < 1 || info.triangleCount * 3 !== indexDef.count ) {
+
+				throw new Error( `${ where }: the stream has ${ info.triangleCount } triangles, the indices accessor ${ indexDef.count / 3 }` );
+
+			}
+
+			const supplied = HDMCDecoder.decodeBase( stream );
+			const Index = { [ UNSIGNED_BYTE ]: Uint8Array, [ UNSIGNED_SHORT ]: Uint16Array, [ UNSIGNED_INT ]: Uint32Array }[ indexDef.componentType ];
+			if ( ! Index ) throw new Error( `${ where }: indices of component type ${ indexDef.componentType }` );
+			const limit = Index === Uint32Array ? Infinity : Index === Uint16Array ? 65536 : 256;
+			if ( V > limit ) throw new Error( `${ where }: ${ V } vertices do not fit the indices' component type` );
+			position.setArray( supplied.positions );
+			prim.getIndices().setArray( Index.from( supplied.indices ) );
+			base = supplied.positions;
+
+		} else {
+
+			base = Float32Array.from( readValues( position ) );
+
+		}
+
+		const fill = ( target, semantic, deltas ) => {
+
+			const acc = target.getAttribute( semantic );
+			const def = json.accessors[ context.accessors.indexOf( acc ) ];
+			const values = storeValues( deltas, def ? def.componentType : FLOAT, acc.getNormalized() );
+			if ( ! done.has( acc ) ) {
+
+				acc.setArray( values );
+				done.add( acc );
+				return;
+
+			}
+
+			// Targets sharing one accessor: each gets its own (README, item 4).
+			const own = this.document.createAccessor( acc.getName(), acc.getBuffer() )
+				.setType( acc.getType() ).setNormalized( acc.getNormalized() ).setArray( values );
+			target.setAttribute( semantic, own );
+
+		};
+
+		const deltas = HDMCDecoder.decodeMorphTargets( stream, base, T );
+		targets.forEach( ( target, t ) => {
+
+			if ( target.getAttribute( 'POSITION' ) ) fill( target, 'POSITION', deltas[ t ] );
+
+		} );
+
+		for ( const [ name, view ] of Object.entries( ext.attributes || {} ) ) {
+
+			if ( ! STREAM_ATTRIBUTES.includes( name ) ) throw new Error( `${ where }.attributes: ${ name } is not NORMAL or TANGENT` );
+			const baseAccessor = prim.getAttribute( name );
+			if ( ! baseAccessor ) throw new Error( `${ where }.attributes.${ name }: the primitive has no ${ name } attribute` );
+			const components = baseAccessor.getElementSize();
+			if ( components < 3 ) throw new Error( `${ where }.attributes.${ name }: not VEC3 or VEC4` );
+			const baseAttr = xyz( readValues( baseAccessor ), V, components );
+			const attrDeltas = HDMCDecoder.decodeMorphTargets( this._view( context, view, `${ where }.attributes.${ name }` ), baseAttr, T );
+			targets.forEach( ( target, t ) => {
+
+				if ( target.getAttribute( name ) ) fill( target, name, attrDeltas[ t ] );
+
+			} );
+
+		}
+
+	}
+
+	prewrite( context ) {
+
+		requireLoaded();
+		const doc = this.document;
+		const json = context.jsonDoc.json;
+		const root = doc.getRoot();
+		const encoded = new Map(); // Primitive -> { stream, base, attributes: { NAME: stream } }
+		for ( const plan of planDocument( doc ) ) {
+
+			const streamBase = streamBaseFor( doc, plan );
+			const r = encodePrimitive( plan, plan.step, plan.options, streamBase );
+			const buffer = plan.position.getBuffer() || root.listBuffers()[ 0 ];
+			const views = context.otherBufferViews.get( buffer ) || [];
+			context.otherBufferViews.set( buffer, views );
+			views.push( r.stream );
+			const out = { stream: r.stream, base: streamBase, attributes: {} };
+
+			if ( streamBase ) {
+
+				// POSITION and indices without data: the stream supplies them.
+				const posDef = context.createAccessorDef( plan.position );
+				posDef.componentType = FLOAT;
+				delete posDef.normalized;
+				const b = bounds( r.base );
+				posDef.min = b.min;
+				posDef.max = b.max;
+				context.accessorIndexMap.set( plan.position, json.accessors.length );
+				json.accessors.push( posDef );
+				const indexDef = context.createAccessorDef( plan.indexAccessor );
+				indexDef.componentType = plan.V <= 65535 ? UNSIGNED_SHORT : UNSIGNED_INT;
+				indexDef.count = plan.indices.length;
+				delete indexDef.min;
+				delete indexDef.max;
+				context.accessorIndexMap.set( plan.indexAccessor, json.accessors.length );
+				json.accessors.push( indexDef );
+
+			}
+
+			this._placeholders( context, plan, 'POSITION', r.deltas );
+			for ( const [ name, a ] of Object.entries( r.attributes ) ) {
+
+				views.push( a.stream );
+				out.attributes[ name ] = a.stream;
+				this._placeholders( context, plan, name, a.deltas );
+
+			}
+
+			encoded.set( plan.prim, out );
+
+		}
+
+		context.extensionData[ NAME ] = encoded;
+		return this;
+
+	}
+
+	// Target accessors of one attribute written without data, min/max of the decoded values; one
+	// shared accessor when every one of them is a pure placeholder of this primitive (no name,
+	// extras, or other user) of the same layout, as the native encoder shares them.
+	_placeholders( context, plan, semantic, deltas ) {
+
+		const json = context.jsonDoc.json;
+		const root = this.document.getRoot();
+		const targets = plan.targets;
+		const entries = [];
+		targets.forEach( ( target, t ) => {
+
+			const acc = target.getAttribute( semantic );
+			if ( acc ) entries.push( { acc, t } );
+
+		} );
+		const mine = new Set( targets );
+		const counts = new Map();
+		for ( const { acc } of entries ) counts.set( acc, ( counts.get( acc ) || 0 ) + 1 );
+		const pure = ( acc ) => parentsBut( acc, root ).every( ( p ) => mine.has( p ) ) && counts.get( acc ) === 1 &&
+			! context.accessorIndexMap.has( acc ) && targets.every( ( t ) => t.listSemantics().every( ( s ) => s === semantic || t.getAttribute( s ) !== acc ) );
+		const defs = entries.map( ( { acc, t } ) => {
+
+			if ( ! pure( acc ) ) return null; // written with its data by the core writer
+			const def = context.createAccessorDef( acc );
+			const stored = storeValues( deltas[ t ], acc.getComponentType(), acc.getNormalized() );
+			const values = acc.getComponentType() === FLOAT ? stored : Array.from( stored );
+			const b = bounds( values );
+			def.min = b.min;
+			def.max = b.max;
+			if ( acc.getComponentType() === FLOAT ) {
+
+				def.min = def.min.map( ( v ) => roundOutward( v, false ) );
+				def.max = def.max.map( ( v ) => roundOutward( v, true ) );
+
+			}
+
+			return def;
+
+		} );
+		const plain = ( acc, def ) => def && ! acc.getName() && Object.keys( acc.getExtras() ).length === 0 &&
+			acc.listExtensions().length === 0;
+		const shareable = entries.length >= 2 && entries.every( ( { acc }, i ) => plain( acc, defs[ i ] ) &&
+			defs[ i ].componentType === defs[ 0 ].componentType && defs[ i ].type === defs[ 0 ].type &&
+			defs[ i ].count === defs[ 0 ].count && !! defs[ i ].normalized === !! defs[ 0 ].normalized );
+		if ( shareable ) {
+
+			const shared = defs[ 0 ];
+			for ( const d of defs ) for ( let c = 0; c < shared.min.length; c ++ ) {
+
+				shared.min[ c ] = Math.min( shared.min[ c ], d.min[ c ] );
+				shared.max[ c ] = Math.max( shared.max[ c ], d.max[ c ] );
+
+			}
+
+			const index = json.accessors.length;
+			json.accessors.push( shared );
+			for ( const { acc } of entries ) context.accessorIndexMap.set( acc, index );
+			return;
+
+		}
+
+		entries.forEach( ( { acc }, i ) => {
+
+			if ( ! defs[ i ] ) return;
+			context.accessorIndexMap.set( acc, json.accessors.length );
+			json.accessors.push( defs[ i ] );
+
+		} );
+
+	}
+
+	write( context ) {
+
+		const json = context.jsonDoc.json;
+		const encoded = context.extensionData[ NAME ] || new Map();
+		for ( const mesh of this.document.getRoot().listMeshes() ) {
+
+			const meshDef = json.meshes[ context.meshIndexMap.get( mesh ) ];
+			mesh.listPrimitives().forEach( ( prim, i ) => {
+
+				const e = encoded.get( prim );
+				if ( ! e ) return;
+				const primDef = meshDef.primitives[ i ];
+				const extDef = { bufferView: context.otherBufferViewsIndexMap.get( e.stream ) };
+				if ( e.base ) extDef.base = true;
+				const names = Object.keys( e.attributes );
+				if ( names.length ) {
+
+					extDef.attributes = {};
+					for ( const name of names ) extDef.attributes[ name ] = context.otherBufferViewsIndexMap.get( e.attributes[ name ] );
+
+				}
+
+				primDef.extensions = primDef.extensions || {};
+				primDef.extensions[ NAME ] = extDef;
+
+			} );
+
+		}
+
+		if ( encoded.size === 0 ) {
+
+			json.extensionsUsed = ( json.extensionsUsed || [] ).filter( ( n ) => n !== NAME );
+			json.extensionsRequired = ( json.extensionsRequired || [] ).filter( ( n ) => n !== NAME );
+			return this;
+
+		}
+
+		alignOtherViews( context );
+		return this;
+
+	}
+
+}
+
+// The core writer appends extension-supplied buffer views one after the other; HDMC streams
+// SHOULD start at 4-byte boundaries (README, "The bufferView"), so the tail of each buffer is
+// laid out again with padding between those views.
+function alignOtherViews( context ) {
+
+	const json = context.jsonDoc.json;
+	for ( const [ buffer, datas ] of context.otherBufferViews ) {
+
+		const bufferIndex = context.bufferIndexMap.get( buffer );
+		const bufferDef = json.buffers[ bufferIndex ];
+		const key = bufferDef.uri !== undefined ? bufferDef.uri : GLB_BUFFER;
+		const old = context.jsonDoc.resources[ key ];
+		if ( ! old || ! datas.length ) continue;
+		const viewDefs = datas.map( ( d ) => json.bufferViews[ context.otherBufferViewsIndexMap.get( d ) ] );
+		const start = viewDefs[ 0 ].byteOffset;
+		let offset = start;
+		const placed = viewDefs.map( ( v ) => {
+
+			offset = ( offset + 3 ) & ~ 3;
+			const at = offset;
+			offset += v.byteLength;
+			return at;
+
+		} );
+		if ( placed.every( ( at, i ) => at === viewDefs[ i ].byteOffset ) ) continue;
+		const out = new Uint8Array( offset );
+		out.set( old.subarray( 0, start ) );
+		viewDefs.forEach( ( v, i ) => {
+
+			out.set( old.subarray( v.byteOffset, v.byteOffset + v.byteLength ), placed[ i ] );
+			v.byteOffset = placed[ i ];
+
+		} );
+		context.jsonDoc.resources[ key ] = out;
+		bufferDef.byteLength = out.byteLength;
+
+	}
+
+}
+
+// ------------------------------------------------------------------------------------------------
+// The transform
+
+// Marks every mesh primitive with POSITION morph targets (triangle lists) for compression on
+// write; returns a glTF Transform transform. Options (all optional; the CLI's defaults):
+//   step           quantizer step (default: per mesh, bounding-box diagonal of all frames / 1000)
+//   rms            instead of step: the largest step whose RMS over the target frames is <= rms
+//                  (bisection on log(step) within 0.5 %, one step for every primitive)
+//   structure      'ipp' | 'ibp' | 'ltr' | 'hmocc' | 'base' (default: all five, keep the smallest)
+//   mode           'best' (default) | 'paper'; and bFrames, ltrPeriod, predictor, kSource, bipred,
+//                  separateRemainder, bStepCode, deadzone, traversal / contexts / parallelograms
+//                  (false as the CLI's --no-*) as HDMCEncoder.encode takes them
+//   base           'auto' (default: from the stream when the primitive has POSITION and indices
+//                  alone), 'stream' (required), 'plain'
+//   normals        'compress' (default: NORMAL / TANGENT targets as streams), 'keep', 'drop'
+//   normalStep     step of those streams in unit-normal units (default 1/128)
+//   sparseWeights  rewrite dense `weights` animation outputs as sparse when smaller (default true)
+export function hdmc( options = {} ) {
+
+	const o = { ...options };
+	if ( o.step !== undefined && ! ( o.step > 0 ) ) throw new Error( `[${ NAME }] step must be > 0` );
+	if ( o.rms !== undefined && ! ( o.rms > 0 ) ) throw new Error( `[${ NAME }] rms must be > 0` );
+	if ( o.rms !== undefined && o.step !== undefined ) throw new Error( `[${ NAME }] step and rms are mutually exclusive` );
+	if ( o.structure !== undefined && ! STRUCTURES.includes( o.structure ) ) throw new Error( `[${ NAME }] unknown structure '${ o.structure }'` );
+	if ( o.normals !== undefined && ! [ 'compress', 'keep', 'drop' ].includes( o.normals ) ) throw new Error( `[${ NAME }] normals: compress, keep or drop` );
+	if ( o.base !== undefined && ! [ 'auto', 'stream', 'plain' ].includes( o.base ) ) throw new Error( `[${ NAME }] base: auto, stream or plain` );
+	const transform = async ( doc ) => {
+
+		await ready;
+		const ext = doc.createExtension( EXTHDMCMorphCompression ).setRequired( true );
+		let marked = 0;
+		for ( const mesh of doc.getRoot().listMeshes() ) {
+
+			for ( const prim of mesh.listPrimitives() ) {
+
+				if ( ! eligible( prim ) ) continue;
+				if ( o.normals === 'drop' ) {
+
+					for ( const t of prim.listTargets() ) for ( const s of STREAM_ATTRIBUTES ) t.setAttribute( s, null );
+
+				}
+
+				const { rms, ...perPrimitive } = o;
+				prim.setExtension( NAME, ext.createPrimitiveSettings().setOptions( perPrimitive ) );
+				marked ++;
+
+			}
+
+		}
+
+		if ( ! marked ) {
+
+			ext.dispose();
+			return;
+
+		}
+
+		if ( o.sparseWeights !== false ) sparsifyWeights( doc );
+		if ( o.rms !== undefined ) {
+
+			const step = searchRmsStep( doc, o.rms );
+			for ( const prim of ext.listProperties() ) prim.setOptions( { ...prim.getOptions(), step } );
+
+		}
+
+	};
+
+	Object.defineProperty( transform, 'name', { value: 'hdmc' } );
+	return transform;
+
+}
+
+// A mesh cache keys one frame at a time, so its weights output is frames x targets floats of
+// which one per key is non-zero; sparse over zeros (core glTF, same values) when that is smaller.
+function sparsifyWeights( doc ) {
+
+	for ( const animation of doc.getRoot().listAnimations() ) {
+
+		for ( const channel of animation.listChannels() ) {
+
+			if ( channel.getTargetPath() !== 'weights' ) continue;
+			const out = channel.getSampler() && channel.getSampler().getOutput();
+			if ( ! out || out.getSparse() || out.getComponentType() !== FLOAT || out.getNormalized() ) continue;
+			const v = out.getArray();
+			let nonzero = 0;
+			for ( let i = 0; i < v.length; i ++ ) if ( v[ i ] !== 0 ) nonzero ++;
+			const isize = v.length <= 256 ? 1 : v.length <= 65536 ? 2 : 4;
+			if ( nonzero && nonzero * ( isize + 4 ) + 8 < v.length * 4 ) out.setSparse( true );
+
+		}
+
+	}
+
+}
+
+// The search of the CLI's --rms: the largest step (one for all primitives) whose RMS of what a
+// player shows, over the target frames, is <= target.
+function searchRmsStep( doc, target ) {
+
+	const plans = planDocument( doc );
+	let maxAbs = 0, vertices = 0;
+	for ( const p of plans ) {
+
+		for ( const v of p.frames ) maxAbs = Math.max( maxAbs, Math.abs( v ) );
+		vertices += p.V;
+
+	}
+
+	const scale = maxAbs > 0 ? maxAbs : 1;
+	const lo = scale * 2 ** - 26, hi = 8 * Math.sqrt( 3 * Math.max( vertices, 1 ) ) * scale;
+	const rmsAt = ( step ) => {
+
+		let sumSq = 0, samples = 0;
+		for ( const p of plans ) {
+
+			const r = encodePrimitive( p, step, { ...p.options, normals: 'keep' }, streamBaseFor( doc, p ) );
+			sumSq += r.sumSq;
+			samples += r.samples;
+
+		}
+
+		return samples ? Math.sqrt( sumSq / samples ) : 0;
+
+	};
+
+	let good = 0, bad = 0, trials = 0, step = Math.min( Math.max( 2 * target, lo ), hi );
+	const trial = ( s ) => {
+
+		trials ++;
+		if ( rmsAt( s ) <= target ) good = s;
+		else bad = s;
+		return good === s;
+
+	};
+
+	const coarser = trial( step );
+	while ( ! ( good > 0 && bad > 0 ) && trials < 30 ) {
+
+		const end = coarser ? hi : lo;
+		if ( step === end ) break;
+		step = coarser ? Math.min( step * 8, hi ) : Math.max( step / 8, lo );
+		trial( step );
+
+	}
+
+	if ( ! ( good > 0 ) ) throw new Error( `[${ NAME }] rms ${ target } cannot be met down to step ${ bad }` );
+	while ( bad > 0 && Math.max( good, bad ) / Math.min( good, bad ) > 1.005 && trials < 30 ) trial( Math.sqrt( good * bad ) );
+	return good;
+
+}
