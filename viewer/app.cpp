@@ -201,12 +201,15 @@ void set_stream(AppState& state, Workers& workers, std::shared_ptr<const Encoded
     restart_decoding(state, workers);
     if (state.heat_mode == AppState::HeatScale::Auto && state.stream->measured)
         state.heat_scale = float(std::max(state.stream->metrics.max_error, 1e-12));
+    if (state.normal_heat_mode == AppState::HeatScale::Auto && state.stream->normal_measured)
+        state.normal_heat_scale = float(std::max(state.stream->normal_max_degrees, 1e-6));
 }
 
 // Plays the file's own stream, with the encoding controls showing its parameters.
 void play_stored(AppState& state, Workers& workers) {
     const EncodedStream& st = *state.sequence->stored;
     state.step = st.info.step;
+    if (!st.normal_bytes.empty()) state.normal_step = st.normal_info.step;
     state.structure = st.info.structure;
     state.mode = st.info.mode;
     if (st.info.b_frames >= 1) state.b_frames = int(std::min<uint32_t>(st.info.b_frames, 8));
@@ -240,6 +243,8 @@ void on_loaded(AppState& state, Workers& workers, Renderer& renderer,
         }
     }
     if (!keep_step) state.step = s.stored ? s.stored->info.step : default_step(s);
+    if (!state.keep_normal_step_on_load) state.normal_step = s.normal_step;
+    state.keep_normal_step_on_load = false;
     state.frame = std::min<uint32_t>(state.frame, uint32_t(s.frame_count - 1));
     state.frame_clock = 0;
     state.fit_requested = true;
@@ -250,11 +255,25 @@ void on_loaded(AppState& state, Workers& workers, Renderer& renderer,
         state.encode_requested = true;
     }
     state.reencode_on_load = false;
+    if (s.normals.empty()) state.heat_kind = AppState::HeatKind::Position; // nothing else to show
     renderer.set_topology(s.indices, s.vertex_count);
     state.original_uploaded = UINT32_MAX;
 }
 
+// The per-vertex values the heat map of state's kind shows for f (null: none, drawn cold).
+const float* heat_values(const AppState& state, const DecodedFrame& f) {
+    if (state.heat_kind == AppState::HeatKind::NormalAngle)
+        return f.normal_error.empty() ? nullptr : f.normal_error.data();
+    return f.vertex_error.data();
+}
+
 } // namespace
+
+bool heat_measured(const AppState& state) {
+    if (!state.stream) return false;
+    return state.heat_kind == AppState::HeatKind::NormalAngle ? state.stream->normal_measured
+                                                              : state.stream->measured;
+}
 
 void note_drawn_frame(AppState& state) {
     std::vector<double>& t = state.drawn_times;
@@ -292,10 +311,12 @@ void app_update(AppState& state, Workers& workers, Renderer& renderer, double dt
     state.use_stored_requested = false;
     if (state.encode_requested && state.sequence) {
         state.encode_requested = false;
-        workers.encoder.encode(state.sequence, encode_options(state));
+        workers.encoder.encode(state.sequence, encode_options(state), state.normal_step);
     }
     if (state.stream && state.heat_mode == AppState::HeatScale::Step)
         state.heat_scale = float(heat_step_scale(*state.stream));
+    if (state.normal_heat_mode == AppState::HeatScale::Step)
+        state.normal_heat_scale = kNormalHeatDegrees;
     state.job = workers.encoder.status();
 
     if (state.loss_changed) {
@@ -365,7 +386,8 @@ void app_update(AppState& state, Workers& workers, Renderer& renderer, double dt
                               " does not decode: " + hdmc_result_message(f.result);
                 state.playing = false;
             } else {
-                renderer.upload(Renderer::kDecoded, f.positions.data(), f.vertex_error.data());
+                renderer.upload(Renderer::kDecoded, f.positions.data(), heat_values(state, f));
+                state.uploaded_heat_kind = state.heat_kind;
                 if (f.sequential) {
                     state.playback_decodes.emplace_back(state.clock, f.decode_ms);
                 } else {
@@ -375,6 +397,12 @@ void app_update(AppState& state, Workers& workers, Renderer& renderer, double dt
             }
             state.shown = std::move(f);
             state.shown_valid = true;
+        }
+        if (state.shown_valid && is_current(state, state.shown) && state.shown.result == HDMC_OK &&
+            state.uploaded_heat_kind != state.heat_kind) { // the other heat map, same frame
+            renderer.upload(Renderer::kDecoded, state.shown.positions.data(),
+                            heat_values(state, state.shown));
+            state.uploaded_heat_kind = state.heat_kind;
         }
     }
     auto old = [&](const std::pair<double, double>& p) { return p.first < state.clock - 1.0; };
@@ -397,8 +425,10 @@ void app_draw_scene(const AppState& state, Renderer& renderer, int fb_width, int
     DrawOptions decoded;
     decoded.shaded = state.shaded;
     decoded.wireframe = state.wireframe;
-    decoded.heatmap = state.heatmap && state.stream && state.stream->measured;
-    decoded.heat_scale = state.heat_scale;
+    decoded.heatmap = state.heatmap && heat_measured(state);
+    decoded.heat_scale = state.heat_kind == AppState::HeatKind::NormalAngle
+                             ? state.normal_heat_scale
+                             : state.heat_scale;
     DrawOptions original = decoded;
     original.heatmap = false; // the original has no error to show
     // Until the first stream is decoded the original stands in for it.

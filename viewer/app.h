@@ -41,6 +41,15 @@ void step_range(const Sequence& s, double& lo, double& hi);
 // default scale (the deadzone of paper mode is 0; a stored stream's is taken as the default).
 double heat_step_scale(const EncodedStream& stream);
 
+// The normal-angle heat map's default scale: 0 ... 5 degrees (hdmc encode's default normal
+// step errs by 0.26 mean and 0.85 at most on Blender exports, so its errors show in the colder
+// half and a dropped or damaged normal stands out).
+constexpr float kNormalHeatDegrees = 5.0f;
+
+// True when the heat map of state.heat_kind has something to show: the stream is measured
+// against a reference (the original, or the file's decoding), for normals a NORMAL one.
+bool heat_measured(const AppState& state);
+
 // Notes that a frame is being drawn at state.clock (for the frames-per-second readout).
 void note_drawn_frame(AppState& state);
 

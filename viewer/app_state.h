@@ -36,6 +36,13 @@ struct Sequence {
     std::vector<float> centres; // frame_count * 3: each frame's bounding-box centre
     float frame_radius = 0;     // largest half-diagonal of one frame's bounding box
     size_t raw_bytes = 0;       // float32 positions + uint32 indices: what the ratio refers to
+    // NORMAL as the file shows it (base + target delta, not normalised), frame-major like
+    // positions; empty when the input has no NORMAL targets (glTF only). What it is mirrors
+    // `positions`: the original's (plain targets, or an --original glTF), or, when
+    // normals_original is false, the stored NORMAL stream's decoding.
+    std::vector<float> normals;
+    bool normals_original = true;
+    double normal_step = 1.0 / 128; // of re-encodes here: the stored stream's, else hdmc encode's
 
     const float* frame(size_t f) const { return positions.data() + f * vertex_count * 3; }
 };
@@ -58,6 +65,16 @@ struct EncodedStream {
     std::vector<float> frame_max_error; // max vertex error per frame
     hdmc_error_metrics metrics{};       // whole sequence
     double encode_seconds = 0;
+    // The NORMAL stream that plays with it when the sequence has normals: the file's (stored),
+    // or Sequence::normals coded here at Sequence::normal_step with the same options. Empty
+    // otherwise. Its angular error (gltf::degrees_between of the decoded normals against
+    // Sequence::normals, over every frame and vertex) is known when normal_measured: false for
+    // a stored stream whose normals have no original.
+    std::vector<unsigned char> normal_bytes;
+    hdmc_stream_info normal_info{};
+    bool normal_measured = false;
+    double normal_mean_degrees = 0, normal_max_degrees = 0;
+    std::vector<float> frame_max_degrees; // per frame (plot)
 };
 
 // Loss simulation: frames whose packets the decoder is told are lost (the stream bytes stay as
@@ -97,9 +114,13 @@ struct DecodedFrame {
     std::vector<float> positions;    // vertex_count * 3
     std::vector<float> vertex_error; // Euclidean error per vertex vs the original
     double rms = 0, max_error = 0;   // of this frame
-    double decode_ms = 0;            // time inside hdmc_decoder_decode_frame
-    bool sequential = false;         // the decoder's previous frame was frame - 1 (playback)
-    hdmc_frame_info info{};          // hdmc_decoder_frame_info after decoding
+    // With a NORMAL stream: the angle (degrees) of each vertex's decoded normal against
+    // Sequence::normals (empty unless the stream's normal_measured), and its mean and max.
+    std::vector<float> normal_error;
+    double normal_mean_degrees = 0, normal_max_degrees = 0;
+    double decode_ms = 0;    // time inside hdmc_decoder_decode_frame
+    bool sequential = false; // the decoder's previous frame was frame - 1 (playback)
+    hdmc_frame_info info{};  // hdmc_decoder_frame_info after decoding
 };
 
 enum class ViewMode { Decoded, Original, SideBySide };
@@ -174,6 +195,7 @@ struct AppState {
     hdmc_mode mode = HDMC_MODE_BEST;
     int b_frames = 1;
     int ltr_period = 8;
+    double normal_step = 1.0 / 128; // of the normals re-encoded here (sequences with normals)
     bool encode_requested = false;
     JobStatus job;
 
@@ -195,7 +217,14 @@ struct AppState {
     // error; Auto: each new stream's largest error; Manual: the slider's value.
     enum class HeatScale { Step, Auto, Manual } heat_mode = HeatScale::Step;
     float heat_scale = 0.001f; // error shown as the hottest colour
-    bool show_ui = true;       // headless --no-ui hides the panels (the legend stays)
+    // What the heat map shows: the vertex error, or (sequences with normals) the angle of the
+    // decoded normals, on its own scale in degrees: Step stands for the default 0 ... 5 degrees,
+    // Auto for each new stream's largest angle.
+    enum class HeatKind { Position, NormalAngle } heat_kind = HeatKind::Position;
+    HeatScale normal_heat_mode = HeatScale::Step;
+    float normal_heat_scale = 5.0f;
+    HeatKind uploaded_heat_kind = HeatKind::Position; // errors in the renderer's decoded slot
+    bool show_ui = true; // headless --no-ui hides the panels (the legend stays)
     Camera camera;
     bool fit_requested = true;
     bool reset_angles = true;  // with it: the default orientation too (reset view, new input)
@@ -211,7 +240,8 @@ struct AppState {
     bool use_stored_requested = false; // back to the file's own stream (after a re-encode)
     bool reencode_on_load = false;     // --step or --structure given: re-encode a stored stream
     bool quit_requested = false;
-    bool keep_step_on_load = false; // --step given: the first load keeps it
+    bool keep_step_on_load = false;        // --step given: the first load keeps it
+    bool keep_normal_step_on_load = false; // --normal-step given: the first load keeps it
 
     // Window.
     int framebuffer_width = 1280, framebuffer_height = 800;

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "input.h" // normal_angles
 #include "loss_thread.h"
 
 namespace hdmc::view {
@@ -92,6 +93,7 @@ void DecoderThread::run() {
     std::shared_ptr<const Sequence> original;
     LossSettings loss;
     hdmc_decoder* decoder = nullptr;
+    hdmc_decoder* normal_decoder = nullptr; // over stream->normal_bytes, when it has them
     int create_result = HDMC_OK;
     uint32_t previous = UINT32_MAX; // the frame decoded last by this decoder
 
@@ -106,9 +108,12 @@ void DecoderThread::run() {
             loss = loss_;
             lock.unlock();
             hdmc_decoder_destroy(decoder);
-            decoder = nullptr;
+            hdmc_decoder_destroy(normal_decoder);
+            decoder = normal_decoder = nullptr;
             previous = UINT32_MAX;
             create_result = create_loss_decoder(&decoder, *stream, loss);
+            if (create_result == HDMC_OK && !stream->normal_bytes.empty())
+                create_result = create_loss_decoder(&normal_decoder, stream->normal_bytes, loss);
             lock.lock();
             continue; // the wanted frames may have changed meanwhile
         }
@@ -153,6 +158,23 @@ void DecoderThread::run() {
             out.rms = std::sqrt(sum / double(v));
             out.max_error = std::sqrt(worst);
         }
+        if (out.result == HDMC_OK && normal_decoder && stream->normal_measured && original &&
+            original->normals.size() == original->positions.size() && original->vertex_count == v &&
+            frame < original->frame_count) {
+            // The normals of the same frame, against the sequence's (the heat map's second kind).
+            std::vector<float> normals(v * 3);
+            out.result =
+                hdmc_decoder_decode_frame(normal_decoder, frame, normals.data(), normals.size());
+            if (out.result == HDMC_OK) {
+                out.normal_error.resize(v);
+                double sum = 0, worst = 0;
+                size_t count =
+                    normal_angles(original->normals.data() + size_t(frame) * v * 3, normals.data(),
+                                  v, out.normal_error.data(), sum, worst);
+                out.normal_mean_degrees = count ? sum / double(count) : 0;
+                out.normal_max_degrees = worst;
+            }
+        }
 
         lock.lock();
         if (stream == stream_ && loss.id == loss_.id && wanted(frame))
@@ -161,6 +183,7 @@ void DecoderThread::run() {
     }
     lock.unlock();
     hdmc_decoder_destroy(decoder);
+    hdmc_decoder_destroy(normal_decoder);
 }
 
 } // namespace hdmc::view

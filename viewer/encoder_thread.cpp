@@ -7,7 +7,7 @@
 #include <cmath>
 #include <thread>
 
-#include "input.h"
+#include "input.h" // measure_normals
 
 namespace hdmc::view {
 
@@ -20,6 +20,41 @@ double seconds_now() {
     return duration<double>(steady_clock::now().time_since_epoch()).count();
 }
 
+// The sequence's normals as a NORMAL stream beside out (already encoded): the options of its
+// positions at the normal step, as `hdmc encode` codes NORMAL targets with the
+// structure of their POSITION stream. Measured against the normals coded.
+bool encode_normals(const Sequence& seq, double step, EncodedStream& out, hdmc_progress_fn progress,
+                    void* progress_user, std::string& error) {
+    const size_t v = seq.vertex_count, f = seq.frame_count, t = seq.indices.size() / 3;
+    hdmc_encode_options o = out.options;
+    o.step = step;
+    o.progress = progress; // a newer job stops this one here too
+    o.progress_user = progress_user;
+    std::vector<unsigned char> buffer;
+    std::unique_ptr<float[]> reconstruction;
+    try {
+        buffer.resize(hdmc_encode_bound(v, f, t));
+        reconstruction.reset(new float[seq.normals.size()]);
+    } catch (const std::bad_alloc&) {
+        error = "not enough memory to encode the normals";
+        return false;
+    }
+    size_t written = 0;
+    hdmc_result r = hdmc_encode(buffer.data(), buffer.size(), &written, seq.normals.data(), v, f,
+                                seq.indices.data(), t, &o, reconstruction.get(), nullptr);
+    if (r == HDMC_OK) {
+        buffer.resize(written);
+        r = hdmc_read_info(&out.normal_info, buffer.data(), buffer.size());
+    }
+    if (r != HDMC_OK) {
+        error = std::string("encoding the normals failed: ") + hdmc_result_message(r);
+        return false;
+    }
+    out.normal_bytes = std::move(buffer);
+    measure_normals(out, seq.normals.data(), reconstruction.get(), v, f);
+    return true;
+}
+
 } // namespace
 
 uint64_t next_stream_generation() {
@@ -29,7 +64,7 @@ uint64_t next_stream_generation() {
 std::shared_ptr<EncodedStream> encode_sequence(const Sequence& seq,
                                                const hdmc_encode_options& options_in,
                                                hdmc_progress_fn progress, void* progress_user,
-                                               std::string& error) {
+                                               std::string& error, double normal_step) {
     const double start = seconds_now();
     const size_t v = seq.vertex_count, f = seq.frame_count, t = seq.indices.size() / 3;
     auto out = std::make_shared<EncodedStream>();
@@ -92,6 +127,10 @@ std::shared_ptr<EncodedStream> encode_sequence(const Sequence& seq,
         out->frame_max_error[i] = float(std::sqrt(worst));
     }
     sequence_metrics.join();
+    if (!seq.normals.empty() &&
+        !encode_normals(seq, normal_step > 0 ? normal_step : seq.normal_step, *out, progress,
+                        progress_user, error))
+        return nullptr;
     out->encode_seconds = seconds_now() - start;
     out->generation = next_stream_generation();
     return out;
@@ -138,10 +177,11 @@ void EncoderThread::cancel() {
 }
 
 void EncoderThread::encode(std::shared_ptr<const Sequence> sequence,
-                           const hdmc_encode_options& options) {
+                           const hdmc_encode_options& options, double normal_step) {
     Job job;
     job.sequence = std::move(sequence);
     job.options = options;
+    job.normal_step = normal_step;
     submit(std::move(job));
 }
 
@@ -206,8 +246,8 @@ void EncoderThread::run_job(const Job& job) {
         }
     } else {
         std::string error;
-        auto stream =
-            encode_sequence(*job.sequence, job.options, &EncoderThread::progress, this, error);
+        auto stream = encode_sequence(*job.sequence, job.options, &EncoderThread::progress, this,
+                                      error, job.normal_step);
         if (stream) {
             result.kind = JobResult::Encoded;
             result.stream = std::move(stream);

@@ -26,12 +26,13 @@ struct JobResult {
 };
 
 // Encodes sequence with options on the calling thread (what the thread runs; also used by
-// tests and benchmarks). keep_going is polled between frames; it may be null.
-// Returns null and sets error when hdmc_encode fails or keep_going said stop.
+// tests and benchmarks), and its normals, when it has them, at normal_step (0: the sequence's
+// normal_step). progress is polled between frames; it may be null.
+// Returns null and sets error when hdmc_encode fails or progress said stop.
 std::shared_ptr<EncodedStream> encode_sequence(const Sequence& sequence,
                                                const hdmc_encode_options& options,
                                                hdmc_progress_fn progress, void* progress_user,
-                                               std::string& error);
+                                               std::string& error, double normal_step = 0);
 
 // A new EncodedStream::generation (thread-safe; every stream, encoded or stored, takes one).
 uint64_t next_stream_generation();
@@ -45,7 +46,8 @@ class EncoderThread {
 
     // Loads source (see load_input); original: the --original folder, or empty.
     void load(const std::string& source, const std::string& original = "");
-    void encode(std::shared_ptr<const Sequence> sequence, const hdmc_encode_options& options);
+    void encode(std::shared_ptr<const Sequence> sequence, const hdmc_encode_options& options,
+                double normal_step = 0);
 
     // Drops the pending job and stops the running one; neither reports a result.
     void cancel();
@@ -60,6 +62,7 @@ class EncoderThread {
         std::string source, original;
         std::shared_ptr<const Sequence> sequence;
         hdmc_encode_options options{};
+        double normal_step = 0;
     };
     void submit(Job job);
     void run();

@@ -133,16 +133,35 @@ std::shared_ptr<Sequence> read_obj_folder(const std::string& dir, const LoadProg
 
 } // namespace
 
+#ifndef HDMC_VIEW_HAVE_GLTF
+size_t normal_angles(const float*, const float*, size_t, float*, double&, double&) {
+    return 0; // normals come only from glTF, which this build cannot read
+}
+#endif
+
 std::shared_ptr<Sequence> load_input(const std::string& source, const std::string& original_dir,
                                      const LoadProgress& progress) {
     std::shared_ptr<Sequence> s;
     std::shared_ptr<Sequence> original;
-    auto need_original = [&] {
-        if (original_dir.empty() || original) return;
+    std::string original_gltf; // --original FILE.glb (glTF inputs only)
+    auto need_original = [&](bool gltf_input) {
+        if (original_dir.empty() || original || !original_gltf.empty()) return;
         struct stat st;
-        if (stat(original_dir.c_str(), &st) != 0 || !S_ISDIR(st.st_mode))
-            throw InputError("--original " + original_dir + ": not a folder of OBJ frames");
-        original = read_obj_folder(original_dir, progress);
+        if (stat(original_dir.c_str(), &st) == 0 && S_ISDIR(st.st_mode)) {
+            original = read_obj_folder(original_dir, progress);
+            return;
+        }
+        std::string head;
+        FileKind kind =
+            stat(original_dir.c_str(), &st) == 0 ? sniff(original_dir, head) : FileKind::Unknown;
+        if (kind != FileKind::Glb && kind != FileKind::GltfJson)
+            throw InputError("--original " + original_dir +
+                             ": not a folder of OBJ frames or a glTF file");
+        if (!gltf_input)
+            throw InputError("--original " + original_dir +
+                             ": a glTF original is for a glTF input; give a .hdmc stream the "
+                             "folder of OBJ frames it was made from");
+        original_gltf = original_dir;
     };
     if (source == kSampleSource) {
         progress("generating", 0, 0);
@@ -156,15 +175,15 @@ std::shared_ptr<Sequence> load_input(const std::string& source, const std::strin
         if (S_ISDIR(st.st_mode)) {
             s = read_obj_folder(source, progress);
         } else if (kind == FileKind::Hdmc) {
-            need_original();
+            need_original(false);
             progress("decoding the stream", 0, 0);
             s = load_hdmc(source, base_name(source), original.get());
         } else if (kind == FileKind::Glb || kind == FileKind::GltfJson) {
 #ifdef HDMC_VIEW_HAVE_GLTF
-            need_original();
+            need_original(true);
             progress("reading glTF", 0, 0);
             try {
-                s = load_gltf(source, base_name(source), original.get());
+                s = load_gltf(source, base_name(source), original.get(), original_gltf);
             } catch (const InputError& e) {
                 throw InputError(one_line(e.what()));
             }

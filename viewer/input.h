@@ -28,16 +28,41 @@ using LoadProgress = std::function<bool(const char* label, size_t done, size_t t
 
 // Loads source: a folder of OBJ frames, a .glb/.gltf file or a .hdmc stream (recognised by
 // their first bytes, whatever the extension), or kSampleSource. original: an OBJ folder with
-// the frames a stored stream was made from (RMS and heat map against it), or empty; refused for
-// inputs that hold no stream. Throws InputError with a message naming the file when it cannot.
+// the frames a stored stream was made from (RMS and heat map against it), or for a glTF input
+// the glTF file it was compressed from (then also the normals' original), or empty; refused
+// for inputs that hold no stream. Throws InputError with a message naming the file when it
+// cannot.
 std::shared_ptr<Sequence> load_input(const std::string& source, const std::string& original,
                                      const LoadProgress& progress);
 
 // Reads one animated primitive of a glTF file as a sequence (input_gltf.cpp; only in builds
-// with hdmc_gltf). For an EXT_hdmc_morph_compression primitive the frames are its stream's
-// and Sequence::stored is set (measured against original when not null). Throws InputError.
+// with hdmc_gltf), with its NORMAL targets as Sequence::normals. For an
+// EXT_hdmc_morph_compression primitive the frames are its stream's and Sequence::stored is set
+// (with the NORMAL stream, if any), measured against original when not null, or against the
+// same primitive of the glTF file original_gltf (frame k = base + target k - 1, vertices
+// matched with gltf::match_vertices), which gives the normals' original too. Throws InputError.
 std::shared_ptr<Sequence> load_gltf(const std::string& path, const std::string& display_name,
-                                    const Sequence* original);
+                                    const Sequence* original,
+                                    const std::string& original_gltf = "");
+
+// The angle in degrees between the normals of a and b, vertex by vertex (vertex_count * 3
+// each), as `hdmc encode` and `hdmc eval` measure it (gltf::degrees_between), into degrees
+// (vertex_count, 0 where either has no length; may be null). Adds the angles to sum, raises
+// max, returns how many were measured. Builds without hdmc_gltf have no input with normals.
+size_t normal_angles(const float* a, const float* b, size_t vertex_count, float* degrees,
+                     double& sum, double& max);
+
+// Measures decoded normals (frame_count x V x 3) against reference into stream's normal_*
+// fields (normal_measured set).
+void measure_normals(EncodedStream& stream, const float* reference, const float* decoded,
+                     size_t vertex_count, size_t frame_count);
+
+// Gives s, after attach_stored, the file's NORMAL stream: normals become original's (same
+// counts, checked) when given, else the stream's decoding (normals_original false), and the
+// stored stream is measured against original when given. Throws InputError.
+void attach_stored_normals(Sequence& s, std::vector<unsigned char> bytes,
+                           std::vector<float> decoded, const std::vector<float>* original,
+                           const std::string& name);
 
 // Reads a .hdmc stream as a sequence that plays it as stored (input_stream.cpp).
 std::shared_ptr<Sequence> load_hdmc(const std::string& path, const std::string& display_name,

@@ -66,10 +66,90 @@ bool one_hot_keys(const gltf::WeightsTrack& track, size_t targets) {
     return true;
 }
 
+// Frame f of primitive m as a player shows it with one-hot weights: base (f = 0) or base +
+// target f - 1; `targets` empty shows the base throughout.
+float shown(const std::vector<float>& base, const std::vector<float>& targets, size_t n, size_t f,
+            size_t k) {
+    return f && !targets.empty() ? base[k] + targets[(f - 1) * n + k] : base[k];
+}
+
+// The --original glTF of a compressed primitive p: the same primitive of that file, frame k =
+// base + target k - 1, in the order of p's vertices (decoded: its stream's frames, decoded_normals
+// its NORMAL stream's or empty). normals receives the original's normals when both have them.
+std::shared_ptr<Sequence> original_from_gltf(const std::string& path, const gltf::MorphPrimitive& p,
+                                             const std::vector<float>& decoded,
+                                             const std::vector<float>& decoded_normals,
+                                             std::vector<float>& normals) {
+    gltf::MorphDocument doc;
+    try {
+        doc = gltf::load_morph_document(path, /*decode_targets=*/true);
+    } catch (const std::exception& e) {
+        throw InputError("--original " + std::string(e.what()));
+    }
+    const gltf::MorphPrimitive* o = nullptr;
+    for (const gltf::MorphPrimitive& q : doc.primitives)
+        if (q.mesh == p.mesh && q.primitive == p.primitive) o = &q;
+    if (!o) throw InputError("--original " + path + ": " + p.where + " has no morph targets");
+    // p as match_vertices reads it: the stream's frames as its targets.
+    const size_t n = p.vertex_count * 3, F = p.target_count + 1;
+    gltf::MorphPrimitive q;
+    q.where = p.where;
+    q.vertex_count = p.vertex_count;
+    q.target_count = p.target_count;
+    q.draco_base = p.draco_base;
+    q.base = p.base;
+    q.targets.resize(p.target_count * n);
+    for (size_t k = 0; k < q.targets.size(); ++k)
+        q.targets[k] = decoded[n + k] - p.base[k % n];
+    if (!decoded_normals.empty() && p.normals.size() == n) {
+        q.normals = p.normals;
+        q.normal_targets.resize(p.target_count * n);
+        for (size_t k = 0; k < q.normal_targets.size(); ++k)
+            q.normal_targets[k] = decoded_normals[n + k] - p.normals[k % n];
+    }
+    std::vector<uint32_t> map;
+    try {
+        map = gltf::match_vertices(*o, q);
+    } catch (const std::exception& e) {
+        throw InputError(path + ": --original " + o->where + " does not match " + e.what());
+    }
+    auto s = std::make_shared<Sequence>();
+    const size_t slash = path.find_last_of('/');
+    s->name = slash == std::string::npos ? path : path.substr(slash + 1);
+    s->vertex_count = p.vertex_count;
+    s->frame_count = F;
+    s->indices = p.indices;
+    s->positions.resize(F * n);
+    const bool with_normals = !q.normals.empty() && o->normals.size() == n;
+    if (with_normals) normals.resize(F * n);
+    for (size_t f = 0; f < F; ++f)
+        for (size_t i = 0; i < p.vertex_count; ++i)
+            for (size_t c = 0; c < 3; ++c) {
+                const size_t from = map[i] * 3 + c, to = f * n + i * 3 + c;
+                s->positions[to] = shown(o->base, o->targets, n, f, from);
+                if (with_normals) normals[to] = shown(o->normals, o->normal_targets, n, f, from);
+            }
+    return s;
+}
+
 } // namespace
 
+size_t normal_angles(const float* a, const float* b, size_t vertex_count, float* degrees,
+                     double& sum, double& max) {
+    size_t count = 0;
+    for (size_t i = 0; i < vertex_count; ++i) {
+        const double d = gltf::degrees_between(a + i * 3, b + i * 3);
+        if (degrees) degrees[i] = d < 0 ? 0.0f : float(d);
+        if (d < 0) continue; // no direction to compare
+        sum += d;
+        max = std::max(max, d);
+        ++count;
+    }
+    return count;
+}
+
 std::shared_ptr<Sequence> load_gltf(const std::string& path, const std::string& display_name,
-                                    const Sequence* original) {
+                                    const Sequence* original, const std::string& original_gltf) {
     gltf::MorphDocument doc;
     try {
         // Compressed targets stay undecoded here: they play from their stream.
@@ -113,6 +193,22 @@ std::shared_ptr<Sequence> load_gltf(const std::string& path, const std::string& 
         }
         if (decoded.vertex_count != p.vertex_count || decoded.frame_count != p.target_count + 1)
             throw InputError(path + ": " + p.where + ": the stream's counts do not match");
+        cli::Sequence decoded_normals; // frame 0 the base's normals, frame t + 1 target t's
+        if (!p.normal_stream.empty()) {
+            try {
+                decoded_normals =
+                    cli::decode_stream(p.normal_stream, path + ": " + p.where + " NORMAL stream");
+            } catch (const std::exception& e) {
+                throw InputError(e.what());
+            }
+        }
+        std::shared_ptr<Sequence> from_gltf;
+        std::vector<float> original_normals;
+        if (!original_gltf.empty()) {
+            from_gltf = original_from_gltf(original_gltf, p, decoded.positions,
+                                           decoded_normals.positions, original_normals);
+            original = from_gltf.get();
+        }
         auto s = std::make_shared<Sequence>();
         s->vertex_count = p.vertex_count;
         s->frame_count = decoded.frame_count;
@@ -122,6 +218,11 @@ std::shared_ptr<Sequence> load_gltf(const std::string& path, const std::string& 
                   " (stored EXT_hdmc_morph_compression stream: frame 0 the base, frame k target k)";
         attach_stored(*s, std::vector<unsigned char>(p.stream.begin(), p.stream.end()),
                       std::move(decoded.positions), original, path);
+        if (!p.normal_stream.empty())
+            attach_stored_normals(
+                *s, std::vector<unsigned char>(p.normal_stream.begin(), p.normal_stream.end()),
+                std::move(decoded_normals.positions),
+                original_normals.empty() ? nullptr : &original_normals, path);
         return s;
     }
     const gltf::WeightsTrack* track = track_of(p);
@@ -174,6 +275,22 @@ std::shared_ptr<Sequence> load_gltf(const std::string& path, const std::string& 
             for (size_t k = 0; k < v * 3; ++k)
                 out[k] += w * d[k];
         }
+    }
+    if (p.normals.size() == v * 3 && p.normal_targets.size() == targets * v * 3) {
+        // The same weights on the NORMAL deltas: what a player shows before normalising.
+        s->normals.resize(s->frame_count * v * 3);
+        for (size_t f = 0; f < s->frame_count; ++f) {
+            float* out = s->normals.data() + f * v * 3;
+            std::copy(p.normals.begin(), p.normals.end(), out);
+            for (size_t t = 0; t < targets; ++t) {
+                const float w = weights[f][t];
+                if (w == 0.0f) continue;
+                const float* d = p.normal_targets.data() + t * v * 3;
+                for (size_t k = 0; k < v * 3; ++k)
+                    out[k] += w * d[k];
+            }
+        }
+        s->normal_step = gltf::EncodeOptions().normal_step;
     }
     s->name = display_name + " " + p.where + (p.mesh_name.empty() ? "" : " '" + p.mesh_name + "'") +
               " (" + how + ")";

@@ -1,6 +1,7 @@
 // hdmc-view: inputs that hold an HDMC stream (a .hdmc file, or a glTF primitive with
 // EXT_hdmc_morph_compression): the stream plays as stored (see input.h).
 
+#include <algorithm>
 #include <cmath>
 
 #include "cli.h" // read_file, decode_stream: the same checks and memory budget as `hdmc decode`
@@ -85,6 +86,46 @@ void attach_stored(Sequence& s, std::vector<unsigned char> bytes, std::vector<fl
         s.has_original = false;
     }
     s.stored = stored_stream(std::move(bytes), decoded.data(), original ? &s : nullptr, name);
+}
+
+void measure_normals(EncodedStream& out, const float* reference, const float* decoded, size_t v,
+                     size_t f) {
+    out.frame_max_degrees.assign(f, 0.0f);
+    double sum = 0, worst = 0;
+    size_t count = 0;
+    for (size_t i = 0; i < f; ++i) {
+        double frame_sum = 0, frame_max = 0;
+        count += normal_angles(reference + i * v * 3, decoded + i * v * 3, v, nullptr, frame_sum,
+                               frame_max);
+        sum += frame_sum;
+        worst = std::max(worst, frame_max);
+        out.frame_max_degrees[i] = float(frame_max);
+    }
+    out.normal_mean_degrees = count ? sum / double(count) : 0;
+    out.normal_max_degrees = worst;
+    out.normal_measured = true;
+}
+
+void attach_stored_normals(Sequence& s, std::vector<unsigned char> bytes,
+                           std::vector<float> decoded, const std::vector<float>* original,
+                           const std::string& name) {
+    auto st = std::make_shared<EncodedStream>(*s.stored);
+    hdmc_result r = hdmc_read_info(&st->normal_info, bytes.data(), bytes.size());
+    if (r != HDMC_OK) throw InputError(name + ": NORMAL stream: " + hdmc_result_message(r));
+    const size_t n = s.vertex_count * 3 * s.frame_count;
+    if (decoded.size() != n || (original && original->size() != n))
+        throw InputError(name + ": the NORMAL stream's counts do not match the positions'");
+    st->normal_bytes = std::move(bytes);
+    s.normal_step = st->normal_info.step;
+    if (original) {
+        measure_normals(*st, original->data(), decoded.data(), s.vertex_count, s.frame_count);
+        s.normals = *original;
+        s.normals_original = true;
+    } else {
+        s.normals = std::move(decoded);
+        s.normals_original = false;
+    }
+    s.stored = std::move(st);
 }
 
 std::shared_ptr<Sequence> load_hdmc(const std::string& path, const std::string& display_name,

@@ -10,6 +10,11 @@ namespace hdmc::view {
 
 hdmc_result create_loss_decoder(hdmc_decoder** decoder, const EncodedStream& stream,
                                 const LossSettings& loss) {
+    return create_loss_decoder(decoder, stream.bytes, loss);
+}
+
+hdmc_result create_loss_decoder(hdmc_decoder** decoder, const std::vector<unsigned char>& bytes,
+                                const LossSettings& loss) {
     hdmc_decoder_options options;
     hdmc_decoder_options_default(&options);
     if (loss.active()) {
@@ -17,8 +22,7 @@ hdmc_result create_loss_decoder(hdmc_decoder** decoder, const EncodedStream& str
         options.lost_frames = loss.frames.data();
         options.lost_frame_count = loss.frames.size();
     }
-    return hdmc_decoder_create_with_options(decoder, stream.bytes.data(), stream.bytes.size(),
-                                            &options);
+    return hdmc_decoder_create_with_options(decoder, bytes.data(), bytes.size(), &options);
 }
 
 LossThread::LossThread() : thread_([this] { run(); }) {}

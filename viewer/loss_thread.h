@@ -22,6 +22,9 @@ namespace hdmc::view {
 // no lost frames when !loss.active(), which is hdmc_decoder_create).
 hdmc_result create_loss_decoder(hdmc_decoder** decoder, const EncodedStream& stream,
                                 const LossSettings& loss);
+// The same over other bytes (the NORMAL stream beside it: a lost frame loses both packets).
+hdmc_result create_loss_decoder(hdmc_decoder** decoder, const std::vector<unsigned char>& bytes,
+                                const LossSettings& loss);
 
 class LossThread {
   public:

@@ -97,7 +97,28 @@ void print_json(const AppState& state, int frames_drawn) {
     std::printf("  \"camera\": {\"follow\": %s, \"target\": [%.6g, %.6g, %.6g], "
                 "\"distance\": %.6g},\n",
                 state.follow ? "true" : "false", c.target[0], c.target[1], c.target[2], c.distance);
-    std::printf("  \"heat_scale\": %.6g,\n  \"panels\": {", state.heat_scale);
+    std::printf("  \"heat_scale\": %.6g,\n", state.heat_scale);
+    const bool normal_kind = state.heat_kind == AppState::HeatKind::NormalAngle;
+    std::printf("  \"heatmap\": {\"shown\": %s, \"kind\": \"%s\", \"scale\": %.6g},\n",
+                state.heatmap && heat_measured(state) ? "true" : "false",
+                normal_kind ? "normal_angle" : "vertex_error",
+                normal_kind ? state.normal_heat_scale : state.heat_scale);
+    // The normal-angle heat map's figures: null when the input has no NORMAL targets.
+    const EncodedStream* st = state.stream.get();
+    if (state.sequence && !state.sequence->normals.empty() && st) {
+        const DecodedFrame& f = state.shown;
+        const bool frame = state.shown_valid && is_current(state, f) && !f.normal_error.empty();
+        std::printf(
+            "  \"normals\": {\"stream_bytes\": %zu, \"step\": %.9g, \"measured\": %s, "
+            "\"reference\": \"%s\", \"mean_degrees\": %.6g, \"max_degrees\": %.6g, "
+            "\"frame_max_degrees\": %.6g},\n",
+            st->normal_bytes.size(), st->normal_info.step, st->normal_measured ? "true" : "false",
+            state.sequence->normals_original ? "original" : "file's decoding",
+            st->normal_mean_degrees, st->normal_max_degrees, frame ? f.normal_max_degrees : -1.0);
+    } else {
+        std::printf("  \"normals\": null,\n");
+    }
+    std::printf("  \"panels\": {");
     for (size_t i = 0; i < l.panels.size(); ++i) {
         std::printf("%s\n    \"%s\": {\"rect\": ", i ? "," : "", l.panels[i].rect.name.c_str());
         json_rect(l.panels[i].rect);
@@ -181,12 +202,21 @@ int main(int argc, char** argv) {
             state.step = opt.step;
             state.keep_step_on_load = true;
         }
-        state.reencode_on_load = opt.step_given || opt.structure_given;
+        if (opt.normal_step > 0) {
+            state.normal_step = opt.normal_step;
+            state.keep_normal_step_on_load = true;
+        }
+        state.reencode_on_load = opt.step_given || opt.structure_given || opt.normal_step > 0;
+        if (opt.normal_heatmap) state.heat_kind = AppState::HeatKind::NormalAngle;
+        // --heat-scale and --heat-auto set the scale of the heat map asked for.
+        AppState::HeatScale& heat_mode =
+            opt.normal_heatmap ? state.normal_heat_mode : state.heat_mode;
+        float& heat_scale = opt.normal_heatmap ? state.normal_heat_scale : state.heat_scale;
         if (opt.heat_scale > 0) {
-            state.heat_mode = AppState::HeatScale::Manual;
-            state.heat_scale = opt.heat_scale;
+            heat_mode = AppState::HeatScale::Manual;
+            heat_scale = opt.heat_scale;
         } else if (opt.heat_auto) {
-            state.heat_mode = AppState::HeatScale::Auto;
+            heat_mode = AppState::HeatScale::Auto;
         }
         state.structure = opt.structure;
         state.mode = opt.mode;

@@ -23,9 +23,13 @@ const char* kUsage =
     "\n"
     "options:\n"
     "  --sample              open the built-in sample (a twisting, waving tube)\n"
-    "  --original DIR        the OBJ frames a stored stream was made from: RMS and heat map\n"
+    "  --original DIR|FILE   the OBJ frames a stored stream was made from, or for a glTF\n"
+    "                        input the glTF file it was compressed from (also the normals'\n"
+    "                        original): RMS, angles and heat maps against it\n"
     "  --step S              quantizer step (default: the stored stream's, else bounding-box\n"
     "                        diagonal / 1000); a given step re-encodes a stored stream\n"
+    "  --normal-step S       quantizer step of the normals re-encoded here (default: the stored\n"
+    "                        NORMAL stream's, else 1/128, as hdmc encode); re-encodes\n"
     "  --structure NAME      ibp (default), ipp, ltr, hmocc, base\n"
     "  --mode NAME           best (default) or paper\n"
     "  --frame N             frame to show first (0-based)\n"
@@ -34,6 +38,9 @@ const char* kUsage =
     "  --heatmap             per-vertex error heat map\n"
     "  --heat-scale E        error shown as the hottest colour (default: (0.5 + deadzone) x step)\n"
     "  --heat-auto           heat-map scale: each stream's largest error\n"
+    "  --normal-heatmap      (files with NORMAL targets) the heat map shows the angle of the\n"
+    "                        decoded normals, in degrees (default scale 0 ... 5; --heat-scale\n"
+    "                        and --heat-auto then set its scale)\n"
     "  --wireframe           wireframe overlay\n"
     "  --view MODE           decoded (default), original, side-by-side\n"
     "  --size WxH            window / screenshot size (default 1280x800)\n"
@@ -49,7 +56,8 @@ const char* kUsage =
     "  --help                show this help\n"
     "\n"
     "keys: Space play/pause, Left/Right step a frame, Home/End, R or F reset view, C follow the\n"
-    "centre, H heat map, W wireframe, O decoded / original / side by side\n";
+    "centre, H heat map, N its kind (vertex error / normal angle), W wireframe, O decoded /\n"
+    "original / side by side\n";
 
 bool number(const char* text, double& out) {
     char* end = nullptr;
@@ -76,6 +84,8 @@ int parse_options(int argc, char** argv, Options& o) {
             o.heatmap = true;
         } else if (a == "--heat-auto") {
             o.heat_auto = true;
+        } else if (a == "--normal-heatmap") {
+            o.normal_heatmap = o.heatmap = true;
         } else if (a == "--wireframe") {
             o.wireframe = true;
         } else if (a == "--no-ui") {
@@ -89,7 +99,7 @@ int parse_options(int argc, char** argv, Options& o) {
         } else if (a == "--screenshot" || a == "--frame" || a == "--step" || a == "--size" ||
                    a == "--structure" || a == "--mode" || a == "--view" || a == "--heat-scale" ||
                    a == "--drop-frames" || a == "--conceal" || a == "--frames" ||
-                   a == "--original") {
+                   a == "--original" || a == "--normal-step") {
             if (i + 1 >= argc) return fail(a + " needs a value");
             const char* v = argv[++i];
             double x = 0;
@@ -107,6 +117,10 @@ int parse_options(int argc, char** argv, Options& o) {
                 if (!number(v, x) || !(x > 0)) return fail("bad --step " + std::string(v));
                 o.step = x;
                 o.step_given = true;
+            } else if (a == "--normal-step") {
+                if (!number(v, x) || !(x > 1e-7 && x <= 1))
+                    return fail("bad --normal-step " + std::string(v) + " (in (1e-7, 1])");
+                o.normal_step = x;
             } else if (a == "--heat-scale") {
                 if (!number(v, x) || !(x > 0)) return fail("bad --heat-scale " + std::string(v));
                 o.heat_scale = float(x);

@@ -20,7 +20,9 @@ struct Options {
     hdmc_mode mode = HDMC_MODE_BEST;
     bool heatmap = false, wireframe = false, no_ui = false, bench = false, json = false;
     bool follow = false, heat_auto = false;
-    float heat_scale = 0; // 0: the default scale (step units)
+    bool normal_heatmap = false; // --normal-heatmap: the heat map shows the normals' angle
+    double normal_step = 0;      // --normal-step (0: not given)
+    float heat_scale = 0;        // 0: the default scale (step units)
     std::vector<uint32_t> drop_frames;
     hdmc_concealment conceal = HDMC_CONCEAL_REPEAT;
     int width = 1280, height = 800;

@@ -84,8 +84,18 @@ void section_encoding(AppState& state) {
     if (!state.sequence) return;
     double lo, hi;
     step_range(*state.sequence, lo, hi);
-    ImGui::SetNextItemWidth(-70);
+    const bool normals = !state.sequence->normals.empty();
+    ImGui::SetNextItemWidth(normals ? -90 : -70); // room for "normal step"
     if (log_slider("step", &state.step, lo, hi)) state.encode_requested = true;
+    if (normals) {
+        ImGui::SetNextItemWidth(-90);
+        if (log_slider("normal step", &state.normal_step, 1.0 / 4096, 0.25))
+            state.encode_requested = true;
+        if (ImGui::IsItemHovered())
+            ImGui::SetTooltip("Quantizer step of the NORMAL stream, in unit-normal units (hdmc\n"
+                              "encode --normal-step; default 1/128). Re-encoding the file's own\n"
+                              "normals at its step gives them back exactly (0 degrees).");
+    }
     ImGui::SetNextItemWidth(-70);
     int structure = int(state.structure);
     if (ImGui::Combo("structure", &structure, kStructureNames, IM_ARRAYSIZE(kStructureNames))) {
@@ -183,6 +193,7 @@ void section_loss(AppState& state) {
     ImGui::SameLine();
     if (ImGui::Button("Heat map: fit to damage")) {
         state.heatmap = true;
+        state.heat_kind = AppState::HeatKind::Position; // the damage is measured in positions
         if (const LossAnalysis* a = current_loss(state); a && a->max_error > 0)
             state.heat_scale = float(a->max_error);
     }
@@ -268,6 +279,37 @@ void section_loss(AppState& state) {
             ImVec2(-1, 0), "measuring");
 }
 
+// Scale of the normal-angle heat map: the default 0 ... 5 degrees, auto or manual.
+void section_normal_heat(AppState& state) {
+    if (state.stream && !state.stream->normal_measured) {
+        ImGui::TextDisabled("normal angle: no original normals (--original FILE.glb)");
+        return;
+    }
+    using HS = AppState::HeatScale;
+    int m = int(state.normal_heat_mode);
+    ImGui::TextUnformatted("scale:");
+    ImGui::SameLine();
+    char label[32];
+    std::snprintf(label, sizeof label, "0 ... %.0f deg", double(kNormalHeatDegrees));
+    bool changed = ImGui::RadioButton(label, &m, int(HS::Step));
+    ImGui::SameLine();
+    changed |= ImGui::RadioButton("auto##normal", &m, int(HS::Auto));
+    if (ImGui::IsItemHovered()) ImGui::SetTooltip("0 ... each new stream's largest angle.");
+    ImGui::SameLine();
+    changed |= ImGui::RadioButton("manual##normal", &m, int(HS::Manual));
+    if (changed) {
+        state.normal_heat_mode = HS(m);
+        if (state.normal_heat_mode == HS::Auto && state.stream)
+            state.normal_heat_scale = float(std::max(state.stream->normal_max_degrees, 1e-6));
+    }
+    double scale = state.normal_heat_scale;
+    ImGui::SetNextItemWidth(-50);
+    if (log_slider("##normalheatscale", &scale, 0.01, 180.0)) {
+        state.normal_heat_scale = float(scale);
+        state.normal_heat_mode = HS::Manual;
+    }
+}
+
 void section_view(AppState& state) {
     int mode = int(state.view_mode);
     ImGui::RadioButton("decoded", &mode, int(ViewMode::Decoded));
@@ -282,7 +324,24 @@ void section_view(AppState& state) {
     ImGui::Checkbox("wireframe", &state.wireframe);
     ImGui::SameLine();
     ImGui::Checkbox("heat map", &state.heatmap);
-    if (state.heatmap && state.stream && !state.stream->measured) {
+    using HK = AppState::HeatKind;
+    if (state.heatmap && state.sequence && !state.sequence->normals.empty()) {
+        // The file has NORMAL targets: their angular error is the second heat map.
+        int kind = int(state.heat_kind);
+        ImGui::TextUnformatted("show:");
+        ImGui::SameLine();
+        ImGui::RadioButton("vertex error", &kind, int(HK::Position));
+        ImGui::SameLine();
+        ImGui::RadioButton("normal angle (degrees)", &kind, int(HK::NormalAngle));
+        record(state, "heat_kind");
+        if (ImGui::IsItemHovered())
+            ImGui::SetTooltip("The angle between each vertex's decoded normal (its NORMAL stream)\n"
+                              "and the reference's, as hdmc encode and hdmc eval measure it.");
+        state.heat_kind = HK(kind);
+    }
+    if (state.heatmap && state.heat_kind == HK::NormalAngle) {
+        section_normal_heat(state);
+    } else if (state.heatmap && state.stream && !state.stream->measured) {
         ImGui::TextDisabled("heat map: no original to compare with (--original DIR)");
     } else if (state.heatmap) {
         using HS = AppState::HeatScale;
@@ -383,7 +442,8 @@ void ui_panel(AppState& state) {
     if (ImGui::CollapsingHeader("View", ImGuiTreeNodeFlags_DefaultOpen)) section_view(state);
     if (ImGui::CollapsingHeader("Keys", ImGuiTreeNodeFlags_DefaultOpen)) {
         ImGui::TextWrapped("Space play/pause, Left/Right step a frame, Home/End first/last, "
-                           "R or F reset view, C follow centre, H heat map, W wireframe, "
+                           "R or F reset view, C follow centre, H heat map, N its kind "
+                           "(vertex error / normal angle), W wireframe, "
                            "O decoded/original/side by side. Mouse: left drag orbits; right, "
                            "middle or Shift+left drag pans; wheel zooms.");
         record(state, "keys");

@@ -111,7 +111,25 @@ void ui_overlays(AppState& state) {
                           IM_COL32(20, 20, 24, 210), 4.0f);
         dl->AddText(p, kStatusColours[std::min<unsigned>(state.shown.status, 2)], msg);
     }
-    if (state.heatmap && state.sequence && state.stream && state.stream->measured) {
+    if (state.heatmap && state.sequence && state.heat_kind == AppState::HeatKind::NormalAngle &&
+        heat_measured(state)) {
+        const Sequence& s = *state.sequence;
+        const std::string title = std::string("normal angle vs ") +
+                                  (s.normals_original ? "original" : "the file's decoding") +
+                                  " (degrees)";
+        char note[160];
+        if (state.normal_heat_mode == AppState::HeatScale::Step)
+            std::snprintf(note, sizeof note, "scale: default; normal stream step %.3g",
+                          state.stream->normal_info.step);
+        else if (state.normal_heat_mode == AppState::HeatScale::Auto)
+            std::snprintf(note, sizeof note, "scale: auto (the stream's largest)");
+        else
+            std::snprintf(note, sizeof note, "scale: manual; largest %.3g deg",
+                          state.stream->normal_max_degrees);
+        heat_legend(dl, left + width, io.DisplaySize.y, title.c_str(), note,
+                    state.normal_heat_scale, "\xc2\xb0"); // the degree sign, in UTF-8
+    } else if (state.heatmap && state.sequence && state.heat_kind == AppState::HeatKind::Position &&
+               state.stream && state.stream->measured) {
         const EncodedStream& st = *state.stream;
         std::string title = std::string("vertex error vs ") + error_reference(*state.sequence);
         std::string note;
@@ -190,6 +208,10 @@ void ui_handle_input(AppState& state) {
         }
         if (ImGui::IsKeyPressed(GLFW_KEY_W, false)) state.wireframe = !state.wireframe;
         if (ImGui::IsKeyPressed(GLFW_KEY_H, false)) state.heatmap = !state.heatmap;
+        if (ImGui::IsKeyPressed(GLFW_KEY_N, false) && !state.sequence->normals.empty())
+            state.heat_kind = state.heat_kind == AppState::HeatKind::Position
+                                  ? AppState::HeatKind::NormalAngle
+                                  : AppState::HeatKind::Position;
         if (ImGui::IsKeyPressed(GLFW_KEY_O, false))
             state.view_mode = ViewMode((int(state.view_mode) + 1) % 3);
     }

@@ -41,6 +41,9 @@ void section_readout(AppState& state) {
         row("frame", "%u (%s), %u bytes", f.frame,
             kFrameTypeNames[std::min<unsigned>(f.info.type, 4)], f.info.payload_bytes);
         if (st->measured) row("frame RMS / max", "%.4g / %.4g", f.rms, f.max_error);
+        if (st->normal_measured && !f.normal_error.empty())
+            row("frame normal angle", "%.3g mean, %.3g max deg", f.normal_mean_degrees,
+                f.normal_max_degrees);
         if (state.loss.active()) {
             ImGui::TableNextRow();
             ImGui::TableSetColumnIndex(0);
@@ -91,6 +94,21 @@ void section_readout(AppState& state) {
     row("ratio", "%.1f : 1", double(s->raw_bytes) / double(std::max<size_t>(st->bytes.size(), 1)));
     row("stream", "%s, %s, step %.3e", hdmc_structure_name(st->info.structure),
         st->info.mode == HDMC_MODE_BEST ? "best" : "paper", st->info.step);
+    if (!st->normal_bytes.empty()) {
+        row("NORMAL stream", "%s, step %.3g", human_bytes(double(st->normal_bytes.size())).c_str(),
+            st->normal_info.step);
+        if (st->normal_measured)
+            row("normal angle", "%.3g mean, %.3g max deg%s", st->normal_mean_degrees,
+                st->normal_max_degrees, s->normals_original ? "" : " (vs the file's)");
+        else
+            row("normal angle", "unavailable (no original)");
+        record(state, "readout_normals");
+        if (ImGui::IsItemHovered())
+            ImGui::SetTooltip("Angle of the decoded normals (base + delta, as a player shows\n"
+                              "them) against the %s, over every frame and vertex: what\n"
+                              "hdmc eval reports. An original: --original FILE.glb.",
+                              s->normals_original ? "original's" : "file's decoding");
+    }
     ImGui::EndTable();
 }
 
@@ -137,6 +155,13 @@ void section_plots(AppState& state) {
                       *std::max_element(st->frame_rms.begin(), st->frame_rms.end()));
         ImGui::SetNextItemWidth(-1);
         frame_plot(state, "##rms", "plot_rms", st->frame_rms, overlay);
+    }
+    if (st->normal_measured && !st->frame_max_degrees.empty()) {
+        std::snprintf(
+            overlay, sizeof overlay, "largest normal angle per frame (max %.3g deg)",
+            double(*std::max_element(st->frame_max_degrees.begin(), st->frame_max_degrees.end())));
+        ImGui::SetNextItemWidth(-1);
+        frame_plot(state, "##normals", "plot_normals", st->frame_max_degrees, overlay);
     }
 }
 

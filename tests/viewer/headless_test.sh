@@ -10,7 +10,8 @@
 # a frame out of range exit 1 with a message on stderr and write no file. Loss simulation: in an
 # LTR stream (period 8: LTR frames 0, 8, 16, ...) dropping frame 10 changes the heat map of
 # frame 13 (drifted) and leaves frames 16 and 20 (at and after the next LTR frame) unchanged;
-# in IPP it changes frame 20 too; a dropped frame out of range exits 1.
+# in IPP it changes frame 20 too; a dropped frame out of range exits 1. Files with NORMAL
+# targets get the normal-angle heat map (degrees) against their original; others do not.
 # Interactive path: --frames N runs the real event loop in a visible window (the input loads
 # after the first frames, as for a user) and --json prints where the panels and their items
 # were on the last frame; layout_check.py asserts that the readout, the plots, the loss lines
@@ -160,6 +161,59 @@ if [ -x "$HDMC" ]; then
         "" 0.01
     check "compressed glTF opens" view_json "$OUT/g.json" "$OUT/s.glb"
     check "... plays its stored stream (step 0.004)" stream_is "$OUT/g.json" True False "" 0.004
+    # NORMAL targets (hdmc convert --with-normals): a second heat map, the angle of the decoded
+    # normals in degrees, against the original's (--original FILE.glb, or what the viewer
+    # re-encodes from), none without a reference, none for a file without NORMAL targets.
+    "$HDMC" convert "$OUT/seq" "$OUT/n_plain.glb" --no-compress --with-normals >/dev/null 2>&1
+    "$HDMC" convert "$OUT/seq" "$OUT/n.glb" --step 0.004 --with-normals >/dev/null 2>&1
+    normals_are() { # JSON measured [reference [exact]]: the normal-angle heat map's figures
+        python3 - "$@" <<'PY'
+import json, sys
+j = json.load(open(sys.argv[1]))
+n, h, measured = j["normals"], j["heatmap"], sys.argv[2] == "True"
+ok = n is not None and n["measured"] == measured and n["stream_bytes"] > 0
+ok = ok and h["kind"] == "normal_angle" and h["shown"] == measured
+if measured and len(sys.argv) > 4:  # re-encoded at the file's own step: given back exactly
+    ok = ok and n["reference"] == sys.argv[3] and n["max_degrees"] == 0
+elif measured:
+    ok = ok and n["reference"] == sys.argv[3] and h["scale"] == 5
+    ok = ok and 0 < n["mean_degrees"] <= n["max_degrees"] < 5 and 0 < n["frame_max_degrees"]
+print(n, h) if not ok else None
+sys.exit(0 if ok else 1)
+PY
+    }
+    check "glTF with a NORMAL stream, --original the plain file, --normal-heatmap" view_json \
+        "$OUT/n1.json" "$OUT/n.glb" --original "$OUT/n_plain.glb" --normal-heatmap --heatmap
+    check "... the angle against the original, degrees > 0" normals_are "$OUT/n1.json" True original
+    check "... the heat-map choice and the angle readout inside the panels" \
+        "$HERE/layout_check.py" "$OUT/n1.json" --items heat_kind,readout_normals,plot_normals --no-scroll
+    check "plain glTF with NORMAL targets (normals re-encoded here)" view_json "$OUT/n2.json" \
+        "$OUT/n_plain.glb" --normal-heatmap
+    check "... the angle against the original" normals_are "$OUT/n2.json" True original
+    check "compressed glTF without an original" view_json "$OUT/n3.json" "$OUT/n.glb" \
+        --normal-heatmap
+    check "... plays its NORMAL stream, no angle to show" normals_are "$OUT/n3.json" False
+    check "compressed glTF, --step re-encodes" view_json "$OUT/n4.json" "$OUT/n.glb" \
+        --normal-heatmap --step 0.01
+    check "... its normals at the file's normal step: 0 degrees from the file's decoding" \
+        normals_are "$OUT/n4.json" True "file's decoding" exact
+    check "compressed glTF, --normal-step 1/32 re-encodes" view_json "$OUT/n6.json" "$OUT/n.glb" \
+        --normal-heatmap --normal-step 0.03125
+    check "... the angle against the file's decoding, degrees > 0" normals_are "$OUT/n6.json" \
+        True "file's decoding"
+    check "a glTF without NORMAL targets" view_json "$OUT/n5.json" "$OUT/s.glb" --normal-heatmap
+    check "... has no normal-angle heat map" python3 -c "
+import json, sys; j = json.load(open(sys.argv[1]))
+sys.exit(0 if j['normals'] is None and j['heatmap']['kind'] == 'vertex_error' else 1)" \
+        "$OUT/n5.json"
+    nshot() { "$VIEW" "$OUT/n.glb" --original "$OUT/n_plain.glb" --size 640x480 --no-ui --frame 12 "$@"; }
+    check "normal-angle heat map renders" nshot --normal-heatmap --screenshot "$OUT/n_normal.png"
+    check "vertex-error heat map of the same frame renders" nshot --heatmap \
+        --screenshot "$OUT/n_vertex.png"
+    check "... the two heat maps differ" "$CMP" "$OUT/n_normal.png" "$OUT/n_vertex.png"
+    check "normal-angle heat map at scale 0.5 degrees" nshot --normal-heatmap --heat-scale 0.5 \
+        --screenshot "$OUT/n_normal_fine.png"
+    check "... the scale changes it" "$CMP" "$OUT/n_normal.png" "$OUT/n_normal_fine.png"
     "$HDMC" sample "$OUT/seq20" --frames 20 >/dev/null 2>&1
     check "an original that does not match exits 1 with a message" expect_error \
         "the stream has 30 frames x .*, but --original seq20 has 20 x" "$OUT/s.hdmc" \
