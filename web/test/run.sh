@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Browser test of the web decoder (web/test/browser.test.mjs) and the WASM encoder against the
-# native one (web/test/encoder.test.mjs), self-contained:
+# native one (web/test/encoder.test.mjs) and the glTF Transform extension
+# (web/test/gltf-transform.test.mjs), self-contained:
 #   web/test/run.sh
 # installs the npm packages (npm ci), builds web/dist with web/build.sh, builds the hdmc CLI
 # unless HDMC_CLI names one, then runs the Playwright test in Debian's headless chromium.
@@ -27,6 +28,9 @@ fi
 
 cd "$web"
 npm ci --no-audit --no-fund --loglevel=error
+# gltf-transform.test.mjs checks what it writes with the Khronos validator.
+[[ -d "$root/tools/gltf-validator/node_modules/gltf-validator" ]] ||
+  npm ci --prefix "$root/tools/gltf-validator" --no-audit --no-fund --loglevel=error
 ./build.sh
 
 if [[ -z "${HDMC_CLI:-}" ]]; then
@@ -36,4 +40,4 @@ if [[ -z "${HDMC_CLI:-}" ]]; then
   export HDMC_CLI="$web/build/cli/hdmc"
 fi
 
-node --test "$here/browser.test.mjs" "$here/encoder.test.mjs"
+node --test "$here/browser.test.mjs" "$here/encoder.test.mjs" "$here/gltf-transform.test.mjs"
