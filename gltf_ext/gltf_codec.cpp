@@ -684,23 +684,26 @@ MorphDocument load_morph_document(const std::string& path, bool decode_targets,
 
 std::vector<uint32_t> match_vertices(const MorphPrimitive& a, const MorphPrimitive& b,
                                      bool* identity) {
-    const size_t V = a.vertex_count, T = a.target_count;
-    if (b.vertex_count != V || b.target_count != T)
+    const size_t V = a.vertex_count, W = b.vertex_count, T = a.target_count;
+    // Draco may also split vertices (a non-manifold one becomes several points): then the
+    // counts differ and every point is matched.
+    const bool renumbered = b.draco_base && !a.draco_base;
+    if (b.target_count != T || (W != V && !renumbered))
         throw Error(b.where + ": " + std::to_string(b.target_count) + " targets of " +
-                    std::to_string(b.vertex_count) + " vertices, the original has " +
-                    std::to_string(T) + " of " + std::to_string(V));
-    std::vector<uint32_t> map(V);
+                    std::to_string(W) + " vertices, the original has " + std::to_string(T) +
+                    " of " + std::to_string(V));
+    std::vector<uint32_t> map(W);
     std::iota(map.begin(), map.end(), 0u);
-    if (identity) *identity = true;
-    if (!b.draco_base || a.draco_base) return map;
-    if (identity) *identity = false;
-    if (a.base.size() != V * 3 || b.base.size() != V * 3 || a.targets.size() != T * V * 3 ||
-        b.targets.size() != T * V * 3)
+    if (identity) *identity = !renumbered;
+    if (!renumbered) return map;
+    if (a.base.size() != V * 3 || b.base.size() != W * 3 || a.targets.size() != T * V * 3 ||
+        b.targets.size() != T * W * 3)
         throw Error(b.where + ": the targets must be decoded to match vertices");
-    // Candidates from a grid over the base positions (about two vertices a cell); each is scored
-    // on up to 16 frames spread over the sequence. A unit of normal difference weighs as much as
-    // 1/1000 of the diagonal (one default step): enough to tell a hard edge's coincident
-    // vertices apart, far too little to prefer a distant vertex.
+    // Scored on the base above all: Draco codes it far finer (14 bits by default) than a step,
+    // so there the true vertex is nearest, while a neighbour can lie nearer in a coded target
+    // where the vertices are denser than the step. The base normals (a unit of difference
+    // weighs as 1/1000 of the diagonal) tell apart the coincident vertices of a hard edge; the
+    // targets, weighted down, those that coincide in the base alone (closed lips).
     float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
     for (size_t i = 0; i < V * 3; ++i) {
         lo[i % 3] = std::min(lo[i % 3], a.base[i]);
@@ -710,7 +713,12 @@ std::vector<uint32_t> match_vertices(const MorphPrimitive& a, const MorphPrimiti
     for (int c = 0; c < 3; ++c)
         diag2 += double(hi[c] - lo[c]) * (hi[c] - lo[c]);
     const double diag = diag2 > 0 ? std::sqrt(diag2) : 1.0;
-    const double cell = std::max(diag / std::cbrt(std::max(double(V) / 2, 1.0)), diag * 1e-6);
+    // Cells of about two vertices each over the box (flat boxes too).
+    double volume = 1;
+    for (int c = 0; c < 3; ++c)
+        volume *= std::max(double(hi[c] - lo[c]), diag * 1e-3);
+    const double cell =
+        std::max(std::cbrt(volume * 2 / double(std::max<size_t>(V, 1))), diag * 1e-6);
     long dims[3];
     for (int c = 0; c < 3; ++c)
         dims[c] = std::min<long>(long((hi[c] - lo[c]) / cell) + 1, 1 << 20);
@@ -723,37 +731,35 @@ std::vector<uint32_t> match_vertices(const MorphPrimitive& a, const MorphPrimiti
         const float* p = &a.base[i * 3];
         grid[key(cell_of(p, 0), cell_of(p, 1), cell_of(p, 2))].push_back(i);
     }
-    std::vector<size_t> frames; // 0 = base, t + 1 = target t
-    const size_t F = T + 1, used = std::min<size_t>(F, 16);
-    for (size_t k = 0; k < used; ++k)
-        frames.push_back(used == 1 ? 0 : k * (F - 1) / (used - 1));
-    const bool normals = a.normals.size() == V * 3 && b.normals.size() == V * 3;
-    const double w2 = (diag * 1e-3) * (diag * 1e-3);
-    auto score = [&](uint32_t j, uint32_t i) {
+    const bool normals = a.normals.size() == V * 3 && b.normals.size() == W * 3;
+    const double wn = (diag * 1e-3) * (diag * 1e-3), wt = 1e-4 / double(std::max<size_t>(T, 1));
+    auto base_score = [&](uint32_t j, uint32_t i) {
         double s = 0;
-        for (size_t f : frames)
-            for (int c = 0; c < 3; ++c) {
-                size_t ka = j * 3 + size_t(c), kb = i * 3 + size_t(c);
-                double pa = a.base[ka] + (f ? a.targets[(f - 1) * V * 3 + ka] : 0.0f);
-                double pb = b.base[kb] + (f ? b.targets[(f - 1) * V * 3 + kb] : 0.0f);
-                s += (pa - pb) * (pa - pb);
-                if (!normals) continue;
-                auto n = [&](const MorphPrimitive& m, size_t k) {
-                    return double(m.normals[k]) + (f && !m.normal_targets.empty()
-                                                       ? m.normal_targets[(f - 1) * V * 3 + k]
-                                                       : 0.0f);
-                };
-                double dn = n(a, ka) - n(b, kb);
-                s += w2 * dn * dn;
-            }
+        for (size_t c = 0; c < 3; ++c) {
+            const double d = double(a.base[j * 3 + c]) - b.base[i * 3 + c];
+            s += d * d;
+            if (!normals) continue;
+            const double dn = double(a.normals[j * 3 + c]) - b.normals[i * 3 + c];
+            s += wn * dn * dn;
+        }
         return s;
     };
-    for (uint32_t i = 0; i < V; ++i) {
+    auto target_score = [&](uint32_t j, uint32_t i) {
+        double s = 0;
+        for (size_t t = 0; t < T; ++t)
+            for (size_t c = 0; c < 3; ++c) {
+                const double d = double(a.base[j * 3 + c]) + a.targets[(t * V + j) * 3 + c] -
+                                 (double(b.base[i * 3 + c]) + b.targets[(t * W + i) * 3 + c]);
+                s += d * d;
+            }
+        return wt * s;
+    };
+    for (uint32_t i = 0; i < W; ++i) {
         const float* p = &b.base[i * 3];
         const long cx = cell_of(p, 0), cy = cell_of(p, 1), cz = cell_of(p, 2);
         double best = INFINITY;
         uint32_t found = 0;
-        // Rings of cells until one holds a candidate and the next could hold no nearer one.
+        // Rings of cells until one holds a candidate and no vertex outside could score lower.
         for (long r = 0; r <= std::max({dims[0], dims[1], dims[2]}); ++r) {
             for (long x = cx - r; x <= cx + r; ++x)
                 for (long y = cy - r; y <= cy + r; ++y)
@@ -766,11 +772,13 @@ std::vector<uint32_t> match_vertices(const MorphPrimitive& a, const MorphPrimiti
                         auto it = grid.find(key(x, y, z));
                         if (it == grid.end()) continue;
                         for (uint32_t j : it->second) {
-                            double s = score(j, i);
+                            double s = base_score(j, i);
+                            if (s >= best) continue; // the targets only add
+                            s += target_score(j, i);
                             if (s < best) best = s, found = j;
                         }
                     }
-            // Every vertex outside ring r is over r * cell away in the base frame alone.
+            // Every vertex outside ring r is over r * cell away in the base alone.
             if (best < INFINITY && best <= (double(r) * cell) * (double(r) * cell)) break;
         }
         map[i] = found;

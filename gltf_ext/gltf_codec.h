@@ -102,10 +102,11 @@ MorphDocument load_morph_document(const std::string& path, bool decode_targets =
 double degrees_between(const float* a, const float* b);
 
 // For each vertex of `decoded`, the vertex of `original` it shows: the identity, unless decoded
-// has a Draco base and original has not (KHR_draco_mesh_compression renumbers the vertices);
-// then the original vertex whose trajectory (base + every target, and the normals, which tell
-// apart the coincident vertices of a hard edge) lies nearest. *identity (may be null) says
-// which. Throws Error when the vertex or target counts differ.
+// has a Draco base and original has not (KHR_draco_mesh_compression renumbers the vertices, and
+// may split some, so the counts may differ); then the original vertex whose trajectory (base +
+// every target, and the normals, which tell apart the coincident vertices of a hard edge) lies
+// nearest. *identity (may be null) says which. Throws Error when the target counts differ, or
+// the vertex counts without a Draco base.
 std::vector<uint32_t> match_vertices(const MorphPrimitive& original, const MorphPrimitive& decoded,
                                      bool* identity = nullptr);
 

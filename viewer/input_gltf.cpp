@@ -120,14 +120,15 @@ std::shared_ptr<Sequence> original_from_gltf(const std::string& path, const gltf
     s->frame_count = F;
     s->indices = p.indices;
     s->positions.resize(F * n);
-    const bool with_normals = !q.normals.empty() && o->normals.size() == n;
+    const size_t on = o->vertex_count * 3; // Draco may have split some of its vertices
+    const bool with_normals = !q.normals.empty() && o->normals.size() == on;
     if (with_normals) normals.resize(F * n);
     for (size_t f = 0; f < F; ++f)
         for (size_t i = 0; i < p.vertex_count; ++i)
             for (size_t c = 0; c < 3; ++c) {
                 const size_t from = map[i] * 3 + c, to = f * n + i * 3 + c;
-                s->positions[to] = shown(o->base, o->targets, n, f, from);
-                if (with_normals) normals[to] = shown(o->normals, o->normal_targets, n, f, from);
+                s->positions[to] = shown(o->base, o->targets, on, f, from);
+                if (with_normals) normals[to] = shown(o->normals, o->normal_targets, on, f, from);
             }
     return s;
 }

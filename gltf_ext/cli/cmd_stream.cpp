@@ -110,14 +110,16 @@ int eval_gltf(const Args& args, size_t max_memory) {
         } catch (const gltf::Error& e) {
             throw Error(bn + ": " + e.what());
         }
-        const size_t V = pa.vertex_count, F = pa.target_count + 1, n = V * 3;
+        // V decoded vertices (a Draco base may split some of the original's na / 3).
+        const size_t V = pb.vertex_count, F = pa.target_count + 1, n = V * 3,
+                     na = pa.vertex_count * 3;
         // Decoded vertex i against the original vertex it shows.
         std::vector<float> fa(F * n), fb(F * n);
         for (size_t f = 0; f < F; ++f)
             for (size_t i = 0; i < V; ++i)
                 for (size_t c = 0; c < 3; ++c) {
                     const size_t ka = map[i] * 3 + c, kb = i * 3 + c;
-                    fa[f * n + kb] = f ? pa.base[ka] + pa.targets[(f - 1) * n + ka] : pa.base[ka];
+                    fa[f * n + kb] = f ? pa.base[ka] + pa.targets[(f - 1) * na + ka] : pa.base[ka];
                     fb[f * n + kb] = f ? pb.base[kb] + pb.targets[(f - 1) * n + kb] : pb.base[kb];
                 }
         hdmc_error_metrics m;
@@ -129,37 +131,43 @@ int eval_gltf(const Args& args, size_t max_memory) {
         vertex_frames += V * F;
         json pj{{"primitive", pa.where},
                 {"vertices", V},
+                {"original_vertices", pa.vertex_count},
                 {"targets", pa.target_count},
                 {"frames", F},
                 {"vertex_order", identity ? "same" : "matched"}};
         pj.update(metrics_json(m));
+        const std::string matched =
+            identity ? ""
+            : V == pa.vertex_count
+                ? " (vertices matched)"
+                : " (matched to the original's " + std::to_string(pa.vertex_count) + ")";
         char line[512];
         std::snprintf(line, sizeof line,
                       "%s: %zu frames x %zu vertices%s: RMS %.6g  (per coordinate %.6g)  max "
                       "%.6g  KG %.4f  PSNR %.2f dB",
-                      pa.where.c_str(), F, V, identity ? "" : " (vertices matched)", m.rms,
-                      m.rms_coordinate, m.max_error, m.kg, m.psnr);
+                      pa.where.c_str(), F, V, matched.c_str(), m.rms, m.rms_coordinate, m.max_error,
+                      m.kg, m.psnr);
         text += line;
         // Normals as each player shows them: base + delta, a target without NORMAL showing the
         // base (so dropped targets count with their visual cost).
-        const bool normals = pa.normals.size() == n && pb.normals.size() == n &&
+        const bool normals = pa.normals.size() == na && pb.normals.size() == n &&
                              (!pa.normal_targets.empty() || !pb.normal_targets.empty());
         if (normals) {
             double sum = 0, worst = 0;
             size_t count = 0;
             for (size_t f = 0; f < F; ++f)
                 for (size_t i = 0; i < V; ++i) {
-                    float na[3], nb[3];
+                    float ua[3], nb[3];
                     for (size_t c = 0; c < 3; ++c) {
                         const size_t ka = map[i] * 3 + c, kb = i * 3 + c;
-                        na[c] = f && !pa.normal_targets.empty()
-                                    ? pa.normals[ka] + pa.normal_targets[(f - 1) * n + ka]
+                        ua[c] = f && !pa.normal_targets.empty()
+                                    ? pa.normals[ka] + pa.normal_targets[(f - 1) * na + ka]
                                     : pa.normals[ka];
                         nb[c] = f && !pb.normal_targets.empty()
                                     ? pb.normals[kb] + pb.normal_targets[(f - 1) * n + kb]
                                     : pb.normals[kb];
                     }
-                    const double deg = gltf::degrees_between(na, nb);
+                    const double deg = gltf::degrees_between(ua, nb);
                     if (deg < 0) continue; // no direction to compare
                     sum += deg;
                     worst = std::max(worst, deg);
@@ -502,8 +510,9 @@ int cmd_eval(int argc, char** argv) {
         "between the original's and the decoded normals (base + delta, as a player shows them, "
         "zero-length ones skipped), mean and max degrees over every frame and vertex, as "
         "`hdmc encode` reports it over the targets; a decoded base coded with Draco (which "
-        "renumbers vertices) is matched vertex by vertex to the nearest original trajectory; "
-        "bpvf counts the whole decoded file.",
+        "renumbers vertices and may split some) is matched point by point to the nearest "
+        "original vertex, and the error is over the decoded points; other vertex or target "
+        "counts that differ are an error; bpvf counts the whole decoded file.",
         {{"bytes", "N", "compressed size for bpvf when DECODED is not a stream"},
          {kMaxMemoryOption.name, kMaxMemoryOption.value,
           "memory budget for each input (e.g. 512M, 2G; default 1G, 0 = no limit)"}},

@@ -182,6 +182,19 @@ check "info: the NORMAL row shows its step" grep -q "+ NORMAL targets  *0.007812
 check "info --help on glTF points to eval for the angular error" grep -q "angular error (degrees): see hdmc eval" "$work/help.txt"
 "$hdmc" eval --help >"$work/help.txt" 2>&1
 check "eval --help describes the glTF angle" grep -q "mean and max degrees" "$work/help.txt"
+# A real file whose Draco base splits vertices (three.js Horse: 796 -> 799 points); skipped
+# without the shared data.
+horse=/work/shared/data/gltf/Horse.glb
+if [ -f "$horse" ]; then
+  "$hdmc" encode "$horse" "$work/horse.glb" --json >"$work/horse-enc.json" 2>/dev/null
+  "$hdmc" eval "$horse" "$work/horse.glb" --json >"$work/horse-eval.json" 2>"$work/err.txt"
+  check "glTF eval of a Draco base that split vertices: every point matched, encode's maximum" python3 -c "
+import json; e=json.load(open('$work/horse-enc.json'))['primitives'][0]; v=json.load(open('$work/horse-eval.json'))['primitives'][0]
+assert v['vertex_order'] == 'matched' and v['vertices'] == e['vertices'] > v['original_vertices'], (v, e)
+assert abs(v['max_error'] - e['max_error']) <= 1e-6 * e['max_error'], (v['max_error'], e['max_error'])"
+else
+  echo "skip glTF eval of a split Draco base ($horse absent)"
+fi
 fails_cleanly "eval: glTF against an OBJ folder" "" "$hdmc" eval "$work/n-plain.glb" "$work/frames"
 "$hdmc" sample "$work/frames8" --frames 20 --rings 8 --segments 12 >/dev/null
 "$hdmc" convert "$work/frames8" "$work/n8.glb" --no-compress --with-normals >/dev/null 2>&1
