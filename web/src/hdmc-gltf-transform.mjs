@@ -39,7 +39,7 @@ ready.then( () => {
 
 	loaded = true;
 
-} );
+}, () => {} ); // a failed load is reported to whoever awaits ready, and by requireLoaded()
 
 function requireLoaded() {
 
@@ -618,74 +618,79 @@ export class EXTHDMCMorphCompression extends Extension {
 
 	}
 
-	// Target accessors of one attribute written without data, min/max of the decoded values; one
-	// shared accessor when every one of them is a pure placeholder of this primitive (no name,
-	// extras, or other user) of the same layout, as the native encoder shares them.
+	// Target accessors of one attribute written without data, min/max of the decoded values of
+	// every target naming them. One shared accessor when all of them are pure placeholders (used
+	// by this primitive's targets under this attribute only, no name, extras or extensions) of one
+	// layout, as the native encoder shares them; an accessor with other users keeps its data.
 	_placeholders( context, plan, semantic, deltas ) {
 
 		const json = context.jsonDoc.json;
 		const root = this.document.getRoot();
 		const targets = plan.targets;
-		const entries = [];
+		const mine = new Set( targets );
+		const uses = new Map(); // accessor -> target indices naming it under `semantic`
 		targets.forEach( ( target, t ) => {
 
 			const acc = target.getAttribute( semantic );
-			if ( acc ) entries.push( { acc, t } );
+			if ( ! acc ) return;
+			if ( ! uses.has( acc ) ) uses.set( acc, [] );
+			uses.get( acc ).push( t );
 
 		} );
-		const mine = new Set( targets );
-		const counts = new Map();
-		for ( const { acc } of entries ) counts.set( acc, ( counts.get( acc ) || 0 ) + 1 );
-		const pure = ( acc ) => parentsBut( acc, root ).every( ( p ) => mine.has( p ) ) && counts.get( acc ) === 1 &&
-			! context.accessorIndexMap.has( acc ) && targets.every( ( t ) => t.listSemantics().every( ( s ) => s === semantic || t.getAttribute( s ) !== acc ) );
-		const defs = entries.map( ( { acc, t } ) => {
+		const pure = ( acc ) => ! context.accessorIndexMap.has( acc ) &&
+			parentsBut( acc, root ).every( ( p ) => mine.has( p ) ) &&
+			targets.every( ( t ) => t.listSemantics().every( ( s ) => s === semantic || t.getAttribute( s ) !== acc ) );
+		const entries = [];
+		for ( const [ acc, ts ] of uses ) {
 
-			if ( ! pure( acc ) ) return null; // written with its data by the core writer
+			if ( ! pure( acc ) ) continue; // written with its data by the core writer
 			const def = context.createAccessorDef( acc );
-			const stored = storeValues( deltas[ t ], acc.getComponentType(), acc.getNormalized() );
-			const values = acc.getComponentType() === FLOAT ? stored : Array.from( stored );
-			const b = bounds( values );
-			def.min = b.min;
-			def.max = b.max;
-			if ( acc.getComponentType() === FLOAT ) {
+			const float = acc.getComponentType() === FLOAT;
+			def.min = [ Infinity, Infinity, Infinity ];
+			def.max = [ - Infinity, - Infinity, - Infinity ];
+			for ( const t of ts ) {
 
-				def.min = def.min.map( ( v ) => roundOutward( v, false ) );
-				def.max = def.max.map( ( v ) => roundOutward( v, true ) );
+				const b = bounds( storeValues( deltas[ t ], acc.getComponentType(), acc.getNormalized() ) );
+				for ( let c = 0; c < 3; c ++ ) {
+
+					def.min[ c ] = Math.min( def.min[ c ], float ? roundOutward( b.min[ c ], false ) : b.min[ c ] );
+					def.max[ c ] = Math.max( def.max[ c ], float ? roundOutward( b.max[ c ], true ) : b.max[ c ] );
+
+				}
 
 			}
 
-			return def;
+			entries.push( { acc, def } );
 
-		} );
-		const plain = ( acc, def ) => def && ! acc.getName() && Object.keys( acc.getExtras() ).length === 0 &&
-			acc.listExtensions().length === 0;
-		const shareable = entries.length >= 2 && entries.every( ( { acc }, i ) => plain( acc, defs[ i ] ) &&
-			defs[ i ].componentType === defs[ 0 ].componentType && defs[ i ].type === defs[ 0 ].type &&
-			defs[ i ].count === defs[ 0 ].count && !! defs[ i ].normalized === !! defs[ 0 ].normalized );
+		}
+
+		const plain = ( { acc } ) => ! acc.getName() && Object.keys( acc.getExtras() ).length === 0 && acc.listExtensions().length === 0;
+		const first = entries.length ? entries[ 0 ].def : null;
+		const shareable = entries.length >= 2 && entries.length === uses.size && entries.every( ( e ) => plain( e ) &&
+			e.def.componentType === first.componentType && e.def.type === first.type &&
+			e.def.count === first.count && !! e.def.normalized === !! first.normalized );
 		if ( shareable ) {
 
-			const shared = defs[ 0 ];
-			for ( const d of defs ) for ( let c = 0; c < shared.min.length; c ++ ) {
+			for ( const { def } of entries ) for ( let c = 0; c < 3; c ++ ) {
 
-				shared.min[ c ] = Math.min( shared.min[ c ], d.min[ c ] );
-				shared.max[ c ] = Math.max( shared.max[ c ], d.max[ c ] );
+				first.min[ c ] = Math.min( first.min[ c ], def.min[ c ] );
+				first.max[ c ] = Math.max( first.max[ c ], def.max[ c ] );
 
 			}
 
 			const index = json.accessors.length;
-			json.accessors.push( shared );
+			json.accessors.push( first );
 			for ( const { acc } of entries ) context.accessorIndexMap.set( acc, index );
 			return;
 
 		}
 
-		entries.forEach( ( { acc }, i ) => {
+		for ( const { acc, def } of entries ) {
 
-			if ( ! defs[ i ] ) return;
 			context.accessorIndexMap.set( acc, json.accessors.length );
-			json.accessors.push( defs[ i ] );
+			json.accessors.push( def );
 
-		} );
+		}
 
 	}
 

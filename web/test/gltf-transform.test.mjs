@@ -300,6 +300,24 @@ test( 'hdmc() options: rms meets its target, normals drop / keep, base plain, ba
 	validate( at( 'keep.glb' ) );
 	hdmc( 'decode', at( 'keep.glb' ), at( 'keep.decoded.glb' ) );
 
+	// Targets sharing one accessor (as dedup leaves identical ones) stay placeholders: the values
+	// follow the target index.
+	const shared = await io.read( at( 'plain.glb' ) );
+	const sp = shared.getRoot().listMeshes()[ 0 ].listPrimitives()[ 0 ];
+	const [ t0, t1, t2 ] = sp.listTargets();
+	t2.setAttribute( 'POSITION', t1.getAttribute( 'POSITION' ).clone() );
+	t0.setAttribute( 'POSITION', t1.getAttribute( 'POSITION' ) );
+	await shared.transform( functions.prune(), ext.hdmc( { step: 0.003 } ) );
+	await io.write( at( 'shared.glb' ), shared );
+	const sj = readGlb( readFileSync( at( 'shared.glb' ) ) ).json;
+	const sharedTargets = new Set( sj.meshes[ 0 ].primitives[ 0 ].targets.map( ( t ) => t.POSITION ) );
+	assert.equal( sharedTargets.size, 1, 'one placeholder for every target' );
+	assert.equal( sj.accessors[ [ ...sharedTargets ][ 0 ] ].bufferView, undefined );
+	validate( at( 'shared.glb' ) );
+	hdmc( 'decode', at( 'shared.glb' ), at( 'shared.decoded.glb' ) );
+	const sb = await io.read( at( 'shared.glb' ) );
+	assertSameArrays( sb, await io.read( at( 'shared.decoded.glb' ) ), 'shared target accessor' );
+
 	assert.throws( () => ext.hdmc( { step: - 1 } ) );
 	assert.throws( () => ext.hdmc( { structure: 'xyz' } ) );
 	assert.throws( () => ext.hdmc( { step: 1, rms: 1 } ) );
