@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Browser test of the web decoder (web/test/browser.test.mjs) and the WASM encoder against the
 # native one (web/test/encoder.test.mjs) and the glTF Transform extension
-# (web/test/gltf-transform.test.mjs), self-contained:
+# (web/test/gltf-transform.test.mjs, and in chromium gltf-transform-browser.test.mjs),
+# self-contained:
 #   web/test/run.sh
 # installs the npm packages (npm ci), builds web/dist with web/build.sh, builds the hdmc CLI
 # unless HDMC_CLI names one, then runs the Playwright test in Debian's headless chromium.
@@ -40,4 +41,5 @@ if [[ -z "${HDMC_CLI:-}" ]]; then
   export HDMC_CLI="$web/build/cli/hdmc"
 fi
 
-node --test "$here/browser.test.mjs" "$here/encoder.test.mjs" "$here/gltf-transform.test.mjs"
+node --test "$here/browser.test.mjs" "$here/encoder.test.mjs" "$here/gltf-transform.test.mjs" \
+  "$here/gltf-transform-browser.test.mjs"
