@@ -11,11 +11,12 @@
 //   - what io.write writes passes `hdmc decode` and the Khronos validator, and reads back;
 //   - the glTF Transform CLI runs inspect / copy / prune / weld (and dedup) on every such file with
 //     the shipped config (and fails without it), and its `hdmc` command compresses;
-//   - a pipeline weld -> prune -> hdmc -> draco on the sample mesh cache validates.
+//   - a pipeline weld -> prune -> hdmc -> draco on the sample, the shared assets and the
+//     horse-gallop mesh cache validates and decodes.
 import { after, before, test } from 'node:test';
 import assert from 'node:assert/strict';
 import { execFileSync, spawn, spawnSync } from 'node:child_process';
-import { existsSync, mkdtempSync, readFileSync, rmSync, statSync } from 'node:fs';
+import { existsSync, mkdtempSync, readFileSync, readdirSync, rmSync, statSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -395,20 +396,51 @@ test( 'gltf-transform inspect / copy / prune / weld work on every file hdmc writ
 
 } );
 
-test( 'pipeline weld -> prune -> hdmc -> draco on the sample mesh cache: validator 0 errors, hdmc decode takes it', async () => {
+test( 'pipeline weld -> prune -> hdmc -> draco on the sample, the shared assets and a shared mesh cache: validator 0 errors, hdmc decode takes it', async () => {
 
-	const doc = await io.read( at( 'plain.normals.glb' ) );
-	await doc.transform( functions.weld(), functions.prune(), ext.hdmc(), functions.draco() );
-	const out = at( 'pipeline.glb' );
-	await io.write( out, doc );
-	const json = readGlb( readFileSync( out ) ).json;
-	assert.deepEqual( [ ...json.extensionsRequired ].sort(), [ 'EXT_hdmc_morph_compression', 'KHR_draco_mesh_compression' ] );
-	const p = json.meshes[ 0 ].primitives[ 0 ];
-	assert.ok( p.extensions.KHR_draco_mesh_compression && p.extensions.EXT_hdmc_morph_compression.attributes.NORMAL !== undefined );
-	assert.equal( p.extensions.EXT_hdmc_morph_compression.base, undefined );
-	validate( out );
-	hdmc( 'decode', out, at( 'pipeline.decoded.glb' ) );
-	assertSameArrays( await io.read( out ), await io.read( at( 'pipeline.decoded.glb' ) ), 'pipeline' );
-	console.log( `# pipeline: plain ${ statSync( at( 'plain.normals.glb' ) ).size } -> ${ statSync( out ).size } bytes` );
+	const inputs = [ [ 'sample mesh cache --with-normals', at( 'plain.normals.glb' ), null ] ];
+	if ( existsSync( sharedGltf ) ) {
+
+		for ( const f of [ 'Horse', 'flamingo', 'RobotExpressive' ] ) inputs.push( [ f, join( sharedGltf, `${ f }.glb` ), join( sharedGltf, `${ f }.glb` ) ] );
+
+	}
+
+	const sequence = join( sharedGltf, '..', 'sequences', 'horse-gallop.tar.xz' );
+	if ( existsSync( sequence ) ) {
+
+		execFileSync( 'tar', [ '-xJf', sequence, '-C', tmp ] );
+		const dir = readdirSync( tmp ).find( ( d ) => d.startsWith( 'horse-gallop' ) && statSync( at( d ) ).isDirectory() );
+		hdmc( 'convert', dir, 'horse-gallop.plain.glb', '--no-compress' );
+		inputs.push( [ 'horse-gallop mesh cache', at( 'horse-gallop.plain.glb' ), null ] );
+
+	}
+
+	for ( const [ name, input, baseline ] of inputs ) {
+
+		const doc = await io.read( input );
+		await doc.transform( functions.weld(), functions.prune(), ext.hdmc(), functions.draco() );
+		const out = at( `pipeline-${ name.split( ' ' )[ 0 ] }.glb` );
+		await io.write( out, doc );
+		const json = readGlb( readFileSync( out ) ).json;
+		assert.ok( json.extensionsRequired.includes( 'EXT_hdmc_morph_compression' ) && json.extensionsRequired.includes( 'KHR_draco_mesh_compression' ), name );
+		for ( const m of json.meshes ) for ( const p of m.primitives ) {
+
+			const e = p.extensions && p.extensions.EXT_hdmc_morph_compression;
+			if ( ! e ) continue;
+			assert.ok( p.extensions.KHR_draco_mesh_compression, `${ name }: a compressed primitive without a Draco base` );
+			assert.equal( e.base, undefined, `${ name }: a stream base next to a Draco base` );
+
+		}
+
+		if ( name.includes( 'with-normals' ) ) assert.ok( json.meshes[ 0 ].primitives[ 0 ].extensions.EXT_hdmc_morph_compression.attributes.NORMAL !== undefined );
+		validate( out, baseline );
+		const decoded = out.replace( '.glb', '.decoded.glb' );
+		hdmc( 'decode', out, decoded );
+		assertSameArrays( await io.read( out ), await io.read( decoded ), `pipeline ${ name }` );
+		const native = out.replace( '.glb', '.native.glb' );
+		hdmc( 'encode', input, native );
+		console.log( `# pipeline ${ name }: ${ statSync( input ).size } -> ${ statSync( out ).size } bytes (hdmc encode: ${ statSync( native ).size })` );
+
+	}
 
 } );
