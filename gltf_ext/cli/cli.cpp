@@ -554,6 +554,9 @@ const std::vector<OptionSpec> kEncodeOptions = {
     {"mode", "NAME",
      "coding mode: best (default: neighbour prediction along the mesh, needs triangles) or "
      "paper (exactly the paper's tools, 1D DCT)"},
+    {"paper-version", "N",
+     "paper mode: format version 4 (default: prediction on DCT coefficients, decoded alike by "
+     "every conforming decoder) or 1 (prediction on positions, as earlier releases wrote)"},
     {"predictor", "NAME", "P/STR predictor: zero (default, the paper's) or first"},
     {"k-source", "NAME", "eq. (2) average over: values (default, literal) or indices"},
     {"bipred", "NAME", "B-frame prediction: average (default) or distance"},
@@ -591,6 +594,9 @@ hdmc_encode_options encode_options_from(const Args& args, double default_step) {
         o.mode = HDMC_MODE_BEST;
     else
         throw Error("unknown mode '" + mode + "' (paper, best)", 2);
+    o.paper_version = args.count("paper-version", 4, 1, 4);
+    if (o.paper_version != 1 && o.paper_version != 4)
+        throw Error("--paper-version must be 1 or 4", 2);
     std::string pred = args.get("predictor", "zero");
     if (pred == "zero")
         o.predictor = HDMC_PREDICTOR_ZERO_ORDER;

@@ -62,7 +62,7 @@ def idct_tolerance(frames, vertices, frame_count):
 PAPER_VERSION_OPTION = "--paper-version"
 PAPER_VERSIONS = {
     1: {"compare": "sha256"},
-    # 4: {"compare": "tolerance", "tolerance": idct_tolerance},
+    4: {"compare": "tolerance", "tolerance": idct_tolerance},
 }
 BEST_COMPARE = {"compare": "sha256"}
 
