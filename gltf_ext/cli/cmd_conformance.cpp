@@ -96,6 +96,9 @@ struct Entry {
     uint32_t version = 0, vertices = 0, frames = 0, triangles = 0;
     std::string mode, structure;
     std::string frames_compare, frames_sha256, triangles_sha256;
+    // Streams whose reference frames are DCT coefficients (paper mode, version 4): SHA-256 of
+    // those binary64 frames, the part of their decoding every decoder reproduces exactly.
+    std::string coefficients_sha256;
     std::string frames_reference;
     double tolerance = 0;
 };
@@ -180,6 +183,12 @@ Manifest read_manifest(const std::string& dir, bool checking) {
                                  : !is_hex_digest(x.triangles_sha256))
                 throw Error(where + ": \"triangles_sha256\" must be 64 lower-case hex digits, "
                                     "or \"none\" exactly when triangles is 0");
+            if (e.contains("coefficients_sha256")) {
+                x.coefficients_sha256 = text("coefficients_sha256", true);
+                if (!is_hex_digest(x.coefficients_sha256))
+                    throw Error(where +
+                                ": \"coefficients_sha256\" is not 64 lower-case hex digits");
+            }
             if (x.frames_compare == "tolerance") {
                 x.frames_reference = text("frames_reference", true);
                 if (!e.contains("tolerance") || !e["tolerance"].is_number() ||
@@ -205,7 +214,33 @@ struct Decoded {
     hdmc_stream_info info{};
     std::vector<float> positions;
     std::vector<uint32_t> indices;
+    std::vector<double> coefficients; // coefficient-domain streams only, F x 3V, display order
 };
+
+// The binary64 frames of a coefficient-domain stream (FORMAT.md 5.5), frame after frame.
+int decode_coefficients(Decoded& d, const std::vector<uint8_t>& stream, size_t max_memory) {
+    const size_t n = size_t(d.info.vertex_count) * 3;
+    hdmc_decoder_options o = decoder_options(max_memory);
+    hdmc_decoder* dec = nullptr;
+    int r = hdmc_decoder_create_with_options(&dec, stream.data(), stream.size(), &o);
+    if (r != HDMC_OK) return r;
+    d.coefficients.resize(n * d.info.frame_count);
+    for (uint32_t f = 0; f < d.info.frame_count && r == HDMC_OK; ++f)
+        r = hdmc_decoder_decode_reconstruction(dec, f, d.coefficients.data() + f * n, n);
+    hdmc_decoder_destroy(dec);
+    return r;
+}
+
+std::vector<uint8_t> doubles_bytes(const std::vector<double>& v) {
+    std::vector<uint8_t> b(v.size() * 8);
+    for (size_t i = 0; i < v.size(); ++i) {
+        uint64_t u;
+        std::memcpy(&u, &v[i], 8);
+        for (int k = 0; k < 8; ++k)
+            b[i * 8 + size_t(k)] = uint8_t(u >> (8 * k)); // little-endian whatever the host
+    }
+    return b;
+}
 
 Decoded decode_libhdmc(const std::vector<uint8_t>& stream, size_t max_memory) {
     Decoded d;
@@ -235,6 +270,11 @@ Decoded decode_libhdmc(const std::vector<uint8_t>& stream, size_t max_memory) {
     r = hdmc_decode_with_options(d.positions.data(), d.positions.size(), stream.data(),
                                  stream.size(), &o);
     if (r != HDMC_OK) return fail(r);
+    if (d.info.domain == HDMC_DOMAIN_COEFFICIENTS) {
+        // Twice the frames' memory: the suite's streams are small, and this is a test tool.
+        r = decode_coefficients(d, stream, max_memory);
+        if (r != HDMC_OK) return fail(r);
+    }
     return d;
 }
 
@@ -282,6 +322,7 @@ std::string number_text(double v) {
 struct Outcome {
     bool pass = false;
     std::string frames = "-", triangles = "-"; // per part: exact, within tolerance, mismatch...
+    std::string coefficients;                  // coefficient-domain entries: exact, mismatch...
     std::string result;                        // what the decoder reported
     std::string detail;                        // why it failed, or a note
 };
@@ -291,7 +332,8 @@ struct Outputs {
     std::string error;                 // HDMC_ERROR_* name, or "" when it decoded
     std::string error_detail;          // what else it said
     std::vector<uint8_t> frames, tris; // raw little-endian bytes
-    bool has_tris = false;
+    std::vector<uint8_t> coefficients; // NAME.f64: binary64 little-endian
+    bool has_tris = false, has_coefficients = false;
 };
 
 bool file_exists(const std::string& path) {
@@ -328,6 +370,8 @@ Outcome check_entry(const Entry& e, const Manifest& m, const std::string& output
             out.frames = frames_bytes(lib.positions);
             out.tris = triangles_bytes(lib.indices);
             out.has_tris = true;
+            out.coefficients = doubles_bytes(lib.coefficients);
+            out.has_coefficients = !lib.coefficients.empty();
         }
     } else {
         const std::string base = outputs_dir + "/" + e.name;
@@ -347,6 +391,10 @@ Outcome check_entry(const Entry& e, const Manifest& m, const std::string& output
                 if (file_exists(base + ".tri")) {
                     out.tris = read_file(base + ".tri", max_memory);
                     out.has_tris = true;
+                }
+                if (file_exists(base + ".f64")) {
+                    out.coefficients = read_file(base + ".f64", max_memory);
+                    out.has_coefficients = true;
                 }
             }
         } catch (const Error& err) {
@@ -446,6 +494,26 @@ Outcome check_entry(const Entry& e, const Manifest& m, const std::string& output
             }
         }
     }
+    // Coefficient frames: exact, whatever the float output's tolerance.
+    if (!e.coefficients_sha256.empty()) {
+        const size_t bytes = size_t(e.vertices) * 24 * e.frames;
+        o.coefficients = "mismatch";
+        if (!out.has_coefficients) {
+            o.coefficients = "missing";
+            problems.push_back("coefficients: no " + e.name + ".f64");
+        } else if (out.coefficients.size() != bytes) {
+            o.coefficients = "wrong size";
+            problems.push_back("coefficients: " + std::to_string(out.coefficients.size()) +
+                               " bytes, expected " + std::to_string(bytes) + " (" +
+                               std::to_string(e.frames) + " frames x " +
+                               std::to_string(e.vertices) + " vertices x 3 binary64)");
+        } else if (sha256_hex(out.coefficients.data(), out.coefficients.size()) !=
+                   e.coefficients_sha256) {
+            problems.push_back("coefficients sha256 differs (they must be bit-exact)");
+        } else {
+            o.coefficients = "exact";
+        }
+    }
     // Triangles.
     if (e.triangles == 0) {
         o.triangles = "none";
@@ -503,6 +571,12 @@ int write_outputs(const Manifest& m, const std::string& outputs_dir, bool json_o
             write_file_atomic(base + ".f32", f.data(), f.size());
             w["files"] = json::array({e.name + ".f32"});
             w["frames_sha256"] = sha256_hex(f.data(), f.size());
+            if (!d.coefficients.empty()) {
+                std::vector<uint8_t> c = doubles_bytes(d.coefficients);
+                write_file_atomic(base + ".f64", c.data(), c.size());
+                w["files"].push_back(e.name + ".f64");
+                w["coefficients_sha256"] = sha256_hex(c.data(), c.size());
+            }
             if (d.info.triangle_count) {
                 std::vector<uint8_t> t = triangles_bytes(d.indices);
                 write_file_atomic(base + ".tri", t.data(), t.size());
@@ -594,12 +668,16 @@ int cmd_conformance(int argc, char** argv) {
             json r{{"name", e.name},          {"file", e.file},     {"expect", e.expect},
                    {"pass", o.pass},          {"result", o.result}, {"frames", o.frames},
                    {"triangles", o.triangles}};
+            if (!o.coefficients.empty()) r["coefficients"] = o.coefficients;
             if (!o.detail.empty()) r["detail"] = o.detail;
             results.push_back(r);
         } else {
             std::printf("%s %-40s %s%s%s\n", o.pass ? "PASS" : "FAIL", e.name.c_str(),
                         e.expect == "ok"
-                            ? ("frames " + o.frames + ", triangles " + o.triangles).c_str()
+                            ? ("frames " + o.frames +
+                               (o.coefficients.empty() ? "" : ", coefficients " + o.coefficients) +
+                               ", triangles " + o.triangles)
+                                  .c_str()
                             : ("rejected: " + o.result).c_str(),
                         o.detail.empty() ? "" : ": ", o.detail.c_str());
         }

@@ -33,7 +33,8 @@ check "--json: every entry passed, none failed" python3 -c "
 import json; j=json.load(open('$work/all.json')); e=j['entries']
 assert len(e) == $entries and j['passed'] == $entries and j['failed'] == 0
 assert all(x['pass'] for x in e)
-assert all(x['frames'] == 'exact' for x in e if x['expect'] == 'ok')"
+assert all(x['frames'] == 'exact' for x in e if x['expect'] == 'ok')
+assert sum(x.get('coefficients') == 'exact' for x in e) == sum('coefficients_sha256' in x for x in json.load(open('$suite/manifest.json'))['entries']) > 0"
 
 # SHA-256: FIPS 180-4 vectors, and the manifest's digests (hashlib at generation) reproduced by
 # hashing libhdmc's output files here with hashlib again.
@@ -77,6 +78,15 @@ flip "$work/bad/v3-best-messy-all.tri" 13
 fails "--outputs: one flipped bit in the triangles fails" "FAIL v3-best-messy-all .*triangles mismatch" \
   "$hdmc" conformance "$suite" --outputs "$work/bad"
 cp "$work/out/v3-best-messy-all.tri" "$work/bad/"
+# Version-4 paper streams: the float output may differ within a tolerance, the coefficient
+# frames (NAME.f64) may not.
+flip "$work/bad/golden-v4-ipp.f64" 8  # the lowest mantissa bit of one coefficient
+fails "--outputs: one flipped bit in a version-4 stream's coefficients fails" \
+  "FAIL golden-v4-ipp .*coefficients sha256 differs" "$hdmc" conformance "$suite" --outputs "$work/bad"
+rm "$work/bad/golden-v4-ipp.f64"
+fails "--outputs: missing coefficients fail" "FAIL golden-v4-ipp .*no golden-v4-ipp.f64" \
+  "$hdmc" conformance "$suite" --outputs "$work/bad"
+cp "$work/out/golden-v4-ipp.f64" "$work/bad/"
 rm "$work/bad/v2-best-base.tri"
 fails "--outputs: a missing triangle file fails" "FAIL v2-best-base .*triangles missing" \
   "$hdmc" conformance "$suite" --outputs "$work/bad"

@@ -616,6 +616,9 @@ def main():
                 m["frames_sha256"] = sha256_file(f32)
                 m["triangles_sha256"] = (sha256_file(os.path.join(outputs, name + ".tri"))
                                          if m["triangles"] else "none")
+                f64 = os.path.join(outputs, name + ".f64")
+                if os.path.exists(f64):  # coefficient-domain streams: exact binary64 frames
+                    m["coefficients_sha256"] = sha256_file(f64)
                 if m["frames_compare"] == "tolerance":
                     os.makedirs(reference_dir, exist_ok=True)
                     ref = os.path.join(reference_dir, name + ".f32")
@@ -627,8 +630,8 @@ def main():
                     m["tolerance"] = tolerance
             m["origin"] = e["origin"]
             if name in old:
-                for k in ("frames_sha256", "triangles_sha256", "expect"):
-                    if old[name].get(k) != m.get(k):
+                for k in ("frames_sha256", "triangles_sha256", "coefficients_sha256", "expect"):
+                    if k in old[name] and old[name].get(k) != m.get(k):
                         problems.append("%s: %s was %s, the decoder now gives %s"
                                         % (name, k, old[name].get(k), m.get(k)))
             manifest_entries.append(m)
@@ -649,7 +652,10 @@ def main():
                        "its vertices in order, each x y z as IEEE-754 binary32 little-endian "
                        "(F x V x 12 bytes). triangles_sha256: SHA-256 of the decoded triangle "
                        "list as the decoder returns it, 3 u32 little-endian per triangle "
-                       "(T x 12 bytes), or \"none\" when T = 0.",
+                       "(T x 12 bytes), or \"none\" when T = 0. coefficients_sha256 (paper mode, "
+                       "version 4): SHA-256 of the binary64 coefficient frames rec of "
+                       "docs/FORMAT.md 5.5, little-endian, k ascending, display order "
+                       "(F x V x 24 bytes), which must be bit-exact.",
             "entries": manifest_entries,
         }
         tmp_manifest = manifest_path + ".tmp"
