@@ -38,7 +38,8 @@ const pkg = JSON.parse( fs.readFileSync( 'package.json', 'utf8' ) );
 const files = new Set( pack.files.map( ( f ) => f.path ) );
 const problems = [];
 const required = [ 'package.json', 'README.md', 'dist/hdmc.mjs', 'dist/hdmc.wasm', 'dist/hdmc-decoder.mjs',
-	'dist/hdmc-encoder.mjs', 'dist/hdmc-three.mjs', 'types/index.d.ts', 'types/decoder.d.ts', 'types/encoder.d.ts' ];
+	'dist/hdmc-encoder.mjs', 'dist/hdmc-three.mjs', 'types/index.d.ts', 'types/decoder.d.ts', 'types/encoder.d.ts',
+	'types/gltf-transform.d.ts' ];
 // Every file package.json points at, so no entry point of the published package is dangling.
 const targets = [];
 const walk = ( v ) => typeof v === 'string' ? targets.push( v ) : Object.values( v ).forEach( walk );
@@ -178,12 +179,40 @@ cat >"$app/misuse.ts" <<'EOF'
 import { HDMCDecoder } from 'hdmc-three/decoder';
 export const n: string = HDMCDecoder.readInfo( new Uint8Array( 1 ) ).vertexCount;
 EOF
+cat >"$app/check-gltf-transform.ts" <<'EOF'
+import { Document, NodeIO } from '@gltf-transform/core';
+import { EXTHDMCMorphCompression, hdmc, ready, type HDMCTransformOptions } from 'hdmc-three/gltf-transform';
+
+export async function pipeline( file: string ): Promise<Uint8Array> {
+
+	await ready;
+	const io = new NodeIO().registerExtensions( [ EXTHDMCMorphCompression ] );
+	const doc: Document = await io.read( file );
+	const options: HDMCTransformOptions = { rms: 1e-4, structure: 'ibp', base: 'auto', normals: 'compress', normalStep: 1 / 256, sparseWeights: false, bFrames: 3 };
+	await doc.transform( hdmc( options ), hdmc() );
+	const name: string = EXTHDMCMorphCompression.EXTENSION_NAME;
+	return name ? io.writeBinary( doc ) : new Uint8Array();
+
+}
+EOF
+cat >"$app/misuse-gltf-transform.ts" <<'EOF'
+import { hdmc } from 'hdmc-three/gltf-transform';
+export const t = hdmc( { normals: 'squash' } );
+EOF
 tsc="$web/node_modules/typescript/bin/tsc"
 tsflags=(--noEmit --strict --target es2022 --module nodenext --moduleResolution nodenext)
 (cd "$app" && node "$tsc" "${tsflags[@]}" check.ts) ||
     { echo "pack_check: FAIL: TypeScript rejects a consumer of the declared API"; exit 1; }
 if (cd "$app" && node "$tsc" "${tsflags[@]}" misuse.ts >/dev/null); then
     echo "pack_check: FAIL: TypeScript accepts a number as a string (the declarations are not read)"
+    exit 1
+fi
+# @gltf-transform/core's own declarations name Float16Array (lib esnext.float16)
+gtflags=("${tsflags[@]}" --lib es2022,dom,esnext.float16)
+(cd "$app" && node "$tsc" "${gtflags[@]}" check-gltf-transform.ts) ||
+    { echo "pack_check: FAIL: TypeScript rejects a consumer of hdmc-three/gltf-transform"; exit 1; }
+if (cd "$app" && node "$tsc" "${gtflags[@]}" misuse-gltf-transform.ts >/dev/null); then
+    echo "pack_check: FAIL: TypeScript accepts an unknown hdmc() normals option (types/gltf-transform.d.ts is not read)"
     exit 1
 fi
 echo "pack_check: TypeScript: the declared API compiles (strict, nodenext), a misuse does not"
