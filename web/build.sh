@@ -4,7 +4,8 @@
 #   dist/hdmc.mjs          Emscripten's loader (ES module factory, no filesystem)
 #   dist/hdmc.wasm         every lib/*.cpp + web/src/hdmc_web.c
 #   dist/hdmc-decoder.mjs  HDMCDecoder (no three.js dependency)
-#   dist/hdmc-three.mjs    HDMCDecoder + GLTFHDMCExtension (imports 'three')
+#   dist/hdmc-three.mjs    HDMCDecoder + GLTFHDMCExtension + HDMCMeshCache (imports 'three')
+#   dist/hdmc-worker.mjs   the module Web Worker HDMCMeshCache decodes in (HDMCDecoder, no three.js)
 #   dist/hdmc-encoder.mjs  HDMCEncoder: hdmc_encode, byte for byte the native encoder's streams
 #   dist/*.mjs             every other module of src/ (the glTF Transform extension ...)
 # Needs Debian's emscripten (apt-get install emscripten). No arguments.
@@ -32,7 +33,7 @@ done
 emcc "${cflags[@]}" -c "$here/src/hdmc_web.c" -o "$here/build/hdmc_web.o"
 objs+=("$here/build/hdmc_web.o")
 
-exports='_malloc,_free,_hdmc_result_message,_hdmc_decoder_destroy,_hdmc_decode_connectivity,_hdmc_web_read_info,_hdmc_web_decoder_info,_hdmc_web_decoder_create,_hdmc_web_decode_frame'
+exports='_malloc,_free,_hdmc_result_message,_hdmc_decoder_destroy,_hdmc_decode_connectivity,_hdmc_web_read_info,_hdmc_web_decoder_info,_hdmc_web_decoder_create,_hdmc_web_decode_frame,_hdmc_web_frame_info,_hdmc_web_decoder_memory'
 # The encoder (hdmc-encoder.mjs) and the built-in sample.
 exports+=',_hdmc_web_encode,_hdmc_web_encode_defaults,_hdmc_encode_bound,_hdmc_sample_vertex_count,_hdmc_sample_triangle_count,_hdmc_generate_sample'
 # One module for browsers, workers and Node. Emscripten 3.1.6's Node support assumes CommonJS:

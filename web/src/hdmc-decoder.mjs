@@ -172,6 +172,121 @@ function decodeRange( decoder, info, first, last, base ) {
 
 }
 
+const FRAME_TYPES = [ 'I', 'P', 'B', 'LTR', 'STR' ]; // hdmc_frame_type
+const FRAME_FIELDS = 6; // hdmc_web_frame_info
+
+// One stream kept open for random access (HDMCDecoder.openStream): the stream, the decoder, a
+// frame buffer and the optional base live in the wasm heap until close(), so a frame costs only
+// its decode. The library's decoder holds the references later frames still need: the next
+// frame is one frame's work, any other frame is reached through its reference chain (back to
+// the nearest I or LTR frame it still holds, else the stream's start).
+class HDMCStreamDecoder {
+
+	constructor( stream, base ) {
+
+		requireReady();
+		const input = copyIn( stream );
+		this._input = input.ptr;
+		this._decoder = 0;
+		this._frame = 0;
+		this._base = 0;
+		this._scratch = 0;
+		try {
+
+			this._scratch = wasm._malloc( INFO_FIELDS * 8 + 4 );
+			if ( ! this._scratch ) throw new HDMCError( 'HDMC: out of memory', - 3 );
+			const resultPtr = this._scratch + INFO_FIELDS * 8;
+			this._decoder = wasm._hdmc_web_decoder_create( resultPtr, input.ptr, input.size );
+			if ( ! this._decoder ) check( wasm.HEAP32[ resultPtr >> 2 ] );
+			wasm._hdmc_web_decoder_info( this._scratch, this._decoder );
+			this.info = infoFrom( this._scratch );
+			this.streamBytes = input.size;
+			const n = this.info.vertexCount * 3;
+			this._frame = wasm._malloc( n * 4 );
+			if ( ! this._frame ) throw new HDMCError( 'HDMC: out of memory', - 3 );
+			if ( base ) {
+
+				if ( base.length !== n ) throw new HDMCError( `HDMC: the stream has ${ this.info.vertexCount } vertices, the base ${ base.length / 3 }` );
+				this._base = wasm._malloc( n * 4 );
+				if ( ! this._base ) throw new HDMCError( 'HDMC: out of memory', - 3 );
+				wasm.HEAPF32.set( base instanceof Float32Array ? base : Float32Array.from( base ), this._base >> 2 );
+
+			}
+
+			// What the library may allocate for this stream (hdmc_decoder_memory), plus our copies.
+			this.wasmBytes = wasm._hdmc_web_decoder_memory( this._decoder ) + input.size + n * 4 * ( base ? 2 : 1 );
+
+		} catch ( e ) {
+
+			this.close();
+			throw e;
+
+		}
+
+	}
+
+	_decode( frame, out, base ) {
+
+		if ( ! this._decoder ) throw new Error( 'HDMCStreamDecoder: closed' );
+		const n = this.info.vertexCount * 3;
+		if ( ! Number.isInteger( frame ) || frame < 0 || frame >= this.info.frameCount ) {
+
+			throw new HDMCError( `HDMC: frame ${ frame } outside 0..${ this.info.frameCount - 1 }`, - 11 );
+
+		}
+
+		if ( out && out.length !== n ) throw new HDMCError( `HDMC: output holds ${ out.length } floats, the frame ${ n }` );
+		check( wasm._hdmc_web_decode_frame( this._frame, n, this._decoder, frame, base ) );
+		// HEAPF32 is re-read: a decode may have grown the memory and replaced the buffer.
+		const view = wasm.HEAPF32.subarray( this._frame >> 2, ( this._frame >> 2 ) + n );
+		if ( ! out ) return view.slice();
+		out.set( view );
+		return out;
+
+	}
+
+	// Absolute positions of frame `frame` (as `hdmc decode` writes it), into out (vertexCount * 3
+	// floats, optional: a new Float32Array otherwise).
+	decodeFrame( frame, out ) {
+
+		return this._decode( frame, out, 0 );
+
+	}
+
+	// glTF morph target t = frame t + 1 - base, subtracted in float32 exactly as
+	// decodeMorphTargets does; needs the base given to openStream.
+	decodeTarget( target, out ) {
+
+		if ( ! this._base ) throw new Error( 'HDMCStreamDecoder: decodeTarget needs a base (openStream(stream, base))' );
+		return this._decode( target + 1, out, this._base );
+
+	}
+
+	// { type: 'I' | 'P' | 'B' | 'LTR' | 'STR', codingOrder, references: number[], payloadBytes }.
+	frameInfo( frame ) {
+
+		if ( ! this._decoder ) throw new Error( 'HDMCStreamDecoder: closed' );
+		check( wasm._hdmc_web_frame_info( this._scratch, this._decoder, frame ) );
+		const f = new Float64Array( wasm.HEAPU8.buffer, this._scratch, FRAME_FIELDS );
+		return {
+			type: FRAME_TYPES[ f[ 0 ] ] || f[ 0 ], codingOrder: f[ 1 ],
+			references: [ f[ 3 ], f[ 4 ] ].slice( 0, f[ 2 ] ), payloadBytes: f[ 5 ],
+		};
+
+	}
+
+	// Frees the decoder and its wasm memory; further calls throw. Safe to call twice.
+	close() {
+
+		if ( ! wasm ) return;
+		if ( this._decoder ) wasm._hdmc_decoder_destroy( this._decoder );
+		for ( const p of [ this._frame, this._base, this._scratch, this._input ] ) if ( p ) wasm._free( p );
+		this._decoder = this._frame = this._base = this._scratch = this._input = 0;
+
+	}
+
+}
+
 export const HDMCDecoder = {
 
 	// Resolves once the wasm module is compiled; every other member needs it.
@@ -240,6 +355,25 @@ export const HDMCDecoder = {
 		const result = withDecoder( stream, ( decoder, info ) => ( { info, frames: decodeRange( decoder, info, 0, info.frameCount, null ) } ) );
 		result.indices = this.decodeConnectivity( stream, result.info.triangleCount );
 		return result;
+
+	},
+
+	// Bytes of the wasm memory (every stream, decoder and buffer this module holds; it only grows).
+	memoryBytes() {
+
+		requireReady();
+		return wasm.HEAPU8.byteLength;
+
+	},
+
+	// Opens a stream for random access, one frame per call, until close(): an HDMCStreamDecoder
+	// { info, streamBytes, wasmBytes, decodeFrame(f, out?), decodeTarget(t, out?), frameInfo(f),
+	// close() }. base (optional, vertexCount * 3 values): the glTF base decodeTarget subtracts.
+	// Memory: the stream, a frame and the base in the wasm heap, plus the library decoder's
+	// O(V) references; nothing grows with the frame count.
+	openStream( stream, base ) {
+
+		return new HDMCStreamDecoder( stream, base );
 
 	},
 

@@ -9,6 +9,8 @@
  *   - decoding one frame and subtracting the glTF base in float32, in C, so a morph target is
  *     computed exactly as gltf_ext/gltf_codec.cpp computes it (decoded frame - base, per
  *     component, IEEE float round to nearest);
+ *   - per-frame facts (hdmc_web_frame_info) for the streaming player (hdmc-mesh-cache.mjs), which
+ *     keeps one decoder open for the whole playback and asks it for one frame at a time;
  *   - encoding (hdmc_web_encode): the options arrive as a flat array of doubles, for the same
  *     reason, and are checked here so that a JS caller gets HDMC_ERROR_INVALID_ARGUMENT instead
  *     of the library's asserts on misuse.
@@ -73,6 +75,33 @@ EMSCRIPTEN_KEEPALIVE int hdmc_web_decode_frame(float* out, size_t count, hdmc_de
     for (size_t i = 0; i < count; ++i)
         out[i] = out[i] - base[i];
     return HDMC_OK;
+}
+
+/* Number of doubles hdmc_web_frame_info writes. */
+#define HDMC_WEB_FRAME_FIELDS 6
+
+/* hdmc_decoder_frame_info into out[HDMC_WEB_FRAME_FIELDS]: type, coding order, reference count,
+ * the two references, payload bytes; what a player needs to price a seek (the frames of the
+ * reference chain back to the I frame) without knowing the struct's wasm32 layout.
+ * Returns a hdmc_result. */
+EMSCRIPTEN_KEEPALIVE int hdmc_web_frame_info(double* out, const hdmc_decoder* decoder,
+                                             uint32_t frame) {
+    hdmc_frame_info f;
+    hdmc_result r = hdmc_decoder_frame_info(decoder, frame, &f);
+    if (r != HDMC_OK) return r;
+    out[0] = f.type;
+    out[1] = f.coding_order;
+    out[2] = f.reference_count;
+    out[3] = f.references[0];
+    out[4] = f.references[1];
+    out[5] = f.payload_bytes;
+    return HDMC_OK;
+}
+
+/* hdmc_decoder_memory of an open decoder's stream: the bound on what it allocates, reported by
+ * the streaming player next to its own O(V) buffers. */
+EMSCRIPTEN_KEEPALIVE double hdmc_web_decoder_memory(const hdmc_decoder* decoder) {
+    return (double)hdmc_decoder_memory(hdmc_decoder_info(decoder));
 }
 
 /* Fields of the options array hdmc_web_encode reads, in this order. */
