@@ -33,13 +33,14 @@
 // of a playback costs one frame's decode; any other frame (a seek, a loop back to the start) is
 // decoded through its reference chain from the stream's I frame (or the nearest LTR frame it
 // still holds): as many frame decodes as the chain is long, in the worker. Requests are at most
-// two in flight (double buffering), so a seek storm never queues up stale work.
+// four in flight, each into a slot buffer of its own (the shown buffer is never written by the
+// worker: double buffering), so a seek storm never queues up much stale work.
 
 import { BufferAttribute, DynamicDrawUsage } from 'three';
 import { handleMessage } from './hdmc-worker.mjs';
 
 const caches = new WeakMap(); // mesh -> HDMCMeshCache
-const MAX_IN_FLIGHT = 2;
+const MAX_IN_FLIGHT = 4;
 
 // The decoding service: a module worker shared by every cache of the page, or the same code on
 // this thread (worker: false, or no Worker in this engine), behind the same messages.
@@ -184,7 +185,7 @@ export class HDMCMeshCache {
 	//   floats); default: the geometry's attributes as they are.
 	// options.worker: true (default: the shared module worker), false (decode on this thread,
 	//   asynchronously), or a Worker running hdmc-worker.mjs
-	// options.slots: decoded targets kept per attribute (default 6: the two a blend of neighbouring
+	// options.slots: decoded targets kept per attribute (default 8: the two a blend of neighbouring
 	//   keys needs, the rest prefetched or in flight)
 	// options.prefetch: targets decoded ahead in the playback direction at least (default 1; more
 	//   when the playback advances more than a key per update, as the free slots allow)
@@ -197,7 +198,7 @@ export class HDMCMeshCache {
 		if ( options.normalStream && ! geometry.attributes.normal ) throw new Error( 'HDMCMeshCache: a NORMAL stream but no normal attribute' );
 		this.mesh = mesh;
 		this.id = nextId ++;
-		this.slotCount = Math.max( 3, options.slots || 6 );
+		this.slotCount = Math.max( 3, options.slots || 8 );
 		this.prefetch = options.prefetch === undefined ? 1 : Math.max( 0, options.prefetch | 0 );
 		this.onDecode = options.onDecode || null;
 		this.info = null;
@@ -332,8 +333,20 @@ export class HDMCMeshCache {
 			const max = active[ active.length - 1 ].t;
 			if ( this._lastMax >= 0 ) {
 
-				if ( max !== this._lastMax ) this._direction = max > this._lastMax ? 1 : - 1;
-				this._stride = 0.7 * this._stride + 0.3 * Math.min( Math.abs( max - this._lastMax ), this.slotCount );
+				// A jump further than the slots hold is a seek: neither a speed nor a direction
+				// (prefetching backwards after a seek back would cost a reference chain per target).
+				const jump = Math.abs( max - this._lastMax );
+				if ( jump > this.slotCount ) {
+
+					this._stride = 1;
+					this._direction = 1;
+
+				} else {
+
+					if ( jump ) this._direction = max > this._lastMax ? 1 : - 1;
+					this._stride = 0.7 * this._stride + 0.3 * jump;
+
+				}
 
 			}
 
@@ -430,15 +443,19 @@ export class HDMCMeshCache {
 		const need = this._wanted.active.map( ( a ) => a.t );
 		if ( need.length ) {
 
-			// The targets the next updates will want at the current speed, within the free slots.
-			const edge = this._direction > 0 ? need[ need.length - 1 ] : need[ 0 ];
-			const ahead = Math.min( this.slotCount - need.length - 1, Math.max( this.prefetch, Math.ceil( 2 * this._stride ) + 1 ) );
-			for ( let k = 1; k <= ahead; k ++ ) {
-
-				const t = edge + this._direction * k;
-				if ( t >= 0 && t < this.targetCount ) need.push( t );
-
-			}
+			// The targets the next updates will want: the next `prefetch` ones, then the wanted ones
+			// moved on by 1, 2, 3 times the current speed (keys per update, both roundings), as
+			// the free slots allow (one stays free for a seek), requested in playback order: that
+			// keeps the worker's decoder on its cheap path (the next frame from the references it
+			// holds; going back means a new reference chain).
+			const active = need.slice(), room = this.slotCount - active.length - 1;
+			const speed = Math.max( 1, this._stride ), d = this._direction;
+			const edge = d > 0 ? active[ active.length - 1 ] : active[ 0 ];
+			const ahead = new Set();
+			const add = ( t ) => t >= 0 && t < this.targetCount && ! active.includes( t ) && ahead.size < room && ahead.add( t );
+			for ( let k = 1; k <= this.prefetch; k ++ ) add( edge + d * k );
+			for ( let j = 1; j <= 3; j ++ ) for ( const step of [ Math.floor( j * speed ), Math.ceil( j * speed ) ] ) for ( const a of active ) add( a + d * step );
+			need.push( ...[ ...ahead ].sort( ( x, y ) => d * ( x - y ) ) );
 
 		}
 

@@ -126,6 +126,8 @@ const three = await import( 'hdmc-three' );
 assert.equal( three.HDMCDecoder, HDMCDecoder, 'one decoder for both entry points' );
 assert.equal( typeof three.GLTFHDMCExtension, 'function' );
 assert.equal( new three.GLTFHDMCExtension( {} ).name, 'EXT_hdmc_morph_compression' );
+assert.equal( typeof three.HDMCMeshCache, 'function' );
+assert.equal( new three.GLTFHDMCExtension( {}, { streaming: true } ).options.streaming, true );
 
 const gt = await import( 'hdmc-three/gltf-transform' );
 assert.equal( gt.EXTHDMCMorphCompression.EXTENSION_NAME, 'EXT_hdmc_morph_compression' );
@@ -143,7 +145,7 @@ cat "$tmp/node.log"
 # --- the declarations, as a TypeScript user compiles against them
 cat >"$app/check.ts" <<'EOF'
 import { GLTFLoader } from 'three/examples/jsm/loaders/GLTFLoader.js';
-import { GLTFHDMCExtension, HDMCDecoder, HDMCError, type HDMCLoadStats, type HDMCStreamInfo } from 'hdmc-three';
+import { GLTFHDMCExtension, HDMCDecoder, HDMCError, HDMCMeshCache, type HDMCLoadStats, type HDMCStreamInfo } from 'hdmc-three';
 import { HDMCDecoder as Decoder } from 'hdmc-three/decoder';
 import { HDMCEncoder, type HDMCEncodeOptions } from 'hdmc-three/encoder';
 
@@ -158,9 +160,14 @@ export async function load( url: string, bytes: Uint8Array, base: Float32Array )
 	const targets: Float32Array[] = HDMCDecoder.decodeMorphTargets( bytes, base, info.frameCount - 1 );
 	const { frames, indices } = Decoder.decodeFrames( bytes.buffer );
 	const loader = new GLTFLoader();
-	loader.register( ( parser ) => new GLTFHDMCExtension( parser ) );
+	loader.register( ( parser ) => new GLTFHDMCExtension( parser, { streaming: 'auto', streamingThreshold: 1 << 20 } ) );
 	const gltf = await loader.loadAsync( url );
 	const stats = gltf.userData.hdmc as HDMCLoadStats;
+	const caches: HDMCMeshCache[] = gltf.userData.hdmcMeshCaches;
+	const shown: number = HDMCMeshCache.updateAll( gltf.scene ) + caches.length + stats.streamed;
+	const d = HDMCDecoder.openStream( bytes, base );
+	const target: Float32Array = d.decodeTarget( 0 );
+	d.close();
 	try {
 
 		HDMCDecoder.decodeConnectivity( bytes );
@@ -171,7 +178,7 @@ export async function load( url: string, bytes: Uint8Array, base: Float32Array )
 
 	}
 
-	return targets.length + frames.length + indices.length + stats.decodeMs + ( info.structure === 'ibp' ? 1 : 0 );
+	return targets.length + frames.length + indices.length + stats.decodeMs + ( info.structure === 'ibp' ? 1 : 0 ) + shown + target.length;
 
 }
 EOF

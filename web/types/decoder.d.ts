@@ -55,6 +55,34 @@ export declare class HDMCError extends Error {
 	code: number | undefined;
 }
 
+/** What HDMCStreamDecoder.frameInfo returns (hdmc_decoder_frame_info). */
+export interface HDMCFrameInfo {
+	type: 'I' | 'P' | 'B' | 'LTR' | 'STR' | number;
+	/** position of the frame's packet in the stream */
+	codingOrder: number;
+	/** display indices of its references (0, 1 or 2) */
+	references: number[];
+	payloadBytes: number;
+}
+
+/**
+ * One stream kept open for random access (HDMCDecoder.openStream). The next frame costs one
+ * frame's decode; any other frame is decoded through its reference chain. Call close() when done.
+ */
+export interface HDMCStreamDecoder {
+	readonly info: HDMCStreamInfo;
+	readonly streamBytes: number;
+	/** upper bound of this decoder's wasm memory: the library's (hdmc_decoder_memory) + the stream, frame and base copies */
+	readonly wasmBytes: number;
+	/** absolute positions of a frame (vertexCount * 3), into out when given; throws on a frame outside the stream */
+	decodeFrame(frame: number, out?: Float32Array): Float32Array;
+	/** glTF morph target t = frame t + 1 - base (float32); needs openStream's base */
+	decodeTarget(target: number, out?: Float32Array): Float32Array;
+	frameInfo(frame: number): HDMCFrameInfo;
+	/** frees the decoder's wasm memory; later calls throw; safe to call twice */
+	close(): void;
+}
+
 export interface HDMCDecoderAPI {
 	/** Resolves once the wasm module (hdmc.wasm, next to the module) is compiled. */
 	ready: Promise<void>;
@@ -79,6 +107,13 @@ export interface HDMCDecoderAPI {
 	 * @param triangleCount the header's count, read from the stream when omitted
 	 */
 	decodeConnectivity(stream: HDMCBytes, triangleCount?: number): Uint32Array;
+	/**
+	 * Opens a stream for random access, one frame per call, until close().
+	 * @param base the glTF base decodeTarget subtracts (vertexCount * 3 values), optional
+	 */
+	openStream(stream: HDMCBytes, base?: Float32Array | ArrayLike<number>): HDMCStreamDecoder;
+	/** bytes of this module's wasm memory (it only grows) */
+	memoryBytes(): number;
 }
 
 export declare const HDMCDecoder: HDMCDecoderAPI;
