@@ -1,6 +1,6 @@
 // Streaming playback benchmark (docs/results/web-streaming.md): per-frame decode time in headless
 // chromium and peak JS heap, HDMCMeshCache (streaming) against the expand-all plugin.
-//   node web/bench/streaming.mjs FILE.glb [FILE.glb ...] [--seeks N] [--native NATIVE_DECODE] [--json OUT.json]
+//   node web/bench/streaming.mjs FILE.glb [FILE.glb ...] [--seeks N] [--seek-decoders K] [--native NATIVE_DECODE] [--json OUT.json]
 // FILE.glb: mesh caches written by `hdmc convert` (best mode, the CLI default). web/dist must be
 // built (web/build.sh). Per file, each part in a fresh page of one headless chromium:
 //   decoder      HDMCDecoder.openStream on the page's thread, no three.js: every target in order
@@ -11,7 +11,8 @@
 //   worker       example/streaming.html?streaming=true: the mixer set to every key in order, then
 //                to N seeded random keys; the worker's own time per decode (performance.now() in
 //                the worker: 0.1 ms resolution without cross-origin isolation) and the main
-//                thread's wait from update() to the frame shown (message round trips included).
+//                thread's wait from update() to the frame shown (message round trips included);
+//                3 s of idle time before the seeks, for the worker to park its decoders.
 //   memory       streaming=true and streaming=false pages, each loading the file and showing every
 //                key in order; CDP Runtime.getHeapUsage polled every 20 ms: the peak of usedSize
 //                (V8 heap) and of usedSize + backingStorageSize (ArrayBuffers: typed arrays, the
@@ -36,6 +37,7 @@ const opt = ( name, fallback ) => {
 };
 
 const seeks = Number( opt( '--seeks', '100' ) );
+const seekDecoders = opt( '--seek-decoders', null ); // HDMCMeshCache's seekDecoders (default: its own)
 const native = opt( '--native', null ); // web/bench/native_decode.c built: native ms per frame of the same stream, same run
 const jsonOut = opt( '--json', null );
 const files = args.map( ( f ) => resolve( f ) );
@@ -219,11 +221,13 @@ for ( const file of files ) {
 	// 2. HDMCMeshCache with its worker, and the peak heap of streaming.
 	{
 
-		const { p, state, peak, stop } = await page( `src=${ src }&streaming=true&loop=0` );
+		const { p, state, peak, stop } = await page( `src=${ src }&streaming=true&loop=0${ seekDecoders ? '&seekDecoders=' + seekDecoders : '' }` );
 		const F = r.frames, keyTimes = await p.evaluate( () => window.hdmcStreaming.keyTimes() );
 		const inOrder = await p.evaluate( ( t ) => window.hdmcStreaming.showTimes( t, false, false ), keyTimes );
 		const seqLog = await p.evaluate( () => window.hdmcStreaming.takeDecodeLog() );
 		const stats = ( await p.evaluate( () => window.hdmcStreaming.stats() ) )[ 0 ];
+		// Idle time for the worker to park its other decoders (HDMCMeshCache seekDecoders).
+		await new Promise( ( res ) => setTimeout( res, 3000 ) );
 		const seekTimes = randomKeys( seeks, F - 1, 11 ).map( ( k ) => keyTimes[ k + 1 ] );
 		const random = await p.evaluate( ( t ) => window.hdmcStreaming.showTimes( t, false, false ), seekTimes );
 		const seekLog = await p.evaluate( () => window.hdmcStreaming.takeDecodeLog() );

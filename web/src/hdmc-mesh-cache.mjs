@@ -31,8 +31,10 @@
 //
 // Random access: the worker's decoder holds the references later frames need, so the next frame
 // of a playback costs one frame's decode; any other frame (a seek, a loop back to the start) is
-// decoded through its reference chain from the stream's I frame (or the nearest LTR frame it
-// still holds): as many frame decodes as the chain is long, in the worker. Requests are at most
+// decoded through its reference chain: as many frame decodes as the chain is long, in the
+// worker. The chain starts at the stream's I frame (or the nearest LTR frame still held), or, with
+// seekDecoders > 1, at the nearest of the worker's other decoders, which it parks in idle time at
+// frames F / seekDecoders apart. Requests are at most
 // four in flight, each into a slot buffer of its own (the shown buffer is never written by the
 // worker: double buffering), so a seek storm never queues up much stale work.
 
@@ -190,6 +192,11 @@ export class HDMCMeshCache {
 	// options.prefetch: targets decoded ahead in the playback direction at least (default 1; more
 	//   when the playback advances more than a key per update, as the free slots allow)
 	// options.onDecode: called with { target, ms, seek } for every target the worker decoded
+	// options.seekDecoders: decoders per stream in the worker (default 1; always 1 with worker:
+	//   false): with more, in idle time all but the playing one are parked at frames
+	//   F / seekDecoders apart, so a seek decodes a reference chain of at most about
+	//   F / seekDecoders frames (see hdmc-worker.mjs); each costs the library decoder's O(V)
+	//   memory and a copy of the stream, and parking competes with playback for the worker
 	constructor( mesh, options = {} ) {
 
 		if ( ! mesh || ! mesh.isMesh || ! mesh.geometry.attributes.position ) throw new Error( 'HDMCMeshCache: needs a Mesh with a position attribute' );
@@ -201,6 +208,7 @@ export class HDMCMeshCache {
 		this.slotCount = Math.max( 3, options.slots || 8 );
 		this.prefetch = options.prefetch === undefined ? 1 : Math.max( 0, options.prefetch | 0 );
 		this.onDecode = options.onDecode || null;
+		this.seekDecoders = Math.max( 1, options.seekDecoders === undefined ? 1 : options.seekDecoders | 0 );
 		this.info = null;
 		this.error = null;
 		this.stats = { updates: 0, current: 0, stale: 0, decoded: 0, decodeMs: 0, maxDecodeMs: 0, seeks: 0, wasmBytes: 0, bufferBytes: 0, workerHeapBytes: 0 };
@@ -246,6 +254,7 @@ export class HDMCMeshCache {
 
 			this._port = new InlinePort();
 			this._ownsWorker = false;
+			this.seekDecoders = 1; // parking would decode on this thread
 
 		} else if ( options.worker && options.worker !== true ) {
 
@@ -277,6 +286,7 @@ export class HDMCMeshCache {
 
 			this.info = reply.info;
 			this.stats.wasmBytes = reply.wasmBytes;
+			this.stats.workerHeapBytes = Math.max( this.stats.workerHeapBytes, reply.heapBytes || 0 );
 			this.targetCount = this.info.frameCount - 1;
 			if ( ! mesh.morphTargetInfluences || mesh.morphTargetInfluences.length !== this.targetCount ) {
 
@@ -298,7 +308,7 @@ export class HDMCMeshCache {
 
 		};
 
-		const message = { op: 'open', id: this.id, position: streamCopy( options.stream ), base: this._base };
+		const message = { op: 'open', id: this.id, position: streamCopy( options.stream ), base: this._base, decoders: this.seekDecoders };
 		if ( options.normalStream ) Object.assign( message, { normal: streamCopy( options.normalStream ), baseNormal: this._baseNormal } );
 		this._port.postMessage( message, [ message.position, ...( message.normal ? [ message.normal ] : [] ) ] );
 

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Browser test of the web decoder (web/test/browser.test.mjs) and the WASM encoder against the
 # native one (web/test/encoder.test.mjs) and the glTF Transform extension
-# (web/test/gltf-transform.test.mjs, and in chromium gltf-transform-browser.test.mjs),
+# (web/test/gltf-transform.test.mjs, and in chromium gltf-transform-browser.test.mjs) and streaming
+# playback (web/test/streaming.test.mjs),
 # self-contained:
 #   web/test/run.sh
 # installs the npm packages (npm ci), builds web/dist with web/build.sh, builds the hdmc CLI
@@ -42,4 +43,4 @@ if [[ -z "${HDMC_CLI:-}" ]]; then
 fi
 
 node --test "$here/browser.test.mjs" "$here/encoder.test.mjs" "$here/gltf-transform.test.mjs" \
-  "$here/gltf-transform-browser.test.mjs"
+  "$here/gltf-transform-browser.test.mjs" "$here/streaming.test.mjs"

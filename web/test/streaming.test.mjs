@@ -14,8 +14,9 @@
 // BIT-EXACT equal to it; at a key that is fl32(base + T_key), the value three.js's expand-all
 // path shows for the same key. The influences themselves are checked against the sampler:
 // key k of the file shows frame k, linear between keys. Every key of each file is played in
-// order, then a seeded random order of seeks, then a real-time playback; an off-by-one player
-// (every request asks the worker for the next target) must fail the same comparison.
+// order, then a seeded random order of seeks (also with parked seek decoders), then a real-time
+// playback; an off-by-one player (every request asks the worker for the next target) must fail
+// the same comparison.
 import { after, before, test } from 'node:test';
 import assert from 'node:assert/strict';
 import { execFileSync } from 'node:child_process';
@@ -300,6 +301,27 @@ for ( const file of [ 'sample 320 frames', 'sample 320 frames --with-normals', '
 	} );
 
 }
+
+test( 'seekDecoders 3: random seeks served by parked decoders stay bit-exact', async () => {
+
+	const f = files[ 0 ];
+	const ref = reference( f.plain );
+	const { page, errors, state } = await open( `src=/assets/${ f.glb }&streaming=true&seekDecoders=3` );
+	assert.equal( state.state, 'ready', state.error );
+	// Idle time for the worker to park two decoders (at frames 106 and 213 of 320).
+	await page.evaluate( () => new Promise( ( r ) => setTimeout( r, 1500 ) ) );
+	const times = shuffled( ref.times.slice( 1 ), 777 ).slice( 0, 60 );
+	const r = compare( ref, await showTimes( page, times ) );
+	const stats = ( await page.evaluate( () => window.hdmcStreaming.stats() ) )[ 0 ];
+	await page.close();
+	console.log( `seekDecoders 3: ${ r.frames } random seeks, ${ r.exact }/${ r.values } values bit-exact; worker: ${ stats.decoded } decodes, mean ` +
+		`${ ( stats.decodeMs / stats.decoded ).toFixed( 3 ) } ms, max ${ stats.maxDecodeMs.toFixed( 2 ) } ms` );
+	assert.deepEqual( errors, [] );
+	assert.deepEqual( r.influenceProblems.slice( 0, 3 ), [] );
+	assert.deepEqual( r.bad, [] );
+	assert.equal( r.exact, r.values );
+
+} );
 
 test( 'negative control: an off-by-one player (each request asks for the next target) fails the comparison', async () => {
 

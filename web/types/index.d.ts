@@ -45,7 +45,7 @@ export interface HDMCExtensionOptions {
 	streamingThreshold?: number;
 	/** HDMCMeshCache's worker option, default true */
 	worker?: boolean | HDMCWorkerLike;
-	/** further HDMCMeshCache options (slots, prefetch, onDecode) */
+	/** further HDMCMeshCache options (slots, prefetch, seekDecoders, onDecode) */
 	meshCache?: Partial<HDMCMeshCacheOptions>;
 }
 
@@ -88,6 +88,8 @@ export interface HDMCMeshCacheOptions {
 	slots?: number;
 	/** targets decoded ahead at least, default 1 */
 	prefetch?: number;
+	/** decoders per stream in the worker, default 1; more are parked F / seekDecoders frames apart in idle time to shorten seeks (each O(V) memory) */
+	seekDecoders?: number;
 	onDecode?: (event: { target: number; ms: number; seek: boolean }) => void;
 }
 
