@@ -28,6 +28,14 @@ const frames = async ( file ) => morphFrames( await io.read( file ), file );
 const gzBytes = ( file ) => gzipSync( readFileSync( file ), { level: 9 } ).length;
 const countTargets = async ( file ) => ( await io.read( file ) ).getRoot().listMeshes().reduce( ( s, m ) => s + m.listPrimitives().reduce( ( t, p ) => t + p.listTargets().length, 0 ), 0 );
 
+// extensionsUsed of a .glb (the page loads Draco's decoder only for files that need it).
+function glbExtensions( file ) {
+
+	const b = readFileSync( file );
+	return JSON.parse( b.subarray( 20, 20 + b.readUInt32LE( 12 ) ).toString() ).extensionsUsed || [];
+
+}
+
 const assets = [
 	...all( '--seq' ).map( ( s ) => ( { kind: 'seq', name: s.split( '=' )[ 0 ], src: resolve( s.slice( s.indexOf( '=' ) + 1 ) ) } ) ),
 	...all( '--glb' ).map( ( s ) => ( { kind: 'glb', name: s.split( '=' )[ 0 ], src: resolve( s.slice( s.indexOf( '=' ) + 1 ) ) } ) ),
@@ -87,7 +95,9 @@ for ( const a of assets ) {
 
 	for ( const [ file, label, m, extra ] of [ [ gp, 'gltfpack -cc', gpm, {} ], [ hd, `hdmc --step ${ best.step.toPrecision( 3 ) }`, best.m, { step: best.step, hdmc_eval_rms: ev.rms, steps_tried: tried.map( ( t ) => [ t.step, t.m.rms ] ) } ] ] ) {
 
+		const used = glbExtensions( join( work, file ) );
 		const row = { asset: a.name, shape, codec: file.includes( '.gltfpack.' ) ? 'gltfpack' : 'hdmc', label, file,
+			extensions: used, draco: used.includes( 'KHR_draco_mesh_compression' ),
 			bytes: statSync( join( work, file ) ).size, gz_bytes: gzBytes( join( work, file ) ), targets: await countTargets( join( work, file ) ),
 			reference_targets: targets, rms: m.rms, psnr: m.psnr, match: m, ...extra };
 		files.push( row );

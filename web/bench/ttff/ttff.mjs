@@ -19,23 +19,30 @@ const arg = ( name, def ) => {
 
 };
 
-const manifestPath = resolve( arg( '--manifest' ) );
-const manifest = JSON.parse( readFileSync( manifestPath, 'utf8' ) );
-const reps = Number( arg( '--reps', 3 ) );
-const mbits = arg( '--mbits', '5,50' ).split( ',' ).map( Number );
-const latency = Number( arg( '--latency', 20 ) );
-const gzip = arg( '--gzip', 'on' ) === 'on';
+// --from RESULTS.json: print the tables of an earlier run again, without measuring.
+const from = arg( '--from' ) && JSON.parse( readFileSync( arg( '--from' ), 'utf8' ) );
+const manifestPath = from ? null : resolve( arg( '--manifest' ) );
+const manifest = from ? { files: from.manifest } : JSON.parse( readFileSync( manifestPath, 'utf8' ) );
+const reps = from ? from.reps : Number( arg( '--reps', 3 ) );
+const mbits = from ? from.mbits : arg( '--mbits', '5,50' ).split( ',' ).map( Number );
+const latency = from ? from.latency : Number( arg( '--latency', 20 ) );
+const gzip = from ? from.gzip : arg( '--gzip', 'on' ) === 'on';
 const out = arg( '--out' );
 const only = arg( '--only' ); // substring of the asset name, for trying one out
 
-const rows = manifest.files.filter( ( f ) => ! only || f.asset.includes( only ) );
-const { server, url } = await startServer( { dist: arg( '--dist' ), assets: dirname( manifestPath ), gzip } );
-const browser = await chromium.launch( {
-	executablePath: process.env.HDMC_CHROMIUM || '/usr/bin/chromium',
-	headless: true,
-	args: [ '--no-sandbox', '--disable-gpu', '--disable-background-networking', '--disable-component-update',
-		'--disable-sync', '--no-first-run', '--use-angle=swiftshader', '--enable-unsafe-swiftshader' ],
-} );
+const rows = manifest.files.filter( ( f ) => ( ! only || f.asset.includes( only ) ) && ( ! from || from.samples.some( ( x ) => x.name === f.file ) ) );
+let server, url, browser;
+if ( ! from ) {
+
+	( { server, url } = await startServer( { dist: arg( '--dist' ), assets: dirname( manifestPath ), gzip } ) );
+	browser = await chromium.launch( {
+		executablePath: process.env.HDMC_CHROMIUM || '/usr/bin/chromium',
+		headless: true,
+		args: [ '--no-sandbox', '--disable-gpu', '--disable-background-networking', '--disable-component-update',
+			'--disable-sync', '--no-first-run', '--use-angle=swiftshader', '--enable-unsafe-swiftshader' ],
+	} );
+
+}
 
 async function once( row, mbit ) {
 
@@ -50,7 +57,7 @@ async function once( row, mbit ) {
 		await cdp.send( 'Network.setCacheDisabled', { cacheDisabled: true } );
 		const bytesPerSecond = mbit * 1e6 / 8;
 		await cdp.send( 'Network.emulateNetworkConditions', { offline: false, latency, downloadThroughput: bytesPerSecond, uploadThroughput: bytesPerSecond } );
-		await page.goto( `${ url }bench/ttff/index.html?codec=${ row.codec }&src=/assets/${ encodeURIComponent( row.file ) }` );
+		await page.goto( `${ url }bench/ttff/index.html?codec=${ row.codec }&src=/assets/${ encodeURIComponent( row.file ) }${ row.draco ? '&draco=1' : '' }` );
 		await page.waitForFunction( () => window.__ttff && window.__ttff.state !== 'loading', null, { timeout: 300000, polling: 100 } );
 		const r = await page.evaluate( () => window.__ttff );
 		if ( r.state !== 'done' ) throw new Error( `${ row.file } (${ row.codec }): ${ r.message }` );
@@ -67,7 +74,7 @@ async function once( row, mbit ) {
 
 }
 
-const samples = [];
+const samples = from ? from.samples : [];
 const median = ( xs ) => {
 
 	const s = [ ...xs ].sort( ( a, b ) => a - b );
@@ -75,7 +82,7 @@ const median = ( xs ) => {
 
 };
 
-try {
+if ( ! from ) try {
 
 	// One unthrottled, uncounted load first: the server's gzip cache and the OS's file cache warm.
 	for ( const row of rows ) await once( row, 1000 );
@@ -102,7 +109,7 @@ try {
 
 }
 
-if ( out ) writeFileSync( out, JSON.stringify( { manifest: manifest.files, reps, mbits, latency, gzip, samples }, null, 1 ) );
+if ( out && ! from ) writeFileSync( out, JSON.stringify( { manifest: manifest.files, reps, mbits, latency, gzip, samples }, null, 1 ) );
 
 const fmt = ( x, d = 0 ) => x.toFixed( d ).replace( /\B(?=(\d{3})+(?!\d))/g, '\u202f' );
 const lines = [];
@@ -121,6 +128,32 @@ for ( const row of rows ) {
 	} );
 	const transfer = median( s.map( ( x ) => x.file.encodedBodySize ) );
 	lines.push( `| ${ row.asset } | ${ row.shape } | ${ row.label } | ${ fmt( row.bytes ) } | ${ fmt( transfer ) } | ${ row.rms.toPrecision( 4 ) } | ${ cells.join( ' | ' ) } | ${ fmt( median( s.map( ( x ) => x.decodeMs ) ), 1 ) } (${ fmt( median( s.map( ( x ) => x.warmDecodeMs ) ), 1 ) }) | ${ fmt( median( s.map( ( x ) => x.parseMs ) ), 0 ) } (${ fmt( median( s.map( ( x ) => x.warmParseMs ) ), 0 ) }) |` );
+
+}
+
+// Where the time goes (medians, ms from navigation start unless said): the page's own modules
+// (three.js, GLTFLoader) loaded and run; the file's transfer (fetch start -> last byte); the
+// decoder ready (its modules, WASM, and Draco's for hdmc); GLTFLoader's parse; render() called
+// -> next animation frame.
+lines.push( '' );
+lines.push( `| asset | codec | Mbit/s | page script starts | file transfer ms | decoder ready | parse ms | render -> frame ms | other requests: transfer bytes (count) |` );
+lines.push( '|---|---|---:|---:|---:|---:|---:|---:|---:|' );
+for ( const row of rows ) for ( const m of mbits ) {
+
+	const s = samples.filter( ( x ) => x.name === row.file && x.mbit === m );
+	const med = ( f ) => fmt( median( s.map( f ) ) );
+	lines.push( `| ${ row.asset } | ${ row.codec } | ${ m } | ${ med( ( x ) => x.t.script ) } | ${ med( ( x ) => x.file.responseEnd - x.file.start ) } | ${ med( ( x ) => x.t.decoderReady ) } | ${ med( ( x ) => x.parseMs ) } | ${ med( ( x ) => x.t.frame - x.t.rendered ) } | ${ med( ( x ) => x.other.encodedBodySize ) } (${ med( ( x ) => x.other.count ) }) |` );
+
+}
+
+// Every load's TTFF, so the spread behind each median is in view.
+lines.push( '' );
+lines.push( `| asset | codec | ${ mbits.map( ( m ) => `${ m } Mbit/s: every TTFF, sorted (ms)` ).join( ' | ' ) } |` );
+lines.push( `|---|---|${ mbits.map( () => '---' ).join( '|' ) }|` );
+for ( const row of rows ) {
+
+	const cells = mbits.map( ( m ) => samples.filter( ( x ) => x.name === row.file && x.mbit === m ).map( ( x ) => x.t.frame ).sort( ( a, b ) => a - b ).map( ( x ) => fmt( x ) ).join( ', ' ) );
+	lines.push( `| ${ row.asset } | ${ row.codec } | ${ cells.join( ' | ' ) } |` );
 
 }
 
