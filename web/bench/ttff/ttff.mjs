@@ -9,7 +9,6 @@
 // markdown table of medians and writes every sample to --out.
 import { readFileSync, writeFileSync } from 'node:fs';
 import { dirname, resolve } from 'node:path';
-import { chromium } from 'playwright-core';
 import { startServer } from './server.mjs';
 
 const arg = ( name, def ) => {
@@ -35,6 +34,7 @@ let server, url, browser;
 if ( ! from ) {
 
 	( { server, url } = await startServer( { dist: arg( '--dist' ), assets: dirname( manifestPath ), gzip } ) );
+	const { chromium } = await import( 'playwright-core' );
 	browser = await chromium.launch( {
 		executablePath: process.env.HDMC_CHROMIUM || '/usr/bin/chromium',
 		headless: true,
