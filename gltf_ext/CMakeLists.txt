@@ -20,7 +20,7 @@ target_link_libraries(hdmc_tool PRIVATE hdmc_cli_common Threads::Threads)
 # hdmc_gltf: EXT_hdmc_morph_compression (tinygltf + libdraco); no UI code.
 find_package(TinyGLTF REQUIRED)
 find_package(draco REQUIRED)
-add_library(hdmc_gltf STATIC gltf_codec.cpp gltf_attributes.cpp gltf_doc.cpp gltf_assemble.cpp gltf_validate.cpp draco_io.cpp draco_compare.cpp)
+add_library(hdmc_gltf STATIC gltf_codec.cpp gltf_morph.cpp gltf_mesh_cache.cpp gltf_attributes.cpp gltf_doc.cpp gltf_prim.cpp gltf_assemble.cpp gltf_validate.cpp draco_io.cpp draco_compare.cpp)
 target_include_directories(hdmc_gltf PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hdmc_gltf PUBLIC hdmc nlohmann_json::nlohmann_json PRIVATE TinyGLTF::TinyGLTF draco::draco)
 target_link_libraries(hdmc_tool PRIVATE hdmc_gltf)

@@ -1,5 +1,6 @@
-// Internals of the glTF layer, shared by its files: the loaded document (gltf_doc.cpp), output
-// assembly (gltf_assemble.cpp) and the codec (gltf_codec.cpp). Not installed; callers use
+// Internals of the glTF layer, shared by its files: the loaded document (gltf_doc.cpp), its
+// morph primitives (gltf_prim.cpp), output assembly (gltf_assemble.cpp) and the codec
+// (gltf_codec.cpp, gltf_morph.cpp, gltf_mesh_cache.cpp). Not installed; callers use
 // gltf_codec.h. Everything read from a file has been checked by load_doc before these see it.
 #pragma once
 
@@ -132,6 +133,11 @@ void decode_prim_stream(const Doc& d, const Prim& r, std::vector<float>& deltas)
 
 // Rebuilds the document into one buffer holding exactly the used bufferViews; returns the file.
 std::vector<uint8_t> assemble(Doc& d, bool glb);
+
+// Compresses the targets of every eligible primitive of d in place (gltf_codec.cpp); the mesh
+// cache builder runs it on the document it made.
+FileReport compress_doc(Doc& d, const EncodeOptions& o);
+
 void add_unique(std::vector<std::string>& list, const std::string& s);
 void remove_all(std::vector<std::string>& list, const std::string& s);
 // How many places refer to each accessor (so a shared target accessor is copied, not cleared).
