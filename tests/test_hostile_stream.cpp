@@ -45,8 +45,13 @@ std::vector<unsigned char> patched(std::vector<unsigned char> s, size_t offset, 
     return s;
 }
 
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+// Seconds of CPU time of this thread, which other processes disturb less than wall time.
+double thread_seconds() {
+    timespec t;
+    if (clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t) == 0)
+        return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
+        .count();
 }
 
 // Creates a decoder and decodes every frame; the first error, or HDMC_OK.
@@ -138,9 +143,9 @@ TEST_CASE("hostile counts in a valid header end in a distinct error, fast, befor
                     CHECK((hdmc_decoder_memory(&info) <= kBudget) == harmless);
                     expected = harmless ? HDMC_OK : HDMC_ERROR_MEMORY_LIMIT;
                 }
-                auto t0 = std::chrono::steady_clock::now();
+                double t0 = thread_seconds();
                 CHECK(decode_everything(s, conceal, kBudget) == expected);
-                CHECK(seconds_since(t0) < 2.0);
+                CHECK(thread_seconds() - t0 < 2.0);
             }
     }
 }
@@ -394,14 +399,6 @@ constexpr size_t kResyncBytes = 256 * 1024;
 #endif
 constexpr uint32_t kResyncVertices = 40002; // a packet may claim 1 + 30V = 1.2 MB
 
-// Seconds of CPU time of this thread, which other processes disturb less than wall time.
-double thread_seconds() {
-    timespec t;
-    if (clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t) == 0)
-        return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
-    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
-        .count();
-}
 
 // The best of three CPU times of creating a concealing decoder (one if a run takes over a
 // second: noise no longer matters, and a quadratic parser would take minutes), and its damage.
