@@ -15,6 +15,8 @@
 #   a full run of some of them rewrites the docs section with those only.
 #   HDMC=path/to/hdmc   (default build/hdmc)    HDMC_SHARED_DIR=../shared    WORK=build/peers
 #   --quick: three points per curve, for a smoke test; does not touch docs/.
+#   PEERS_VARIANTS=defaults: only the named HDMC variants (comma-separated labels of HDMC_VARIANTS);
+#   like --quick, such a run does not touch docs/.
 #   --render: rewrite docs/ from the last run (WORK/peers.json) without measuring.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
