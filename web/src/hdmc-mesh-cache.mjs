@@ -26,17 +26,23 @@
 // cache's weights channel is one-hot per key with LINEAR interpolation, so at a key exactly one
 // target has weight 1 (the key's frame: position = fl32(base + T)) and between keys k and k+1
 // two have weights 1 - a and a: linear interpolation between the two frames, as the glTF file
-// defines it. STEP and CUBICSPLINE samplers, or blend shapes (several weights at once), work
-// the same way with more targets per update (each costs a decode).
+// defines it. STEP and CUBICSPLINE samplers, or blend shapes (several weights at once), go
+// through the same sum with more targets per update (each costs a decode; only LINEAR mesh
+// caches are tested).
 //
 // Random access: the worker's decoder holds the references later frames need, so the next frame
 // of a playback costs one frame's decode; any other frame (a seek, a loop back to the start) is
 // decoded through its reference chain: as many frame decodes as the chain is long, in the
-// worker. The chain starts at the stream's I frame (or the nearest LTR frame still held), or, with
-// seekDecoders > 1, at the nearest of the worker's other decoders, which it parks in idle time at
-// frames F / seekDecoders apart. Requests are at most
-// four in flight, each into a slot buffer of its own (the shown buffer is never written by the
-// worker: double buffering), so a seek storm never queues up much stale work.
+// worker. The chain starts at the stream's I frame (or the nearest LTR frame still held), or,
+// with seekDecoders > 1, at the nearest of the worker's other decoders, which it parks in idle
+// time at frames F / seekDecoders apart. Requests are at most four in flight, each into a slot
+// buffer of its own (the shown buffer is never written by the worker: double buffering), so a
+// seek storm never queues up much stale work.
+//
+// Why the mesh keeps influences rather than a frame index: the mixer's LINEAR interpolation of
+// the one-hot weights already is the frame blend, for any time, loop mode or time scale, so
+// following the influences shows exactly the animation the file defines, with no second copy
+// of the clip's timing here.
 
 import { BufferAttribute, DynamicDrawUsage } from 'three';
 import { handleMessage } from './hdmc-worker.mjs';
@@ -284,6 +290,14 @@ export class HDMCMeshCache {
 
 		} ).then( ( reply ) => {
 
+			if ( this._base.length !== reply.info.vertexCount * 3 ) {
+
+				const e = new Error( `HDMCMeshCache: the stream has ${ reply.info.vertexCount } vertices, the mesh ${ this._base.length / 3 }` );
+				this._fail( e );
+				throw e;
+
+			}
+
 			this.info = reply.info;
 			this.stats.wasmBytes = reply.wasmBytes;
 			this.stats.workerHeapBytes = Math.max( this.stats.workerHeapBytes, reply.heapBytes || 0 );
@@ -296,7 +310,6 @@ export class HDMCMeshCache {
 			}
 
 			if ( ! mesh.morphTargetDictionary ) mesh.morphTargetDictionary = {};
-			if ( this._base.length !== this.info.vertexCount * 3 ) throw new Error( `HDMCMeshCache: the stream has ${ this.info.vertexCount } vertices, the mesh ${ this._base.length / 3 }` );
 			return this;
 
 		} );

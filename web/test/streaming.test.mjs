@@ -302,6 +302,34 @@ for ( const file of [ 'sample 320 frames', 'sample 320 frames --with-normals', '
 
 }
 
+test( 'HDMCDecoder.openStream under Node: any target in any order equals decodeMorphTargets; bad calls throw', async () => {
+
+	const { HDMCDecoder } = await import( '../dist/hdmc-decoder.mjs' );
+	await HDMCDecoder.ready;
+	const ref = reference( files[ 0 ].plain );
+	const [ s ] = hdmcStreams( join( tmp, files[ 0 ].glb ) );
+	const all = HDMCDecoder.decodeMorphTargets( s.stream, ref.base, s.targets );
+	const d = HDMCDecoder.openStream( s.stream, ref.base );
+	const out = new Float32Array( ref.base.length );
+	let checked = 0;
+	for ( const t of shuffled( [ ...all.keys() ], 99 ).slice( 0, 60 ) ) {
+
+		assert.deepEqual( d.decodeTarget( t, out ), all[ t ], `target ${ t }` );
+		assert.deepEqual( d.decodeTarget( t ), ref.targets[ t ], `target ${ t } against hdmc decode` );
+		checked ++;
+
+	}
+
+	assert.equal( d.frameInfo( 0 ).type, 'I' );
+	assert.throws( () => d.decodeTarget( s.targets ), ( e ) => e.name === 'HDMCError' && e.code === - 11 );
+	assert.throws( () => d.decodeFrame( 0, new Float32Array( 3 ) ), /output holds 3 floats/ );
+	d.close();
+	d.close();
+	assert.throws( () => d.decodeFrame( 0 ), /closed/ );
+	assert.ok( checked === 60 );
+
+} );
+
 test( 'seekDecoders 3: random seeks served by parked decoders stay bit-exact', async () => {
 
 	const f = files[ 0 ];
@@ -327,10 +355,12 @@ test( 'negative control: an off-by-one player (each request asks for the next ta
 
 	const f = files[ 0 ];
 	const ref = reference( f.plain );
-	const { page, state } = await open( `src=/assets/${ f.glb }&streaming=true` );
+	// No animation loop (loop=0): nothing is decoded before the offset is in place, so every
+	// target the page shows comes through it.
+	const { page, state } = await open( `src=/assets/${ f.glb }&streaming=true&loop=0` );
 	assert.equal( state.state, 'ready', state.error );
 	await page.evaluate( () => window.hdmcStreaming.injectTargetOffset( 1 ) );
-	const times = [ 10, 11, 50, 200, 201 ].map( ( k ) => ref.times[ k ] );
+	const times = [ 150, 151, 200, 250, 251 ].map( ( k ) => ref.times[ k ] );
 	times.push( ref.times[ 120 ] + 0.5 * ( ref.times[ 121 ] - ref.times[ 120 ] ) );
 	const r = compare( ref, await showTimes( page, times ) );
 	await page.close();
