@@ -13,18 +13,17 @@ import { existsSync, mkdtempSync, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
-import { chromium } from 'playwright-core';
+import { launchBrowser } from './chromium.mjs';
 import { startServer } from './server.mjs';
 import { decodePng } from './png.mjs';
 
 const web = resolve( fileURLToPath( new URL( '..', import.meta.url ) ) );
 const root = resolve( web, '..' );
 const cli = process.env.HDMC_CLI || join( root, 'build', 'hdmc' );
-const chromiumPath = process.env.HDMC_CHROMIUM || '/usr/bin/chromium';
 const tmp = mkdtempSync( join( tmpdir(), 'hdmc-gt-browser-' ) );
 const hdmc = ( ...args ) => execFileSync( cli, args, { cwd: tmp, stdio: [ 'ignore', 'pipe', 'pipe' ] } ).toString();
 
-let server, url, browser, profile;
+let server, url, browser, closeBrowser;
 const files = []; // [name, written by glTF Transform, plain reference]
 
 before( async () => {
@@ -59,24 +58,15 @@ before( async () => {
 	for ( const [ , file, plain ] of files ) hdmc( 'decode', file, plain );
 
 	( { server, url } = await startServer( { assets: tmp } ) );
-	profile = mkdtempSync( join( tmpdir(), 'hdmc-chromium-' ) );
-	browser = await chromium.launchPersistentContext( profile, {
-		executablePath: chromiumPath,
-		headless: true,
-		viewport: { width: 800, height: 600 },
-		args: [ '--headless', '--no-sandbox', '--disable-gpu', '--disable-background-networking',
-			'--disable-component-update', '--disable-sync', '--no-first-run',
-			'--use-angle=swiftshader', '--enable-unsafe-swiftshader' ],
-	} );
+	( { browser, close: closeBrowser } = await launchBrowser() );
 
 } );
 
 after( async () => {
 
-	if ( browser ) await browser.close();
+	if ( closeBrowser ) await closeBrowser();
 	if ( server ) server.close();
 	rmSync( tmp, { recursive: true, force: true } );
-	if ( profile ) rmSync( profile, { recursive: true, force: true } );
 
 } );
 

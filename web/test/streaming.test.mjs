@@ -24,7 +24,7 @@ import { existsSync, mkdirSync, mkdtempSync, readFileSync, rmSync, writeFileSync
 import { tmpdir } from 'node:os';
 import { join, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
-import { chromium } from 'playwright-core';
+import { launchBrowser } from './chromium.mjs';
 import { startServer } from './server.mjs';
 import { decodePng } from './png.mjs';
 import { readGlb, hdmcStreams } from './glb.mjs';
@@ -33,12 +33,11 @@ const web = resolve( fileURLToPath( new URL( '..', import.meta.url ) ) );
 const root = resolve( web, '..' );
 const cli = process.env.HDMC_CLI || join( root, 'build', 'hdmc' );
 const sharedData = process.env.HDMC_SHARED_DATA || resolve( root, '..', 'shared', 'data' );
-const chromiumPath = process.env.HDMC_CHROMIUM || '/usr/bin/chromium';
 
 const tmp = mkdtempSync( join( tmpdir(), 'hdmc-streaming-' ) );
 const hdmc = ( ...args ) => execFileSync( cli, args, { cwd: tmp, stdio: [ 'ignore', 'pipe', 'pipe' ] } ).toString();
 
-let server, url, browser, profile;
+let server, url, browser, closeBrowser;
 const files = []; // { name, glb, plain, frames }
 
 // Float accessor data (non-sparse) of a .glb, as float32 values.
@@ -194,24 +193,15 @@ before( async () => {
 	writeFileSync( join( tmp, 'sample.corrupt.glb' ), glb );
 
 	( { server, url } = await startServer( { assets: tmp } ) );
-	profile = mkdtempSync( join( tmpdir(), 'hdmc-chromium-' ) );
-	browser = await chromium.launchPersistentContext( profile, {
-		executablePath: chromiumPath,
-		headless: true,
-		viewport: { width: 800, height: 600 },
-		args: [ '--headless', '--no-sandbox', '--disable-gpu', '--disable-background-networking',
-			'--disable-component-update', '--disable-sync', '--no-first-run',
-			'--use-angle=swiftshader', '--enable-unsafe-swiftshader' ],
-	} );
+	( { browser, close: closeBrowser } = await launchBrowser() );
 
 } );
 
 after( async () => {
 
-	if ( browser ) await browser.close();
+	if ( closeBrowser ) await closeBrowser();
 	if ( server ) server.close();
 	rmSync( tmp, { recursive: true, force: true } );
-	if ( profile ) rmSync( profile, { recursive: true, force: true } );
 
 } );
 
