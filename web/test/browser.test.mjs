@@ -16,7 +16,7 @@ import { fileURLToPath } from 'node:url';
 import { launchBrowser } from './chromium.mjs';
 import { startServer } from './server.mjs';
 import { decodePng } from './png.mjs';
-import { hdmcStreams } from './glb.mjs';
+import { writeCorruptCopy } from './glb.mjs';
 
 const web = resolve( fileURLToPath( new URL( '..', import.meta.url ) ) );
 const root = resolve( web, '..' );
@@ -90,11 +90,7 @@ before( async () => {
 	}
 
 	// A corrupted copy: one payload byte of the HDMC stream flipped (its packet CRC must catch it).
-	const glb = readFileSync( join( tmp, 'sample.glb' ) );
-	const [ s ] = hdmcStreams( join( tmp, 'sample.glb' ) );
-	const at = s.stream.byteOffset - glb.byteOffset + Math.floor( s.stream.byteLength * 0.6 );
-	glb[ at ] ^= 0x10;
-	writeFileSync( join( tmp, 'sample.corrupt.glb' ), glb );
+	writeCorruptCopy( join( tmp, 'sample.glb' ), join( tmp, 'sample.corrupt.glb' ) );
 
 	( { server, url } = await startServer( { assets: tmp } ) );
 	( { browser, close: closeBrowser } = await launchBrowser() );

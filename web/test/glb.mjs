@@ -1,6 +1,6 @@
 // Minimal .glb reader for the tests and the benchmark: JSON chunk, BIN chunk and the
 // EXT_hdmc_morph_compression streams of every primitive.
-import { readFileSync } from 'node:fs';
+import { readFileSync, writeFileSync } from 'node:fs';
 
 export function readGlb( bytes ) {
 
@@ -38,5 +38,16 @@ export function hdmcStreams( path ) {
 
 	} ) );
 	return out;
+
+}
+
+// The .glb at path with one payload byte of its first HDMC stream flipped (60 % into the stream,
+// so inside a packet whose CRC must catch it), written to out.
+export function writeCorruptCopy( path, out ) {
+
+	const glb = readFileSync( path );
+	const [ s ] = hdmcStreams( path );
+	glb[ s.stream.byteOffset - glb.byteOffset + Math.floor( s.stream.byteLength * 0.6 ) ] ^= 0x10;
+	writeFileSync( out, glb );
 
 }

@@ -27,7 +27,7 @@ import { fileURLToPath } from 'node:url';
 import { launchBrowser } from './chromium.mjs';
 import { startServer } from './server.mjs';
 import { decodePng } from './png.mjs';
-import { readGlb, hdmcStreams } from './glb.mjs';
+import { readGlb, hdmcStreams, writeCorruptCopy } from './glb.mjs';
 
 const web = resolve( fileURLToPath( new URL( '..', import.meta.url ) ) );
 const root = resolve( web, '..' );
@@ -187,10 +187,7 @@ before( async () => {
 	}
 
 	// One payload byte of the stream flipped: the worker's open must refuse it.
-	const glb = readFileSync( join( tmp, 'sample.glb' ) );
-	const [ s ] = hdmcStreams( join( tmp, 'sample.glb' ) );
-	glb[ s.stream.byteOffset - glb.byteOffset + Math.floor( s.stream.byteLength * 0.6 ) ] ^= 0x10;
-	writeFileSync( join( tmp, 'sample.corrupt.glb' ), glb );
+	writeCorruptCopy( join( tmp, 'sample.glb' ), join( tmp, 'sample.corrupt.glb' ) );
 
 	( { server, url } = await startServer( { assets: tmp } ) );
 	( { browser, close: closeBrowser } = await launchBrowser() );
