@@ -319,6 +319,7 @@ std::vector<uint8_t> assemble(Doc& d, bool glb) {
     std::vector<int> remap(m.bufferViews.size(), -1);
     std::vector<tinygltf::BufferView> views;
     std::vector<uint8_t> data;
+    std::vector<MeshoptWritten> meshopt_written;
     for (size_t v = 0; v < m.bufferViews.size(); ++v) {
         if (!used[v]) continue;
         size_t length = 0;
@@ -331,7 +332,15 @@ std::vector<uint8_t> assemble(Doc& d, bool glb) {
         bv.buffer = 0;
         bv.byteOffset = data.size();
         bv.byteLength = length;
-        data.insert(data.end(), bytes, bytes + length);
+        auto mo = d.meshopt.find(int(v));
+        if (mo != d.meshopt.end()) {
+            bv.byteLength = append_meshopt_view(mo->second, data);
+            meshopt_written.push_back(MeshoptWritten{int(views.size()), bv.byteLength,
+                                                     mo->second.count, mo->second.stride,
+                                                     mo->second.filter});
+        } else {
+            data.insert(data.end(), bytes, bytes + length);
+        }
         remap[v] = int(views.size());
         views.push_back(bv);
     }
@@ -375,6 +384,7 @@ std::vector<uint8_t> assemble(Doc& d, bool glb) {
         m.buffers.push_back(std::move(b));
     }
     d.pending.clear();
+    d.meshopt.clear();
 
     tinygltf::TinyGLTF writer;
     writer.SetImageWriter(keep_image_uri, nullptr);
@@ -382,7 +392,8 @@ std::vector<uint8_t> assemble(Doc& d, bool glb) {
     if (!writer.WriteGltfSceneToStream(&m, os, !glb, glb))
         throw Error(d.file + ": cannot serialise the output");
     std::string s = os.str();
-    if (d.original.is_null()) return std::vector<uint8_t>(s.begin(), s.end());
+    if (d.original.is_null() && meshopt_written.empty())
+        return std::vector<uint8_t>(s.begin(), s.end());
 
     // tinygltf drops some extras (empty objects inside them, for one); objects keep their
     // indices except bufferViews and buffers, so the input's extras are put back verbatim.
@@ -403,7 +414,8 @@ std::vector<uint8_t> assemble(Doc& d, bool glb) {
     } else {
         j = nlohmann::json::parse(s);
     }
-    for (auto it = d.original.begin(); it != d.original.end(); ++it) {
+    describe_meshopt_views(j, meshopt_written);
+    for (auto it = d.original.begin(); !d.original.is_null() && it != d.original.end(); ++it) {
         if (it.key() == "bufferViews" || it.key() == "buffers") continue;
         if (it.key() == "extras")
             j["extras"] = it.value();

@@ -264,6 +264,49 @@ void supply_base(Doc& d, Prim& r, std::vector<int>& uses, bool plain) {
     }
 }
 
+// Every attribute of a stream-base primitive but POSITION as an EXT_meshopt_compression view:
+// floats (and normalized integers, dequantized) through the exponential filter, which keeps
+// them float accessors (core glTF, no KHR_mesh_quantization); other integers (JOINTS_n)
+// losslessly, each element padded to a multiple of 4 bytes.
+void meshopt_base_attributes(Doc& d, Prim& r, const EncodeOptions& o, std::vector<int>& uses) {
+    tinygltf::Model& m = d.model;
+    tinygltf::Primitive& pr = m.meshes[r.mesh].primitives[r.prim];
+    for (auto& kv : pr.attributes) {
+        if (kv.first == "POSITION") continue;
+        std::string w = r.where + ".attributes." + kv.first;
+        const tinygltf::Accessor old = accessor_at(d, kv.second, w);
+        if (old.count != r.V)
+            d.fail(w + ": " + std::to_string(old.count) + " vertices, POSITION has " +
+                   std::to_string(r.V));
+        int n = type_components(old.type);
+        std::vector<double> v = read_accessor(d, kv.second, w, -1);
+        tinygltf::Accessor a;
+        a.name = old.name;
+        a.type = old.type;
+        a.count = r.V;
+        bool integer = old.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT && !old.normalized;
+        if (integer) {
+            size_t cs = component_size(old.componentType), elem = cs * size_t(n);
+            size_t stride = (elem + 3) / 4 * 4;
+            std::vector<uint8_t> bytes(r.V * stride);
+            for (size_t i = 0; i < r.V; ++i)
+                for (size_t c = 0; c < size_t(n); ++c) {
+                    uint32_t x = uint32_t(v[i * size_t(n) + c]);
+                    std::memcpy(&bytes[i * stride + c * cs], &x, cs); // little-endian low bytes
+                }
+            a.componentType = old.componentType;
+            a.bufferView = add_meshopt_integers(d, std::move(bytes), r.V, stride);
+        } else {
+            int bits = kv.first == "NORMAL" || kv.first == "TANGENT" ? o.meshopt_normal_bits
+                       : kv.first.compare(0, 9, "TEXCOORD_") == 0    ? o.meshopt_texcoord_bits
+                                                                     : o.meshopt_generic_bits;
+            a.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
+            a.bufferView = add_meshopt_attribute(d, to_float(v), r.V, n, bits);
+        }
+        kv.second = replace_accessor(d, uses, kv.second, a);
+    }
+}
+
 // A mesh cache keys one frame at a time, so its `weights` output is frames x targets floats of
 // which one per key is non-zero: it grows with the square of the frame count. Rewritten as a
 // sparse accessor over zeros (core glTF, same values exactly) when that is smaller.
@@ -365,8 +408,12 @@ FileReport detail::compress_doc(Doc& d, const EncodeOptions& o) {
         // A primitive of positions and triangles alone needs no Draco: its stream already codes
         // frame 0 and the triangles, so it supplies them (nothing stored twice). Not with a
         // fallback, which must play without the extension.
+        // The other attributes then go with EXT_meshopt_compression: Draco could code them
+        // better, but its Edgebreaker cannot code triangles without POSITION, so a Draco base
+        // would hold frame 0 and the triangles a second time (docs/RESULTS.md, "Whole file").
+        const bool only_position = in_prim.attributes.size() == 1;
         const bool stream_base = o.draco_base && o.base_in_stream && !o.fallback && !r.draco &&
-                                 in_prim.indices >= 0 && in_prim.attributes.size() == 1;
+                                 in_prim.indices >= 0 && (only_position || o.meshopt_attributes);
         if (o.draco_base && !r.draco && !stream_base) {
             order = make_draco_base(d, r, o, uses);
             std::vector<float> f((r.T + 1) * r.V * 3);
@@ -390,6 +437,7 @@ FileReport detail::compress_doc(Doc& d, const EncodeOptions& o) {
         if (stream_base) {
             r.base.assign(recon.begin(), recon.begin() + long(r.V * 3));
             supply_base(d, r, uses, false);
+            if (!only_position) meshopt_base_attributes(d, r, o, uses);
         }
         // Targets: decoded frame minus the base the file carries.
         std::vector<float> deltas(r.V * 3);
@@ -465,10 +513,9 @@ FileReport detail::compress_doc(Doc& d, const EncodeOptions& o) {
 Output encode_file(const std::string& in_path, bool glb, const EncodeOptions& options) {
     Doc d = load_doc(in_path, options.limits);
     for (const auto& bv : d.model.bufferViews)
-        if (bv.extensions.count("EXT_meshopt_compression") ||
-            bv.extensions.count("KHR_meshopt_compression"))
-            d.fail("EXT_meshopt_compression is not supported (decompress the file with gltfpack "
-                   "first)");
+        if (bv.extensions.count("KHR_meshopt_compression"))
+            d.fail("KHR_meshopt_compression is not supported (EXT_meshopt_compression is; "
+                   "decompress the file with gltfpack -noq first)");
     Output out;
     out.report = compress_doc(d, options);
     out.bytes = assemble(d, glb);

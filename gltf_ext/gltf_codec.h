@@ -140,6 +140,15 @@ struct EncodeOptions {
     // positions and triangles from its HDMC stream instead (frame 0 and the connectivity it
     // codes anyway); false: Draco for every primitive.
     bool base_in_stream = true;
+    // With base_in_stream: every primitive with indices takes its base from its stream, and its
+    // other attributes (normals, UVs, colors, joints, weights) go with EXT_meshopt_compression;
+    // false: only primitives of POSITION alone do, the others get a Draco base.
+    bool meshopt_attributes = true;
+    // Mantissa bits of the exponential filter those floats pass through (1 .. 24): a component
+    // errs by at most 2^-bits of its vector's largest magnitude rounded up to a power of two.
+    // The defaults err no more than the Draco base's quantisation bits above (measured on the
+    // shared assets, docs/RESULTS.md "Whole file").
+    int meshopt_normal_bits = 10, meshopt_texcoord_bits = 14, meshopt_generic_bits = 14;
     bool fallback = false; // keep plain (decoded) target data for loaders without the extension
     TargetAttributes normals = TargetAttributes::compress; // NORMAL and TANGENT targets
     // Quantizer step of their streams, in the units of a unit normal: each coordinate errs by at

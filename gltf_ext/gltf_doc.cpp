@@ -68,8 +68,7 @@ std::vector<uint8_t> make_glb(std::string json_text, const std::vector<uint8_t>*
     while (json_text.size() % 4)
         json_text.push_back(' ');
     size_t padded = bin ? (bin->size() + 3) & ~size_t(3) : 0;
-    std::vector<uint8_t> out;
-    out.insert(out.end(), {'g', 'l', 'T', 'F'});
+    std::vector<uint8_t> out = {'g', 'l', 'T', 'F'};
     put32(out, 2);
     put32(out, uint32_t(12 + 8 + json_text.size() + (bin ? 8 + padded : 0)));
     put32(out, uint32_t(json_text.size()));
@@ -178,6 +177,7 @@ Doc load_doc(const std::string& path, const Limits& limits) {
         }
     }
 
+    hide_meshopt_fallbacks(j);
     std::string patched = j.dump();
     tinygltf::TinyGLTF loader;
     loader.SetImageLoader(keep_image_bytes, nullptr);
@@ -197,6 +197,7 @@ Doc load_doc(const std::string& path, const Limits& limits) {
         std::replace(err.begin(), err.end(), '\n', ';');
         d.fail(err.empty() ? std::string("tinygltf could not load the file") : err);
     }
+    decode_meshopt_views(d, j);
     // tinygltf skips what it cannot parse instead of failing; whatever it skipped would vanish
     // from the output, so the counts must match the JSON's.
     auto same = [&](const char* what, size_t parsed, const nlohmann::json& o, const char* key) {

@@ -26,15 +26,26 @@ std::string prim_name(size_t m, size_t p);
 // ------------------------------------------------------------------------------------------------
 // Loading
 
+// A bufferView the output codes with EXT_meshopt_compression (ATTRIBUTES mode): input is what
+// meshopt_encodeVertexBuffer takes (filtered when filter is not NONE); the view's pending bytes
+// are what a decoder gets back.
+struct MeshoptView {
+    std::vector<uint8_t> input;
+    size_t count = 0, stride = 0;
+    std::string filter; // "NONE", "EXPONENTIAL"
+};
+
 // A loaded document. `pending` holds the bytes of bufferViews created by this run (their
-// `buffer` is -1 until the output is assembled).
+// `buffer` is -1 until the output is assembled), and also those an input's
+// EXT_meshopt_compression views decode to.
 struct Doc {
     std::string file;
     Limits limits;
     tinygltf::Model model;
     size_t in_bytes = 0;
     std::map<int, std::vector<uint8_t>> pending;
-    nlohmann::json original; // the input's JSON, for restoring what tinygltf drops
+    std::map<int, MeshoptView> meshopt; // pending views the output codes with meshopt
+    nlohmann::json original;            // the input's JSON, for restoring what tinygltf drops
 
     [[noreturn]] void fail(const std::string& what) const { throw Error(file + ": " + what); }
 };
@@ -127,6 +138,34 @@ void check_stream(const Doc& d, const Prim& r, const uint8_t* bytes, size_t leng
 std::pair<const uint8_t*, size_t> prim_stream(const Doc& d, const Prim& r, hdmc_stream_info& info,
                                               std::vector<float>* deltas);
 void decode_prim_stream(const Doc& d, const Prim& r, std::vector<float>& deltas);
+
+// ------------------------------------------------------------------------------------------------
+// EXT_meshopt_compression (gltf_meshopt.cpp)
+
+// Before tinygltf parses the JSON: a fallback buffer has no bytes and no uri, which tinygltf
+// would take for the GLB's binary chunk (or refuse in a .gltf); it gets a stand-in of 3 bytes.
+void hide_meshopt_fallbacks(nlohmann::json& j);
+// After it: decodes every compressed bufferView of j (the input's JSON) into
+// d.pending, checking every field, the source range and the memory budget first. Throws Error.
+void decode_meshopt_views(Doc& d, const nlohmann::json& j);
+// A pending view of count float vectors of `components` (stride 4 x components) that the output
+// codes with the exponential filter at `bits` of mantissa (1 .. 24); its pending bytes are the
+// filter's decoded values. Returns the view.
+int add_meshopt_attribute(Doc& d, const std::vector<float>& values, size_t count, int components,
+                          int bits);
+// The same for integer data (JOINTS_n) of `stride` bytes per element (a multiple of 4), unfiltered.
+int add_meshopt_integers(Doc& d, std::vector<uint8_t> bytes, size_t count, size_t stride);
+// assemble() writes a meshopt view's coded bytes in the output buffer, then describes it here.
+struct MeshoptWritten {
+    int view = -1; // in the output
+    size_t coded_length = 0, count = 0, stride = 0;
+    std::string filter;
+};
+// Appends the coded view to data; returns its length.
+size_t append_meshopt_view(const MeshoptView& view, std::vector<uint8_t>& data);
+// Turns the written views of the serialised JSON j into EXT_meshopt_compression views over a
+// fallback buffer and declares the extension (required: the file has no uncompressed copy).
+void describe_meshopt_views(nlohmann::json& j, const std::vector<MeshoptWritten>& written);
 
 // ------------------------------------------------------------------------------------------------
 // Output

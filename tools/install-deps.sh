@@ -4,7 +4,7 @@ set -euo pipefail
 export DEBIAN_FRONTEND=noninteractive
 packages=(
   cmake g++ make pkg-config git xz-utils ca-certificates time
-  libtinygltf-dev nlohmann-json3-dev libstb-dev libdraco-dev draco doctest-dev
+  libtinygltf-dev nlohmann-json3-dev libstb-dev libdraco-dev draco libmeshoptimizer-dev doctest-dev
   libglfw3-dev libglm-dev libimgui-dev libepoxy-dev
   xvfb xauth libgl1-mesa-dri
   clang libclang-rt-14-dev

@@ -44,8 +44,17 @@ std::vector<OptionSpec> gltf_encode_options() {
     o[0].help = "quantizer step (default: per mesh, bounding-box diagonal of all frames / 1000)";
     o[1].help = "prediction structure: ipp, ibp, ltr, hmocc (default: try all, keep the smallest)";
     o.push_back({"draco-base", nullptr,
-                 "every base with KHR_draco_mesh_compression (default: Draco, except that a "
-                 "primitive of positions and triangles alone takes them from its HDMC stream)"});
+                 "every base with KHR_draco_mesh_compression (default: every indexed primitive "
+                 "takes its positions and triangles from its HDMC stream, and its other attributes "
+                 "go with EXT_meshopt_compression)"});
+    o.push_back({"no-meshopt", nullptr,
+                 "no EXT_meshopt_compression: a primitive with attributes besides POSITION gets a "
+                 "Draco base (which repeats frame 0 and the triangles of its stream)"});
+    o.push_back({"attribute-bits", "N",
+                 "EXT_meshopt_compression: mantissa bits of texture coordinates, "
+                 "colors, weights and other float attributes (default 14)"});
+    o.push_back({"normal-bits", "N",
+                 "EXT_meshopt_compression: mantissa bits of normals and tangents (default 10)"});
     o.push_back({"raw-base", nullptr, "keep the base mesh as plain data (runtimes without Draco)"});
     o.push_back({"draco-bits", "N", "Draco base: position quantisation bits (default 14)"});
     o.push_back({"fallback", nullptr,
@@ -78,6 +87,11 @@ gltf::EncodeOptions gltf_options_from(const Args& args) {
     if (!o.draco_base && !o.base_in_stream)
         throw Error("--raw-base and --draco-base are mutually exclusive", 2);
     o.draco_position_bits = int(args.count("draco-bits", 14, 1, 30));
+    o.meshopt_attributes = args.flags.count("no-meshopt") == 0;
+    if (args.has("attribute-bits"))
+        o.meshopt_texcoord_bits = o.meshopt_generic_bits =
+            int(args.count("attribute-bits", 14, 1, 24));
+    o.meshopt_normal_bits = int(args.count("normal-bits", 10, 1, 24));
     o.fallback = args.flags.count("fallback") > 0;
     std::string normals = args.get("normals", "compress");
     if (normals == "compress")
@@ -208,8 +222,8 @@ void print_summary(const std::string& out, const gltf::FileReport& r, const char
                             p.where.c_str(), at.name.c_str(), at.raw_bytes, at.stream_bytes,
                             at.mean_degrees, at.max_degrees);
             else
-                std::printf("  %s %s targets: %zu-byte stream\n", p.where.c_str(),
-                            at.name.c_str(), at.stream_bytes);
+                std::printf("  %s %s targets: %zu-byte stream\n", p.where.c_str(), at.name.c_str(),
+                            at.stream_bytes);
         }
 }
 

@@ -52,7 +52,9 @@ for c in sample encode decode info eval rd bench convert compare-iframe simulate
   "$hdmc" "$c" --help >/dev/null 2>&1 && ok "$c --help" || bad "$c --help"
 done
 for c in encode decode info eval rd bench convert compare-iframe simulate-loss; do
-  "$hdmc" "$c" --help 2>&1 | grep -q -- "--max-memory BYTES" && ok "$c --help: --max-memory" ||
+  # Into a file: grep -q quits at its match, and pipefail would count the writer's SIGPIPE.
+  "$hdmc" "$c" --help >"$work/help.txt" 2>&1
+  grep -q -- "--max-memory BYTES" "$work/help.txt" && ok "$c --help: --max-memory" ||
     bad "$c --help: --max-memory"
 done
 "$hdmc" encode "$work/frames" "$work/mm.hdmc" --step 0.004 --max-memory 64M --json >/dev/null 2>&1 &&
@@ -141,9 +143,10 @@ assert rc['target'] == 'size' and rc['bytes'] == j['out_bytes'], rc"
 "$hdmc" convert "$work/frames" "$work/n-plain.glb" --no-compress --with-normals >/dev/null 2>&1
 "$hdmc" encode "$work/n-plain.glb" "$work/n-raw.glb" --raw-base --json >"$work/n-raw-enc.json" 2>/dev/null
 "$hdmc" encode "$work/n-plain.glb" "$work/n-enc.glb" --json >"$work/n-enc.json" 2>/dev/null
+"$hdmc" encode "$work/n-plain.glb" "$work/n-draco.glb" --no-meshopt --json >"$work/n-draco-enc.json" 2>/dev/null
 "$hdmc" encode "$work/n-plain.glb" "$work/n-drop.glb" --normals drop --json >/dev/null 2>&1
 cp "$work/n-enc.glb" "$work/n-enc.bin" # recognised by content, not by name
-for e in self:n-plain.glb raw:n-raw.glb enc:n-enc.glb bin:n-enc.bin drop:n-drop.glb; do
+for e in self:n-plain.glb raw:n-raw.glb enc:n-enc.glb draco:n-draco.glb bin:n-enc.bin drop:n-drop.glb; do
   "$hdmc" eval "$work/n-plain.glb" "$work/${e#*:}" --json >"$work/n-${e%%:*}-eval.json" 2>"$work/err.txt" ||
     { bad "glTF eval against ${e#*:}"; cat "$work/err.txt"; }
 done
@@ -158,15 +161,22 @@ assert n['max_degrees'] > 0 and abs(n['max_degrees'] - a['max_degrees']) <= 1e-4
 # encode's mean is over the targets; eval's also counts frame 0, where the angle is 0
 assert abs(n['mean_degrees'] * (T + 1) / T - a['mean_degrees']) <= 1e-4, (n, a)
 assert abs(q['max_error'] - p['max_error']) <= 1e-6 * p['max_error'], (q, p)"
-check "glTF eval of the default encode (Draco base): vertices matched, within encode's bounds" python3 -c "
+check "glTF eval of the default encode (base in the stream, NORMAL with meshopt): encode's figures" python3 -c "
 import json; l=lambda f: json.load(open('$work/' + f + '.json'))
-e, v, b = l('n-enc'), l('n-enc-eval'), l('n-bin-eval'); p, q = e['primitives'][0], v['primitives'][0]
+e, v = l('n-enc'), l('n-enc-eval'); p, q = e['primitives'][0], v['primitives'][0]
+a = p['attributes'][0]; n = q['normals']
+assert p['stream_base'] and not p['draco_base'] and q['vertex_order'] == 'same', (p, q)
+assert 0 < n['mean_degrees'] <= n['max_degrees'] <= a['max_degrees'] + 1e-4, (n, a)
+assert abs(q['max_error'] - p['max_error']) <= 1e-6 * p['max_error'], (q, p)"
+check "glTF eval of a --no-meshopt encode (Draco base): vertices matched, within encode's bounds" python3 -c "
+import json; l=lambda f: json.load(open('$work/' + f + '.json'))
+e, v, b = l('n-draco-enc'), l('n-draco-eval'), l('n-bin-eval'); p, q = e['primitives'][0], v['primitives'][0]
 a = p['attributes'][0]; n = q['normals']
 assert p['draco_base'] and q['vertex_order'] == 'matched', (p, q)
 assert 0 < n['mean_degrees'] <= n['max_degrees'] <= a['max_degrees'] + 1e-4, (n, a)
 assert 0 < q['max_error'] <= p['max_error'] * (1 + 1e-6), (q, p)
 assert v['mean_degrees'] == n['mean_degrees'] and v['max_degrees'] == n['max_degrees'], v
-assert b['primitives'] == v['primitives'], 'a renamed file measures differently'"
+assert b['primitives'] == l('n-enc-eval')['primitives'], 'a renamed file measures differently'"
 check "glTF eval of --normals drop: the base's normals shown, far worse than coded" python3 -c "
 import json; d=json.load(open('$work/n-drop-eval.json')); r=json.load(open('$work/n-raw-eval.json'))
 n = d['primitives'][0]['normals']
@@ -186,7 +196,7 @@ check "eval --help describes the glTF angle" grep -q "mean and max degrees" "$wo
 # without the shared data.
 horse=/work/shared/data/gltf/Horse.glb
 if [ -f "$horse" ]; then
-  "$hdmc" encode "$horse" "$work/horse.glb" --json >"$work/horse-enc.json" 2>/dev/null
+  "$hdmc" encode "$horse" "$work/horse.glb" --no-meshopt --json >"$work/horse-enc.json" 2>/dev/null
   "$hdmc" eval "$horse" "$work/horse.glb" --json >"$work/horse-eval.json" 2>"$work/err.txt"
   check "glTF eval of a Draco base that split vertices: every point matched, encode's maximum" python3 -c "
 import json; e=json.load(open('$work/horse-enc.json'))['primitives'][0]; v=json.load(open('$work/horse-eval.json'))['primitives'][0]

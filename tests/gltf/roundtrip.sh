@@ -42,6 +42,12 @@ if [ -x "$GLTFPACK" ]; then
     check "hdmc shrinks gltfpack's output" test "$(stat -c %s "$WORK/packed.hdmc.glb")" -lt "$(stat -c %s "$WORK/packed.glb")"
     check "decode packed.hdmc.glb" "$HDMC" decode "$WORK/packed.hdmc.glb" "$WORK/packed.dec.glb"
     check "validate packed.dec.glb" node "$VALIDATE" "$WORK/packed.dec.glb"
+    # gltfpack -c: EXT_meshopt_compression input, decoded when hdmc reads it.
+    check "gltfpack -c sample" "$GLTFPACK" -i "$WORK/plain.glb" -o "$WORK/packed-c.glb" -af 0 -c
+    check "encode packed-c.glb" "$HDMC" encode "$WORK/packed-c.glb" "$WORK/packed-c.hdmc.glb"
+    check "validate packed-c.hdmc.glb" node "$VALIDATE" "$WORK/packed-c.hdmc.glb"
+    check "decode packed-c.hdmc.glb" "$HDMC" decode "$WORK/packed-c.hdmc.glb" "$WORK/packed-c.dec.glb"
+    check "validate packed-c.dec.glb" node "$VALIDATE" "$WORK/packed-c.dec.glb"
 else
     echo "skip gltfpack pipeline: run 'npm ci --prefix tools/peers' to install gltfpack"
 fi
@@ -59,8 +65,9 @@ fi
 if [ -d "$SHARED/data/gltf" ]; then
     for f in Horse flamingo RobotExpressive; do
         in="$SHARED/data/gltf/$f.glb"
-        for variant in plain draco; do
-            opt="--raw-base"; [ $variant = draco ] && opt=""
+        # default: base in the stream, other attributes EXT_meshopt_compression
+        for variant in plain default draco; do
+            opt="--raw-base"; [ $variant = default ] && opt=""; [ $variant = draco ] && opt="--no-meshopt"
             out="$WORK/$f.$variant.glb"
             check "encode $f $opt" "$HDMC" encode "$in" "$out" $opt
             # RobotExpressive.glb itself has 752 validator errors (non-normalised skin weights

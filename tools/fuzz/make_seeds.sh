@@ -32,6 +32,9 @@ g="$out/gltf"
 "$hdmc" convert "$tmp/s4" "$g/s4-plain.gltf" --no-compress --json >/dev/null
 "$hdmc" convert "$tmp/s4" "$g/s4-draco.glb" --draco-base --json >/dev/null
 "$hdmc" convert "$tmp/s4" "$g/s4-fallback.gltf" --fallback --json >/dev/null
+# A NORMAL attribute besides POSITION: EXT_meshopt_compression views (and a fallback buffer).
+"$hdmc" convert "$tmp/s4" "$g/s4-normals.glb" --with-normals --json >/dev/null
+"$hdmc" convert "$tmp/s4" "$g/s4-normals.gltf" --with-normals --json >/dev/null
 "$hdmc" convert "$tmp/s3" "$g/s3-paper-ipp.glb" --mode paper --structure ipp --json >/dev/null
 "$hdmc" convert "$tmp/s3" "$g/s3-ltr.gltf" --structure ltr --ltr-period 2 --json >/dev/null
 "$hdmc" convert "$tmp/s2" "$g/s2-plain.gltf" --no-compress --json >/dev/null

@@ -73,7 +73,11 @@ before( async () => {
 			hdmc( 'decode', 'Horse.packed.hdmc.glb', 'Horse.packed.plain.glb' );
 			pairs.push( [ 'Horse.glb via gltfpack', 'Horse.packed.hdmc.glb', 'Horse.packed.plain.glb' ] );
 			hdmc( 'encode', join( sharedGltf, 'Horse.glb' ), 'Horse.fallback.glb', '--fallback' );
-			pairs.push( [ 'Horse.glb --fallback (plugin vs its own fallback data)', 'Horse.fallback.glb', 'Horse.plain.glb' ] );
+			// Loaded without the plugin, the file shows its fallback data (a fallback keeps a Draco base).
+			pairs.push( [ 'Horse.glb --fallback (plugin vs its own fallback data)', 'Horse.fallback.glb', 'Horse.fallback.glb' ] );
+			hdmc( 'encode', join( sharedGltf, 'Horse.glb' ), 'Horse.nomeshopt.glb', '--no-meshopt' );
+			hdmc( 'decode', 'Horse.nomeshopt.glb', 'Horse.nomeshopt.plain.glb' );
+			pairs.push( [ 'Horse.glb --no-meshopt (Draco base)', 'Horse.nomeshopt.glb', 'Horse.nomeshopt.plain.glb' ] );
 			hdmc( 'encode', join( sharedGltf, 'Horse.glb' ), 'Horse.raw.glb', '--raw-base' );
 			hdmc( 'decode', 'Horse.raw.glb', 'Horse.raw.plain.glb' );
 			pairs.push( [ 'Horse.glb --raw-base', 'Horse.raw.glb', 'Horse.raw.plain.glb' ] );
@@ -187,7 +191,8 @@ test( 'GLTFHDMCExtension: morphAttributes.position equals the targets `hdmc deco
 
 		const r = await page.evaluate( ( [ a, b ] ) => window.hdmcTest.compareGltf( a, b ), [ '/assets/' + compressed, '/assets/' + plain ] );
 		console.log( `${ name }: ${ r.meshes } morph meshes, ${ r.targets } targets (${ r.types }), ${ r.exact }/${ r.values } values bit-exact, max |diff| ${ r.maxAbs }, ` +
-			`${ r.hdmc.primitives } streams (${ r.hdmc.streamBytes } bytes) decoded in ${ r.hdmc.decodeMs.toFixed( 2 ) } ms` );
+			`${ r.hdmc.primitives } streams (${ r.hdmc.streamBytes } bytes) decoded in ${ r.hdmc.decodeMs.toFixed( 2 ) } ms; ` +
+			`${ r.attributeValues || 0 } values of other base attributes identical` );
 		assert.deepEqual( r.problems, [], name );
 		assert.ok( r.meshes > 0 && r.meshes === r.meshesPlain, `${ name }: ${ r.meshes } vs ${ r.meshesPlain } morph meshes` );
 		assert.ok( r.hdmc.primitives > 0, `${ name }: plugin decoded nothing` );
@@ -199,6 +204,8 @@ test( 'GLTFHDMCExtension: morphAttributes.position equals the targets `hdmc deco
 		assert.ok( r.maxAbs <= 1e-6, `${ name }: max |diff| ${ r.maxAbs } > 1e-6` );
 		assert.equal( r.exact, r.values, `${ name }: not bit-exact` );
 		if ( name.includes( '--with-normals' ) ) assert.ok( r.normalTargets > 0, `${ name }: no normal targets compared` );
+		// The shared assets have UVs, colors or normals besides POSITION.
+		if ( /^(Horse|flamingo|RobotExpressive)/.test( name ) ) assert.ok( r.attributeValues > 0, `${ name }: no other attribute compared` );
 
 	}
 

@@ -98,13 +98,18 @@ before( async () => {
 	functions = await import( '@gltf-transform/functions' );
 	const extensions = await import( '@gltf-transform/extensions' );
 	draco3d = ( await import( 'draco3dgltf' ) ).default;
+	const { MeshoptDecoder, MeshoptEncoder } = await import( 'meshoptimizer' );
+	await Promise.all( [ MeshoptDecoder.ready, MeshoptEncoder.ready ] );
 	ext = await import( join( web, 'dist', 'hdmc-gltf-transform.mjs' ) );
 	await ext.ready;
+	// The CLI codes the other attributes of a stream-base primitive with EXT_meshopt_compression.
 	io = new core.NodeIO()
-		.registerExtensions( [ ext.EXTHDMCMorphCompression, extensions.KHRDracoMeshCompression ] )
+		.registerExtensions( [ ext.EXTHDMCMorphCompression, extensions.KHRDracoMeshCompression, extensions.EXTMeshoptCompression ] )
 		.registerDependencies( {
 			'draco3d.decoder': await draco3d.createDecoderModule(),
 			'draco3d.encoder': await draco3d.createEncoderModule(),
+			'meshopt.decoder': MeshoptDecoder,
+			'meshopt.encoder': MeshoptEncoder,
 		} );
 
 	hdmc( 'sample', 'sample', '--frames', '36', '--rings', '14', '--segments', '18' );

@@ -1,0 +1,193 @@
+// EXT_meshopt_compression, read and written with libmeshoptimizer: every compressed bufferView
+// of an input is decoded when the file is loaded, so the rest of this layer sees plain data;
+// the output codes the vertex attributes of primitives whose base the HDMC stream supplies.
+
+#include <algorithm>
+#include <cstring>
+
+#include <meshoptimizer.h>
+
+#include "gltf_doc.h"
+
+namespace hdmc::gltf::detail {
+
+namespace {
+
+constexpr const char* kMeshoptExtension = "EXT_meshopt_compression";
+
+bool is_fallback_buffer(const nlohmann::json& b) {
+    if (!b.is_object() || !b.contains("extensions") || !b["extensions"].is_object()) return false;
+    const nlohmann::json& e = b["extensions"];
+    return e.contains(kMeshoptExtension) && e[kMeshoptExtension].is_object() &&
+           e[kMeshoptExtension].value("fallback", false) == true;
+}
+
+// A non-negative integer member of an extension object (fallback when absent).
+size_t member(const Doc& d, const nlohmann::json& o, const char* key, const std::string& w,
+              int64_t fallback = -1) {
+    if (!o.contains(key)) {
+        if (fallback < 0) d.fail(w + "." + key + " missing");
+        return size_t(fallback);
+    }
+    const nlohmann::json& v = o[key];
+    if (!v.is_number_integer() || v.get<int64_t>() < 0)
+        d.fail(w + "." + key + ": not a non-negative integer");
+    return size_t(v.get<int64_t>());
+}
+
+} // namespace
+
+void hide_meshopt_fallbacks(nlohmann::json& j) {
+    if (!j.contains("buffers") || !j["buffers"].is_array()) return;
+    for (nlohmann::json& b : j["buffers"])
+        if (is_fallback_buffer(b) && !b.contains("uri")) {
+            // Three zero bytes (tinygltf refuses an empty buffer); no view may read them.
+            b["uri"] = "data:application/octet-stream;base64,AAAA";
+            b["byteLength"] = 3;
+        }
+}
+
+void decode_meshopt_views(Doc& d, const nlohmann::json& j) {
+    if (!j.contains("bufferViews") || !j["bufferViews"].is_array()) return;
+    tinygltf::Model& m = d.model;
+    size_t budget = d.limits.max_memory, spent = 0;
+    bool any = false;
+    for (size_t v = 0; v < j["bufferViews"].size() && v < m.bufferViews.size(); ++v) {
+        const nlohmann::json& bj = j["bufferViews"][v];
+        if (!bj.contains("extensions") || !bj["extensions"].is_object() ||
+            !bj["extensions"].contains(kMeshoptExtension))
+            continue;
+        std::string w = "bufferViews[" + std::to_string(v) + "].extensions." + kMeshoptExtension;
+        const nlohmann::json& e = bj["extensions"][kMeshoptExtension];
+        if (!e.is_object()) d.fail(w + ": not an object");
+        size_t buffer = member(d, e, "buffer", w), offset = member(d, e, "byteOffset", w, 0),
+               length = member(d, e, "byteLength", w), stride = member(d, e, "byteStride", w),
+               count = member(d, e, "count", w);
+        std::string mode = e.contains("mode") && e["mode"].is_string() ? e["mode"] : "";
+        std::string filter = !e.contains("filter")     ? "NONE"
+                             : e["filter"].is_string() ? e["filter"].get<std::string>()
+                                                       : "?";
+        // libmeshoptimizer asserts on these instead of returning an error, so they are ours.
+        if (mode == "ATTRIBUTES") {
+            if (stride % 4 || stride == 0 || stride > 256)
+                d.fail(w + ": byteStride " + std::to_string(stride) +
+                       " (ATTRIBUTES needs a multiple of 4 up to 256)");
+        } else if (mode == "TRIANGLES" || mode == "INDICES") {
+            if (stride != 2 && stride != 4)
+                d.fail(w + ": byteStride " + std::to_string(stride) + " (" + mode +
+                       " needs 2 or 4)");
+            if (mode == "TRIANGLES" && count % 3)
+                d.fail(w + ": count " + std::to_string(count) + " is not a multiple of 3");
+        } else {
+            d.fail(w + ": mode must be ATTRIBUTES, TRIANGLES or INDICES");
+        }
+        if (filter != "NONE" && mode != "ATTRIBUTES")
+            d.fail(w + ": filter " + filter + " on " + mode + " data");
+        if ((filter == "OCTAHEDRAL" && stride != 4 && stride != 8) ||
+            (filter == "QUATERNION" && stride != 8))
+            d.fail(w + ": filter " + filter + " with byteStride " + std::to_string(stride));
+        if (filter != "NONE" && filter != "OCTAHEDRAL" && filter != "QUATERNION" &&
+            filter != "EXPONENTIAL")
+            d.fail(w + ": unknown filter " + filter);
+        if (buffer >= m.buffers.size())
+            d.fail(w + ".buffer: " + std::to_string(buffer) + " out of range");
+        const std::vector<unsigned char>& src = m.buffers[buffer].data;
+        if (offset > src.size() || length > src.size() - offset)
+            d.fail(w + ": bytes " + std::to_string(offset) + ".." +
+                   std::to_string(offset + length) + " are past the end of buffers[" +
+                   std::to_string(buffer) + "] (" + std::to_string(src.size()) + " bytes)");
+        if (count > (budget ? budget : SIZE_MAX) / stride ||
+            (budget && spent + count * stride > budget))
+            d.fail(w + ": decoding " + std::to_string(count) + " elements of " +
+                   std::to_string(stride) + " bytes is over the memory budget");
+        if (count * stride != m.bufferViews[v].byteLength)
+            d.fail(w + ": count x byteStride = " + std::to_string(count * stride) +
+                   ", the bufferView's byteLength is " +
+                   std::to_string(m.bufferViews[v].byteLength));
+        spent += count * stride;
+        std::vector<uint8_t> out(count * stride);
+        const unsigned char* in = src.data() + offset;
+        int res = mode == "ATTRIBUTES"
+                      ? meshopt_decodeVertexBuffer(out.data(), count, stride, in, length)
+                  : mode == "TRIANGLES"
+                      ? meshopt_decodeIndexBuffer(out.data(), count, stride, in, length)
+                      : meshopt_decodeIndexSequence(out.data(), count, stride, in, length);
+        if (res != 0)
+            d.fail(w + ": the " + mode + " data does not decode (libmeshoptimizer error " +
+                   std::to_string(res) + ")");
+        if (filter == "OCTAHEDRAL") meshopt_decodeFilterOct(out.data(), count, stride);
+        if (filter == "QUATERNION") meshopt_decodeFilterQuat(out.data(), count, stride);
+        if (filter == "EXPONENTIAL") meshopt_decodeFilterExp(out.data(), count, stride);
+        tinygltf::BufferView& bv = m.bufferViews[v];
+        bv.extensions.erase(kMeshoptExtension);
+        bv.buffer = -1;
+        bv.byteOffset = 0;
+        d.pending[int(v)] = std::move(out);
+        any = true;
+    }
+    if (any) {
+        remove_all(m.extensionsUsed, kMeshoptExtension);
+        remove_all(m.extensionsRequired, kMeshoptExtension);
+    }
+}
+
+int add_meshopt_attribute(Doc& d, const std::vector<float>& values, size_t count, int components,
+                          int bits) {
+    size_t stride = size_t(components) * 4;
+    std::vector<uint8_t> filtered(count * stride);
+    meshopt_encodeFilterExp(filtered.data(), count, stride, bits, values.data());
+    std::vector<uint8_t> decoded = filtered;
+    meshopt_decodeFilterExp(decoded.data(), count, stride);
+    int view = add_pending_view(d, std::move(decoded), TINYGLTF_TARGET_ARRAY_BUFFER);
+    d.model.bufferViews[size_t(view)].byteStride = int(stride);
+    d.meshopt[view] = MeshoptView{std::move(filtered), count, stride, "EXPONENTIAL"};
+    return view;
+}
+
+int add_meshopt_integers(Doc& d, std::vector<uint8_t> bytes, size_t count, size_t stride) {
+    int view = add_pending_view(d, bytes, TINYGLTF_TARGET_ARRAY_BUFFER);
+    d.model.bufferViews[size_t(view)].byteStride = int(stride);
+    d.meshopt[view] = MeshoptView{std::move(bytes), count, stride, "NONE"};
+    return view;
+}
+
+size_t append_meshopt_view(const MeshoptView& mv, std::vector<uint8_t>& data) {
+    size_t at = data.size();
+    data.resize(at + meshopt_encodeVertexBufferBound(mv.count, mv.stride));
+    size_t coded = meshopt_encodeVertexBuffer(&data[at], data.size() - at, mv.input.data(),
+                                              mv.count, mv.stride);
+    data.resize(at + coded);
+    return coded;
+}
+
+void describe_meshopt_views(nlohmann::json& j, const std::vector<MeshoptWritten>& written) {
+    if (written.empty()) return;
+    size_t fallback_length = 0, fallback = j["buffers"].size();
+    for (const MeshoptWritten& w : written) {
+        nlohmann::json& bv = j["bufferViews"][size_t(w.view)];
+        nlohmann::json ext = {{"buffer", 0},
+                              {"byteOffset", bv.value("byteOffset", 0)},
+                              {"byteLength", w.coded_length},
+                              {"byteStride", w.stride},
+                              {"count", w.count},
+                              {"mode", "ATTRIBUTES"}};
+        if (w.filter != "NONE") ext["filter"] = w.filter;
+        // The view itself names where a decoder puts the data: in the fallback buffer, which
+        // has no bytes of its own.
+        bv["buffer"] = fallback;
+        bv["byteOffset"] = fallback_length;
+        bv["byteLength"] = w.count * w.stride;
+        bv["byteStride"] = w.stride;
+        bv["extensions"][kMeshoptExtension] = ext;
+        fallback_length += w.count * w.stride;
+    }
+    j["buffers"].push_back({{"byteLength", fallback_length},
+                            {"extensions", {{kMeshoptExtension, {{"fallback", true}}}}}});
+    for (const char* list : {"extensionsUsed", "extensionsRequired"}) {
+        nlohmann::json& l = j[list];
+        if (std::find(l.begin(), l.end(), kMeshoptExtension) == l.end())
+            l.push_back(kMeshoptExtension);
+    }
+}
+
+} // namespace hdmc::gltf::detail

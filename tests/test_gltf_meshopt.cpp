@@ -1,0 +1,378 @@
+// A primitive with attributes besides POSITION (issue 16, "nothing stored twice"): its stream
+// supplies the positions and triangles, EXT_meshopt_compression codes the other attributes, and
+// a reader refuses every malformed EXT_meshopt_compression view.
+
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <string>
+#include <unistd.h>
+#include <vector>
+
+#include <meshoptimizer.h>
+#include <nlohmann/json.hpp>
+
+#include "gltf_codec.h"
+#include "hdmc.h"
+
+using nlohmann::json;
+using namespace hdmc;
+
+namespace {
+
+std::string temp_path(const std::string& name) {
+    static std::string dir;
+    if (dir.empty()) {
+        char tmpl[] = "/tmp/hdmc_meshopt_test_XXXXXX";
+        dir = mkdtemp(tmpl);
+    }
+    return dir + "/" + name;
+}
+
+void write_bytes(const std::string& path, const std::vector<uint8_t>& b) {
+    std::ofstream out(path, std::ios::binary);
+    out.write(reinterpret_cast<const char*>(b.data()), std::streamsize(b.size()));
+}
+
+template <typename T> void append(std::vector<uint8_t>& bin, const std::vector<T>& v) {
+    while (bin.size() % 4)
+        bin.push_back(0);
+    size_t at = bin.size();
+    bin.resize(at + v.size() * sizeof(T));
+    std::memcpy(&bin[at], v.data(), v.size() * sizeof(T));
+}
+
+// The GLB's JSON and binary chunks.
+json glb_json(const std::vector<uint8_t>& b, std::vector<uint8_t>* bin = nullptr) {
+    uint32_t n = 0;
+    std::memcpy(&n, &b[12], 4);
+    if (bin) bin->assign(b.begin() + 28 + n, b.end());
+    return json::parse(std::string(b.begin() + 20, b.begin() + 20 + n));
+}
+
+std::vector<uint8_t> make_glb(const json& j, std::vector<uint8_t> bin) {
+    std::string text = j.dump();
+    while (text.size() % 4)
+        text += ' ';
+    while (bin.size() % 4)
+        bin.push_back(0);
+    std::vector<uint8_t> out(12);
+    auto put = [&](uint32_t x) {
+        for (int i = 0; i < 4; ++i)
+            out.push_back(uint8_t(x >> (8 * i)));
+    };
+    put(uint32_t(text.size()));
+    put(0x4E4F534A);
+    out.insert(out.end(), text.begin(), text.end());
+    put(uint32_t(bin.size()));
+    put(0x004E4942);
+    out.insert(out.end(), bin.begin(), bin.end());
+    uint32_t header[3] = {0x46546C67, 2, uint32_t(out.size())};
+    std::memcpy(out.data(), header, 12);
+    return out;
+}
+
+// The built-in sample (rings x segments, 5 frames) as a primitive with NORMAL, TEXCOORD_0,
+// COLOR_0 (normalized bytes), JOINTS_0 and WEIGHTS_0 besides POSITION, and 4 POSITION targets.
+struct Skinned {
+    size_t V = 0;
+    std::vector<float> frames, normal, uv, weights;
+    std::vector<uint8_t> color, joints;
+    std::vector<uint32_t> indices;
+    std::vector<uint8_t> glb;
+    Skinned() {
+        const uint32_t rings = 6, segments = 9, F = 5;
+        V = hdmc_sample_vertex_count(rings, segments);
+        frames.resize(V * 3 * F);
+        indices.resize(hdmc_sample_triangle_count(rings, segments) * 3);
+        hdmc_generate_sample(frames.data(), indices.data(), rings, segments, F);
+        for (size_t v = 0; v < V; ++v) {
+            double a = 0.37 * double(v), b = 0.11 * double(v);
+            normal.insert(normal.end(), {float(std::cos(a) * std::sin(b)),
+                                         float(std::sin(a) * std::sin(b)), float(std::cos(b))});
+            uv.insert(uv.end(),
+                      {float(std::fmod(0.013 * double(v), 1.0)), float(0.5 + 0.4 * std::sin(a))});
+            color.insert(color.end(), {uint8_t(v * 7), uint8_t(v * 13), uint8_t(255 - v), 255});
+            joints.insert(joints.end(), {uint8_t(v % 3), uint8_t((v + 1) % 3), 0, 0});
+            float w = float(v % 10) / 10;
+            weights.insert(weights.end(), {w, 1 - w, 0, 0});
+        }
+        std::vector<uint8_t> bin;
+        json views = json::array(), accessors = json::array(), targets = json::array();
+        auto view = [&](auto data) {
+            append(bin, data);
+            size_t bytes = data.size() * sizeof(data[0]);
+            views.push_back(
+                {{"buffer", 0}, {"byteOffset", bin.size() - bytes}, {"byteLength", bytes}});
+            return views.size() - 1;
+        };
+        auto accessor = [&](size_t v, int ct, size_t count, const char* type, bool normalized) {
+            json a = {{"bufferView", v}, {"componentType", ct}, {"count", count}, {"type", type}};
+            if (normalized) a["normalized"] = true;
+            accessors.push_back(a);
+            return accessors.size() - 1;
+        };
+        auto position = [&](const float* p) {
+            std::vector<float> v(p, p + V * 3);
+            float lo[3] = {v[0], v[1], v[2]}, hi[3] = {v[0], v[1], v[2]};
+            for (size_t i = 0; i < v.size(); ++i)
+                lo[i % 3] = std::min(lo[i % 3], v[i]), hi[i % 3] = std::max(hi[i % 3], v[i]);
+            size_t a = accessor(view(v), 5126, V, "VEC3", false);
+            accessors[a]["min"] = {lo[0], lo[1], lo[2]};
+            accessors[a]["max"] = {hi[0], hi[1], hi[2]};
+            return a;
+        };
+        json attributes = {{"POSITION", position(frames.data())},
+                           {"NORMAL", accessor(view(normal), 5126, V, "VEC3", false)},
+                           {"TEXCOORD_0", accessor(view(uv), 5126, V, "VEC2", false)},
+                           {"COLOR_0", accessor(view(color), 5121, V, "VEC4", true)},
+                           {"JOINTS_0", accessor(view(joints), 5121, V, "VEC4", false)},
+                           {"WEIGHTS_0", accessor(view(weights), 5126, V, "VEC4", false)}};
+        size_t idx = accessor(view(indices), 5125, indices.size(), "SCALAR", false);
+        for (size_t f = 1; f < F; ++f) {
+            std::vector<float> delta(V * 3);
+            for (size_t i = 0; i < V * 3; ++i)
+                delta[i] = frames[f * V * 3 + i] - frames[i];
+            targets.push_back({{"POSITION", position(delta.data())}});
+        }
+        json j = {{"asset", {{"version", "2.0"}}},
+                  {"scenes", {{{"nodes", {0}}}}},
+                  {"nodes", {{{"mesh", 0}}}},
+                  {"meshes",
+                   {{{"primitives",
+                      {{{"attributes", attributes},
+                        {"indices", idx},
+                        {"mode", 4},
+                        {"targets", targets}}}}}}},
+                  {"accessors", accessors},
+                  {"bufferViews", views},
+                  {"buffers", {{{"byteLength", bin.size()}}}}};
+        glb = make_glb(j, bin);
+    }
+};
+
+// What an EXT_meshopt_compression decoder returns for floats the exponential filter coded.
+std::vector<float> exp_filtered(const std::vector<float>& v, size_t components, int bits) {
+    size_t count = v.size() / components, stride = components * 4;
+    std::vector<float> out(v.size());
+    meshopt_encodeFilterExp(out.data(), count, stride, bits, v.data());
+    meshopt_decodeFilterExp(out.data(), count, stride);
+    return out;
+}
+
+// An accessor of a plain (decoded) GLB as floats, normalized integers scaled to [0, 1].
+std::vector<float> read_floats(const json& j, const std::vector<uint8_t>& bin, size_t index) {
+    const json& a = j["accessors"][index];
+    const json& bv = j["bufferViews"][a["bufferView"].get<size_t>()];
+    size_t n = a["type"] == "SCALAR" ? 1 : a["type"] == "VEC2" ? 2 : a["type"] == "VEC3" ? 3 : 4;
+    int ct = a["componentType"];
+    size_t cs = ct == 5126 || ct == 5125 ? 4 : ct == 5123 ? 2 : 1;
+    size_t stride = bv.value("byteStride", n * cs), at = bv.value("byteOffset", size_t(0));
+    std::vector<float> out;
+    for (size_t i = 0; i < a["count"].get<size_t>(); ++i)
+        for (size_t c = 0; c < n; ++c) {
+            const uint8_t* p = &bin[at + i * stride + c * cs];
+            float x = 0;
+            if (ct == 5126)
+                std::memcpy(&x, p, 4);
+            else if (cs == 1)
+                x = a.value("normalized", false) ? float(*p) / 255 : float(*p);
+            else {
+                uint16_t s;
+                std::memcpy(&s, p, 2);
+                x = a.value("normalized", false) ? float(s) / 65535 : float(s);
+            }
+            out.push_back(x);
+        }
+    return out;
+}
+
+// Triangles as a sorted list, each rotated to start at its smallest index (orientation kept).
+std::vector<std::array<uint32_t, 3>> triangle_set(const std::vector<uint32_t>& idx) {
+    std::vector<std::array<uint32_t, 3>> t;
+    for (size_t i = 0; i + 2 < idx.size(); i += 3) {
+        std::array<uint32_t, 3> a = {idx[i], idx[i + 1], idx[i + 2]};
+        std::rotate(a.begin(), std::min_element(a.begin(), a.end()), a.end());
+        t.push_back(a);
+    }
+    std::sort(t.begin(), t.end());
+    return t;
+}
+
+std::string refusal(const std::string& path) {
+    std::vector<std::string> messages;
+    for (int entry = 0; entry < 4; ++entry) {
+        try {
+            if (entry == 0) gltf::encode_file(path, true, gltf::EncodeOptions());
+            if (entry == 1) gltf::decode_file(path, true);
+            if (entry == 2) gltf::describe_file(path);
+            if (entry == 3) gltf::load_morph_document(path, false);
+            messages.push_back("");
+        } catch (const gltf::Error& e) {
+            messages.push_back(e.what());
+        }
+    }
+    for (const std::string& m : messages)
+        if (m != messages[0]) return "entry points disagree: " + messages[0] + " / " + m;
+    return messages[0];
+}
+
+} // namespace
+
+TEST_CASE("glTF: a primitive with other attributes takes its base from its stream and codes "
+          "them with EXT_meshopt_compression") {
+    Skinned s;
+    std::string in = temp_path("skinned.glb");
+    write_bytes(in, s.glb);
+    gltf::EncodeOptions o;
+    o.step = 0.002;
+    for (bool glb : {true, false}) {
+        CAPTURE(glb);
+        gltf::Output out = gltf::encode_file(in, glb, o);
+        REQUIRE(out.report.primitives.size() == 1);
+        CHECK(out.report.primitives[0].stream_base);
+        CHECK_FALSE(out.report.primitives[0].draco_base);
+        std::string path = temp_path(glb ? "skinned.hdmc.glb" : "skinned.hdmc.gltf");
+        write_bytes(path, out.bytes);
+        json j = glb ? glb_json(out.bytes)
+                     : json::parse(std::string(out.bytes.begin(), out.bytes.end()));
+        const json& prim = j["meshes"][0]["primitives"][0];
+        // Nothing is stored twice: no Draco, positions and triangles only in the stream.
+        CHECK_FALSE(prim["extensions"].contains("KHR_draco_mesh_compression"));
+        CHECK(prim["extensions"][gltf::kExtensionName].value("base", false));
+        CHECK_FALSE(
+            j["accessors"][prim["attributes"]["POSITION"].get<size_t>()].contains("bufferView"));
+        CHECK_FALSE(j["accessors"][prim["indices"].get<size_t>()].contains("bufferView"));
+        for (const char* name : {"NORMAL", "TEXCOORD_0", "COLOR_0", "JOINTS_0", "WEIGHTS_0"}) {
+            CAPTURE(name);
+            const json& a = j["accessors"][prim["attributes"][name].get<size_t>()];
+            const json& bv = j["bufferViews"][a["bufferView"].get<size_t>()];
+            REQUIRE(bv["extensions"].contains("EXT_meshopt_compression"));
+            const json& e = bv["extensions"]["EXT_meshopt_compression"];
+            CHECK(e["mode"] == "ATTRIBUTES");
+            CHECK(e["count"] == s.V);
+            CHECK(e["byteLength"].get<size_t>() < bv["byteLength"].get<size_t>());
+            CHECK(j["buffers"][bv["buffer"].get<size_t>()]["extensions"]["EXT_meshopt_compression"]
+                   ["fallback"] == true);
+        }
+        auto required = j["extensionsRequired"].get<std::vector<std::string>>();
+        CHECK(std::count(required.begin(), required.end(), "EXT_meshopt_compression") == 1);
+
+        // The viewer's reader plays it within the step.
+        gltf::MorphDocument d = gltf::load_morph_document(path);
+        REQUIRE(d.primitives.size() == 1);
+        const gltf::MorphPrimitive& p = d.primitives[0];
+        REQUIRE(p.vertex_count == s.V);
+        CHECK(triangle_set(p.indices) == triangle_set(s.indices)); // in the stream's order
+        double worst = 0;
+        for (size_t f = 0; f < 5; ++f)
+            for (size_t i = 0; i < s.V * 3; ++i) {
+                double shown = p.base[i] + (f ? p.targets[(f - 1) * s.V * 3 + i] : 0.0f);
+                worst = std::max(worst, std::fabs(shown - s.frames[f * s.V * 3 + i]));
+            }
+        CHECK(worst <= (0.5 + o.codec.deadzone) * o.step * std::sqrt(2.0) + 1e-6);
+        // Its normals are what a meshopt decoder gives: the filtered input.
+        CHECK(p.normals == exp_filtered(s.normal, 3, o.meshopt_normal_bits));
+
+        // hdmc decode writes every attribute plainly, with the values a meshopt decoder gives.
+        gltf::Output dec = gltf::decode_file(path, true);
+        std::vector<uint8_t> bin;
+        json k = glb_json(dec.bytes, &bin);
+        CHECK_FALSE(k.contains("extensionsRequired"));
+        const json& kp = k["meshes"][0]["primitives"][0]["attributes"];
+        CHECK(read_floats(k, bin, kp["NORMAL"]) ==
+              exp_filtered(s.normal, 3, o.meshopt_normal_bits));
+        CHECK(read_floats(k, bin, kp["TEXCOORD_0"]) ==
+              exp_filtered(s.uv, 2, o.meshopt_texcoord_bits));
+        CHECK(read_floats(k, bin, kp["WEIGHTS_0"]) ==
+              exp_filtered(s.weights, 4, o.meshopt_generic_bits));
+        std::vector<float> color(s.color.begin(), s.color.end());
+        for (float& c : color)
+            c /= 255;
+        CHECK(read_floats(k, bin, kp["COLOR_0"]) == exp_filtered(color, 4, o.meshopt_generic_bits));
+        std::vector<float> joints(s.joints.begin(), s.joints.end());
+        CHECK(read_floats(k, bin, kp["JOINTS_0"]) == joints); // integers: lossless
+        // Within the filter's bound of the input: 2^-bits of the vector's largest magnitude.
+        std::vector<float> uv = read_floats(k, bin, kp["TEXCOORD_0"]);
+        for (size_t i = 0; i < uv.size(); ++i)
+            CHECK(std::fabs(uv[i] - s.uv[i]) <= std::ldexp(1.0, -o.meshopt_texcoord_bits));
+    }
+
+    // --no-meshopt: the earlier default, a Draco base.
+    o.meshopt_attributes = false;
+    gltf::Output draco = gltf::encode_file(in, true, o);
+    CHECK(draco.report.primitives[0].draco_base);
+    CHECK_FALSE(draco.report.primitives[0].stream_base);
+    CHECK(glb_json(draco.bytes)["meshes"][0]["primitives"][0]["extensions"].contains(
+        "KHR_draco_mesh_compression"));
+}
+
+TEST_CASE("glTF: malformed EXT_meshopt_compression views are refused by every entry point") {
+    Skinned s;
+    std::string in = temp_path("skinned_in.glb");
+    write_bytes(in, s.glb);
+    gltf::EncodeOptions o;
+    o.step = 0.002;
+    std::vector<uint8_t> bin;
+    json good = glb_json(gltf::encode_file(in, true, o).bytes, &bin);
+    // The TEXCOORD_0 view of the output, changed one way at a time.
+    size_t view = good["accessors"][good["meshes"][0]["primitives"][0]["attributes"]["TEXCOORD_0"]
+                                        .get<size_t>()]["bufferView"];
+    auto variant = [&](const char* name, auto change, std::vector<uint8_t> data) {
+        json j = good;
+        change(j["bufferViews"][view]["extensions"]["EXT_meshopt_compression"], j);
+        std::string path = temp_path(std::string(name) + ".glb");
+        write_bytes(path, make_glb(j, data));
+        return refusal(path);
+    };
+    auto refused = [&](const char* label, auto change, const std::string& part) {
+        std::string m = variant(label, change, bin);
+        INFO(label);
+        CHECK_MESSAGE(m.find(part) != std::string::npos, m);
+        CHECK_MESSAGE(m.find("bufferViews[" + std::to_string(view) + "]") != std::string::npos, m);
+    };
+    refused(
+        "stride3", [](json& e, json&) { e["byteStride"] = 3; }, "byteStride 3");
+    refused(
+        "stride260", [](json& e, json&) { e["byteStride"] = 260; }, "byteStride 260");
+    refused(
+        "mode", [](json& e, json&) { e["mode"] = "POINTS"; }, "mode must be");
+    refused(
+        "filter", [](json& e, json&) { e["filter"] = "QUATERNION", e["byteStride"] = 12; },
+        "filter QUATERNION with byteStride 12");
+    refused(
+        "unknown-filter", [](json& e, json&) { e["filter"] = "COLOR"; }, "unknown filter");
+    refused(
+        "triangles-count",
+        [](json& e, json&) {
+            e["mode"] = "TRIANGLES", e["byteStride"] = 4, e["count"] = 10, e["filter"] = "NONE";
+        },
+        "not a multiple of 3");
+    refused(
+        "past-end", [](json& e, json&) { e["byteOffset"] = 1u << 30; }, "past the end");
+    refused(
+        "buffer", [](json& e, json&) { e["buffer"] = 7; }, "buffer: 7 out of range");
+    refused(
+        "negative", [](json& e, json&) { e["count"] = -1; }, "not a non-negative integer");
+    refused(
+        "count", [](json& e, json&) { e["count"] = e["count"].get<size_t>() + 1; },
+        "count x byteStride");
+    refused(
+        "budget", [](json& e, json&) { e["count"] = size_t(1) << 31; }, "memory budget");
+    // Damaged data: every byte of the coded TEXCOORD_0 replaced.
+    json e = good["bufferViews"][view]["extensions"]["EXT_meshopt_compression"];
+    std::vector<uint8_t> damaged = bin;
+    for (size_t i = 0; i < e["byteLength"].get<size_t>(); ++i)
+        damaged[e["byteOffset"].get<size_t>() + i] = 0xff;
+    std::string m = variant(
+        "damaged", [](json&, json&) {}, damaged);
+    CHECK_MESSAGE(m.find("does not decode") != std::string::npos, m);
+    // Unchanged, the same bytes load.
+    CHECK(variant(
+              "unchanged", [](json&, json&) {}, bin)
+              .empty());
+}
