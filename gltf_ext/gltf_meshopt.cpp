@@ -18,8 +18,9 @@ constexpr const char* kMeshoptExtension = "EXT_meshopt_compression";
 bool is_fallback_buffer(const nlohmann::json& b) {
     if (!b.is_object() || !b.contains("extensions") || !b["extensions"].is_object()) return false;
     const nlohmann::json& e = b["extensions"];
-    return e.contains(kMeshoptExtension) && e[kMeshoptExtension].is_object() &&
-           e[kMeshoptExtension].value("fallback", false) == true;
+    if (!e.contains(kMeshoptExtension) || !e[kMeshoptExtension].is_object()) return false;
+    const nlohmann::json& x = e[kMeshoptExtension];
+    return x.contains("fallback") && x["fallback"].is_boolean() && x["fallback"].get<bool>();
 }
 
 // A non-negative integer member of an extension object (fallback when absent).
@@ -104,6 +105,10 @@ void decode_meshopt_views(Doc& d, const nlohmann::json& j) {
             d.fail(w + ": count x byteStride = " + std::to_string(count * stride) +
                    ", the bufferView's byteLength is " +
                    std::to_string(m.bufferViews[v].byteLength));
+        int view_stride = m.bufferViews[v].byteStride;
+        if (view_stride && size_t(view_stride) != stride)
+            d.fail(w + ": byteStride " + std::to_string(stride) + ", the bufferView's is " +
+                   std::to_string(view_stride));
         spent += count * stride;
         std::vector<uint8_t> out(count * stride);
         const unsigned char* in = src.data() + offset;

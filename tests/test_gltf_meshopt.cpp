@@ -331,7 +331,7 @@ TEST_CASE("glTF: malformed EXT_meshopt_compression views are refused by every en
     };
     auto refused = [&](const char* label, auto change, const std::string& part) {
         std::string m = variant(label, change, bin);
-        INFO(label);
+        INFO(std::string(label));
         CHECK_MESSAGE(m.find(part) != std::string::npos, m);
         CHECK_MESSAGE(m.find("bufferViews[" + std::to_string(view) + "]") != std::string::npos, m);
     };
@@ -363,6 +363,18 @@ TEST_CASE("glTF: malformed EXT_meshopt_compression views are refused by every en
         "count x byteStride");
     refused(
         "budget", [](json& e, json&) { e["count"] = size_t(1) << 31; }, "memory budget");
+    refused(
+        "view-stride", [&](json&, json& j) { j["bufferViews"][view]["byteStride"] = 16; },
+        "do not fit in");
+    // A fallback flag that is not true: the buffer is then an ordinary one whose bytes are missing.
+    std::string f = variant(
+        "fallback-flag",
+        [&](json&, json& j) {
+            size_t b = j["bufferViews"][view]["buffer"];
+            j["buffers"][b]["extensions"]["EXT_meshopt_compression"]["fallback"] = "yes";
+        },
+        bin);
+    CHECK_MESSAGE(f.find("byteLength") != std::string::npos, f);
     // Damaged data: every byte of the coded TEXCOORD_0 replaced.
     json e = good["bufferViews"][view]["extensions"]["EXT_meshopt_compression"];
     std::vector<uint8_t> damaged = bin;
