@@ -240,6 +240,12 @@ void supply_base(Doc& d, Prim& r, std::vector<int>& uses, bool plain) {
         a.bufferView = -1;
         return a;
     };
+    if (pr.indices < 0) { // a non-indexed primitive gets the indices 0, 1, 2 ... it implies
+        m.accessors.push_back(tinygltf::Accessor());
+        m.accessors.back().type = TINYGLTF_TYPE_SCALAR;
+        uses.push_back(1);
+        pr.indices = int(m.accessors.size() - 1);
+    }
     tinygltf::Accessor& pa = own(pr.attributes["POSITION"]);
     pa.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
     pa.normalized = false;
@@ -405,15 +411,15 @@ FileReport detail::compress_doc(Doc& d, const EncodeOptions& o) {
         std::map<std::string, std::vector<float>> input_base = r.base_attributes;
         std::vector<uint32_t> order;
         const tinygltf::Primitive& in_prim = d.model.meshes[r.mesh].primitives[r.prim];
-        // A primitive of positions and triangles alone needs no Draco: its stream already codes
-        // frame 0 and the triangles, so it supplies them (nothing stored twice). Not with a
+        // A primitive's stream codes frame 0 and the triangles anyway, so it supplies them
+        // (nothing stored twice; a non-indexed primitive gets an indices accessor). Not with a
         // fallback, which must play without the extension.
         // The other attributes then go with EXT_meshopt_compression: Draco could code them
         // better, but its Edgebreaker cannot code triangles without POSITION, so a Draco base
         // would hold frame 0 and the triangles a second time (docs/RESULTS.md, "Whole file").
         const bool only_position = in_prim.attributes.size() == 1;
         const bool stream_base = o.draco_base && o.base_in_stream && !o.fallback && !r.draco &&
-                                 in_prim.indices >= 0 && (only_position || o.meshopt_attributes);
+                                 !r.indices.empty() && (only_position || o.meshopt_attributes);
         if (o.draco_base && !r.draco && !stream_base) {
             order = make_draco_base(d, r, o, uses);
             std::vector<float> f((r.T + 1) * r.V * 3);

@@ -140,7 +140,8 @@ struct EncodeOptions {
     // positions and triangles from its HDMC stream instead (frame 0 and the connectivity it
     // codes anyway); false: Draco for every primitive.
     bool base_in_stream = true;
-    // With base_in_stream: every primitive with indices takes its base from its stream, and its
+    // With base_in_stream: every primitive takes its base from its stream (a non-indexed one
+    // gets an indices accessor), and its
     // other attributes (normals, UVs, colors, joints, weights) go with EXT_meshopt_compression;
     // false: only primitives of POSITION alone do, the others get a Draco base.
     bool meshopt_attributes = true;

@@ -84,12 +84,25 @@ struct Skinned {
     std::vector<uint8_t> color, joints;
     std::vector<uint32_t> indices;
     std::vector<uint8_t> glb;
-    Skinned() {
+    // indexed false: one vertex per triangle corner and no indices accessor.
+    explicit Skinned(bool indexed = true) {
         const uint32_t rings = 6, segments = 9, F = 5;
         V = hdmc_sample_vertex_count(rings, segments);
         frames.resize(V * 3 * F);
         indices.resize(hdmc_sample_triangle_count(rings, segments) * 3);
         hdmc_generate_sample(frames.data(), indices.data(), rings, segments, F);
+        if (!indexed) {
+            std::vector<float> corners(indices.size() * 3 * F);
+            for (size_t f = 0; f < F; ++f)
+                for (size_t i = 0; i < indices.size(); ++i)
+                    for (size_t a = 0; a < 3; ++a)
+                        corners[(f * indices.size() + i) * 3 + a] =
+                            frames[(f * V + indices[i]) * 3 + a];
+            frames = std::move(corners);
+            V = indices.size();
+            for (uint32_t i = 0; i < V; ++i)
+                indices[i] = i;
+        }
         for (size_t v = 0; v < V; ++v) {
             double a = 0.37 * double(v), b = 0.11 * double(v);
             normal.insert(normal.end(), {float(std::cos(a) * std::sin(b)),
@@ -139,15 +152,12 @@ struct Skinned {
                 delta[i] = frames[f * V * 3 + i] - frames[i];
             targets.push_back({{"POSITION", position(delta.data())}});
         }
+        json primitive = {{"attributes", attributes}, {"mode", 4}, {"targets", targets}};
+        if (indexed) primitive["indices"] = idx;
         json j = {{"asset", {{"version", "2.0"}}},
                   {"scenes", {{{"nodes", {0}}}}},
                   {"nodes", {{{"mesh", 0}}}},
-                  {"meshes",
-                   {{{"primitives",
-                      {{{"attributes", attributes},
-                        {"indices", idx},
-                        {"mode", 4},
-                        {"targets", targets}}}}}}},
+                  {"meshes", {{{"primitives", {primitive}}}}},
                   {"accessors", accessors},
                   {"bufferViews", views},
                   {"buffers", {{{"byteLength", bin.size()}}}}};
@@ -301,6 +311,21 @@ TEST_CASE("glTF: a primitive with other attributes takes its base from its strea
         for (size_t i = 0; i < uv.size(); ++i)
             CHECK(std::fabs(uv[i] - s.uv[i]) <= std::ldexp(1.0, -o.meshopt_texcoord_bits));
     }
+
+    // A non-indexed primitive: the stream supplies an indices accessor too.
+    Skinned flat(false);
+    std::string flat_in = temp_path("flat.glb"), flat_out = temp_path("flat.hdmc.glb");
+    write_bytes(flat_in, flat.glb);
+    gltf::Output fo = gltf::encode_file(flat_in, true, o);
+    CHECK(fo.report.primitives[0].stream_base);
+    json fj = glb_json(fo.bytes);
+    const json& fp = fj["meshes"][0]["primitives"][0];
+    REQUIRE(fp.contains("indices"));
+    CHECK_FALSE(fj["accessors"][fp["indices"].get<size_t>()].contains("bufferView"));
+    CHECK_FALSE(fp["extensions"].contains("KHR_draco_mesh_compression"));
+    write_bytes(flat_out, fo.bytes);
+    gltf::MorphDocument fd = gltf::load_morph_document(flat_out);
+    CHECK(triangle_set(fd.primitives[0].indices) == triangle_set(flat.indices));
 
     // --no-meshopt: the earlier default, a Draco base.
     o.meshopt_attributes = false;

@@ -44,7 +44,7 @@ std::vector<OptionSpec> gltf_encode_options() {
     o[0].help = "quantizer step (default: per mesh, bounding-box diagonal of all frames / 1000)";
     o[1].help = "prediction structure: ipp, ibp, ltr, hmocc (default: try all, keep the smallest)";
     o.push_back({"draco-base", nullptr,
-                 "every base with KHR_draco_mesh_compression (default: every indexed primitive "
+                 "every base with KHR_draco_mesh_compression (default: every primitive "
                  "takes its positions and triangles from its HDMC stream, and its other attributes "
                  "go with EXT_meshopt_compression)"});
     o.push_back({"no-meshopt", nullptr,
