@@ -133,17 +133,16 @@ struct EncodeOptions {
     hdmc_encode_options codec;  // structure, predictor ... ; codec.step is ignored (see step)
     double step = 0;            // > 0: quantizer step; 0: per mesh, bounding-box diagonal / 1000
     bool auto_structure = true; // try ipp, ibp, ltr and hmocc, keep the smallest stream
-    // The base (POSITION, indices and the other attributes) as KHR_draco_mesh_compression: the
-    // smallest sound file by default; false keeps plain base data for runtimes without Draco.
+    // Compress the base (POSITION, indices and the other attributes); false keeps plain base
+    // data for runtimes without Draco or meshopt (--raw-base).
     bool draco_base = true;
-    // With draco_base: a primitive whose only attribute is POSITION (mesh caches) takes its base
-    // positions and triangles from its HDMC stream instead (frame 0 and the connectivity it
-    // codes anyway); false: Draco for every primitive.
+    // With draco_base: a primitive takes its base positions and triangles from its HDMC stream
+    // (frame 0 and the connectivity it codes anyway; a non-indexed primitive gets an indices
+    // accessor); false: a KHR_draco_mesh_compression base for every primitive (--draco-base).
     bool base_in_stream = true;
-    // With base_in_stream: every primitive takes its base from its stream (a non-indexed one
-    // gets an indices accessor), and its
-    // other attributes (normals, UVs, colors, joints, weights) go with EXT_meshopt_compression;
-    // false: only primitives of POSITION alone do, the others get a Draco base.
+    // With base_in_stream: the other attributes of such a primitive (normals, UVs, colors,
+    // joints, weights) go with EXT_meshopt_compression; false (--no-meshopt): only primitives
+    // of POSITION alone take their base from the stream, the others get a Draco base.
     bool meshopt_attributes = true;
     // Mantissa bits of the exponential filter those floats pass through (1 .. 24): a component
     // errs by at most 2^-bits of its vector's largest magnitude rounded up to a power of two.
