@@ -97,7 +97,7 @@ for ( const a of assets ) {
 
 		const used = glbExtensions( join( work, file ) );
 		const row = { asset: a.name, shape, codec: file.includes( '.gltfpack.' ) ? 'gltfpack' : 'hdmc', label, file,
-			extensions: used, draco: used.includes( 'KHR_draco_mesh_compression' ),
+			extensions: used, draco: used.includes( 'KHR_draco_mesh_compression' ), meshopt: used.includes( 'EXT_meshopt_compression' ),
 			bytes: statSync( join( work, file ) ).size, gz_bytes: gzBytes( join( work, file ) ), targets: await countTargets( join( work, file ) ),
 			reference_targets: targets, rms: m.rms, psnr: m.psnr, match: m, ...extra };
 		files.push( row );

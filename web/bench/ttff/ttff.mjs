@@ -57,7 +57,7 @@ async function once( row, mbit ) {
 		await cdp.send( 'Network.setCacheDisabled', { cacheDisabled: true } );
 		const bytesPerSecond = mbit * 1e6 / 8;
 		await cdp.send( 'Network.emulateNetworkConditions', { offline: false, latency, downloadThroughput: bytesPerSecond, uploadThroughput: bytesPerSecond } );
-		await page.goto( `${ url }bench/ttff/index.html?codec=${ row.codec }&src=/assets/${ encodeURIComponent( row.file ) }${ row.draco ? '&draco=1' : '' }` );
+		await page.goto( `${ url }bench/ttff/index.html?codec=${ row.codec }&src=/assets/${ encodeURIComponent( row.file ) }${ row.draco ? '&draco=1' : '' }${ row.meshopt && row.codec === 'hdmc' ? '&meshopt=1' : '' }` );
 		await page.waitForFunction( () => window.__ttff && window.__ttff.state !== 'loading', null, { timeout: 300000, polling: 100 } );
 		const r = await page.evaluate( () => window.__ttff );
 		if ( r.state !== 'done' ) throw new Error( `${ row.file } (${ row.codec }): ${ r.message }` );
