@@ -16,8 +16,10 @@ option(HDMC_BUILD_TESTS "Build the doctest suite" ON)
 # The decoder's reconstruction must not depend on how the compiler fuses multiply-adds.
 add_compile_options(-ffp-contract=off -Wall -Wextra)
 if(HDMC_FUZZ)
-  # Coverage instrumentation for everything; the fuzzer's main is linked into the target only.
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  # Coverage instrumentation for everything but library code (tools/fuzz/coverage_ignore.txt);
+  # the fuzzer's main is linked into the target only.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+    -fsanitize-coverage-ignorelist=${PROJECT_SOURCE_DIR}/tools/fuzz/coverage_ignore.txt)
   add_link_options(-fsanitize=address,undefined)
 endif()
 if(HDMC_SANITIZE)

@@ -37,7 +37,7 @@ fuzz_run() { # NAME COMMAND...
 }
 s=build-fuzz/fuzz-seeds
 f=build-fuzz/tools/fuzz
-fuzz_run regress-gltf-read $f/fuzz_gltf_read "${fuzz_flags[@]}" $s/regress-gltf/*
+fuzz_run regress-gltf-read env HDMC_FUZZ_EVERY_PATH=1 $f/fuzz_gltf_read "${fuzz_flags[@]}" $s/regress-gltf/*
 fuzz_run regress-gltf-encode $f/fuzz_gltf_encode "${fuzz_flags[@]}" $s/regress-gltf/*
 fuzz_run regress-obj $f/fuzz_obj "${fuzz_flags[@]}" $s/regress-obj/*
 for t in decode:decode:4096 gltf_read:gltf:65536 gltf_encode:gltf:65536 obj:obj:65536; do

@@ -1,6 +1,9 @@
 // libFuzzer target: the glTF reading paths on arbitrary bytes as a .glb or .gltf file: the
 // viewer's load_morph_document (streams decoded), `hdmc info` (describe_file) and `hdmc decode`
-// (decode_file), whose output must then load again.
+// (decode_file), whose output must then load again. Each input takes one of the three, by its
+// size modulo 3 (mutations change sizes all the time, so every path sees every kind of input):
+// running all three parsed the JSON up to eight times per input. HDMC_FUZZ_EVERY_PATH=1 runs
+// all three on every input (tools/test.sh does, for the reproducers).
 // gltf::Error is the expected outcome of bad input; any other exception, a crash, a sanitizer
 // report, a hang or a blow-up past -rss_limit_mb is a finding.
 #include <cstdint>
@@ -30,16 +33,23 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     scratch.clear();
     std::string path = scratch.write(glb_in ? "in.glb" : "in.gltf", data, size);
 
-    try {
-        gltf::load_morph_document(path, true, limits);
-    } catch (const gltf::Error&) {
+    static const bool every_path = std::getenv("HDMC_FUZZ_EVERY_PATH") != nullptr;
+    if (every_path || size % 3 == 0) {
+        try {
+            gltf::load_morph_document(path, true, limits);
+        } catch (const gltf::Error&) {
+        }
+        if (!every_path) return 0;
     }
-    try {
-        gltf::describe_file(path, limits);
-    } catch (const gltf::Error&) {
+    if (every_path || size % 3 == 1) {
+        try {
+            gltf::describe_file(path, limits);
+        } catch (const gltf::Error&) {
+        }
+        if (!every_path) return 0;
     }
     gltf::Output out;
-    bool glb_out = size & 1;
+    bool glb_out = (size / 3) & 1;
     try {
         out = gltf::decode_file(path, glb_out, limits);
     } catch (const gltf::Error&) {
