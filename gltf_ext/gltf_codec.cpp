@@ -297,7 +297,8 @@ void meshopt_base_attributes(Doc& d, Prim& r, const EncodeOptions& o, std::vecto
             std::vector<uint8_t> bytes(r.V * stride);
             for (size_t i = 0; i < r.V; ++i)
                 for (size_t c = 0; c < size_t(n); ++c) {
-                    uint32_t x = uint32_t(v[i * size_t(n) + c]);
+                    // Signed types (custom attributes) keep their two's complement bits.
+                    uint32_t x = uint32_t(int64_t(v[i * size_t(n) + c]));
                     std::memcpy(&bytes[i * stride + c * cs], &x, cs); // little-endian low bytes
                 }
             a.componentType = old.componentType;

@@ -82,6 +82,8 @@ struct Skinned {
     size_t V = 0;
     std::vector<float> frames, normal, uv, weights;
     std::vector<uint8_t> color, joints;
+    std::vector<int16_t> offsets; // a custom signed attribute, _OFFSET
+
     std::vector<uint32_t> indices;
     std::vector<uint8_t> glb;
     // indexed false: one vertex per triangle corner and no indices accessor.
@@ -111,6 +113,7 @@ struct Skinned {
                       {float(std::fmod(0.013 * double(v), 1.0)), float(0.5 + 0.4 * std::sin(a))});
             color.insert(color.end(), {uint8_t(v * 7), uint8_t(v * 13), uint8_t(255 - v), 255});
             joints.insert(joints.end(), {uint8_t(v % 3), uint8_t((v + 1) % 3), 0, 0});
+            offsets.insert(offsets.end(), {int16_t(-int(v) * 97), int16_t(v * 31 - 1000)});
             float w = float(v % 10) / 10;
             weights.insert(weights.end(), {w, 1 - w, 0, 0});
         }
@@ -144,6 +147,7 @@ struct Skinned {
                            {"TEXCOORD_0", accessor(view(uv), 5126, V, "VEC2", false)},
                            {"COLOR_0", accessor(view(color), 5121, V, "VEC4", true)},
                            {"JOINTS_0", accessor(view(joints), 5121, V, "VEC4", false)},
+                           {"_OFFSET", accessor(view(offsets), 5122, V, "VEC2", false)},
                            {"WEIGHTS_0", accessor(view(weights), 5126, V, "VEC4", false)}};
         size_t idx = accessor(view(indices), 5125, indices.size(), "SCALAR", false);
         for (size_t f = 1; f < F; ++f) {
@@ -180,7 +184,7 @@ std::vector<float> read_floats(const json& j, const std::vector<uint8_t>& bin, s
     const json& bv = j["bufferViews"][a["bufferView"].get<size_t>()];
     size_t n = a["type"] == "SCALAR" ? 1 : a["type"] == "VEC2" ? 2 : a["type"] == "VEC3" ? 3 : 4;
     int ct = a["componentType"];
-    size_t cs = ct == 5126 || ct == 5125 ? 4 : ct == 5123 ? 2 : 1;
+    size_t cs = ct == 5126 || ct == 5125 ? 4 : ct == 5123 || ct == 5122 ? 2 : 1;
     size_t stride = bv.value("byteStride", n * cs), at = bv.value("byteOffset", size_t(0));
     std::vector<float> out;
     for (size_t i = 0; i < a["count"].get<size_t>(); ++i)
@@ -191,7 +195,11 @@ std::vector<float> read_floats(const json& j, const std::vector<uint8_t>& bin, s
                 std::memcpy(&x, p, 4);
             else if (cs == 1)
                 x = a.value("normalized", false) ? float(*p) / 255 : float(*p);
-            else {
+            else if (ct == 5122) {
+                int16_t s;
+                std::memcpy(&s, p, 2);
+                x = float(s);
+            } else {
                 uint16_t s;
                 std::memcpy(&s, p, 2);
                 x = a.value("normalized", false) ? float(s) / 65535 : float(s);
@@ -257,7 +265,8 @@ TEST_CASE("glTF: a primitive with other attributes takes its base from its strea
         CHECK_FALSE(
             j["accessors"][prim["attributes"]["POSITION"].get<size_t>()].contains("bufferView"));
         CHECK_FALSE(j["accessors"][prim["indices"].get<size_t>()].contains("bufferView"));
-        for (const char* name : {"NORMAL", "TEXCOORD_0", "COLOR_0", "JOINTS_0", "WEIGHTS_0"}) {
+        for (const char* name :
+             {"NORMAL", "TEXCOORD_0", "COLOR_0", "JOINTS_0", "WEIGHTS_0", "_OFFSET"}) {
             CAPTURE(name);
             const json& a = j["accessors"][prim["attributes"][name].get<size_t>()];
             const json& bv = j["bufferViews"][a["bufferView"].get<size_t>()];
@@ -306,6 +315,8 @@ TEST_CASE("glTF: a primitive with other attributes takes its base from its strea
         CHECK(read_floats(k, bin, kp["COLOR_0"]) == exp_filtered(color, 4, o.meshopt_generic_bits));
         std::vector<float> joints(s.joints.begin(), s.joints.end());
         CHECK(read_floats(k, bin, kp["JOINTS_0"]) == joints); // integers: lossless
+        std::vector<float> offsets(s.offsets.begin(), s.offsets.end());
+        CHECK(read_floats(k, bin, kp["_OFFSET"]) == offsets); // signed ones too
         // Within the filter's bound of the input: 2^-bits of the vector's largest magnitude.
         std::vector<float> uv = read_floats(k, bin, kp["TEXCOORD_0"]);
         for (size_t i = 0; i < uv.size(); ++i)
