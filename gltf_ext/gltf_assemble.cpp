@@ -333,11 +333,15 @@ std::vector<uint8_t> assemble(Doc& d, bool glb) {
         bv.byteOffset = data.size();
         bv.byteLength = length;
         auto mo = d.meshopt.find(int(v));
+        // A re-coded input view must still hold what it decoded to (count x stride bytes).
+        if (mo != d.meshopt.end() && mo->second.input.empty() &&
+            length != mo->second.count * mo->second.stride)
+            mo = d.meshopt.end();
         if (mo != d.meshopt.end()) {
-            bv.byteLength = append_meshopt_view(mo->second, data);
+            bv.byteLength = append_meshopt_view(mo->second, bytes, data);
             meshopt_written.push_back(MeshoptWritten{int(views.size()), bv.byteLength,
                                                      mo->second.count, mo->second.stride,
-                                                     mo->second.filter});
+                                                     mo->second.filter, mo->second.mode});
         } else {
             data.insert(data.end(), bytes, bytes + length);
         }

@@ -560,6 +560,7 @@ Output decode_file(const std::string& in_path, bool glb, const Limits& limits) {
     }
     remove_all(d.model.extensionsUsed, kExtensionName);
     remove_all(d.model.extensionsRequired, kExtensionName);
+    d.meshopt.clear(); // every bufferView plain: what any loader reads without extensions
     out.bytes = assemble(d, glb);
     out.report.out_bytes = out.bytes.size();
     return out;

@@ -26,13 +26,15 @@ std::string prim_name(size_t m, size_t p);
 // ------------------------------------------------------------------------------------------------
 // Loading
 
-// A bufferView the output codes with EXT_meshopt_compression (ATTRIBUTES mode): input is what
-// meshopt_encodeVertexBuffer takes (filtered when filter is not NONE); the view's pending bytes
-// are what a decoder gets back.
+// A bufferView the output codes with EXT_meshopt_compression: input is what the mode's encoder
+// takes (filtered when filter is not NONE; empty: the view's pending bytes, for views an input
+// had compressed, re-coded unfiltered and so losslessly); the view's pending bytes are what a
+// decoder gets back.
 struct MeshoptView {
     std::vector<uint8_t> input;
     size_t count = 0, stride = 0;
-    std::string filter; // "NONE", "EXPONENTIAL"
+    std::string filter;              // "NONE", "EXPONENTIAL"
+    std::string mode = "ATTRIBUTES"; // or "TRIANGLES", "INDICES"
 };
 
 // A loaded document. `pending` holds the bytes of bufferViews created by this run (their
@@ -146,7 +148,8 @@ void decode_prim_stream(const Doc& d, const Prim& r, std::vector<float>& deltas)
 // would take for the GLB's binary chunk (or refuse in a .gltf); it gets a stand-in of 3 bytes.
 void hide_meshopt_fallbacks(nlohmann::json& j);
 // After it: decodes every compressed bufferView of j (the input's JSON) into
-// d.pending, checking every field, the source range and the memory budget first. Throws Error.
+// d.pending, checking every field, the source range and the memory budget first, and marks it
+// in d.meshopt to be coded again (unfiltered) if it reaches the output. Throws Error.
 void decode_meshopt_views(Doc& d, const nlohmann::json& j);
 // A pending view of count float vectors of `components` (stride 4 x components) that the output
 // codes with the exponential filter at `bits` of mantissa (1 .. 24); its pending bytes are the
@@ -159,10 +162,11 @@ int add_meshopt_integers(Doc& d, std::vector<uint8_t> bytes, size_t count, size_
 struct MeshoptWritten {
     int view = -1; // in the output
     size_t coded_length = 0, count = 0, stride = 0;
-    std::string filter;
+    std::string filter, mode;
 };
-// Appends the coded view to data; returns its length.
-size_t append_meshopt_view(const MeshoptView& view, std::vector<uint8_t>& data);
+// Appends the coded view (pending: its pending bytes) to data; returns its length.
+size_t append_meshopt_view(const MeshoptView& view, const uint8_t* pending,
+                           std::vector<uint8_t>& data);
 // Turns the written views of the serialised JSON j into EXT_meshopt_compression views over a
 // fallback buffer and declares the extension (required: the file has no uncompressed copy).
 void describe_meshopt_views(nlohmann::json& j, const std::vector<MeshoptWritten>& written);

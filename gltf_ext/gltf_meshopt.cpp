@@ -128,6 +128,7 @@ void decode_meshopt_views(Doc& d, const nlohmann::json& j) {
         bv.buffer = -1;
         bv.byteOffset = 0;
         d.pending[int(v)] = std::move(out);
+        d.meshopt[int(v)] = MeshoptView{{}, count, stride, "NONE", mode};
         any = true;
     }
     if (any) {
@@ -156,11 +157,29 @@ int add_meshopt_integers(Doc& d, std::vector<uint8_t> bytes, size_t count, size_
     return view;
 }
 
-size_t append_meshopt_view(const MeshoptView& mv, std::vector<uint8_t>& data) {
-    size_t at = data.size();
-    data.resize(at + meshopt_encodeVertexBufferBound(mv.count, mv.stride));
-    size_t coded = meshopt_encodeVertexBuffer(&data[at], data.size() - at, mv.input.data(),
-                                              mv.count, mv.stride);
+size_t append_meshopt_view(const MeshoptView& mv, const uint8_t* pending,
+                           std::vector<uint8_t>& data) {
+    const uint8_t* input = mv.input.empty() ? pending : mv.input.data();
+    size_t at = data.size(), coded = 0;
+    if (mv.mode == "ATTRIBUTES") {
+        data.resize(at + meshopt_encodeVertexBufferBound(mv.count, mv.stride));
+        coded = meshopt_encodeVertexBuffer(&data[at], data.size() - at, input, mv.count, mv.stride);
+    } else { // indices of 2 or 4 bytes, as decode_meshopt_views checked
+        std::vector<unsigned> indices(mv.count);
+        for (size_t i = 0; i < mv.count; ++i) {
+            uint32_t x = 0;
+            std::memcpy(&x, input + i * mv.stride, mv.stride); // little-endian low bytes
+            indices[i] = x;
+        }
+        unsigned top = indices.empty() ? 0 : *std::max_element(indices.begin(), indices.end());
+        data.resize(at + (mv.mode == "TRIANGLES"
+                              ? meshopt_encodeIndexBufferBound(mv.count, size_t(top) + 1)
+                              : meshopt_encodeIndexSequenceBound(mv.count, size_t(top) + 1)));
+        coded = mv.mode == "TRIANGLES" ? meshopt_encodeIndexBuffer(&data[at], data.size() - at,
+                                                                   indices.data(), mv.count)
+                                       : meshopt_encodeIndexSequence(&data[at], data.size() - at,
+                                                                     indices.data(), mv.count);
+    }
     data.resize(at + coded);
     return coded;
 }
@@ -175,14 +194,13 @@ void describe_meshopt_views(nlohmann::json& j, const std::vector<MeshoptWritten>
                               {"byteLength", w.coded_length},
                               {"byteStride", w.stride},
                               {"count", w.count},
-                              {"mode", "ATTRIBUTES"}};
+                              {"mode", w.mode}};
         if (w.filter != "NONE") ext["filter"] = w.filter;
         // The view itself names where a decoder puts the data: in the fallback buffer, which
         // has no bytes of its own.
         bv["buffer"] = fallback;
         bv["byteOffset"] = fallback_length;
         bv["byteLength"] = w.count * w.stride;
-        bv["byteStride"] = w.stride;
         bv["extensions"][kMeshoptExtension] = ext;
         fallback_length += w.count * w.stride;
     }

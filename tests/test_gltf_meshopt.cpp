@@ -297,6 +297,17 @@ TEST_CASE("glTF: a primitive with other attributes takes its base from its strea
         // Its normals are what a meshopt decoder gives: the filtered input.
         CHECK(p.normals == exp_filtered(s.normal, 3, o.meshopt_normal_bits));
 
+        // Encoding the output again passes its meshopt views through, coded again losslessly.
+        gltf::Output again = gltf::encode_file(path, true, o);
+        std::string again_path = temp_path("skinned.again.glb");
+        write_bytes(again_path, again.bytes);
+        json ja = glb_json(again.bytes);
+        size_t nv =
+            ja["accessors"][ja["meshes"][0]["primitives"][0]["attributes"]["NORMAL"].get<size_t>()]
+              ["bufferView"];
+        CHECK(ja["bufferViews"][nv]["extensions"].contains("EXT_meshopt_compression"));
+        CHECK(gltf::load_morph_document(again_path).primitives[0].normals == p.normals);
+
         // hdmc decode writes every attribute plainly, with the values a meshopt decoder gives.
         gltf::Output dec = gltf::decode_file(path, true);
         std::vector<uint8_t> bin;
