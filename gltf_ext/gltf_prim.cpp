@@ -220,6 +220,11 @@ Prim read_prim(const Doc& d, size_t m, size_t p) {
         for (const auto& kv : pr.targets[t]) {
             const tinygltf::Accessor& ta = accessor_at(
                 d, kv.second, r.where + ".targets[" + std::to_string(t) + "]." + kv.first);
+            // glTF 2.0 3.7.2.2: NORMAL and TANGENT displacements are VEC3 too (a stream would
+            // otherwise write three components into fewer on decode).
+            if ((kv.first == "NORMAL" || kv.first == "TANGENT") && ta.type != TINYGLTF_TYPE_VEC3)
+                d.fail(r.where + ".targets[" + std::to_string(t) + "]." + kv.first +
+                       ": accessor " + std::to_string(kv.second) + " is not VEC3");
             if (ta.count != r.V)
                 d.fail(r.where + ".targets[" + std::to_string(t) + "]." + kv.first + ": accessor " +
                        std::to_string(kv.second) + " has " + std::to_string(ta.count) +

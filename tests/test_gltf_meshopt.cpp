@@ -435,3 +435,32 @@ TEST_CASE("glTF: malformed EXT_meshopt_compression views are refused by every en
               "unchanged", [](json&, json&) {}, bin)
               .empty());
 }
+
+TEST_CASE("glTF: a NORMAL target accessor that is not VEC3 is refused, also when a stream "
+          "supplies it (fuzz_gltf_read finding)") {
+    const uint32_t rings = 3, segments = 5, frames = 4;
+    size_t V = hdmc_sample_vertex_count(rings, segments);
+    std::vector<float> pos(V * 3 * frames);
+    std::vector<uint32_t> idx(hdmc_sample_triangle_count(rings, segments) * 3);
+    hdmc_generate_sample(pos.data(), idx.data(), rings, segments, frames);
+    gltf::EncodeOptions o;
+    for (bool compressed : {true, false}) {
+        CAPTURE(compressed);
+        gltf::Output out = gltf::build_mesh_cache(pos.data(), V, frames, idx.data(), idx.size() / 3,
+                                                  30, {}, true, compressed ? &o : nullptr, true);
+        std::vector<uint8_t> bin;
+        json j = glb_json(out.bytes, &bin);
+        json& target = j["meshes"][0]["primitives"][0]["targets"][0];
+        REQUIRE(target.contains("NORMAL"));
+        j["accessors"][target["NORMAL"].get<size_t>()]["type"] = "VEC2";
+        if (!compressed) // a plain accessor keeps fitting its bufferView with 2 components
+            j["bufferViews"]
+             [j["accessors"][target["NORMAL"].get<size_t>()]["bufferView"].get<size_t>()]
+                 .erase("byteStride");
+        std::string path = temp_path(compressed ? "normal-vec2.glb" : "normal-vec2-plain.glb");
+        write_bytes(path, make_glb(j, bin));
+        std::string m = refusal(path);
+        CHECK_MESSAGE(m.find("targets[0].NORMAL: accessor") != std::string::npos, m);
+        CHECK_MESSAGE(m.find("is not VEC3") != std::string::npos, m);
+    }
+}
