@@ -55,7 +55,7 @@ for (const g of groups) {
         at = { bytes: Math.exp((1 - u) * Math.log(a.bytes) + u * Math.log(b.bytes)), from: [a.variant, b.variant], n: worse };
       }
     }
-    summary.push({ g, peer, at, label: 'hdmc (default normal step 1/256)' });
+    summary.push({ g, peer, at, label: 'hdmc (default normal step 1/128)' }); // hdmc encode's --normal-step default
     const nbytes = (r) => r.encoder.primitives[0].attributes.find((x) => x.attribute === 'NORMAL').bytes;
     const constant = curve.every((r) => nbytes(r) === nbytes(curve[0]));
     if (!at || !constant) continue;
@@ -78,7 +78,7 @@ for (const { g, peer, at, label } of summary) {
 }
 
 // The same, one row per sequence, input and gltfpack output: hdmc / gltfpack gzip per normal step.
-const steps = ['1/64', '1/128', 'default normal step 1/256', '1/512'];
+const steps = ['1/64', 'default normal step 1/128', '1/512'];
 console.log('\n#### hdmc .glb / gltfpack .glb gzipped at equal position RMS, by hdmc normal step\n');
 console.log(`| sequence | input | gltfpack | gltfpack gzip KB | ${steps.map((s) => s.replace('default normal step ', '') + (s.startsWith('default') ? ' (default)' : '')).join(' | ')} |`);
 console.log(`|---|---|---|---:|${steps.map(() => '---:').join('|')}|`);
