@@ -400,8 +400,14 @@ struct Checker {
                 number(prim, "mode", pw, 0, 6, 4);
                 const json* targets = array(prim, "targets", pw);
                 size_t T = targets ? targets->size() : 0;
-                for (size_t t = 0; t < T; ++t)
-                    attribute_map((*targets)[t], item(pw + ".targets", t), V);
+                for (size_t t = 0; t < T; ++t) {
+                    // glTF 2.0 schema: a morph target has at least one attribute (tinygltf
+                    // would write an empty one as null).
+                    const json& target = (*targets)[t];
+                    if (target.is_object() && target.empty())
+                        bad(item(pw + ".targets", t) + ": a morph target without attributes");
+                    attribute_map(target, item(pw + ".targets", t), V);
+                }
                 if (const json* ext = object(prim, "extensions", pw)) {
                     std::string ew = pw + ".extensions";
                     if (const json* h = object(*ext, "EXT_hdmc_morph_compression", ew)) {

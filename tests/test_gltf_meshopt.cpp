@@ -464,3 +464,20 @@ TEST_CASE("glTF: a NORMAL target accessor that is not VEC3 is refused, also when
         CHECK_MESSAGE(m.find("is not VEC3") != std::string::npos, m);
     }
 }
+
+TEST_CASE("glTF: a morph target without attributes is refused (fuzz_gltf_read finding)") {
+    const uint32_t rings = 3, segments = 5, frames = 4;
+    size_t V = hdmc_sample_vertex_count(rings, segments);
+    std::vector<float> pos(V * 3 * frames);
+    std::vector<uint32_t> idx(hdmc_sample_triangle_count(rings, segments) * 3);
+    hdmc_generate_sample(pos.data(), idx.data(), rings, segments, frames);
+    gltf::Output out = gltf::build_mesh_cache(pos.data(), V, frames, idx.data(), idx.size() / 3, 30,
+                                              {}, true, nullptr);
+    std::vector<uint8_t> bin;
+    json j = glb_json(out.bytes, &bin);
+    j["meshes"][0]["primitives"][0]["targets"][0] = json::object();
+    std::string path = temp_path("empty-target.glb");
+    write_bytes(path, make_glb(j, bin));
+    std::string m = refusal(path);
+    CHECK_MESSAGE(m.find("targets[0]: a morph target without attributes") != std::string::npos, m);
+}
