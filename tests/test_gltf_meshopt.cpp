@@ -169,6 +169,18 @@ struct Skinned {
     }
 };
 
+// The built-in sample, 3 rings x 5 segments, as a mesh-cache input.
+struct Sample {
+    size_t V;
+    std::vector<float> pos;
+    std::vector<uint32_t> idx;
+    explicit Sample(size_t frames)
+        : V(hdmc_sample_vertex_count(3, 5)), pos(V * 3 * frames),
+          idx(hdmc_sample_triangle_count(3, 5) * 3) {
+        hdmc_generate_sample(pos.data(), idx.data(), 3, 5, uint32_t(frames));
+    }
+};
+
 // What an EXT_meshopt_compression decoder returns for floats the exponential filter coded.
 std::vector<float> exp_filtered(const std::vector<float>& v, size_t components, int bits) {
     size_t count = v.size() / components, stride = components * 4;
@@ -438,11 +450,11 @@ TEST_CASE("glTF: malformed EXT_meshopt_compression views are refused by every en
 
 TEST_CASE("glTF: a NORMAL target accessor that is not VEC3 is refused, also when a stream "
           "supplies it (fuzz_gltf_read finding)") {
-    const uint32_t rings = 3, segments = 5, frames = 4;
-    size_t V = hdmc_sample_vertex_count(rings, segments);
-    std::vector<float> pos(V * 3 * frames);
-    std::vector<uint32_t> idx(hdmc_sample_triangle_count(rings, segments) * 3);
-    hdmc_generate_sample(pos.data(), idx.data(), rings, segments, frames);
+    const size_t frames = 4;
+    Sample sm(frames);
+    size_t V = sm.V;
+    std::vector<float>& pos = sm.pos;
+    std::vector<uint32_t>& idx = sm.idx;
     gltf::EncodeOptions o;
     for (bool compressed : {true, false}) {
         CAPTURE(compressed);
@@ -466,11 +478,11 @@ TEST_CASE("glTF: a NORMAL target accessor that is not VEC3 is refused, also when
 }
 
 TEST_CASE("glTF: a morph target without attributes is refused (fuzz_gltf_read finding)") {
-    const uint32_t rings = 3, segments = 5, frames = 4;
-    size_t V = hdmc_sample_vertex_count(rings, segments);
-    std::vector<float> pos(V * 3 * frames);
-    std::vector<uint32_t> idx(hdmc_sample_triangle_count(rings, segments) * 3);
-    hdmc_generate_sample(pos.data(), idx.data(), rings, segments, frames);
+    const size_t frames = 4;
+    Sample sm(frames);
+    size_t V = sm.V;
+    std::vector<float>& pos = sm.pos;
+    std::vector<uint32_t>& idx = sm.idx;
     gltf::Output out = gltf::build_mesh_cache(pos.data(), V, frames, idx.data(), idx.size() / 3, 30,
                                               {}, true, nullptr);
     std::vector<uint8_t> bin;
