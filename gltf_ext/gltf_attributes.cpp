@@ -33,9 +33,15 @@ namespace {
 void drop_targets(Doc& d, Prim& r, const char* name, std::vector<int>& uses,
                   PrimitiveReport::Attribute& report) {
     tinygltf::Primitive& pr = d.model.meshes[r.mesh].primitives[r.prim];
-    for (auto& target : pr.targets) {
+    for (size_t t = 0; t < pr.targets.size(); ++t) {
+        auto& target = pr.targets[t];
         auto it = target.find(name);
         if (it == target.end()) continue;
+        // glTF requires an attribute in every target, and the weights still index this one.
+        if (target.size() == 1)
+            d.fail(
+                r.where + ".targets[" + std::to_string(t) + "]: has only " + name +
+                ", so dropping it would leave the target empty (use --normals keep or compress)");
         report.raw_bytes += r.V * 12;
         int acc = it->second;
         if (uses[size_t(acc)] == 1) { // nothing else reads it: its data goes with the target

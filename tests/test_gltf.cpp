@@ -886,3 +886,34 @@ TEST_CASE(
     gltf::Output back = gltf::decode_file(path, true);
     CHECK(back.report.primitives[0].attributes.empty());
 }
+
+TEST_CASE("glTF: dropping the normals of a target that has nothing else is refused") {
+    // The fixture's quad with a NORMAL attribute; target 1 morphs its normals only.
+    Fixture f;
+    append_floats(f.bin, {0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1});
+    append_floats(f.bin, {0, 0.1f, 0, 0, 0.1f, 0, 0, 0.1f, 0, 0, 0.1f, 0});
+    append_floats(f.bin, {0.1f, 0, 0, 0.1f, 0, 0, 0.1f, 0, 0, 0.1f, 0, 0});
+    f.j["buffers"][0]["byteLength"] = f.bin.size();
+    for (int i = 0; i < 3; ++i) {
+        f.j["bufferViews"].push_back(
+            {{"buffer", 0}, {"byteOffset", 160 + 48 * i}, {"byteLength", 48}});
+        f.j["accessors"].push_back(
+            {{"bufferView", 4 + i}, {"componentType", 5126}, {"count", 4}, {"type", "VEC3"}});
+    }
+    json& prim = f.j["meshes"][0]["primitives"][0];
+    prim["attributes"]["NORMAL"] = 4;
+    prim["targets"] = json::array({{{"POSITION", 2}, {"NORMAL", 5}}, {{"NORMAL", 6}}});
+    std::string path = f.write("normal_only_target.gltf");
+    gltf::EncodeOptions drop;
+    drop.normals = gltf::TargetAttributes::drop;
+    CHECK_THROWS_WITH_AS(gltf::encode_file(path, true, drop),
+                         doctest::Contains("targets[1]: has only NORMAL"), gltf::Error);
+    // The other modes keep the target, and their output loads again.
+    for (auto mode : {gltf::TargetAttributes::compress, gltf::TargetAttributes::keep}) {
+        gltf::EncodeOptions o;
+        o.normals = mode;
+        std::string out = temp_dir() + "/normal_only_target.glb";
+        write_bytes(out, gltf::encode_file(path, true, o).bytes);
+        CHECK(gltf::load_morph_document(out, false).primitives.size() == 1);
+    }
+}
