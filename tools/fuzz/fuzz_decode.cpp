@@ -8,8 +8,12 @@
 namespace {
 
 // The decoders' own memory budget bounds the work per input (a hostile V is refused with
-// HDMC_ERROR_MEMORY_LIMIT), so the fuzzer runs the budget path too.
-constexpr size_t kMaxMemory = size_t(64) << 20;
+// HDMC_ERROR_MEMORY_LIMIT), so the fuzzer runs the budget path too. Range-coded frames of zeros
+// cost next to no bytes, so a few hundred bytes can claim as many vertices as the budget allows:
+// at 64 MB such inputs took 0.2 s each and slowed the fuzzer from 2 000 to under 300 inputs/s.
+// 16 MB still allows about 10 000 vertices (40 frames: 13 122 in paper mode, 10 297 in best
+// mode with 2V triangles); no code path depends on V beyond its factors (the DCT's plan).
+constexpr size_t kMaxMemory = size_t(16) << 20;
 
 void decode_all(hdmc_decoder* d, bool backwards) {
     const hdmc_stream_info& info = *hdmc_decoder_info(d);
