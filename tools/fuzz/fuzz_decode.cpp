@@ -12,7 +12,7 @@ namespace {
 // cost next to no bytes, so a few hundred bytes can claim as many vertices as the budget allows:
 // at 64 MB such inputs took 0.2 s each and slowed the fuzzer from 2 000 to under 300 inputs/s.
 // 16 MB still allows about 10 000 vertices (40 frames: 13 122 in paper mode, 10 297 in best
-// mode with 2V triangles); no code path depends on V beyond its factors (the DCT's plan).
+// mode with 2V triangles); lib/ branches on V's factors (the DCT's plan), not on its size.
 constexpr size_t kMaxMemory = size_t(16) << 20;
 
 void decode_all(hdmc_decoder* d, bool backwards) {
