@@ -76,6 +76,9 @@ if(HDMC_BUILD_TESTS)
   add_test(NAME format_doc COMMAND python3 ${PROJECT_SOURCE_DIR}/tools/check_format_doc.py ${PROJECT_SOURCE_DIR})
   # Hostile glTF files through the CLI: bounded time and memory, one-line errors, no output left.
   add_test(NAME gltf_hostile COMMAND ${PROJECT_SOURCE_DIR}/tests/gltf/hostile.sh $<TARGET_FILE:hdmc_tool>)
+  # Crafted files as a service running hdmc on uploads sees them: local files, Draco, temporary
+  # outputs, the memory budget, hangs, eval's complexity, error text (tests/untrusted/cases).
+  add_test(NAME untrusted COMMAND ${PROJECT_SOURCE_DIR}/tests/untrusted/run.sh $<TARGET_FILE:hdmc_tool>)
   # cmake --install into a temporary prefix, then find_package(hdmc) and pkg-config consumers.
   # Not for instrumented builds: their archive needs the sanitizer runtime the package omits.
   if(NOT HDMC_SANITIZE AND NOT HDMC_FUZZ)
