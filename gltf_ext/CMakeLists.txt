@@ -1,9 +1,13 @@
 find_package(nlohmann_json REQUIRED)
 
+# Reading files named by untrusted input, for the CLI and the glTF layer alike.
+add_library(hdmc_files STATIC files.cpp)
+target_include_directories(hdmc_files PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+
 # Plumbing shared by the CLI and its tests.
 add_library(hdmc_cli_common STATIC cli/cli.cpp)
 target_include_directories(hdmc_cli_common PUBLIC cli)
-target_link_libraries(hdmc_cli_common PUBLIC hdmc nlohmann_json::nlohmann_json)
+target_link_libraries(hdmc_cli_common PUBLIC hdmc hdmc_files nlohmann_json::nlohmann_json)
 
 add_executable(hdmc_tool
   cli/main.cpp
@@ -23,5 +27,5 @@ find_package(draco REQUIRED)
 find_package(meshoptimizer REQUIRED)
 add_library(hdmc_gltf STATIC gltf_codec.cpp gltf_morph.cpp gltf_mesh_cache.cpp gltf_attributes.cpp gltf_doc.cpp gltf_prim.cpp gltf_meshopt.cpp gltf_assemble.cpp gltf_validate.cpp draco_io.cpp draco_compare.cpp)
 target_include_directories(hdmc_gltf PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(hdmc_gltf PUBLIC hdmc nlohmann_json::nlohmann_json PRIVATE TinyGLTF::TinyGLTF draco::draco meshoptimizer::meshoptimizer)
+target_link_libraries(hdmc_gltf PUBLIC hdmc nlohmann_json::nlohmann_json PRIVATE hdmc_files TinyGLTF::TinyGLTF draco::draco meshoptimizer::meshoptimizer)
 target_link_libraries(hdmc_tool PRIVATE hdmc_gltf)

@@ -1,5 +1,7 @@
 #include "cli.h"
 
+#include "files.h"
+
 #include <algorithm>
 #include <cerrno>
 #include <chrono>
@@ -108,34 +110,12 @@ bool parse_args(const CommandSpec& spec, int argc, char** argv, Args& args) {
 // Files
 
 std::vector<uint8_t> read_file(const std::string& path, size_t max_bytes) {
-    int fd = open(path.c_str(), O_RDONLY | O_CLOEXEC);
-    if (fd < 0) throw Error(path + ": cannot open: " + std::strerror(errno));
-    struct Closer {
-        int fd;
-        ~Closer() { close(fd); }
-    } closer{fd};
-    struct stat st;
-    if (fstat(fd, &st) != 0) throw Error(path + ": cannot open: " + std::strerror(errno));
-    if (S_ISDIR(st.st_mode)) throw Error(path + ": is a folder, not a file");
-    auto too_big = [&](double size) {
-        return Error(path + ": the file has " + bytes_text(size) + ", " + over_budget(max_bytes));
-    };
     std::vector<uint8_t> data;
-    if (S_ISREG(st.st_mode)) {
-        if (max_bytes && uint64_t(st.st_size) > max_bytes) throw too_big(double(st.st_size));
-        data.reserve(size_t(st.st_size));
-    }
-    // Pipes and devices have no size up front: read in chunks and check as the data grows.
-    uint8_t chunk[1 << 16];
-    for (;;) {
-        ssize_t n = read(fd, chunk, sizeof chunk);
-        if (n < 0 && errno == EINTR) continue;
-        if (n < 0) throw Error(path + ": read error: " + std::strerror(errno));
-        if (n == 0) break;
-        if (max_bytes && data.size() + size_t(n) > max_bytes)
-            throw too_big(double(data.size() + size_t(n)));
-        data.insert(data.end(), chunk, chunk + n);
-    }
+    files::ReadResult r = files::read_regular(path, max_bytes, data);
+    if (r.refusal == files::Refusal::too_large)
+        throw Error(path + ": the file has " + bytes_text(double(r.size)) + ", " +
+                    over_budget(max_bytes));
+    if (r.refusal != files::Refusal::none) throw Error(path + ": " + files::reason(r));
     return data;
 }
 
