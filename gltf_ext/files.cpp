@@ -4,6 +4,7 @@
 
 #include <cerrno>
 #include <climits>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 
@@ -118,6 +119,65 @@ std::string reason(const ReadResult& r) {
         return "is outside the input file's folder";
     }
     return "";
+}
+
+namespace {
+
+// Length of the valid UTF-8 sequence at s[i] that is not a control character (C1 controls,
+// U+0080..U+009F, included), or 0.
+size_t printable_utf8(const std::string& s, size_t i) {
+    auto b = [&](size_t k) { return k < s.size() ? uint8_t(s[k]) : 0; };
+    uint8_t c = b(i);
+    auto cont = [&](size_t k) { return (b(k) & 0xC0) == 0x80; };
+    if (c < 0x80) return c >= 0x20 && c != 0x7F ? 1 : 0;
+    if (c >= 0xC2 && c <= 0xDF && cont(i + 1)) return c == 0xC2 && b(i + 1) < 0xA0 ? 0 : 2;
+    if (c >= 0xE0 && c <= 0xEF && cont(i + 1) && cont(i + 2)) {
+        if (c == 0xE0 && b(i + 1) < 0xA0) return 0;  // overlong
+        if (c == 0xED && b(i + 1) >= 0xA0) return 0; // surrogate
+        return 3;
+    }
+    if (c >= 0xF0 && c <= 0xF4 && cont(i + 1) && cont(i + 2) && cont(i + 3)) {
+        if (c == 0xF0 && b(i + 1) < 0x90) return 0;
+        if (c == 0xF4 && b(i + 1) >= 0x90) return 0;
+        return 4;
+    }
+    return 0;
+}
+
+std::string escaped(const std::string& s, size_t max_chars, bool quote) {
+    std::string out;
+    size_t chars = 0;
+    for (size_t i = 0; i < s.size();) {
+        if (chars == max_chars) {
+            out += "\xE2\x80\xA6"; // an ellipsis: the text went on
+            break;
+        }
+        size_t n = printable_utf8(s, i);
+        if (n == 1 && quote && (s[i] == '\'' || s[i] == '\\')) {
+            out += '\\';
+            out += s[i];
+        } else if (n) {
+            out.append(s, i, n);
+        } else {
+            char buf[8];
+            std::snprintf(buf, sizeof buf, "\\x%02X", unsigned(uint8_t(s[i])));
+            out += buf;
+            n = 1;
+        }
+        i += n;
+        ++chars;
+    }
+    return out;
+}
+
+} // namespace
+
+std::string quoted(const std::string& untrusted, size_t max_chars) {
+    return "'" + escaped(untrusted, max_chars, true) + "'";
+}
+
+std::string one_line(const std::string& message, size_t max_chars) {
+    return escaped(message, max_chars, false);
 }
 
 } // namespace hdmc::files

@@ -41,4 +41,14 @@ std::string real_folder(const std::string& path);
 // A short reason for a refusal ("is a FIFO, device or socket, not a file"), without the path.
 std::string reason(const ReadResult& r);
 
+// Text from untrusted input (a name, a URI, a JSON string) as a message may show it: in single
+// quotes, control characters and bytes that are not UTF-8 escaped as \xNN, a quote or backslash
+// escaped, and cut to max_chars characters with an ellipsis; so it can neither forge a second
+// line, nor drive the terminal, nor make a message long.
+std::string quoted(const std::string& untrusted, size_t max_chars = 60);
+
+// A whole message made printable the same way, for the last line of defence where errors are
+// printed: one line of at most max_chars characters.
+std::string one_line(const std::string& message, size_t max_chars = 400);
+
 } // namespace hdmc::files

@@ -39,6 +39,9 @@ struct Error : std::runtime_error {
 struct Limits {
     size_t max_memory = size_t(1) << 30; // bytes of decoded data one call may hold (0: no limit)
     int max_json_depth = 128;            // nesting of JSON arrays and objects
+    // Buffer and image URIs name files inside the input file's folder only (no absolute path, no
+    // "..", no symlink out of it); true lifts that rule, for trusted input.
+    bool allow_outside_folder = false;
 };
 
 // ------------------------------------------------------------------------------------------------

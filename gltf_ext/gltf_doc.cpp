@@ -21,6 +21,7 @@
 #include <tiny_gltf.h>
 
 #include "draco_io.h"
+#include "files.h"
 #include "gltf_validate.h"
 
 namespace hdmc::gltf::detail {
@@ -146,14 +147,15 @@ Doc load_doc(const std::string& path, const Limits& limits) {
     try {
         j = nlohmann::json::parse(json_text);
     } catch (const std::exception& e) {
-        d.fail(std::string("bad JSON: ") + e.what());
+        d.fail("bad JSON: " + files::one_line(e.what(), 160));
     }
     if (!j.is_object()) d.fail("bad JSON: the top level is not an object");
     if (!j.contains("asset") || !j["asset"].is_object() || !j["asset"].contains("version") ||
         !j["asset"]["version"].is_string())
         d.fail("asset.version missing: not a glTF 2.0 file");
     if (j["asset"]["version"].get<std::string>().compare(0, 2, "2.") != 0)
-        d.fail("asset.version is " + j["asset"]["version"].get<std::string>() + ", not 2.x");
+        d.fail("asset.version is " + files::quoted(j["asset"]["version"].get<std::string>()) +
+               ", not 2.x");
 
     std::string problem = detail::validate_document(j, limits.max_memory);
     if (!problem.empty()) d.fail(problem);
@@ -178,8 +180,13 @@ Doc load_doc(const std::string& path, const Limits& limits) {
     }
 
     hide_meshopt_fallbacks(j);
+    size_t spent = has_bin ? bin.size() : 0;
+    Resources resources;
+    read_resources(d, j, base_dir_of(path), resources, spent);
+    tinygltf::FsCallbacks fs = resource_callbacks(resources);
     std::string patched = j.dump();
     tinygltf::TinyGLTF loader;
+    loader.SetFsCallbacks(fs);
     loader.SetImageLoader(keep_image_bytes, nullptr);
     std::string err, warn;
     bool ok;
@@ -195,7 +202,8 @@ Doc load_doc(const std::string& path, const Limits& limits) {
         while (!err.empty() && (err.back() == '\n' || err.back() == ' '))
             err.pop_back();
         std::replace(err.begin(), err.end(), '\n', ';');
-        d.fail(err.empty() ? std::string("tinygltf could not load the file") : err);
+        d.fail(err.empty() ? std::string("tinygltf could not load the file")
+                           : files::one_line(err, 200));
     }
     decode_meshopt_views(d, j);
     // tinygltf skips what it cannot parse instead of failing; whatever it skipped would vanish

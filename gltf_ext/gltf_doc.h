@@ -85,6 +85,23 @@ struct Prim {
 // Reads, checks (gltf_validate) and parses a .glb or .gltf. Throws Error.
 Doc load_doc(const std::string& path, const Limits& limits);
 
+// The external files of a document (gltf_resources.cpp), read before tinygltf parses it: path as
+// tinygltf asks for it -> bytes, and how many buffers and images name it.
+struct Resources {
+    struct File {
+        std::vector<uint8_t> bytes;
+        int uses = 0;
+    };
+    std::map<std::string, File> files;
+};
+// Reads every file the buffers and images of j name (URIs relative to base_dir, the folder
+// tinygltf is given), under the rules of gltf_resources.cpp; spent grows by the bytes read and
+// is checked against d.limits.max_memory. Throws Error.
+void read_resources(const Doc& d, const nlohmann::json& j, const std::string& base_dir,
+                    Resources& out, size_t& spent);
+// tinygltf file-system callbacks that serve r's files and nothing else, and write nothing.
+tinygltf::FsCallbacks resource_callbacks(Resources& r);
+
 uint32_t le32(const uint8_t* p);
 std::vector<uint8_t> make_glb(std::string json_text, const std::vector<uint8_t>* bin);
 // tinygltf image writer that keeps each image's uri (images are never re-encoded).

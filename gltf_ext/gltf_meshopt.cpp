@@ -7,6 +7,7 @@
 
 #include <meshoptimizer.h>
 
+#include "files.h"
 #include "gltf_doc.h"
 
 namespace hdmc::gltf::detail {
@@ -83,13 +84,14 @@ void decode_meshopt_views(Doc& d, const nlohmann::json& j) {
             d.fail(w + ": mode must be ATTRIBUTES, TRIANGLES or INDICES");
         }
         if (filter != "NONE" && mode != "ATTRIBUTES")
-            d.fail(w + ": filter " + filter + " on " + mode + " data");
+            d.fail(w + ": filter " + files::quoted(filter) + " on " + mode + " data");
         if ((filter == "OCTAHEDRAL" && stride != 4 && stride != 8) ||
             (filter == "QUATERNION" && stride != 8))
-            d.fail(w + ": filter " + filter + " with byteStride " + std::to_string(stride));
+            d.fail(w + ": filter " + files::quoted(filter) + " with byteStride " +
+                   std::to_string(stride));
         if (filter != "NONE" && filter != "OCTAHEDRAL" && filter != "QUATERNION" &&
             filter != "EXPONENTIAL")
-            d.fail(w + ": unknown filter " + filter);
+            d.fail(w + ": unknown filter " + files::quoted(filter));
         if (buffer >= m.buffers.size())
             d.fail(w + ".buffer: " + std::to_string(buffer) + " out of range");
         const std::vector<unsigned char>& src = m.buffers[buffer].data;

@@ -5,7 +5,10 @@
 
 #include "gltf_validate.h"
 
+#include "files.h"
+
 #include <algorithm>
+#include <cctype>
 #include <cstdint>
 #include <cstdio>
 #include <vector>
@@ -45,8 +48,17 @@ struct Bad {
     throw Bad{what};
 }
 
+// A member name from the file as a message shows it: as is when it looks like an identifier,
+// else quoted (escaped, cut short), so a crafted key can neither forge a line nor fill a screen.
+std::string shown_key(const std::string& key) {
+    bool plain = !key.empty() && key.size() <= 64;
+    for (char c : key)
+        plain = plain && (std::isalnum((unsigned char)c) || c == '_');
+    return plain ? key : hdmc::files::quoted(key, 40);
+}
+
 std::string at(const std::string& where, const char* key) {
-    return where + "." + key;
+    return where + "." + shown_key(key);
 }
 
 std::string item(const std::string& array, size_t i) {
@@ -182,7 +194,8 @@ struct Checker {
         if (const json* r = array(doc, "extensionsRequired", ""))
             for (size_t i = 0; i < r->size(); ++i)
                 if (std::find(used.begin(), used.end(), (*r)[i].get<std::string>()) == used.end())
-                    bad(item("extensionsRequired", i) + ": " + (*r)[i].get<std::string>() +
+                    bad(item("extensionsRequired", i) + ": " +
+                        shown_key((*r)[i].get<std::string>()) +
                         " is not in extensionsUsed");
         declared_extensions(doc, "", used);
         index(doc, "scene", "scenes", "");
@@ -197,9 +210,13 @@ struct Checker {
                 if (it.key() == "extensions" && it->is_object())
                     for (auto e = it->begin(); e != it->end(); ++e)
                         if (std::find(used.begin(), used.end(), e.key()) == used.end())
-                            bad(w + ".extensions." + e.key() + ": not declared in extensionsUsed");
+                            bad(w + ".extensions." + shown_key(e.key()) +
+                                ": not declared in extensionsUsed");
                 if (it.key() != "extras")
-                    declared_extensions(*it, w.empty() ? it.key() : w + "." + it.key(), used);
+                    declared_extensions(*it,
+                                        w.empty() ? shown_key(it.key())
+                                                  : w + "." + shown_key(it.key()),
+                                        used);
             }
         } else if (o.is_array()) {
             for (size_t i = 0; i < o.size(); ++i)

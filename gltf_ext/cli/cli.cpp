@@ -124,6 +124,11 @@ const OptionSpec kMaxMemoryOption = {
     "memory budget for the data read (e.g. 512M, 2G; default 1G, 0 = no limit): inputs that "
     "would need more are refused before they are loaded"};
 
+const OptionSpec kOutsideFolderOption = {
+    "allow-outside-folder", nullptr,
+    "let a glTF file's buffer and image URIs name files outside its folder (absolute paths, "
+    "'..', symlinks out of it): for trusted input only"};
+
 size_t max_memory_from(const Args& args) {
     auto it = args.values.find("max-memory");
     if (it == args.values.end()) return kDefaultMaxMemory;

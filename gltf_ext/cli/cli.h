@@ -66,6 +66,8 @@ std::vector<uint8_t> read_file(const std::string& path, size_t max_bytes = 0);
 // anything is allocated for them.
 constexpr size_t kDefaultMaxMemory = size_t(1) << 30;
 extern const OptionSpec kMaxMemoryOption;
+// Lifts the rule that a glTF file's URIs stay inside its folder (gltf::Limits).
+extern const OptionSpec kOutsideFolderOption;
 // --max-memory BYTES with an optional binary suffix (K, M, G, T: 512M, 2G); 0 means no limit.
 size_t max_memory_from(const Args& args);
 std::string bytes_text(double bytes); // "1.5 GiB"

@@ -74,7 +74,15 @@ std::vector<OptionSpec> gltf_encode_options() {
                  "(frames: base + targets)"});
     o.push_back({"size", "BYTES", "rate control: the smallest step whose output file is <= BYTES"});
     o.push_back(kMaxMemoryOption);
+    o.push_back(kOutsideFolderOption);
     return o;
+}
+
+gltf::Limits limits_from(const Args& args) {
+    gltf::Limits l;
+    l.max_memory = max_memory_from(args);
+    l.allow_outside_folder = args.flags.count(kOutsideFolderOption.name) > 0;
+    return l;
 }
 
 gltf::EncodeOptions gltf_options_from(const Args& args) {
@@ -106,14 +114,8 @@ gltf::EncodeOptions gltf_options_from(const Args& args) {
     if (!(o.normal_step > 1e-7 && o.normal_step <= 1))
         throw Error("--normal-step must be in (1e-7, 1]", 2);
     o.quiet = args.json;
-    o.limits.max_memory = max_memory_from(args);
+    o.limits = limits_from(args);
     return o;
-}
-
-gltf::Limits limits_from(const Args& args) {
-    gltf::Limits l;
-    l.max_memory = max_memory_from(args);
-    return l;
 }
 
 // Runs the search of --rms / --bitrate / --size over whole glTF encodes: one step for every
@@ -324,7 +326,7 @@ int cmd_decode_gltf(int argc, char** argv) {
                      "IN.glb|IN.gltf OUT.glb|OUT.gltf",
                      "Writes a plain glTF: every EXT_hdmc_morph_compression primitive gets its "
                      "morph targets back as ordinary accessors, and the extension is removed.",
-                     {kMaxMemoryOption},
+                     {kMaxMemoryOption, kOutsideFolderOption},
                      2,
                      2};
     Args args;
@@ -356,7 +358,7 @@ int cmd_info_gltf(int argc, char** argv) {
                      "against float32 targets (for plain ones, the bytes of their target data), "
                      "and each NORMAL / TANGENT stream's step (in unit-normal units) and bytes. "
                      "Errors need the original: RMS and angular error (degrees): see hdmc eval.",
-                     {kMaxMemoryOption},
+                     {kMaxMemoryOption, kOutsideFolderOption},
                      1,
                      1};
     Args args;

@@ -79,6 +79,7 @@ int eval_gltf(const Args& args, size_t max_memory) {
                         " is one; eval compares glTF with glTF)");
     gltf::Limits limits;
     limits.max_memory = max_memory;
+    limits.allow_outside_folder = args.flags.count(kOutsideFolderOption.name) > 0;
     gltf::MorphDocument a, b;
     try {
         a = gltf::load_morph_document(an, true, limits);
@@ -515,7 +516,8 @@ int cmd_eval(int argc, char** argv) {
         "counts that differ are an error; bpvf counts the whole decoded file.",
         {{"bytes", "N", "compressed size for bpvf when DECODED is not a stream"},
          {kMaxMemoryOption.name, kMaxMemoryOption.value,
-          "memory budget for each input (e.g. 512M, 2G; default 1G, 0 = no limit)"}},
+          "memory budget for each input (e.g. 512M, 2G; default 1G, 0 = no limit)"},
+         kOutsideFolderOption},
         2,
         2};
     Args args;

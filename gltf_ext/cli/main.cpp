@@ -3,9 +3,11 @@
 #include <cstdio>
 #include <cstring>
 #include <exception>
+#include <string>
 
 #include "cli.h"
 #include "commands.h"
+#include "files.h"
 
 using namespace hdmc::cli;
 
@@ -35,6 +37,20 @@ const Command kCommands[] = {
      "check a decoder's output against the conformance suite (tests/conformance)"},
 };
 
+// The first positional argument: every command's (first) input, named when an error has no
+// better name (out of memory).
+std::string first_input(int argc, char** argv) {
+    for (int i = 0; i < argc; ++i)
+        if (argv[i][0] != '-') return argv[i];
+    return "";
+}
+
+// Every message goes out as one line: names, URIs and JSON text from a crafted input could carry
+// newlines or terminal escapes, and some (a long number nlohmann echoes) run to megabytes.
+void print_error(const char* command, const std::string& what) {
+    std::fprintf(stderr, "hdmc %s: error: %s\n", command, hdmc::files::one_line(what).c_str());
+}
+
 void print_help() {
     std::printf("usage: hdmc COMMAND [options]   (hdmc COMMAND --help for details)\n\n"
                 "HDMC: hybrid compression of dynamic 3D meshes (Kwak & Bajic).\n\ncommands:\n");
@@ -57,16 +73,18 @@ int main(int argc, char** argv) {
             if (rc == 0) flush_progress_log();
             return rc;
         } catch (const Error& e) {
-            std::fprintf(stderr, "hdmc %s: error: %s\n", c.name, e.what());
+            print_error(c.name, e.what());
             return e.code;
         } catch (const std::bad_alloc&) {
-            std::fprintf(stderr, "hdmc %s: error: out of memory\n", c.name);
+            std::string in = first_input(argc - 2, argv + 2);
+            print_error(c.name, (in.empty() ? "" : in + ": ") + "out of memory");
             return 1;
         } catch (const std::exception& e) {
-            std::fprintf(stderr, "hdmc %s: error: %s\n", c.name, e.what());
+            print_error(c.name, e.what());
             return 1;
         }
     }
-    std::fprintf(stderr, "hdmc: error: unknown command '%s' (see hdmc --help)\n", argv[1]);
+    std::fprintf(stderr, "hdmc: error: unknown command %s (see hdmc --help)\n",
+                 hdmc::files::quoted(argv[1]).c_str());
     return 2;
 }
