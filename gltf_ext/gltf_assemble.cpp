@@ -26,6 +26,21 @@ namespace hdmc::gltf::detail {
 
 namespace {
 
+// A stream buffer that writes into a byte vector (reserved for the file's buffer): the output is
+// serialised once, not into a string and then copied.
+struct Bytes : std::streambuf {
+    std::vector<uint8_t> bytes;
+    explicit Bytes(size_t expected) { bytes.reserve(expected + (size_t(1) << 16)); }
+    int_type overflow(int_type c) override {
+        if (c != traits_type::eof()) bytes.push_back(uint8_t(c));
+        return traits_type::not_eof(c);
+    }
+    std::streamsize xsputn(const char* p, std::streamsize n) override {
+        bytes.insert(bytes.end(), p, p + n);
+        return n;
+    }
+};
+
 // Calls f(int&) on every accessor reference this layer knows; f may renumber them.
 template <class F> void for_each_accessor_ref(tinygltf::Model& m, F f) {
     auto ref = [&](int& a) {
@@ -189,7 +204,6 @@ std::vector<int> extension_views(const tinygltf::Primitive& pr) {
     return views;
 }
 
-// Every bufferView the document still uses, by the references this layer knows.
 void mark_views(const Doc& d, std::vector<bool>& used) {
     const tinygltf::Model& m = d.model;
     used.assign(m.bufferViews.size(), false);
@@ -314,11 +328,22 @@ std::vector<uint8_t> assemble(Doc& d, bool glb) {
             add_pending_view(d, std::vector<uint8_t>(img.image.begin(), img.image.end()), 0);
         img.uri.clear();
     }
+    // The output's buffer, tinygltf's copy of it while it serialises, the file serialised, then
+    // (to restore what tinygltf drops) the file rebuilt: three copies at once at most, while the
+    // pending views the buffer is made of go as they are copied.
+    check_budget(d, 3.0 * double(data_bytes(d)), "writing the output");
     std::vector<bool> used;
     mark_views(d, used);
     std::vector<int> remap(m.bufferViews.size(), -1);
     std::vector<tinygltf::BufferView> views;
     std::vector<uint8_t> data;
+    {
+        size_t total = 0, length = 0;
+        for (size_t v = 0; v < m.bufferViews.size(); ++v)
+            if (used[v] && view_bytes(d, int(v), "bufferViews[" + std::to_string(v) + "]", &length))
+                total += length + 4;
+        data.reserve(total); // not grown by doubling past the budget's count
+    }
     std::vector<MeshoptWritten> meshopt_written;
     for (size_t v = 0; v < m.bufferViews.size(); ++v) {
         if (!used[v]) continue;
@@ -345,6 +370,7 @@ std::vector<uint8_t> assemble(Doc& d, bool glb) {
         } else {
             data.insert(data.end(), bytes, bytes + length);
         }
+        d.pending.erase(int(v)); // copied: it is not held twice
         remap[v] = int(views.size());
         views.push_back(bv);
     }
@@ -392,31 +418,34 @@ std::vector<uint8_t> assemble(Doc& d, bool glb) {
 
     tinygltf::TinyGLTF writer;
     writer.SetImageWriter(keep_image_uri, nullptr);
-    std::ostringstream os;
-    if (!writer.WriteGltfSceneToStream(&m, os, !glb, glb))
-        throw Error(d.file + ": cannot serialise the output");
-    std::string s = os.str();
-    if (d.original.is_null() && meshopt_written.empty())
-        return std::vector<uint8_t>(s.begin(), s.end());
+    Bytes out(m.buffers.empty() ? 0 : m.buffers[0].data.size());
+    {
+        std::ostream os(&out);
+        if (!writer.WriteGltfSceneToStream(&m, os, !glb, glb))
+            throw Error(d.file + ": cannot serialise the output");
+    }
+    std::vector<uint8_t> s = std::move(out.bytes);
+    const size_t buffer_size = m.buffers.empty() ? 0 : m.buffers[0].data.size();
+    m.buffers.clear(); // s holds them now
+    if (d.original.is_null() && meshopt_written.empty()) return s;
 
     // tinygltf drops some extras (empty objects inside them, for one); objects keep their
     // indices except bufferViews and buffers, so the input's extras are put back verbatim.
     nlohmann::json j;
-    std::vector<uint8_t> bin;
-    bool has_bin = false;
+    const uint8_t* bin = nullptr;
+    size_t bin_size = 0;
     if (glb) {
-        const uint8_t* p = reinterpret_cast<const uint8_t*>(s.data());
+        const uint8_t* p = s.data();
         size_t json_len = le32(p + 12);
         j = nlohmann::json::parse(s.begin() + 20, s.begin() + long(20 + json_len));
         if (s.size() >= 20 + json_len + 8) {
-            size_t bin_len = le32(p + 20 + json_len);
-            bin.assign(p + 28 + json_len,
-                       p + 28 + json_len +
-                           std::min(bin_len, m.buffers.empty() ? 0 : m.buffers[0].data.size()));
-            has_bin = true;
+            // Without tinygltf's padding: make_glb pads it again.
+            bin = p + 28 + json_len;
+            bin_size =
+                std::min({size_t(le32(p + 20 + json_len)), s.size() - 28 - json_len, buffer_size});
         }
     } else {
-        j = nlohmann::json::parse(s);
+        j = nlohmann::json::parse(s.begin(), s.end());
     }
     describe_meshopt_views(j, meshopt_written);
     for (auto it = d.original.begin(); !d.original.is_null() && it != d.original.end(); ++it) {
@@ -432,7 +461,7 @@ std::vector<uint8_t> assemble(Doc& d, bool glb) {
         if (it->is_array())
             for (auto& element : *it)
                 if (element.is_null()) element = nlohmann::json::object();
-    if (glb) return make_glb(j.dump(), has_bin ? &bin : nullptr);
+    if (glb) return make_glb(j.dump(), bin, bin_size);
     std::string text = j.dump(2);
     return std::vector<uint8_t>(text.begin(), text.end());
 }

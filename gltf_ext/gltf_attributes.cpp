@@ -89,6 +89,13 @@ void code_target_attributes(Doc& d, Prim& r, const EncodeOptions& o, hdmc_struct
         const std::vector<float>& base = base_it->second;   // the file's (Draco-decoded) base
         const std::vector<float>& input = input_it->second; // the input's, in input order
         size_t n = r.V * 3;
+        hdmc_encode_options c = o.codec;
+        c.step = o.normal_step;
+        c.structure = structure;
+        c.progress = nullptr;
+        size_t triangles = c.mode == HDMC_MODE_BEST ? r.indices.size() / 3 : 0;
+        check_budget(d, encode_bytes(r.V, r.T + 1, triangles, c, 1, false),
+                     r.where + ": coding " + name + " targets");
         std::vector<float> frames((r.T + 1) * n);
         std::copy(base.begin(), base.end(), frames.begin());
         for (size_t t = 0; t < r.T; ++t) {
@@ -106,20 +113,10 @@ void code_target_attributes(Doc& d, Prim& r, const EncodeOptions& o, hdmc_struct
                     f[p * 3 + c] = float(double(input[src * 3 + c]) + delta[p * 3 + c]);
             }
         }
-        hdmc_encode_options c = o.codec;
-        c.step = o.normal_step;
-        c.structure = structure;
-        c.progress = nullptr;
-        size_t triangles = c.mode == HDMC_MODE_BEST ? r.indices.size() / 3 : 0;
-        std::vector<uint8_t> stream(hdmc_encode_bound(r.V, r.T + 1, triangles));
-        std::vector<float> recon(frames.size());
-        size_t written = 0;
-        hdmc_result res = hdmc_encode(stream.data(), stream.size(), &written, frames.data(), r.V,
-                                      r.T + 1, triangles ? r.indices.data() : nullptr, triangles,
-                                      &c, recon.data(), nullptr);
-        if (res != HDMC_OK) d.fail(r.where + ": " + name + " targets: " + hdmc_result_message(res));
-        stream.resize(written);
-        ar.stream_bytes = written;
+        std::vector<float> recon;
+        std::vector<uint8_t> stream = encode_stream(d, frames, r.V, r.T + 1, r.indices, triangles,
+                                                    c, recon, r.where + ": " + name + " targets");
+        ar.stream_bytes = stream.size();
         ar.step = c.step;
         double sum = 0;
         size_t count = 0;

@@ -9,6 +9,7 @@
 #include <cstring>
 #include <iterator>
 #include <map>
+#include <memory>
 #include <set>
 
 #include <nlohmann/json.hpp>
@@ -53,18 +54,71 @@ void decode_morph_stream(std::vector<float>& deltas, const uint8_t* stream, size
 }
 
 namespace {
+constexpr double kStreamBytesPerVertexFrame = 2;
+} // namespace
 
-double diagonal(const std::vector<float>& p) {
-    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
-    for (size_t i = 0; i < p.size(); ++i) {
-        lo[i % 3] = std::min(lo[i % 3], double(p[i]));
-        hi[i % 3] = std::max(hi[i % 3], double(p[i]));
-    }
-    double s = 0;
-    for (int a = 0; a < 3; ++a)
-        s += p.empty() ? 0 : (hi[a] - lo[a]) * (hi[a] - lo[a]);
-    return std::sqrt(s);
+std::vector<uint8_t> detail::encode_stream(const Doc& d, const std::vector<float>& frames, size_t V,
+                                           size_t F, const std::vector<uint32_t>& indices,
+                                           size_t triangles, const hdmc_encode_options& c,
+                                           std::vector<float>& recon, const std::string& where) {
+    const size_t bound = hdmc_encode_bound(V, F, triangles);
+    std::unique_ptr<uint8_t[]> stream(new uint8_t[bound]);
+    recon.resize(frames.size());
+    size_t written = 0;
+    hdmc_result res =
+        hdmc_encode(stream.get(), bound, &written, frames.data(), V, F,
+                    triangles ? indices.data() : nullptr, triangles, &c, recon.data(), nullptr);
+    if (res != HDMC_OK) d.fail(where + ": " + hdmc_result_message(res));
+    // A stream over its estimate was counted short: the excess is checked before it is copied
+    // (and before any later allocation that the estimate would have refused).
+    double estimate = double(V) * double(F) * kStreamBytesPerVertexFrame;
+    if (double(written) > estimate) check_budget(d, 3 * (double(written) - estimate), where);
+    return std::vector<uint8_t>(stream.get(), stream.get() + written);
 }
+
+double detail::encode_bytes(size_t V, size_t F, size_t triangles, const hdmc_encode_options& c,
+                            size_t candidates, bool reordered) {
+    // The frames (and their reordered copy), the best and the current candidate's
+    // reconstruction, libhdmc's own memory, and the stream three times while it is made (grown
+    // by libhdmc, copied to the destination, then to its vector) besides the best one so far.
+    // A stream's size is known only once made: it is counted at kStreamBytesPerVertexFrame,
+    // which streams of data a file can hold stay under (best mode's take a few bits; BASE's of
+    // identical frames 1.3 bytes); encode_stream checks the real size when it has it.
+    double frame_floats = double(V) * double(F) * 3 * sizeof(float);
+    double stream = double(V) * double(F) * kStreamBytesPerVertexFrame;
+    return frame_floats * (1 + (reordered ? 1 : 0) + (candidates > 1 ? 2 : 1)) +
+           stream * (candidates > 1 ? 4 : 3) + double(hdmc_encoder_memory(V, F, triangles, &c));
+}
+
+namespace {
+
+// A primitive's stream codes frame 0 and the triangles anyway, so it supplies them (nothing
+// stored twice; a non-indexed primitive gets an indices accessor). Not with a fallback, which
+// must play without the extension. The other attributes then go with EXT_meshopt_compression:
+// Draco could code them better, but its Edgebreaker cannot code triangles without POSITION, so a
+// Draco base would hold frame 0 and the triangles a second time (docs/RESULTS.md, "Whole file").
+bool takes_stream_base(const Doc& d, const Prim& r, const EncodeOptions& o) {
+    const bool only_position = d.model.meshes[r.mesh].primitives[r.prim].attributes.size() == 1;
+    return o.draco_base && o.base_in_stream && !o.fallback && !r.draco && !r.indices.empty() &&
+           (only_position || o.meshopt_attributes);
+}
+
+// The bounding box of every frame of a mesh's primitives, grown one primitive at a time.
+struct Box {
+    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    void add(const std::vector<float>& p) {
+        for (size_t i = 0; i < p.size(); ++i) {
+            lo[i % 3] = std::min(lo[i % 3], double(p[i]));
+            hi[i % 3] = std::max(hi[i % 3], double(p[i]));
+        }
+    }
+    double diagonal() const {
+        double s = 0;
+        for (int a = 0; a < 3; ++a)
+            s += hi[a] >= lo[a] ? (hi[a] - lo[a]) * (hi[a] - lo[a]) : 0;
+        return std::sqrt(s);
+    }
+};
 
 struct Progress {
     const EncodeOptions& o;
@@ -85,8 +139,7 @@ std::vector<uint8_t> encode_frames(const std::vector<float>& frames, size_t V, s
                                    const std::vector<uint32_t>& indices, double step,
                                    const EncodeOptions& o, Progress& progress,
                                    std::vector<float>& recon, hdmc_structure& chosen,
-                                   const std::string& where, const std::string& file,
-                                   bool carry_triangles) {
+                                   const std::string& where, const Doc& d, bool carry_triangles) {
     std::vector<hdmc_structure> candidates;
     if (o.auto_structure)
         candidates = {HDMC_STRUCTURE_IPP, HDMC_STRUCTURE_IBP, HDMC_STRUCTURE_LTR,
@@ -94,22 +147,19 @@ std::vector<uint8_t> encode_frames(const std::vector<float>& frames, size_t V, s
     else
         candidates = {o.codec.structure};
     const size_t T = carry_triangles ? indices.size() / 3 : 0;
-    std::vector<uint8_t> best, stream(hdmc_encode_bound(V, F, T));
-    std::vector<float> r(frames.size());
+    std::vector<uint8_t> best;
+    std::vector<float> r;
     for (hdmc_structure s : candidates) {
         hdmc_encode_options c = o.codec;
         c.step = step;
         c.structure = s;
         c.progress = progress_relay;
         c.progress_user = &progress;
-        size_t written = 0;
-        hdmc_result res = hdmc_encode(stream.data(), stream.size(), &written, frames.data(), V, F,
-                                      T ? indices.data() : nullptr, T, &c, r.data(), nullptr);
+        std::vector<uint8_t> stream = encode_stream(d, frames, V, F, indices, T, c, r, where);
         progress.done += F;
-        if (res != HDMC_OK) throw Error(file + ": " + where + ": " + hdmc_result_message(res));
-        if (best.empty() || written < best.size()) {
-            best.assign(stream.begin(), stream.begin() + long(written));
-            recon = r;
+        if (best.empty() || stream.size() < best.size()) {
+            best.swap(stream);
+            recon.swap(r); // the loser's buffer takes the next candidate
             chosen = s;
         }
     }
@@ -384,21 +434,30 @@ FileReport detail::compress_doc(Doc& d, const EncodeOptions& o) {
         if (!r.hdmc && has_position_target(d.model.meshes[r.mesh].primitives[r.prim]))
             progress.total += (r.T + 1) * candidates;
 
-    // Default step per mesh, so that primitives of one mesh meet without cracks.
-    std::map<size_t, std::vector<float>> mesh_frames;
-    std::vector<std::vector<float>> frames(prims.size());
-    for (size_t i = 0; i < prims.size(); ++i) {
-        const Prim& r = prims[i];
-        if (r.hdmc || !has_position_target(d.model.meshes[r.mesh].primitives[r.prim])) continue;
-        frames[i] = read_frames(d, r);
-        auto& mf = mesh_frames[r.mesh];
-        mf.insert(mf.end(), frames[i].begin(), frames[i].end());
-    }
+    // Default step per mesh, so that primitives of one mesh meet without cracks. The frames are
+    // read again when their primitive is coded: one primitive's frames are held at a time.
+    auto coded_here = [&](const Prim& r) {
+        return !r.hdmc && has_position_target(d.model.meshes[r.mesh].primitives[r.prim]);
+    };
+    // Before anything is read: a primitive that cannot be coded within the budget is refused
+    // before its frames are read even once.
+    auto check_encode_budget = [&](const Prim& r) {
+        check_budget(d,
+                     encode_bytes(r.V, r.T + 1, r.indices.size() / 3, o.codec, candidates,
+                                  o.draco_base && !r.draco && !takes_stream_base(d, r, o)),
+                     r.where + ": coding " + std::to_string(r.T) + " targets of " +
+                         std::to_string(r.V) + " vertices");
+    };
+    std::map<size_t, Box> mesh_box;
+    for (const Prim& r : prims)
+        if (coded_here(r)) {
+            check_encode_budget(r);
+            mesh_box[r.mesh].add(read_frames(d, r));
+        }
     std::map<size_t, double> mesh_step;
-    for (auto& kv : mesh_frames) {
-        double diag = diagonal(kv.second);
+    for (const auto& kv : mesh_box) {
+        double diag = kv.second.diagonal();
         mesh_step[kv.first] = o.step > 0 ? o.step : (diag > 0 ? diag / 1000 : 1e-3);
-        kv.second.clear();
     }
 
     double sum_sq = 0;
@@ -406,31 +465,25 @@ FileReport detail::compress_doc(Doc& d, const EncodeOptions& o) {
     std::vector<size_t> compressed; // prims coded here
     for (size_t i = 0; i < prims.size(); ++i) {
         Prim& r = prims[i];
-        if (frames[i].empty()) continue;
-        std::vector<float> original = frames[i]; // input order, for the error
+        if (!coded_here(r)) continue;
+        const tinygltf::Primitive& in_prim = d.model.meshes[r.mesh].primitives[r.prim];
+        const bool only_position = in_prim.attributes.size() == 1;
+        const bool stream_base = takes_stream_base(d, r, o);
+        check_encode_budget(r);
+        std::vector<float> frames = read_frames(d, r);
+        std::vector<float> reordered; // frames in the Draco base's point order, when it has one
         size_t V_in = r.V;
         std::map<std::string, std::vector<float>> input_base = r.base_attributes;
         std::vector<uint32_t> order;
-        const tinygltf::Primitive& in_prim = d.model.meshes[r.mesh].primitives[r.prim];
-        // A primitive's stream codes frame 0 and the triangles anyway, so it supplies them
-        // (nothing stored twice; a non-indexed primitive gets an indices accessor). Not with a
-        // fallback, which must play without the extension.
-        // The other attributes then go with EXT_meshopt_compression: Draco could code them
-        // better, but its Edgebreaker cannot code triangles without POSITION, so a Draco base
-        // would hold frame 0 and the triangles a second time (docs/RESULTS.md, "Whole file").
-        const bool only_position = in_prim.attributes.size() == 1;
-        const bool stream_base = o.draco_base && o.base_in_stream && !o.fallback && !r.draco &&
-                                 !r.indices.empty() && (only_position || o.meshopt_attributes);
         if (o.draco_base && !r.draco && !stream_base) {
             order = make_draco_base(d, r, o, uses);
-            std::vector<float> f((r.T + 1) * r.V * 3);
-            std::copy(r.base.begin(), r.base.end(), f.begin());
+            reordered.resize((r.T + 1) * r.V * 3);
+            std::copy(r.base.begin(), r.base.end(), reordered.begin());
             for (size_t t = 1; t <= r.T; ++t)
                 for (size_t p = 0; p < r.V; ++p)
                     for (int a = 0; a < 3; ++a)
-                        f[(t * r.V + p) * 3 + size_t(a)] =
-                            frames[i][(t * V_in + order[p]) * 3 + size_t(a)];
-            frames[i] = std::move(f);
+                        reordered[(t * r.V + p) * 3 + size_t(a)] =
+                            frames[(t * V_in + order[p]) * 3 + size_t(a)];
             permute_other_targets(d, r, order, uses);
         }
         double step = mesh_step[r.mesh];
@@ -438,9 +491,9 @@ FileReport detail::compress_doc(Doc& d, const EncodeOptions& o) {
         hdmc_structure chosen = HDMC_STRUCTURE_IPP;
         // Best mode predicts along the triangles, so its streams carry them; a stream that
         // supplies the base carries them for the loader.
-        std::vector<uint8_t> stream =
-            encode_frames(frames[i], r.V, r.T + 1, r.indices, step, o, progress, recon, chosen,
-                          r.where, d.file, o.codec.mode == HDMC_MODE_BEST || stream_base);
+        std::vector<uint8_t> stream = encode_frames(
+            order.empty() ? frames : reordered, r.V, r.T + 1, r.indices, step, o, progress, recon,
+            chosen, r.where, d, o.codec.mode == HDMC_MODE_BEST || stream_base);
         if (stream_base) {
             r.base.assign(recon.begin(), recon.begin() + long(r.V * 3));
             supply_base(d, r, uses, false);
@@ -473,7 +526,7 @@ FileReport detail::compress_doc(Doc& d, const EncodeOptions& o) {
                 for (int a = 0; a < 3; ++a) {
                     double shown =
                         double(float(r.base[p * 3 + size_t(a)] + deltas[p * 3 + size_t(a)]));
-                    double e = shown - double(original[((t + 1) * V_in + src) * 3 + size_t(a)]);
+                    double e = shown - double(frames[((t + 1) * V_in + src) * 3 + size_t(a)]);
                     e2 += e * e;
                 }
                 psq += e2;
@@ -540,6 +593,10 @@ Output decode_file(const std::string& in_path, bool glb, const Limits& limits) {
         if (!r.hdmc) continue;
         hdmc_stream_info info;
         std::vector<float> deltas;
+        // The decoded deltas, then the same again as plain target data.
+        check_budget(d, 2.0 * double(r.T) * double(r.V) * 3 * sizeof(float),
+                     r.where + ": decoding " + std::to_string(r.T) + " targets of " +
+                         std::to_string(r.V) + " vertices");
         size_t length = prim_stream(d, r, info, &deltas).second;
         PrimitiveReport pr;
         pr.where = r.where;

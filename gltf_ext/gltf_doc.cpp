@@ -34,11 +34,6 @@ std::string prim_name(size_t m, size_t p) {
 // Loading
 
 // Images stay encoded (PNG/JPEG bytes): we never decode or re-encode them.
-bool is_directory(const std::string& path) {
-    struct stat st;
-    return stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode);
-}
-
 bool keep_image_bytes(tinygltf::Image* image, const int, std::string*, std::string*, int, int,
                       const unsigned char* bytes, int size, void*) {
     image->image.assign(bytes, bytes + size);
@@ -65,11 +60,12 @@ std::string base_dir_of(const std::string& path) {
     return slash == std::string::npos ? std::string(".") : path.substr(0, slash);
 }
 
-std::vector<uint8_t> make_glb(std::string json_text, const std::vector<uint8_t>* bin) {
+std::vector<uint8_t> make_glb(std::string json_text, const uint8_t* bin, size_t bin_size) {
     while (json_text.size() % 4)
         json_text.push_back(' ');
-    size_t padded = bin ? (bin->size() + 3) & ~size_t(3) : 0;
+    size_t padded = bin ? (bin_size + 3) & ~size_t(3) : 0;
     std::vector<uint8_t> out = {'g', 'l', 'T', 'F'};
+    out.reserve(12 + 8 + json_text.size() + (bin ? 8 + padded : 0));
     put32(out, 2);
     put32(out, uint32_t(12 + 8 + json_text.size() + (bin ? 8 + padded : 0)));
     put32(out, uint32_t(json_text.size()));
@@ -78,8 +74,8 @@ std::vector<uint8_t> make_glb(std::string json_text, const std::vector<uint8_t>*
     if (bin) {
         put32(out, uint32_t(padded));
         put32(out, 0x004E4942);
-        out.insert(out.end(), bin->begin(), bin->end());
-        out.resize(out.size() + padded - bin->size(), 0);
+        out.insert(out.end(), bin, bin + bin_size);
+        out.resize(out.size() + padded - bin_size, 0);
     }
     return out;
 }
@@ -92,15 +88,13 @@ Doc load_doc(const std::string& path, const Limits& limits) {
     Doc d;
     d.file = path;
     d.limits = limits;
-    std::ifstream in(path, std::ios::binary);
-    if (!in) d.fail("cannot open");
-    if (is_directory(path)) d.fail("is a folder, not a glTF file");
-    in.seekg(0, std::ios::end);
-    std::streamoff file_size = in.tellg();
-    in.seekg(0, std::ios::beg);
-    if (file_size < 0) d.fail("cannot read");
-    std::vector<uint8_t> bytes(static_cast<size_t>(file_size));
-    if (!in.read(reinterpret_cast<char*>(bytes.data()), file_size)) d.fail("cannot read");
+    std::vector<uint8_t> bytes;
+    files::ReadResult read = files::read_regular(path, limits.max_memory, bytes);
+    if (read.refusal == files::Refusal::folder) d.fail("is a folder, not a glTF file");
+    if (read.refusal == files::Refusal::too_large)
+        d.fail("the file has " + std::to_string(read.size) + " bytes, over the memory budget (" +
+               std::to_string(limits.max_memory) + " bytes)");
+    if (read.refusal != files::Refusal::none) d.fail(files::reason(read));
     d.in_bytes = bytes.size();
 
     bool glb = bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0;
@@ -138,6 +132,7 @@ Doc load_doc(const std::string& path, const Limits& limits) {
         json_text.assign(bytes.begin(), bytes.end());
     }
     std::vector<uint8_t>().swap(bytes); // a large file is not held three times while parsing
+    d.json_bytes = json_text.size();
 
     // Before any parser recurses: the JSON parser, tinygltf and the serialiser all do.
     int depth = detail::json_depth(json_text.data(), json_text.size(), limits.max_json_depth);
@@ -191,7 +186,9 @@ Doc load_doc(const std::string& path, const Limits& limits) {
     std::string err, warn;
     bool ok;
     if (glb) {
-        std::vector<uint8_t> rebuilt = make_glb(patched, has_bin ? &bin : nullptr);
+        std::vector<uint8_t> rebuilt =
+            make_glb(patched, has_bin ? bin.data() : nullptr, has_bin ? bin.size() : 0);
+        std::vector<uint8_t>().swap(bin); // tinygltf copies the chunk: two copies, not three
         ok = loader.LoadBinaryFromMemory(&d.model, &err, &warn, rebuilt.data(),
                                          unsigned(rebuilt.size()), base_dir_of(path));
     } else {
@@ -435,8 +432,7 @@ std::vector<double> read_accessor(const Doc& d, int index, const std::string& wh
     if (want_type >= 0 && a.type != want_type)
         d.fail(aw + ": has " + std::to_string(n) + " components, expected " +
                std::to_string(type_components(want_type)));
-    if (d.limits.max_memory && double(a.count) * n * sizeof(double) > double(d.limits.max_memory))
-        d.fail(aw + ": " + std::to_string(a.count) + " elements are over the memory budget");
+    check_budget(d, double(a.count) * n * sizeof(double), aw);
     std::vector<double> out(a.count * size_t(n), 0.0);
     if (a.bufferView >= 0)
         read_elements(d, a.bufferView, a.byteOffset, a.count, n, a.componentType, a.normalized,
@@ -544,6 +540,35 @@ double round_outward(double v, bool up) {
     // The division can land a hair inside v; step once more outward if it did.
     if (up ? r < v : r > v) r = (up ? std::ceil(v * scale) + 1 : std::floor(v * scale) - 1) / scale;
     return r;
+}
+
+size_t doc_bytes(const Doc& d) {
+    // The JSON parsed twice (tinygltf's model, nlohmann's original): about 24 bytes of objects,
+    // strings and map nodes per byte of text, measured on files of many small targets.
+    return d.json_bytes * 24 + data_bytes(d);
+}
+
+size_t data_bytes(const Doc& d) {
+    size_t n = 0;
+    for (const tinygltf::Buffer& b : d.model.buffers)
+        n += b.data.size();
+    for (const tinygltf::Image& i : d.model.images)
+        n += i.image.size();
+    for (const auto& kv : d.pending)
+        n += kv.second.size();
+    for (const auto& kv : d.meshopt)
+        n += kv.second.input.size();
+    return n;
+}
+
+void check_budget(const Doc& d, double more, const std::string& what) {
+    const size_t budget = d.limits.max_memory;
+    if (!budget) return;
+    double held = double(doc_bytes(d));
+    if (held + more <= double(budget)) return;
+    d.fail(what + ": needs " + std::to_string(uint64_t(more)) + " bytes more, with " +
+           std::to_string(uint64_t(held)) + " held over the memory budget of " +
+           std::to_string(budget) + " bytes");
 }
 
 int add_pending_view(Doc& d, std::vector<uint8_t> bytes, int target, const std::string& name) {

@@ -45,6 +45,7 @@ struct Doc {
     Limits limits;
     tinygltf::Model model;
     size_t in_bytes = 0;
+    size_t json_bytes = 0; // of the JSON text, which lives on parsed in model and original
     std::map<int, std::vector<uint8_t>> pending;
     std::map<int, MeshoptView> meshopt; // pending views the output codes with meshopt
     nlohmann::json original;            // the input's JSON, for restoring what tinygltf drops
@@ -103,7 +104,8 @@ void read_resources(const Doc& d, const nlohmann::json& j, const std::string& ba
 tinygltf::FsCallbacks resource_callbacks(Resources& r);
 
 uint32_t le32(const uint8_t* p);
-std::vector<uint8_t> make_glb(std::string json_text, const std::vector<uint8_t>* bin);
+// A GLB of json_text and, when bin is not null, a BIN chunk of bin_size bytes.
+std::vector<uint8_t> make_glb(std::string json_text, const uint8_t* bin, size_t bin_size);
 // tinygltf image writer that keeps each image's uri (images are never re-encoded).
 bool keep_image_uri(const std::string*, const std::string*, const tinygltf::Image* image, bool,
                     std::string* out_uri, void*);
@@ -134,6 +136,24 @@ std::vector<uint8_t> pack_components(const std::vector<float>& v, int component_
                                      bool normalized, std::vector<double>& stored);
 void set_min_max(tinygltf::Accessor& a, const std::vector<double>& stored, int components);
 double round_outward(double v, bool up);
+// The one memory account of a conversion: the bytes the document holds (buffers, images,
+// pending views and their meshopt inputs), which every large allocation adds to, checked before
+// it is made. check_budget refuses (Error naming what) when they and `more` bytes would exceed
+// d.limits.max_memory.
+size_t doc_bytes(const Doc& d);
+size_t data_bytes(const Doc& d); // doc_bytes without the parsed JSON: what an output copies
+void check_budget(const Doc& d, double more, const std::string& what);
+// One HDMC stream of frames (V x F, frame-major) with options c; recon receives what a decoder
+// gets back. The destination is not zero-filled: the bound allows ten bytes a coordinate, of
+// which a stream writes a small part, and pages never written are never backed by memory.
+std::vector<uint8_t> encode_stream(const Doc& d, const std::vector<float>& frames, size_t V,
+                                   size_t F, const std::vector<uint32_t>& indices, size_t triangles,
+                                   const hdmc_encode_options& c, std::vector<float>& recon,
+                                   const std::string& where);
+// Bytes the encoding of a primitive holds besides the document (frames, reconstructions,
+// libhdmc's working memory): what compress_doc checks before reading its frames.
+double encode_bytes(size_t V, size_t F, size_t triangles, const hdmc_encode_options& c,
+                    size_t candidates, bool reordered);
 // A bufferView created by this run; its bytes join a buffer in assemble().
 int add_pending_view(Doc& d, std::vector<uint8_t> bytes, int target, const std::string& name = "");
 
@@ -191,6 +211,9 @@ void describe_meshopt_views(nlohmann::json& j, const std::vector<MeshoptWritten>
 // ------------------------------------------------------------------------------------------------
 // Output
 
+// Every bufferView the document uses, by the references this layer knows (gltf_assemble.cpp):
+// the others never reach an output.
+void mark_views(const Doc& d, std::vector<bool>& used);
 // Rebuilds the document into one buffer holding exactly the used bufferViews; returns the file.
 std::vector<uint8_t> assemble(Doc& d, bool glb);
 

@@ -52,7 +52,9 @@ void hide_meshopt_fallbacks(nlohmann::json& j) {
 void decode_meshopt_views(Doc& d, const nlohmann::json& j) {
     if (!j.contains("bufferViews") || !j["bufferViews"].is_array()) return;
     tinygltf::Model& m = d.model;
-    size_t budget = d.limits.max_memory, spent = 0;
+    // Views nothing uses never reach the output: they are not decoded.
+    std::vector<bool> used;
+    mark_views(d, used);
     bool any = false;
     for (size_t v = 0; v < j["bufferViews"].size() && v < m.bufferViews.size(); ++v) {
         const nlohmann::json& bj = j["bufferViews"][v];
@@ -99,10 +101,10 @@ void decode_meshopt_views(Doc& d, const nlohmann::json& j) {
             d.fail(w + ": bytes " + std::to_string(offset) + ".." +
                    std::to_string(offset + length) + " are past the end of buffers[" +
                    std::to_string(buffer) + "] (" + std::to_string(src.size()) + " bytes)");
-        if (count > (budget ? budget : SIZE_MAX) / stride ||
-            (budget && spent + count * stride > budget))
-            d.fail(w + ": decoding " + std::to_string(count) + " elements of " +
-                   std::to_string(stride) + " bytes is over the memory budget");
+        if (count > SIZE_MAX / stride) d.fail(w + ": count x byteStride overflows");
+        check_budget(d, double(count) * double(stride),
+                     w + ": decoding " + std::to_string(count) + " elements of " +
+                         std::to_string(stride) + " bytes");
         if (count * stride != m.bufferViews[v].byteLength)
             d.fail(w + ": count x byteStride = " + std::to_string(count * stride) +
                    ", the bufferView's byteLength is " +
@@ -111,7 +113,7 @@ void decode_meshopt_views(Doc& d, const nlohmann::json& j) {
         if (view_stride && size_t(view_stride) != stride)
             d.fail(w + ": byteStride " + std::to_string(stride) + ", the bufferView's is " +
                    std::to_string(view_stride));
-        spent += count * stride;
+        if (!used[v]) continue;
         std::vector<uint8_t> out(count * stride);
         const unsigned char* in = src.data() + offset;
         int res = mode == "ATTRIBUTES"

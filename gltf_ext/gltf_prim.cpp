@@ -243,6 +243,7 @@ Prim read_prim(const Doc& d, size_t m, size_t p) {
 
 // Absolute frames: frame 0 = base, frame t + 1 = base + target t (read from the accessors).
 std::vector<float> read_frames(const Doc& d, const Prim& r) {
+    check_budget(d, double(r.T + 1) * double(r.V) * 3 * sizeof(float), r.where + ": its frames");
     std::vector<float> frames((r.T + 1) * r.V * 3);
     std::copy(r.base.begin(), r.base.end(), frames.begin());
     for (size_t t = 0; t < r.T; ++t) {

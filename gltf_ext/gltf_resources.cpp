@@ -150,6 +150,36 @@ void read_resources(const Doc& d, const nlohmann::json& j, const std::string& ba
     };
     visit("buffers");
     visit("images");
+    // What tinygltf makes of the rest: a data: buffer decoded to its byteLength, and a copy of
+    // each image's bufferView (images are kept as bytes); validate_document has checked both.
+    auto claim = [&](double bytes, const std::string& w) {
+        spent += size_t(bytes);
+        if (budget && spent > budget)
+            d.fail(w + ": " + std::to_string(uint64_t(bytes)) +
+                   " bytes, over what is left of the memory budget (" + std::to_string(budget) +
+                   " bytes in all)");
+    };
+    if (j.contains("buffers") && j["buffers"].is_array())
+        for (size_t i = 0; i < j["buffers"].size(); ++i) {
+            const nlohmann::json& b = j["buffers"][i];
+            if (b.contains("uri") && b["uri"].is_string() &&
+                tinygltf::IsDataURI(b["uri"].get<std::string>()) && b.contains("byteLength") &&
+                b["byteLength"].is_number_unsigned())
+                claim(b["byteLength"].get<double>(), "buffers[" + std::to_string(i) + "]");
+        }
+    if (j.contains("images") && j["images"].is_array() && j.contains("bufferViews") &&
+        j["bufferViews"].is_array())
+        for (size_t i = 0; i < j["images"].size(); ++i) {
+            const nlohmann::json& im = j["images"][i];
+            if (!im.contains("bufferView") || !im["bufferView"].is_number_unsigned()) continue;
+            size_t v = im["bufferView"].get<size_t>();
+            if (v >= j["bufferViews"].size()) continue;
+            const nlohmann::json& bv = j["bufferViews"][v];
+            if (bv.contains("byteLength") && bv["byteLength"].is_number_unsigned())
+                claim(bv["byteLength"].get<double>(), "images[" + std::to_string(i) +
+                                                          "] (a copy of bufferViews[" +
+                                                          std::to_string(v) + "])");
+        }
 }
 
 tinygltf::FsCallbacks resource_callbacks(Resources& r) {

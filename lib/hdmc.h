@@ -182,6 +182,17 @@ typedef struct hdmc_frame_info {
 /* Returns an upper bound on the size of a stream hdmc_encode can produce for these counts. */
 size_t hdmc_encode_bound(size_t vertex_count, size_t frame_count, size_t triangle_count);
 
+/* Returns an upper bound on the bytes hdmc_encode allocates for these counts and options->mode,
+ * beyond the caller's buffers and the stream itself: it holds every frame's reconstruction
+ * (24 bytes per vertex and frame), and per vertex its working buffers (plus the whole-frame DCT
+ * plan in paper mode, the mesh predictor in best mode), per triangle the connectivity coder's
+ * and the predictor's tables. The stream is built in memory and copied to destination: add up
+ * to twice its size while it grows (at most hdmc_encode_bound()). A caller with a memory budget
+ * checks this before reading its frames (tests/test_hostile_stream.cpp measures it). Saturates
+ * at SIZE_MAX. */
+size_t hdmc_encoder_memory(size_t vertex_count, size_t frame_count, size_t triangle_count,
+                           const hdmc_encode_options* options);
+
 /* Encodes a dynamic mesh into one HDMC stream.
  * Returns HDMC_OK and sets *written, or a negative hdmc_result (nothing useful is written then).
  * destination: receives the stream; needs hdmc_encode_bound() bytes to be sure to suffice

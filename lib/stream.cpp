@@ -1013,6 +1013,64 @@ uint32_t max_live(const hdmc_decoder& d) {
 
 } // namespace
 
+namespace {
+
+// Bytes per vertex and per triangle of the best-mode mesh predictor and its build (shared by
+// the encoder's and the decoder's bounds).
+void add_predictor_memory(uint64_t& per_vertex, uint64_t& per_triangle) {
+    // MeshPredictor: order, start, padded neighbours, parallelogram starts; per triangle at most
+    // 6 earlier neighbours (u32) and 3 parallelograms of 3 u32, grown by insert (x2).
+    per_vertex += 4 + 4 + 4 * MeshPredictor::kPadded + 4;
+    per_triangle += 6 * 4 + 2 * 3 * 12;
+    // build_mesh_predictor's temporaries: degree, first, fill, end, rank, the per-rank
+    // parallelogram vectors (header and allocation slack); per triangle the adjacency (6 u32),
+    // the opposite-vertex table (3 x 16) and the parallelograms (3 x 12, x2).
+    per_vertex += 4 + 8 + 8 + 8 + 4 + 24 + 32;
+    per_triangle += 6 * 4 + 3 * 16 + 2 * 3 * 12;
+    // Per frame: the predictor's residual and both blend errors; the context coder's rank table.
+    per_vertex += 3 * 24 + 4;
+}
+
+// The whole-frame DCT plan of N = 3V: twiddles, FFT stages, Rader convolutions and their
+// transients. dct.cpp has no closed form; 256 bytes per element bounds the measured peak (199
+// bytes at worst over 700 lengths, including N = 3p and 6p for primes p whose p - 1 is not
+// 7-smooth) with a margin.
+constexpr uint64_t kDctBytesPerVertex = 3 * 256;
+
+uint64_t saturating_total(uint64_t fixed, uint64_t V, uint64_t per_vertex, uint64_t T,
+                          uint64_t per_triangle, uint64_t F, uint64_t per_frame) {
+    long double total = (long double)fixed + (long double)V * per_vertex +
+                        (long double)T * per_triangle + (long double)F * per_frame;
+    return total >= (long double)UINT64_MAX ? UINT64_MAX : uint64_t(total);
+}
+
+} // namespace
+
+extern "C" size_t hdmc_encoder_memory(size_t vertex_count, size_t frame_count,
+                                      size_t triangle_count, const hdmc_encode_options* options) {
+    assert(options);
+    const uint64_t V = vertex_count, T = triangle_count, F = frame_count;
+    // FrameWork a, b, q, the input and the prediction (3V each); one frame's payload, at most
+    // ten bytes a coordinate, grown x2.
+    uint64_t per_vertex = 5 * 24 + 2 * 30, per_triangle = 0, fixed = 64 * 1024;
+    if (options->mode == HDMC_MODE_BEST) {
+        add_predictor_memory(per_vertex, per_triangle);
+        // The connectivity coder: seen, the ring of recent neighbours and its counts; per
+        // triangle the edge table (pairs of u64 and u32, grown x2), done flags, the edge hash
+        // (u64 slots at half load, grown x2), the open stack (u64, grown x2) and its output.
+        per_vertex += 1 + 4 * format::kTraversalRecent + 4;
+        per_triangle += 2 * 3 * 16 + 1 + 2 * 2 * 3 * 8 + 2 * 3 * 8 + 16;
+    } else {
+        per_vertex += kDctBytesPerVertex;
+    }
+    // Per frame: its sum of |q| and its plan (grown x2); per vertex and frame its reconstruction
+    // (3 doubles).
+    uint64_t per_frame = 2 * sizeof(FramePlan) + 8;
+    long double total = saturating_total(fixed, V, per_vertex, T, per_triangle, F, per_frame) +
+                        (long double)V * F * 24;
+    return total >= (long double)SIZE_MAX ? SIZE_MAX : size_t(total);
+}
+
 extern "C" size_t hdmc_decoder_memory(const hdmc_stream_info* info) {
     assert(info);
     // Every term is an upper bound of an allocation in this file, meshpredict.cpp,
@@ -1025,10 +1083,7 @@ extern "C" size_t hdmc_decoder_memory(const hdmc_stream_info* info) {
     uint64_t per_vertex = 3 * 24 + 24 + (kMaxHeld + HDMC_DECODER_MAX_LIVE + kMaxSpare + 1) * 24;
     uint64_t per_triangle = 0, fixed = 64 * 1024;
     if (info->mode == HDMC_MODE_BEST) {
-        // MeshPredictor: order, start, padded neighbours, parallelogram starts; per triangle
-        // at most 6 earlier neighbours (u32) and 3 parallelograms of 3 u32, grown by insert (x2).
-        per_vertex += 4 + 4 + 4 * MeshPredictor::kPadded + 4;
-        per_triangle += 6 * 4 + 2 * 3 * 12;
+        add_predictor_memory(per_vertex, per_triangle);
         // The decoded indices, alive while the predictor is built.
         per_triangle += 12;
         // Traversal decoding: seen, ring of kTraversalRecent, ring counts; per triangle 3
@@ -1036,20 +1091,8 @@ extern "C" size_t hdmc_decoder_memory(const hdmc_stream_info* info) {
         // (u64, grown x2). Counted on top of the predictor's build, which follows it.
         per_vertex += 1 + 4 * format::kTraversalRecent + 4;
         per_triangle += 3 * 48 + 3 * 16;
-        // build_mesh_predictor's temporaries: degree, first, fill, end, rank, the per-rank
-        // parallelogram vectors (header and allocation slack); per triangle the adjacency
-        // (6 u32), the opposite-vertex table (3 x 16) and the parallelograms (3 x 12, x2).
-        per_vertex += 4 + 8 + 8 + 8 + 4 + 24 + 32;
-        per_triangle += 6 * 4 + 3 * 16 + 2 * 3 * 12;
-        // Per frame decode: the predictor's decoded residual and both blend errors; the
-        // context decoder's rank table.
-        per_vertex += 3 * 24 + 4;
     } else {
-        // The whole-frame DCT plan of N = 3V: twiddles, FFT stages, Rader convolutions and
-        // their transients. dct.cpp has no closed form; 256 bytes per element bounds the
-        // measured peak (199 bytes at worst over 700 lengths, including N = 3p and 6p for primes
-        // p whose p - 1 is not 7-smooth) with a margin.
-        per_vertex += 3 * 256;
+        per_vertex += kDctBytesPerVertex;
     }
     // Per frame: packets (the resilient parser's vector and the concealment's copy, each grown
     // x2), steps (grown x2, and the concealment's per-slot lists with their headers), the
@@ -1058,7 +1101,7 @@ extern "C" size_t hdmc_decoder_memory(const hdmc_stream_info* info) {
     uint64_t per_frame = 4 * sizeof(PacketEntry) + 4 * sizeof(hdmc_decoder::Step) +
                          sizeof(std::vector<hdmc_decoder::Step>) + 32 + 2 * sizeof(FramePlan) +
                          sizeof(FrameCounts) + 4 * 8 + 8 + 8 * 4 + 6 * 1;
-    uint64_t total = fixed + V * per_vertex + T * per_triangle + F * per_frame;
+    uint64_t total = saturating_total(fixed, V, per_vertex, T, per_triangle, F, per_frame);
     return total > SIZE_MAX ? SIZE_MAX : size_t(total);
 }
 

@@ -4,6 +4,8 @@
 #include <chrono>
 #include <cstring>
 #include <functional>
+#include <memory>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -348,6 +350,50 @@ TEST_CASE("a decoder's peak memory stays within hdmc_decoder_memory") {
         // Loosely tight: a bound far above the real use would refuse streams for nothing.
         CHECK(size_t(growth) * 10 > bound);
     }
+}
+
+TEST_CASE("an encoder's peak memory stays within hdmc_encoder_memory and twice its stream") {
+    // Frames of pseudo-random jitter at a fine step, so that the stream is large too; V = 16002,
+    // F = 24. The caller's frames and reconstruction are allocated before the measurement.
+    for (hdmc_mode mode : {HDMC_MODE_PAPER, HDMC_MODE_BEST})
+        for (hdmc_structure structure : {HDMC_STRUCTURE_IPP, HDMC_STRUCTURE_IBP}) {
+            CAPTURE(mode);
+            CAPTURE(structure);
+            const uint32_t rings = 250, segments = 64, F = 24;
+            size_t V = hdmc_sample_vertex_count(rings, segments);
+            size_t T = hdmc_sample_triangle_count(rings, segments);
+            std::vector<float> positions(V * 3 * F), recon(V * 3 * F);
+            std::vector<uint32_t> indices(T * 3);
+            hdmc_generate_sample(positions.data(), indices.data(), rings, segments, F);
+            std::mt19937 rng(7);
+            std::uniform_real_distribution<float> jitter(-0.01f, 0.01f);
+            for (float& p : positions)
+                p += jitter(rng);
+            hdmc_encode_options o;
+            hdmc_encode_options_default(&o);
+            o.mode = mode;
+            o.structure = structure;
+            o.step = 1e-4;
+            const size_t bound = hdmc_encoder_memory(V, F, T, &o);
+            size_t written = 0;
+            long long growth = child_peak_growth([&] {
+                // The destination's pages are touched only as far as the stream reaches.
+                std::unique_ptr<unsigned char[]> out(new unsigned char[hdmc_encode_bound(V, F, T)]);
+                if (hdmc_encode(out.get(), hdmc_encode_bound(V, F, T), &written, positions.data(),
+                                V, F, indices.data(), T, &o, recon.data(), nullptr) != HDMC_OK)
+                    _exit(2);
+            });
+            // The child's stream size is not visible here; encode once more to know it.
+            std::vector<unsigned char> out(hdmc_encode_bound(V, F, T));
+            REQUIRE(hdmc_encode(out.data(), out.size(), &written, positions.data(), V, F,
+                                indices.data(), T, &o, nullptr, nullptr) == HDMC_OK);
+            MESSAGE("mode ", int(mode), " structure ", int(structure), ": peak growth ",
+                    growth / 1024, " KB, bound ", bound / 1024, " KB + stream ", written / 1024,
+                    " KB x 3 (in memory twice while it grows, once at destination)");
+            REQUIRE(growth > 0);
+            CHECK(size_t(growth) <= bound + 3 * written);
+            CHECK(size_t(growth) * 4 > bound); // the bound does not refuse inputs for nothing
+        }
 }
 #endif
 
