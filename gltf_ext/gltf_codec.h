@@ -101,14 +101,24 @@ MorphDocument load_morph_document(const std::string& path, bool decode_targets =
 // NORMAL and TANGENT targets wherever hdmc reports one (encode, eval, the viewer).
 double degrees_between(const float* a, const float* b);
 
+// What a match_vertices search cost: steps (tree nodes, candidates and the targets summed in
+// their trajectory scores) and the budget it may not exceed, (points + vertices) x (16 log2
+// vertices + 4 targets) and a little more.
+struct MatchStats {
+    size_t steps = 0, budget = 0;
+};
+
 // For each vertex of `decoded`, the vertex of `original` it shows: the identity, unless decoded
 // has a Draco base and original has not (KHR_draco_mesh_compression renumbers the vertices, and
 // may split some, so the counts may differ); then the original vertex whose trajectory (base +
 // every target, and the normals, which tell apart the coincident vertices of a hard edge) lies
-// nearest. *identity (may be null) says which. Throws Error when the target counts differ, or
-// the vertex counts without a Draco base.
+// nearest, the lowest index of equally near ones. *identity (may be null) says which; *stats
+// (may be null) what the search cost. Throws Error when the target counts differ, or the vertex
+// counts without a Draco base; with one, when a point lies farther than 1/16 of the original's
+// diagonal from every original vertex, or the points lie so evenly about one another that the
+// search would exceed its budget (n log n steps), or a value is not finite.
 std::vector<uint32_t> match_vertices(const MorphPrimitive& original, const MorphPrimitive& decoded,
-                                     bool* identity = nullptr);
+                                     bool* identity = nullptr, MatchStats* stats = nullptr);
 
 // Decodes one EXT_hdmc_morph_compression stream into target deltas.
 // deltas: receives target_count * vertex_count * 3 floats (decoded frame t+1 minus base)

@@ -6,8 +6,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <iterator>
-#include <map>
 #include <numeric>
 #include <set>
 
@@ -154,8 +155,192 @@ MorphDocument load_morph_document(const std::string& path, bool decode_targets,
     return out;
 }
 
+namespace {
+
+// A vertex as match_vertices scores it: base, base normal, then the position in every target
+// (base + delta), in double as the score forms them. The score is the weighted squared distance
+// of two such points, so a k-d tree over them bounds it from below.
+struct MatchPoints {
+    const MorphPrimitive& p;
+    size_t count, targets;
+    bool normals;
+    size_t dims() const { return 3 + (normals ? 3 : 0) + 3 * targets; }
+    double at(uint32_t j, size_t d) const {
+        if (d < 3) return p.base[j * 3 + d];
+        if (normals) {
+            if (d < 6) return p.normals[j * 3 + d - 3];
+            d -= 3;
+        }
+        const size_t t = d / 3 - 1, c = d % 3;
+        return double(p.base[j * 3 + c]) + p.targets[(t * count + j) * 3 + c];
+    }
+    bool finite() const {
+        for (uint32_t j = 0; j < count; ++j)
+            for (size_t d = 0; d < dims(); ++d)
+                if (!std::isfinite(at(j, d))) return false;
+        return true;
+    }
+    // Indices in lexicographic order of their points, each run of equal points once, by its
+    // lowest index: equal points score alike against anything, so one stands for all (and a
+    // file of many copies of one point costs one search, not one per copy).
+    std::vector<uint32_t> distinct(std::vector<uint32_t>* group_of = nullptr) const {
+        std::vector<uint32_t> order(count);
+        std::iota(order.begin(), order.end(), 0u);
+        const size_t D = dims();
+        auto compare = [&](uint32_t x, uint32_t y) {
+            for (size_t d = 0; d < D; ++d) {
+                const double u = at(x, d), v = at(y, d);
+                if (u != v) return u < v ? -1 : 1;
+            }
+            return 0;
+        };
+        std::sort(order.begin(), order.end(), [&](uint32_t x, uint32_t y) {
+            const int c = compare(x, y);
+            return c ? c < 0 : x < y;
+        });
+        std::vector<uint32_t> out;
+        if (group_of) group_of->assign(count, 0);
+        for (size_t k = 0; k < order.size(); ++k) {
+            if (k == 0 || compare(order[k - 1], order[k]) != 0) out.push_back(order[k]);
+            if (group_of) (*group_of)[order[k]] = uint32_t(out.size() - 1);
+        }
+        return out;
+    }
+};
+
+struct OverBudget {};
+
+// Median splits on the dimension of greatest weighted spread; a search descends the near side
+// first and enters a far side only while the weighted distance to its half-space (summed over
+// the split dimensions on the way, as Arya and Mount's incremental distance) can still beat the
+// best score. Every node and candidate counts as a step against a budget fixed up front, so a
+// geometry that defeats the pruning (points spread evenly about the query) ends in an Error
+// instead of a quadratic search.
+
+class MatchTree {
+  public:
+    struct Query {
+        std::vector<double> q, off;  // the query's point; per dimension, the cell's distance
+        double best = 0;             // score to beat (the tolerance until a candidate is found)
+        uint32_t found = UINT32_MAX; // UINT32_MAX while none is within the tolerance
+        size_t steps = 0, budget = 0;
+    };
+
+    MatchTree(const MatchPoints& pts, std::vector<double> weights, std::vector<uint32_t> points)
+        : pts_(pts), w_(std::move(weights)), perm_(std::move(points)), lo_(w_.size(), INFINITY),
+          hi_(w_.size(), -INFINITY) {
+        for (uint32_t j : perm_)
+            for (size_t d = 0; d < w_.size(); ++d)
+                lo_[d] = std::min(lo_[d], pts_.at(j, d)), hi_[d] = std::max(hi_[d], pts_.at(j, d));
+        nodes_.reserve(perm_.size() / (kLeaf / 2) + 1);
+        build(0, uint32_t(perm_.size()));
+    }
+
+    // score(js, n, query) scores the n originals js[] of a leaf (at most kLeaf) against the
+    // query, counting its steps. The search starts
+    // from the distance to the bounding box, as the splits never see a dimension in which the
+    // points do not vary (a line, a slab): a point off it is pruned at the root.
+    template <class Score> void search(Query& s, const Score& score) const {
+        double bound = 0;
+        for (size_t d = 0; d < w_.size(); ++d) {
+            s.off[d] = std::max({lo_[d] - s.q[d], s.q[d] - hi_[d], 0.0});
+            bound += w_[d] * s.off[d] * s.off[d];
+        }
+        visit(0, bound, s, score);
+    }
+
+    static constexpr uint32_t kLeaf = 8;
+
+  private:
+    static constexpr unsigned kDeep = 64;
+    struct Node {
+        uint32_t begin, end;
+        int32_t left = -1, right = -1;
+        uint32_t dim = 0;
+        double split = 0;
+        bool ties_left = false;
+    };
+    const MatchPoints& pts_;
+    std::vector<double> w_;
+    std::vector<uint32_t> perm_;
+    std::vector<double> lo_, hi_; // bounding box
+    std::vector<Node> nodes_;
+
+    int32_t build(uint32_t begin, uint32_t end, unsigned depth = 0) {
+        const int32_t id = int32_t(nodes_.size());
+        nodes_.push_back({begin, end});
+        if (end - begin <= kLeaf) return id;
+        size_t dim = 0;
+        double widest = 0;
+        for (size_t d = 0; d < w_.size(); ++d) {
+            // The whole box's spread bounds the node's: a target dimension rarely needs the
+            // pass over the node's points (the same choice, a fraction of the cost).
+            if (w_[d] * (hi_[d] - lo_[d]) * (hi_[d] - lo_[d]) <= widest) continue;
+            double lo = INFINITY, hi = -INFINITY;
+            for (uint32_t k = begin; k < end; ++k) {
+                const double v = pts_.at(perm_[k], d);
+                lo = std::min(lo, v), hi = std::max(hi, v);
+            }
+            const double spread = w_[d] * (hi - lo) * (hi - lo);
+            if (spread > widest) widest = spread, dim = d;
+        }
+        if (widest <= 0) return id; // cannot happen for distinct points; a leaf all the same
+        const uint32_t mid = begin + (end - begin) / 2;
+        std::nth_element(perm_.begin() + begin, perm_.begin() + mid, perm_.begin() + end,
+                         [&](uint32_t x, uint32_t y) { return pts_.at(x, dim) < pts_.at(y, dim); });
+        const double split = pts_.at(perm_[mid], dim);
+        // Points equal to the split all on one side (the smaller, or the only one possible), so
+        // that a query equal to it goes where they are: split at the median index, they could
+        // lie on both, and a query that is a copy of one would first search the wrong side,
+        // with nothing near to prune by (thousands of steps each where the base has few
+        // distinct points). Unbalanced splits peel equal points off; past kDeep levels of them
+        // the median index keeps the depth logarithmic.
+        auto at = [&](uint32_t j) { return pts_.at(j, dim); };
+        auto first = perm_.begin() + begin, last = perm_.begin() + end;
+        const auto below = std::partition(first, last, [&](uint32_t j) { return at(j) < split; });
+        const auto equal = std::partition(below, last, [&](uint32_t j) { return at(j) == split; });
+        const uint32_t L = uint32_t(below - first), R = uint32_t(last - equal);
+        bool ties_left = R == 0 ? false : L == 0 ? true : L <= R;
+        uint32_t cut = begin + (ties_left ? uint32_t(equal - first) : L);
+        if (depth >= kDeep) {
+            std::nth_element(first, perm_.begin() + mid, last,
+                             [&](uint32_t x, uint32_t y) { return at(x) < at(y); });
+            ties_left = false, cut = mid;
+        }
+        const int32_t left = build(begin, cut, depth + 1), right = build(cut, end, depth + 1);
+        Node& n = nodes_[size_t(id)];
+        n.left = left, n.right = right, n.dim = uint32_t(dim), n.split = split;
+        n.ties_left = ties_left;
+        return id;
+    }
+
+    template <class Score>
+    void visit(int32_t id, double bound, Query& s, const Score& score) const {
+        // The bound sums rounded terms in another order than the score: a little slack keeps
+        // a subtree whose best point ties the best score, so ties go to the lowest index.
+        if (bound > s.best * (1 + 1e-9)) return;
+        const Node& n = nodes_[size_t(id)];
+        if (n.left < 0) {
+            score(&perm_[n.begin], n.end - n.begin, s);
+            return;
+        }
+        if (++s.steps > s.budget) throw OverBudget();
+        // Left holds values below the split (and equal ones when ties_left), right the others
+        // (after kDeep levels, equal ones on both sides): either way the far side lies at least
+        // |diff| away in this dimension.
+        const double diff = s.q[n.dim] - n.split, old = s.off[n.dim];
+        const bool left = n.ties_left ? diff <= 0 : diff < 0;
+        visit(left ? n.left : n.right, bound, s, score);
+        s.off[n.dim] = diff;
+        visit(left ? n.right : n.left, bound + w_[n.dim] * (diff * diff - old * old), s, score);
+        s.off[n.dim] = old;
+    }
+};
+
+} // namespace
+
 std::vector<uint32_t> match_vertices(const MorphPrimitive& a, const MorphPrimitive& b,
-                                     bool* identity) {
+                                     bool* identity, MatchStats* stats) {
     const size_t V = a.vertex_count, W = b.vertex_count, T = a.target_count;
     // Draco may also split vertices (a non-manifold one becomes several points): then the
     // counts differ and every point is matched.
@@ -171,40 +356,34 @@ std::vector<uint32_t> match_vertices(const MorphPrimitive& a, const MorphPrimiti
     if (a.base.size() != V * 3 || b.base.size() != W * 3 || a.targets.size() != T * V * 3 ||
         b.targets.size() != T * W * 3)
         throw Error(b.where + ": the targets must be decoded to match vertices");
+    if (W == 0) return map;
+    if (V == 0) throw Error(b.where + ": no original vertex to match its points to");
+    if (V > UINT32_MAX - 1 || W > UINT32_MAX - 1)
+        throw Error(b.where + ": too many vertices to match");
     // Scored on the base above all: Draco codes it far finer (14 bits by default) than a step,
     // so there the true vertex is nearest, while a neighbour can lie nearer in a coded target
     // where the vertices are denser than the step. The base normals (a unit of difference
     // weighs as 1/1000 of the diagonal) tell apart the coincident vertices of a hard edge; the
-    // targets, weighted down, those that coincide in the base alone (closed lips).
-    float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    // targets, weighted down, those that coincide in the base alone (closed lips); equal scores
+    // go to the lowest index.
+    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
     for (size_t i = 0; i < V * 3; ++i) {
-        lo[i % 3] = std::min(lo[i % 3], a.base[i]);
-        hi[i % 3] = std::max(hi[i % 3], a.base[i]);
+        lo[i % 3] = std::min(lo[i % 3], double(a.base[i]));
+        hi[i % 3] = std::max(hi[i % 3], double(a.base[i]));
     }
     double diag2 = 0;
     for (int c = 0; c < 3; ++c)
-        diag2 += double(hi[c] - lo[c]) * (hi[c] - lo[c]);
+        diag2 += (hi[c] - lo[c]) * (hi[c] - lo[c]);
     const double diag = diag2 > 0 ? std::sqrt(diag2) : 1.0;
-    // Cells of about two vertices each over the box (flat boxes too).
-    double volume = 1;
-    for (int c = 0; c < 3; ++c)
-        volume *= std::max(double(hi[c] - lo[c]), diag * 1e-3);
-    const double cell =
-        std::max(std::cbrt(volume * 2 / double(std::max<size_t>(V, 1))), diag * 1e-6);
-    long dims[3];
-    for (int c = 0; c < 3; ++c)
-        dims[c] = std::min<long>(long((hi[c] - lo[c]) / cell) + 1, 1 << 20);
-    auto cell_of = [&](const float* p, int c) {
-        return std::clamp<long>(long((p[c] - lo[c]) / cell), 0, dims[c] - 1);
-    };
-    auto key = [&](long x, long y, long z) { return (x * dims[1] + y) * dims[2] + z; };
-    std::map<long, std::vector<uint32_t>> grid;
-    for (uint32_t i = 0; i < V; ++i) {
-        const float* p = &a.base[i * 3];
-        grid[key(cell_of(p, 0), cell_of(p, 1), cell_of(p, 2))].push_back(i);
-    }
+    // A point farther than this from every original vertex shows none of them: Draco's
+    // quantisation moves a vertex by 2^-bits of the extent, so 1/16 of the diagonal admits any
+    // base of 5 bits or more, and refusing the rest ends the search of a foreign base early.
+    const double tolerance = diag / 16;
     const bool normals = a.normals.size() == V * 3 && b.normals.size() == W * 3;
     const double wn = (diag * 1e-3) * (diag * 1e-3), wt = 1e-4 / double(std::max<size_t>(T, 1));
+    const MatchPoints pa{a, V, T, normals}, pb{b, W, T, normals};
+    if (!pa.finite() || !pb.finite())
+        throw Error(b.where + ": a position or normal to match is not finite");
     auto base_score = [&](uint32_t j, uint32_t i) {
         double s = 0;
         for (size_t c = 0; c < 3; ++c) {
@@ -216,45 +395,93 @@ std::vector<uint32_t> match_vertices(const MorphPrimitive& a, const MorphPrimiti
         }
         return s;
     };
-    auto target_score = [&](uint32_t j, uint32_t i) {
+    // base + the targets' score, or as soon as it exceeds `best` some value over it (the sum
+    // of squares only grows, rounded too, so the comparison with best is what the whole sum
+    // would give); `summed` counts the targets it took.
+    auto target_score = [&](uint32_t j, uint32_t i, double base, double best, size_t& summed) {
         double s = 0;
-        for (size_t t = 0; t < T; ++t)
+        for (size_t t = 0; t < T; ++t) {
             for (size_t c = 0; c < 3; ++c) {
                 const double d = double(a.base[j * 3 + c]) + a.targets[(t * V + j) * 3 + c] -
                                  (double(b.base[i * 3 + c]) + b.targets[(t * W + i) * 3 + c]);
                 s += d * d;
             }
-        return wt * s;
-    };
-    for (uint32_t i = 0; i < W; ++i) {
-        const float* p = &b.base[i * 3];
-        const long cx = cell_of(p, 0), cy = cell_of(p, 1), cz = cell_of(p, 2);
-        double best = INFINITY;
-        uint32_t found = 0;
-        // Rings of cells until one holds a candidate and no vertex outside could score lower.
-        for (long r = 0; r <= std::max({dims[0], dims[1], dims[2]}); ++r) {
-            for (long x = cx - r; x <= cx + r; ++x)
-                for (long y = cy - r; y <= cy + r; ++y)
-                    for (long z = cz - r; z <= cz + r; ++z) {
-                        if (std::max({std::labs(x - cx), std::labs(y - cy), std::labs(z - cz)}) !=
-                                r || // inner rings were searched already
-                            x < 0 ||
-                            y < 0 || z < 0 || x >= dims[0] || y >= dims[1] || z >= dims[2])
-                            continue;
-                        auto it = grid.find(key(x, y, z));
-                        if (it == grid.end()) continue;
-                        for (uint32_t j : it->second) {
-                            double s = base_score(j, i);
-                            if (s >= best) continue; // the targets only add
-                            s += target_score(j, i);
-                            if (s < best) best = s, found = j;
-                        }
-                    }
-            // Every vertex outside ring r is over r * cell away in the base alone.
-            if (best < INFINITY && best <= (double(r) * cell) * (double(r) * cell)) break;
+            if (base + wt * s > best) return summed += t + 1, base + wt * s;
         }
-        map[i] = found;
+        summed += T;
+        return base + wt * s;
+    };
+    std::vector<double> weights(pa.dims(), wt);
+    for (size_t d = 0; d < 3; ++d)
+        weights[d] = 1;
+    for (size_t d = 3; d < (normals ? 6 : 3); ++d)
+        weights[d] = wn;
+    std::vector<uint32_t> group;
+    const std::vector<uint32_t> originals = pa.distinct(), queries = pb.distinct(&group);
+    const size_t distinct_originals = originals.size();
+    MatchTree tree(pa, weights, originals);
+    // What a tree search costs on a mesh, with room to spare (a mesh takes a tenth of it or
+    // less): a few nodes and candidates per level, a few trajectory scores (up to T steps
+    // each) per point; counted over the originals too, so that a few points may search a large
+    // tree through. At the budget a search has taken a second or two.
+    size_t levels = 1;
+    while ((size_t(1) << levels) < distinct_originals)
+        ++levels;
+    MatchTree::Query s;
+    s.budget = (queries.size() + distinct_originals) * (16 * (levels + 2) + 4 * (T + 1));
+    s.off.assign(pa.dims(), 0.0);
+    s.q.resize(pa.dims());
+    uint32_t i = 0;
+    // A leaf's candidates in the order of their base scores: the nearest in the base is most
+    // likely the answer, and once it holds the best score the others' bases alone exceed it,
+    // instead of each summing T targets whose weight is small.
+    auto score = [&](const uint32_t* js, size_t n, MatchTree::Query& st) {
+        std::pair<double, uint32_t> leaf[MatchTree::kLeaf];
+        size_t m = 0;
+        for (size_t k = 0; k < n; ++k) {
+            if (++st.steps > st.budget) throw OverBudget();
+            const double v = base_score(js[k], i);
+            if (v <= st.best) leaf[m++] = {v, js[k]}; // the targets only add
+        }
+        std::sort(leaf, leaf + m);
+        for (size_t k = 0; k < m && leaf[k].first <= st.best; ++k) {
+            const uint32_t j = leaf[k].second;
+            if (st.steps > st.budget) throw OverBudget();
+            const double v = target_score(j, i, leaf[k].first, st.best, st.steps);
+            if (v < st.best || (v == st.best && j < st.found)) st.best = v, st.found = j;
+        }
+    };
+    std::vector<uint32_t> answer(queries.size());
+    for (size_t k = 0; k < queries.size(); ++k) {
+        i = queries[k];
+        for (size_t d = 0; d < s.q.size(); ++d)
+            s.q[d] = pb.at(i, d);
+        s.best = tolerance * tolerance;
+        s.found = UINT32_MAX;
+        try {
+            tree.search(s, score);
+        } catch (const OverBudget&) {
+            if (stats) stats->steps = s.steps, stats->budget = s.budget;
+            throw Error(b.where + ": its points cannot be told apart within " +
+                        std::to_string(s.budget) + " search steps (" +
+                        std::to_string(distinct_originals) +
+                        " original vertices lie too evenly about them)");
+        }
+        if (s.found == UINT32_MAX) {
+            char line[200];
+            std::snprintf(line, sizeof line,
+                          ": point %u (%g, %g, %g) of the Draco base lies farther than %g "
+                          "(1/16 of the original's diagonal) from every original vertex",
+                          unsigned(i), double(b.base[i * 3]), double(b.base[i * 3 + 1]),
+                          double(b.base[i * 3 + 2]), tolerance);
+            if (stats) stats->steps = s.steps, stats->budget = s.budget;
+            throw Error(b.where + line);
+        }
+        answer[k] = s.found;
     }
+    for (size_t m = 0; m < W; ++m)
+        map[m] = answer[group[m]];
+    if (stats) stats->steps = s.steps, stats->budget = s.budget;
     return map;
 }
 

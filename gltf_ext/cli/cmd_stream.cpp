@@ -511,8 +511,11 @@ int cmd_eval(int argc, char** argv) {
         "zero-length ones skipped), mean and max degrees over every frame and vertex, as "
         "`hdmc encode` reports it over the targets; a decoded base coded with Draco (which "
         "renumbers vertices and may split some) is matched point by point to the nearest "
-        "original vertex, and the error is over the decoded points; other vertex or target "
-        "counts that differ are an error; bpvf counts the whole decoded file.",
+        "original vertex (an error when a point lies farther than 1/16 of the original's "
+        "diagonal from every vertex, or when the points lie too evenly about the vertices to "
+        "be told apart in n log n search steps), and the error is over the decoded points; "
+        "other vertex or target counts that differ are an error; bpvf counts the whole decoded "
+        "file.",
         {{"bytes", "N", "compressed size for bpvf when DECODED is not a stream"},
          {kMaxMemoryOption.name, kMaxMemoryOption.value,
           "memory budget for each input (e.g. 512M, 2G; default 1G, 0 = no limit)"}},
