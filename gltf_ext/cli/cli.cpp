@@ -13,6 +13,7 @@
 #include <dirent.h>
 #include <fcntl.h>
 #include <limits>
+#include <random>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -172,18 +173,151 @@ std::string over_budget(size_t max_memory) {
            "; raise it to accept this input)";
 }
 
-void write_file_atomic(const std::string& path, const void* data, size_t size) {
-    std::string tmp = path + ".tmp-" + std::to_string(getpid());
-    FILE* f = std::fopen(tmp.c_str(), "wb");
-    if (!f) throw Error(path + ": cannot write: " + std::strerror(errno));
-    bool ok = std::fwrite(data, 1, size, f) == size;
-    ok = std::fflush(f) == 0 && ok;
-    ok = std::fclose(f) == 0 && ok;
-    if (!ok || std::rename(tmp.c_str(), path.c_str()) != 0) {
-        int e = errno;
-        std::remove(tmp.c_str());
-        throw Error(path + ": cannot write: " + std::strerror(e));
+namespace {
+
+// ".NAME.tmp-" plus 12 of 62 characters (71 bits), cut so the whole fits NAME_MAX: nobody can
+// plant anything at the name before it exists, and O_EXCL refuses whatever is there anyway.
+std::string temporary_name(const std::string& name) {
+    static const char kChars[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789";
+    std::random_device rng;
+    std::string t = "." + name.substr(0, 255 - 1 - 5 - 12) + ".tmp-";
+    for (int i = 0; i < 12; ++i)
+        t += kChars[rng() % 62];
+    return t;
+}
+
+std::string without_trailing_slashes(std::string dir) {
+    while (dir.size() > 1 && dir.back() == '/')
+        dir.pop_back();
+    return dir;
+}
+
+bool write_all(int fd, const void* data, size_t size) {
+    const char* p = static_cast<const char*>(data);
+    while (size) {
+        ssize_t n = ::write(fd, p, std::min(size, size_t(1) << 30));
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) return false;
+        p += n;
+        size -= size_t(n);
     }
+    return true;
+}
+
+} // namespace
+
+OutputFiles::~OutputFiles() {
+    if (!committed_) {
+        for (size_t i = 0; i < files_.size(); ++i) {
+            const File& t = files_[i];
+            int fd = folder_fd(t.dir);
+            if (fd < 0) continue;
+            unlinkat(fd, t.temp.c_str(), 0);
+            // A commit that failed half-way: the frames already in place go too, so the folder
+            // never holds a mixture of this run and another.
+            if (i < renamed_) unlinkat(fd, t.name.c_str(), 0);
+        }
+    }
+    for (auto& f : folders_)
+        if (f.second >= 0) close(f.second);
+    if (!committed_)
+        for (size_t i = created_.size(); i-- > 0;)
+            rmdir(created_[i].c_str());
+}
+
+int OutputFiles::open_folder(const std::string& dir, const std::string& output, bool follow) {
+    for (auto& f : folders_)
+        if (f.first == dir) return f.second;
+    int fd = open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC | (follow ? 0 : O_NOFOLLOW));
+    if (fd < 0) {
+        int e = errno;
+        struct stat st;
+        if (!follow && lstat(dir.c_str(), &st) == 0 && S_ISLNK(st.st_mode))
+            throw Error(output + ": is a symbolic link; hdmc writes only into a real folder");
+        throw Error(output + ": cannot write: " + std::strerror(e));
+    }
+    folders_.emplace_back(dir, fd);
+    return fd;
+}
+
+int OutputFiles::folder_fd(const std::string& dir) {
+    std::string d = without_trailing_slashes(dir);
+    for (auto& f : folders_)
+        if (f.first == d) return f.second;
+    return -1;
+}
+
+void OutputFiles::make_folder(const std::string& dir_in) {
+    const std::string dir = without_trailing_slashes(dir_in);
+    if (dir.empty()) throw Error("the output folder name is empty");
+    for (size_t i = 1; i <= dir.size(); ++i) {
+        if (i < dir.size() && dir[i] != '/') continue;
+        std::string prefix = dir.substr(0, i);
+        if (is_directory(prefix)) continue;
+        if (mkdir(prefix.c_str(), 0777) == 0) {
+            created_.push_back(prefix);
+            continue;
+        }
+        int e = errno;
+        if (e == EEXIST && is_directory(prefix)) continue; // made by someone else meanwhile
+        // Names the output, not the part that failed: one short line even for long paths.
+        throw Error(dir + ": cannot create folder: " + std::strerror(e == EEXIST ? ENOTDIR : e));
+    }
+    open_folder(dir, dir, false);
+}
+
+OutputFiles::File OutputFiles::split(const std::string& path) {
+    size_t slash = path.find_last_of('/');
+    File t;
+    t.path = path;
+    t.dir = slash == std::string::npos ? "." : without_trailing_slashes(path.substr(0, slash + 1));
+    t.name = slash == std::string::npos ? path : path.substr(slash + 1);
+    if (t.name.empty() || t.name == "." || t.name == "..")
+        throw Error(path + ": cannot write: not a file name");
+    return t;
+}
+
+void OutputFiles::add(const std::string& path, const void* data, size_t size) {
+    File t = split(path);
+    const int dir = open_folder(t.dir, path, true);
+    int fd = -1;
+    for (int attempt = 0; fd < 0 && attempt < 100; ++attempt) {
+        t.temp = temporary_name(t.name);
+        fd =
+            openat(dir, t.temp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0666);
+        if (fd < 0 && errno != EEXIST) break;
+    }
+    if (fd < 0) throw Error(path + ": cannot write: " + std::strerror(errno));
+    files_.push_back(t);
+    int e = 0;
+    if (!write_all(fd, data, size) || fsync(fd) != 0) e = errno ? errno : EIO;
+    if (close(fd) != 0 && !e) e = errno;
+    if (e) throw Error(path + ": cannot write: " + std::strerror(e));
+}
+
+void OutputFiles::remove_on_commit(const std::string& path) {
+    stale_.push_back(split(path));
+}
+
+void OutputFiles::commit() {
+    for (; renamed_ < files_.size(); ++renamed_) {
+        const File& t = files_[renamed_];
+        int fd = folder_fd(t.dir);
+        if (renameat(fd, t.temp.c_str(), fd, t.name.c_str()) != 0)
+            throw Error(t.path + ": cannot write: " + std::strerror(errno));
+    }
+    for (const File& t : stale_) {
+        int fd = open_folder(t.dir, t.path, true);
+        if (unlinkat(fd, t.name.c_str(), 0) != 0 && errno != ENOENT)
+            throw Error(t.path + ": cannot remove this stale frame: " + std::strerror(errno));
+    }
+    committed_ = true;
+}
+
+void write_file_atomic(const std::string& path, const void* data, size_t size) {
+    OutputFiles out;
+    out.add(path, data, size);
+    out.commit();
 }
 
 bool is_directory(const std::string& path) {
@@ -426,77 +560,81 @@ Sequence read_obj_sequence(const std::string& dir, bool quiet, size_t max_memory
 
 namespace {
 
-// mkdir -p that records the folders it created, so a failed write can take them away again.
-void make_directories(const std::string& dir, std::vector<std::string>* created) {
-    for (size_t i = 1; i <= dir.size(); ++i) {
-        if (i < dir.size() && dir[i] != '/') continue;
-        std::string prefix = dir.substr(0, i);
-        if (is_directory(prefix)) continue;
-        if (mkdir(prefix.c_str(), 0777) != 0) {
-            if (errno == EEXIST && !is_directory(prefix))
-                throw Error(prefix + ": exists and is not a folder");
-            if (errno != EEXIST)
-                throw Error(prefix + ": cannot create folder: " + std::strerror(errno));
-        } else if (created) {
-            created->push_back(prefix);
-        }
+// "N.obj" with N as std::to_string writes it: the names write_obj_sequence gives its frames.
+bool frame_number(const std::string& name, std::string& digits) {
+    if (name.size() < 5 || name.compare(name.size() - 4, 4, ".obj") != 0) return false;
+    digits = name.substr(0, name.size() - 4);
+    if (digits.empty() || digits[0] == '0') return false;
+    return std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; });
+}
+
+std::string printable(const std::string& name) {
+    std::string p = name;
+    for (char& c : p)
+        if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = '?';
+    return p;
+}
+
+// What of an existing folder the new frames would mix with: frames beyond the last one are
+// returned (to remove at the commit); another .obj file, or a folder named like a frame,
+// refuses the run, since reading the folder back would not give the decoded sequence.
+std::vector<std::string> stale_frames(const std::string& dir, int dir_fd, size_t frame_count) {
+    std::vector<std::string> stale;
+    int fd = dup(dir_fd);
+    DIR* d = fd < 0 ? nullptr : fdopendir(fd);
+    if (!d) {
+        if (fd >= 0) close(fd);
+        throw Error(dir + ": cannot list the folder: " + std::strerror(errno));
     }
+    const std::string last = std::to_string(frame_count);
+    std::string bad, digits;
+    while (dirent* e = readdir(d)) {
+        std::string n = e->d_name;
+        if (extension_lower(n) != ".obj") continue;
+        struct stat st;
+        if (!frame_number(n, digits) ||
+            (fstatat(dir_fd, n.c_str(), &st, AT_SYMLINK_NOFOLLOW) == 0 && S_ISDIR(st.st_mode))) {
+            bad = n;
+            break;
+        }
+        if (digits.size() > last.size() || (digits.size() == last.size() && digits > last))
+            stale.push_back(n);
+    }
+    closedir(d);
+    if (!bad.empty())
+        throw Error(dir + ": holds " + printable(bad) +
+                    ", which is not a frame hdmc writes; move it away or choose another folder");
+    return stale;
 }
 
 } // namespace
 
-void make_directories(const std::string& dir) {
-    make_directories(dir, nullptr);
-}
-
 void write_obj_sequence(const std::string& dir, const Sequence& s, bool quiet) {
-    std::vector<std::string> created, temps;
-    make_directories(dir, &created);
-    const std::string suffix = ".tmp-" + std::to_string(getpid());
-    auto undo = [&]() {
-        for (const std::string& t : temps)
-            std::remove(t.c_str());
-        for (size_t i = created.size(); i-- > 0;)
-            rmdir(created[i].c_str());
-    };
-    try {
-        Progress progress("writing", s.frame_count, quiet);
-        std::string text;
-        char buf[96];
-        for (size_t f = 0; f < s.frame_count; ++f) {
-            text.clear();
-            const float* p = s.positions.data() + f * s.vertex_count * 3;
-            for (size_t v = 0; v < s.vertex_count; ++v) {
-                // %.9g round-trips every float exactly.
-                int n = std::snprintf(buf, sizeof buf, "v %.9g %.9g %.9g\n", p[v * 3], p[v * 3 + 1],
-                                      p[v * 3 + 2]);
-                text.append(buf, size_t(n));
-            }
-            for (size_t t = 0; t + 2 < s.indices.size(); t += 3) {
-                int n = std::snprintf(buf, sizeof buf, "f %u %u %u\n", s.indices[t] + 1,
-                                      s.indices[t + 1] + 1, s.indices[t + 2] + 1);
-                text.append(buf, size_t(n));
-            }
-            std::string path = dir + "/" + std::to_string(f + 1) + ".obj";
-            temps.push_back(path + suffix);
-            FILE* out = std::fopen(temps.back().c_str(), "wb");
-            if (!out) throw Error(path + ": cannot write: " + std::strerror(errno));
-            bool ok = std::fwrite(text.data(), 1, text.size(), out) == text.size();
-            ok = std::fflush(out) == 0 && ok;
-            ok = std::fclose(out) == 0 && ok;
-            if (!ok) throw Error(path + ": cannot write: " + std::strerror(errno));
-            progress.update(f + 1);
+    OutputFiles out;
+    out.make_folder(dir);
+    for (const std::string& n : stale_frames(dir, out.folder_fd(dir), s.frame_count))
+        out.remove_on_commit(dir + "/" + n);
+    Progress progress("writing", s.frame_count, quiet);
+    std::string text;
+    char buf[96];
+    for (size_t f = 0; f < s.frame_count; ++f) {
+        text.clear();
+        const float* p = s.positions.data() + f * s.vertex_count * 3;
+        for (size_t v = 0; v < s.vertex_count; ++v) {
+            // %.9g round-trips every float exactly.
+            int n = std::snprintf(buf, sizeof buf, "v %.9g %.9g %.9g\n", p[v * 3], p[v * 3 + 1],
+                                  p[v * 3 + 2]);
+            text.append(buf, size_t(n));
         }
-        // Only now do the frames appear, all together.
-        for (size_t f = 0; f < s.frame_count; ++f) {
-            std::string path = dir + "/" + std::to_string(f + 1) + ".obj";
-            if (std::rename(temps[f].c_str(), path.c_str()) != 0)
-                throw Error(path + ": cannot write: " + std::strerror(errno));
+        for (size_t t = 0; t + 2 < s.indices.size(); t += 3) {
+            int n = std::snprintf(buf, sizeof buf, "f %u %u %u\n", s.indices[t] + 1,
+                                  s.indices[t + 1] + 1, s.indices[t + 2] + 1);
+            text.append(buf, size_t(n));
         }
-    } catch (...) {
-        undo();
-        throw;
+        out.add(dir + "/" + std::to_string(f + 1) + ".obj", text.data(), text.size());
+        progress.update(f + 1);
     }
+    out.commit();
 }
 
 double bounding_box_diagonal(const Sequence& s) {

@@ -55,8 +55,49 @@ struct Args {
 bool parse_args(const CommandSpec& spec, int argc, char** argv, Args& args);
 void print_usage(const CommandSpec& spec);
 
-// Writes through a temporary file in the same folder and renames it into place, so a reader
-// never sees a half-written file. Throws Error.
+// Outputs that appear together or not at all; every file the CLI (and the viewer) writes goes
+// through one. add() writes a temporary file beside its path under a fresh random name,
+// ".NAME.tmp-XXXXXXXXXXXX", created with O_CREAT|O_EXCL|O_NOFOLLOW (so nothing planted at that
+// name is opened or written through: it only makes the creation retry under another name) and
+// mode 0666 minus the umask, as a plain fopen output gets, and fsyncs it, so the final name never
+// points at data a crash could still lose. commit() renames the temporaries into place in the
+// order added: whatever is at a final name (a file, a symlink, a FIFO) is replaced by the rename,
+// never opened or followed. Missing folders are created (mkdir -p); a folder given to
+// make_folder must not be a symlink, since its frames would land wherever it points. When the
+// set is destroyed without a successful commit, it removes its temporaries, the files it already
+// renamed and the folders it created (those still empty), so a failed run leaves nothing of its
+// own. A run killed by a signal can leave its temporaries. Errors throw Error naming the output.
+class OutputFiles {
+  public:
+    OutputFiles() = default;
+    OutputFiles(const OutputFiles&) = delete;
+    OutputFiles& operator=(const OutputFiles&) = delete;
+    ~OutputFiles();
+    // mkdir -p; the folders it creates are taken away again on failure.
+    void make_folder(const std::string& dir);
+    void add(const std::string& path, const void* data, size_t size);
+    // A file to unlink at commit, after the renames: the stale frames of a longer earlier run.
+    void remove_on_commit(const std::string& path);
+    void commit();
+    // The folder path's open descriptor (make_folder's, or opened for add), for listing it.
+    int folder_fd(const std::string& dir);
+
+  private:
+    struct File {
+        std::string path, dir, name, temp; // dir without trailing '/'; temp's name in dir
+    };
+    std::vector<std::pair<std::string, int>> folders_; // path without trailing '/', fd
+    std::vector<std::string> created_;                 // folders made here, outermost first
+    std::vector<File> files_;
+    std::vector<File> stale_;
+    size_t renamed_ = 0;
+    bool committed_ = false;
+    static File split(const std::string& path); // throws Error when path names no file
+    int open_folder(const std::string& dir, const std::string& output, bool follow);
+};
+
+// One file through an OutputFiles: a reader never sees it half-written, and a failure leaves
+// nothing. Its folder must exist. Throws Error naming path.
 void write_file_atomic(const std::string& path, const void* data, size_t size);
 // Throws Error naming the path: cannot open, a folder, larger than max_bytes (0: no limit).
 std::vector<uint8_t> read_file(const std::string& path, size_t max_bytes = 0);
@@ -109,12 +150,13 @@ struct Sequence {
 // line, or the folder when frames x vertices x 12 bytes would exceed max_memory (0: no limit).
 Sequence read_obj_sequence(const std::string& dir, bool quiet = false,
                            size_t max_memory = kDefaultMaxMemory);
-// Writes 1.obj ... F.obj into dir (created if missing): every frame goes to a temporary file
-// first and all are renamed at the end, so a failure leaves neither frames nor a new folder.
+// Writes 1.obj ... F.obj into dir through one OutputFiles (all appear at the end, or none and
+// no new folder). An existing dir keeps its other files, but reading it back must give this
+// sequence: frames N.obj beyond F (a longer earlier run's) are removed at the commit, and any
+// other .obj file (or a folder named like a frame) refuses the run before anything is written.
 void write_obj_sequence(const std::string& dir, const Sequence& s, bool quiet = false);
 bool natural_less(const std::string& a, const std::string& b);
 bool is_directory(const std::string& path);
-void make_directories(const std::string& dir);        // mkdir -p; throws Error
 std::string extension_lower(const std::string& path); // ".glb"
 
 // Quantities every command reports.

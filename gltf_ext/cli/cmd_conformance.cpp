@@ -555,8 +555,11 @@ Outcome check_entry(const Entry& e, const Manifest& m, const std::string& output
 // what a second implementation can compare its own files with.
 int write_outputs(const Manifest& m, const std::string& outputs_dir, bool json_out,
                   size_t max_memory) {
-    make_directories(outputs_dir);
+    // All of them or none: a run that fails on a later entry leaves no partial set to compare.
+    OutputFiles files;
+    files.make_folder(outputs_dir);
     json written = json::array();
+    std::string lines;
     for (const Entry& e : m.entries) {
         std::vector<uint8_t> stream = read_file(join_path(m.dir, e.file), max_memory);
         Decoded d = decode_libhdmc(stream, max_memory);
@@ -564,31 +567,34 @@ int write_outputs(const Manifest& m, const std::string& outputs_dir, bool json_o
         json w{{"name", e.name}, {"result", result_name(d.result)}};
         if (d.result != HDMC_OK) {
             std::string text = std::string(result_name(d.result)) + "\n";
-            write_file_atomic(base + ".err", text.data(), text.size());
+            files.add(base + ".err", text.data(), text.size());
             w["files"] = json::array({e.name + ".err"});
         } else {
             std::vector<uint8_t> f = frames_bytes(d.positions);
-            write_file_atomic(base + ".f32", f.data(), f.size());
+            files.add(base + ".f32", f.data(), f.size());
             w["files"] = json::array({e.name + ".f32"});
             w["frames_sha256"] = sha256_hex(f.data(), f.size());
             if (!d.coefficients.empty()) {
                 std::vector<uint8_t> c = doubles_bytes(d.coefficients);
-                write_file_atomic(base + ".f64", c.data(), c.size());
+                files.add(base + ".f64", c.data(), c.size());
                 w["files"].push_back(e.name + ".f64");
                 w["coefficients_sha256"] = sha256_hex(c.data(), c.size());
             }
             if (d.info.triangle_count) {
                 std::vector<uint8_t> t = triangles_bytes(d.indices);
-                write_file_atomic(base + ".tri", t.data(), t.size());
+                files.add(base + ".tri", t.data(), t.size());
                 w["files"].push_back(e.name + ".tri");
                 w["triangles_sha256"] = sha256_hex(t.data(), t.size());
             }
         }
-        if (!json_out)
-            std::printf("%-40s %s\n", e.name.c_str(),
-                        d.result == HDMC_OK ? "decoded" : result_name(d.result));
+        char line[256];
+        std::snprintf(line, sizeof line, "%-40s %s\n", e.name.c_str(),
+                      d.result == HDMC_OK ? "decoded" : result_name(d.result));
+        lines += line;
         written.push_back(w);
     }
+    files.commit();
+    if (!json_out) std::fputs(lines.c_str(), stdout);
     if (json_out)
         std::printf(
             "%s\n",

@@ -303,11 +303,13 @@ int cmd_rd(int argc, char** argv) {
     }
     if (args.has("out")) {
         std::string out = args.get("out", "");
-        make_directories(out);
+        OutputFiles files;
+        files.make_folder(out);
         std::string c = csv.str(), m = md.str(), svg = rd_svg(title, series);
-        write_file_atomic(out + "/rd.csv", c.data(), c.size());
-        write_file_atomic(out + "/bd.md", m.data(), m.size());
-        write_file_atomic(out + "/rd.svg", svg.data(), svg.size());
+        files.add(out + "/rd.csv", c.data(), c.size());
+        files.add(out + "/bd.md", m.data(), m.size());
+        files.add(out + "/rd.svg", svg.data(), svg.size());
+        files.commit();
     }
     if (args.json) {
         std::printf("%s\n", json{{"sequence", title},

@@ -235,7 +235,8 @@ int cmd_sample(int argc, char** argv) {
     CommandSpec spec{"sample",
                      "OUT_DIR [--frames N] [--rings N] [--segments N]",
                      "Writes the built-in sample, a closed tube that twists and waves, as an OBJ "
-                     "sequence 1.obj ... N.obj in OUT_DIR (created if missing).",
+                     "sequence 1.obj ... N.obj in OUT_DIR (created if missing; an existing one "
+                     "is treated as decode treats it).",
                      {{"frames", "N", "number of frames (default 120)"},
                       {"rings", "N", "rings of vertices along the tube (default 48)"},
                       {"segments", "N", "vertices around each ring (default 64)"}},
@@ -384,8 +385,11 @@ int cmd_decode(int argc, char** argv) {
     CommandSpec spec{"decode",
                      "IN.hdmc OUT_DIR   (or IN.glb OUT.glb)",
                      "Decompresses an HDMC stream into OBJ frames 1.obj ... F.obj in the original "
-                     "vertex order. Nothing is written unless the whole stream decodes. With a "
-                     ".glb/.gltf input it writes a plain glTF with float morph targets.",
+                     "vertex order. Nothing is written unless the whole stream decodes: the "
+                     "frames appear together, and folders created for them are removed on "
+                     "failure. In an existing OUT_DIR other files are kept, frames beyond F (an "
+                     "earlier longer run's) are removed, and any other .obj file refuses the run. "
+                     "With a .glb/.gltf input it writes a plain glTF with float morph targets.",
                      {kMaxMemoryOption},
                      2,
                      2};
