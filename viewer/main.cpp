@@ -23,7 +23,7 @@
 #include <stb_image_write.h>
 
 #include "app.h"
-#include "cli.h" // is_directory
+#include "cli.h" // is_directory, write_file_atomic
 #include "encoder_thread.h"
 #include "input.h"
 #include "options.h"
@@ -57,11 +57,24 @@ void on_drop(GLFWwindow* window, int count, const char** paths) {
                   state->load_original.c_str());
 }
 
-bool write_png(const std::string& path, int w, int h, const std::vector<unsigned char>& rgb) {
-    // Through a temporary name, so a reader never sees half an image.
-    const std::string tmp = path + ".tmp";
-    if (stbi_write_png(tmp.c_str(), w, h, 3, rgb.data(), w * 3) == 0) return false;
-    return std::rename(tmp.c_str(), path.c_str()) == 0;
+// Empty on success, else the error line. Encoded in memory, then written as the CLI writes its
+// outputs (cli.h OutputFiles): no predictable temporary name, nothing left on failure.
+std::string write_png(const std::string& path, int w, int h,
+                      const std::vector<unsigned char>& rgb) {
+    std::vector<unsigned char> png;
+    auto append = [](void* context, void* data, int size) {
+        auto* out = static_cast<std::vector<unsigned char>*>(context);
+        out->insert(out->end(), static_cast<unsigned char*>(data),
+                    static_cast<unsigned char*>(data) + size);
+    };
+    if (stbi_write_png_to_func(append, &png, w, h, 3, rgb.data(), w * 3) == 0)
+        return path + ": cannot encode the PNG";
+    try {
+        hdmc::cli::write_file_atomic(path, png.data(), png.size());
+    } catch (const hdmc::cli::Error& e) {
+        return e.what();
+    }
+    return "";
 }
 
 // The window's back buffer (what the next swap shows), RGB, top row first.
@@ -336,9 +349,9 @@ int main(int argc, char** argv) {
                 // ImGui sizes auto-fit windows over its first frames: capture the third.
                 if (++ready_frames < 3) continue;
                 std::vector<unsigned char> pixels = renderer.read_offscreen();
-                if (!write_png(opt.screenshot, w, h, pixels)) {
-                    std::fprintf(stderr, "hdmc-view: error: cannot write %s\n",
-                                 opt.screenshot.c_str());
+                const std::string error = write_png(opt.screenshot, w, h, pixels);
+                if (!error.empty()) {
+                    std::fprintf(stderr, "hdmc-view: error: %s\n", error.c_str());
                     exit_code = 1;
                 }
                 if (opt.json) print_json(state, ready_frames);
@@ -349,10 +362,11 @@ int main(int argc, char** argv) {
                 // (the panel with nothing loaded, then loading) run through the same loop.
                 if (state.stream && state.shown_valid) ++frames_drawn;
                 if (frames_drawn >= opt.frames) {
-                    if (!opt.screenshot.empty() &&
-                        !write_png(opt.screenshot, w, h, read_window(w, h))) {
-                        std::fprintf(stderr, "hdmc-view: error: cannot write %s\n",
-                                     opt.screenshot.c_str());
+                    const std::string error =
+                        opt.screenshot.empty() ? ""
+                                               : write_png(opt.screenshot, w, h, read_window(w, h));
+                    if (!error.empty()) {
+                        std::fprintf(stderr, "hdmc-view: error: %s\n", error.c_str());
                         exit_code = 1;
                     }
                     if (opt.json) print_json(state, frames_drawn);
