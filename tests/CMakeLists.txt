@@ -1,7 +1,7 @@
 find_package(doctest REQUIRED)
 file(GLOB HDMC_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 add_executable(hdmc_tests main.cpp ${HDMC_TEST_SOURCES})
-target_link_libraries(hdmc_tests PRIVATE hdmc doctest::doctest Threads::Threads)
+target_link_libraries(hdmc_tests PRIVATE hdmc hdmc_cli_common doctest::doctest Threads::Threads)
 target_compile_definitions(hdmc_tests PRIVATE
   HDMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   HDMC_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
