@@ -290,7 +290,7 @@ void OutputFiles::add(const std::string& path, const void* data, size_t size) {
     if (fd < 0) throw Error(path + ": cannot write: " + std::strerror(errno));
     files_.push_back(t);
     int e = 0;
-    if (!write_all(fd, data, size) || fsync(fd) != 0) e = errno ? errno : EIO;
+    if (!write_all(fd, data, size)) e = errno ? errno : EIO;
     if (close(fd) != 0 && !e) e = errno;
     if (e) throw Error(path + ": cannot write: " + std::strerror(e));
 }
@@ -300,6 +300,25 @@ void OutputFiles::remove_on_commit(const std::string& path) {
 }
 
 void OutputFiles::commit() {
+    // Durable before any rename, so a name never points at data a crash could still lose. One
+    // syncfs for a set of many files costs a fraction of an fsync each (200 OBJ frames on ext4:
+    // 0.2 s against 0.8 s), but also waits for others' writes, so a few files are fsynced.
+    if (files_.size() <= 8) {
+        for (const File& t : files_) {
+            int fd = openat(folder_fd(t.dir), t.temp.c_str(), O_RDONLY | O_NOFOLLOW | O_CLOEXEC);
+            int e = fd < 0 ? errno : fsync(fd) != 0 ? errno : 0;
+            if (fd >= 0) close(fd);
+            if (e) throw Error(t.path + ": cannot write: " + std::strerror(e));
+        }
+    } else {
+        std::vector<std::string> synced;
+        for (const File& t : files_) {
+            if (std::find(synced.begin(), synced.end(), t.dir) != synced.end()) continue;
+            if (syncfs(folder_fd(t.dir)) != 0)
+                throw Error(t.path + ": cannot write: " + std::strerror(errno));
+            synced.push_back(t.dir);
+        }
+    }
     for (; renamed_ < files_.size(); ++renamed_) {
         const File& t = files_[renamed_];
         int fd = folder_fd(t.dir);
@@ -592,9 +611,12 @@ std::vector<std::string> stale_frames(const std::string& dir, int dir_fd, size_t
         std::string n = e->d_name;
         if (extension_lower(n) != ".obj") continue;
         struct stat st;
-        if (!frame_number(n, digits) ||
-            (fstatat(dir_fd, n.c_str(), &st, AT_SYMLINK_NOFOLLOW) == 0 && S_ISDIR(st.st_mode))) {
-            bad = n;
+        if (!frame_number(n, digits)) {
+            bad = printable(n) + ", which is not a frame hdmc writes";
+            break;
+        }
+        if (fstatat(dir_fd, n.c_str(), &st, AT_SYMLINK_NOFOLLOW) == 0 && S_ISDIR(st.st_mode)) {
+            bad = "a folder named " + printable(n);
             break;
         }
         if (digits.size() > last.size() || (digits.size() == last.size() && digits > last))
@@ -602,8 +624,7 @@ std::vector<std::string> stale_frames(const std::string& dir, int dir_fd, size_t
     }
     closedir(d);
     if (!bad.empty())
-        throw Error(dir + ": holds " + printable(bad) +
-                    ", which is not a frame hdmc writes; move it away or choose another folder");
+        throw Error(dir + ": holds " + bad + "; move it away or choose another folder");
     return stale;
 }
 

@@ -57,14 +57,14 @@ void print_usage(const CommandSpec& spec);
 
 // Outputs that appear together or not at all; every file the CLI (and the viewer) writes goes
 // through one. add() writes a temporary file beside its path under a fresh random name,
-// ".NAME.tmp-XXXXXXXXXXXX", created with O_CREAT|O_EXCL|O_NOFOLLOW (so nothing planted at that
-// name is opened or written through: it only makes the creation retry under another name) and
-// mode 0666 minus the umask, as a plain fopen output gets, and fsyncs it, so the final name never
-// points at data a crash could still lose. commit() renames the temporaries into place in the
-// order added: whatever is at a final name (a file, a symlink, a FIFO) is replaced by the rename,
-// never opened or followed. Missing folders are created (mkdir -p); a folder given to
-// make_folder must not be a symlink, since its frames would land wherever it points. When the
-// set is destroyed without a successful commit, it removes its temporaries, the files it already
+// ".NAME.tmp-XXXXXXXXXXXX", created with O_CREAT|O_EXCL|O_NOFOLLOW (so nothing planted at that name
+// is opened or written through: it only makes the creation retry under another name) and mode 0666
+// minus the umask, as a plain fopen output gets. commit() makes them durable (fsync, or one syncfs
+// for many), so a final name never points at data a crash could still lose, then renames them into
+// place in the order added: whatever is at a final name (a file, a symlink, a FIFO) is replaced by
+// the rename, never opened or followed. Missing folders are created (mkdir -p); a folder given to
+// make_folder must not be a symlink, since its frames would land wherever it points. When the set
+// is destroyed without a successful commit, it removes its temporaries, the files it already
 // renamed and the folders it created (those still empty), so a failed run leaves nothing of its
 // own. A run killed by a signal can leave its temporaries. Errors throw Error naming the output.
 class OutputFiles {
