@@ -19,7 +19,8 @@ have_time=0
 [ -x /usr/bin/time ] && have_time=1
 
 # refused DESCRIPTION NAME OUTPUT COMMAND...: NAME must appear in the one line on stderr;
-# OUTPUT (a file or folder, may be empty) must not exist afterwards, nor OUTPUT.tmp-*.
+# OUTPUT (a file or folder, may be empty) must not exist afterwards, nor a temporary file of it
+# (.OUTPUT.tmp-*, or OUTPUT.tmp-* as earlier versions named them).
 refused() {
   local d=$1 name=$2 out=$3 rc
   shift 3
@@ -44,8 +45,13 @@ refused() {
     kib=$(tail -n 1 "$work/mem")
     if [ "$kib" -ge "$max_kib" ]; then bad "$d (peak memory $kib KiB)"; return; fi
   fi
-  if [ -n "$out" ] && ls -d "$out" "$out".tmp-* >/dev/null 2>&1; then
-    bad "$d (output left: $(ls -d "$out" "$out".tmp-* 2>/dev/null | tr '\n' ' '))"; return
+  if [ -n "$out" ]; then
+    # Each name on its own: ls -d of several fails when any one is missing.
+    local left=() f
+    for f in "$out" "$out".tmp-* "$(dirname "$out")/.$(basename "$out")".tmp-*; do
+      if [ -e "$f" ] || [ -L "$f" ]; then left+=("$f"); fi
+    done
+    if [ ${#left[@]} -gt 0 ]; then bad "$d (output left: ${left[*]})"; return; fi
   fi
   ok "$d: $(cat "$work/err.txt")"
 }
