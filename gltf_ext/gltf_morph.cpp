@@ -5,6 +5,7 @@
 #include "gltf_codec.h"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -437,13 +438,18 @@ std::vector<uint32_t> match_vertices(const MorphPrimitive& a, const MorphPrimiti
     // instead of each summing T targets whose weight is small.
     auto score = [&](const uint32_t* js, size_t n, MatchTree::Query& st) {
         std::pair<double, uint32_t> leaf[MatchTree::kLeaf];
+        assert(n <= MatchTree::kLeaf);
         size_t m = 0;
         for (size_t k = 0; k < n; ++k) {
             if (++st.steps > st.budget) throw OverBudget();
             const double v = base_score(js[k], i);
             if (v <= st.best) leaf[m++] = {v, js[k]}; // the targets only add
         }
-        std::sort(leaf, leaf + m);
+        // Insertion sort: at most kLeaf entries (std::sort's unrolled prologue reads as past the
+        // array to GCC's bounds warning).
+        for (size_t k = 1; k < m; ++k)
+            for (size_t l = k; l > 0 && leaf[l] < leaf[l - 1]; --l)
+                std::swap(leaf[l], leaf[l - 1]);
         for (size_t k = 0; k < m && leaf[k].first <= st.best; ++k) {
             const uint32_t j = leaf[k].second;
             if (st.steps > st.budget) throw OverBudget();
