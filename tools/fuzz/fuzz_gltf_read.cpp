@@ -4,6 +4,8 @@
 // size modulo 3 (mutations change sizes all the time, so every path sees every kind of input):
 // running all three parsed the JSON up to eight times per input. HDMC_FUZZ_EVERY_PATH=1 runs
 // all three on every input (tools/test.sh does, for the reproducers).
+// Beside the input lie files its URIs can name (fuzz_file.h's neighbours: a FIFO, a symlink out
+// of the folder, a subfolder); no output may hold what lies outside the folder.
 // gltf::Error is the expected outcome of bad input; any other exception, a crash, a sanitizer
 // report, a hang or a blow-up past -rss_limit_mb is a finding.
 #include <cstdint>
@@ -23,10 +25,16 @@ gltf::Limits small_limits() {
     return l;
 }
 
+fuzz::ScratchDir& planted(fuzz::ScratchDir& s) {
+    s.plant_neighbours();
+    return s;
+}
+
 } // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-    static const fuzz::ScratchDir scratch("gltf-read");
+    static fuzz::ScratchDir dir("gltf-read");
+    static const fuzz::ScratchDir& scratch = planted(dir);
     static const gltf::Limits limits = small_limits();
     // The loader tells .glb from .gltf by the magic, not the name; the name only reads well.
     bool glb_in = size >= 4 && data[0] == 'g' && data[1] == 'l' && data[2] == 'T' && data[3] == 'F';
@@ -54,6 +62,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         out = gltf::decode_file(path, glb_out, limits);
     } catch (const gltf::Error&) {
         return 0;
+    }
+    if (fuzz::ScratchDir::leaks(out.bytes)) {
+        std::fprintf(stderr, "decode_file output holds a file from outside the input's folder\n");
+        std::abort();
     }
     // What `hdmc decode` writes must be a file hdmc itself accepts: a refusal here means the
     // input was passed through half-checked.

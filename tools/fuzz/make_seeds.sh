@@ -4,7 +4,7 @@
 #   decode/   stream seeds (tests/golden)                          for fuzz_decode
 #   gltf/     small .glb/.gltf files, compressed and plain          for fuzz_gltf_read/_encode
 #   obj/      OBJ frames joined by NUL bytes (fuzz_obj's input)     for fuzz_obj
-#   regress-gltf/, regress-obj/  the hostile inputs of issue #15, rebuilt by seeds/hostile.py:
+#   regress-gltf/, regress-obj/  the hostile inputs, rebuilt by seeds/hostile.py and uris.py:
 #             run once each by tools/test.sh (larger than -max_len, so not fuzz seeds)
 # usage: tools/fuzz/make_seeds.sh BUILD_DIR   (BUILD_DIR/hdmc must exist: target hdmc_tool)
 set -euo pipefail
@@ -59,6 +59,7 @@ cp "$tmp/s2/1.obj" "$out/obj/one-frame"
 
 python3 "$root/tools/fuzz/seeds/hostile.py" "$out" "$g/s4-plain.gltf" "$g/s4.gltf" \
     "$root/../shared/data/gltf"
+python3 "$root/tools/fuzz/seeds/uris.py" "$out" "$g/s4-plain.gltf"
 for d in decode gltf obj regress-gltf regress-obj; do
     printf '%s: %s files\n' "$d" "$(ls "$out/$d" | wc -l)"
 done
