@@ -8,11 +8,15 @@
 
 #include "draco_io.h"
 
+#include <algorithm>
+#include <cfloat>
+#include <cmath>
 #include <cstring>
 #include <memory>
+#include <sstream>
 
 #include <draco/compression/decode.h>
-#include <draco/compression/encode.h>
+#include <draco/compression/expert_encode.h>
 #include <draco/mesh/mesh.h>
 
 namespace hdmc::gltf::detail {
@@ -64,6 +68,97 @@ bool read_mesh(const draco::Mesh& m, DracoMesh& out, std::string& error) {
     return true;
 }
 
+std::string number(double v) {
+    std::ostringstream s;
+    s.precision(3);
+    s << v;
+    return s.str();
+}
+
+// libdraco checks little of what it is given, and what it misses ends in a crash or in silently
+// wrong data (libdraco 1.5, read in its sources): a quantised float attribute's range
+// (max - min, in float) that overflows to infinity sends NaN through the quantiser, whose
+// integer cast yields INT_MIN, and the entropy coder indexes a histogram with it (SIGSEGV in
+// ComputeShannonEntropy); a step range / (2^bits - 1) below the smallest normal float makes
+// the inverse step infinite and every value decodes to garbage; a range near FLT_MAX
+// dequantises to infinity (q * step overflows before the minimum is added); no vertices reads
+// past an empty buffer; an index past the vertices reads past the attribute. Each is refused
+// here, before Draco sees the mesh. The bounds mirror Draco's float arithmetic with a margin
+// of 2^-20 (its rounding errs by a few 2^-24). Octahedral normals take any finite vector.
+bool check_encodable(const std::vector<DracoAttribute>& attributes, size_t vertex_count,
+                     const uint32_t* indices, size_t triangle_count, std::string& error) {
+    // The vertex-order probe carries each index through a float (read_mesh), exact to 2^24.
+    constexpr size_t kMaxVertices = size_t(1) << 24;
+    if (vertex_count == 0) {
+        error = "no vertices";
+        return false;
+    }
+    if (vertex_count > kMaxVertices) {
+        error = std::to_string(vertex_count) + " vertices, more than the " +
+                std::to_string(kMaxVertices) + " a Draco base supports here";
+        return false;
+    }
+    size_t proper = 0;
+    for (size_t t = 0; t < triangle_count; ++t) {
+        const uint32_t* f = indices + t * 3;
+        for (int c = 0; c < 3; ++c)
+            if (f[c] >= vertex_count) {
+                error = "triangle " + std::to_string(t) + " refers to vertex " +
+                        std::to_string(f[c]) + " of " + std::to_string(vertex_count);
+                return false;
+            }
+        if (f[0] != f[1] && f[1] != f[2] && f[2] != f[0]) ++proper;
+    }
+    // Edgebreaker refuses such a mesh and the sequential coder writes one its decoder refuses.
+    if (proper == 0) {
+        error = "no triangle with three distinct vertices";
+        return false;
+    }
+    for (const DracoAttribute& a : attributes) {
+        const std::string& w = a.name;
+        if (a.components < 1 || a.components > 16 || a.bits < 0 || a.bits > 30 ||
+            a.values.size() != vertex_count * size_t(a.components)) {
+            error = w + ": " + std::to_string(a.components) + " components, " +
+                    std::to_string(a.values.size()) + " values, " + std::to_string(a.bits) +
+                    " bits do not make a Draco attribute";
+            return false;
+        }
+        for (float v : a.values)
+            if (a.integer ? !(v >= 0 && v <= 65535 && v == std::floor(v)) : !std::isfinite(v)) {
+                error = w + ": value " + number(v) + " is not " +
+                        (a.integer ? "a 16-bit unsigned integer" : "finite");
+                return false;
+            }
+        if (a.integer || a.bits == 0 || semantic_type(a.name) == draco::GeometryAttribute::NORMAL)
+            continue;
+        size_t n = size_t(a.components);
+        std::vector<float> lo(a.values.begin(), a.values.begin() + long(n)), hi = lo;
+        for (size_t i = n; i < a.values.size(); ++i) {
+            lo[i % n] = std::min(lo[i % n], a.values[i]);
+            hi[i % n] = std::max(hi[i % n], a.values[i]);
+        }
+        float range = 0;
+        for (size_t c = 0; c < n; ++c)
+            range = std::max(range, hi[c] - lo[c]); // in float, as Draco computes it
+        if (range == 0) continue;                   // Draco then quantises with range 1
+        const double margin = 1 + 0x1p-20;
+        double step = double(range) / double((1u << a.bits) - 1);
+        bool fits = std::isfinite(range) && double(range) * margin <= FLT_MAX && step >= FLT_MIN;
+        for (size_t c = 0; c < n && fits; ++c)
+            fits = std::max(std::fabs(double(lo[c])), std::fabs(double(hi[c])) + step) * margin <=
+                   FLT_MAX;
+        if (!fits) {
+            double wide = 0;
+            for (size_t c = 0; c < n; ++c)
+                wide = std::max(wide, double(hi[c]) - double(lo[c]));
+            error = w + ": a range of " + number(wide) + " that Draco's " + std::to_string(a.bits) +
+                    "-bit quantisation cannot code";
+            return false;
+        }
+    }
+    return true;
+}
+
 bool encode_once(const std::vector<DracoAttribute>& attributes, size_t vertex_count,
                  const uint32_t* indices, size_t triangle_count, bool edgebreaker, int speed,
                  bool with_index, std::vector<uint8_t>& bytes, std::map<std::string, int>& ids,
@@ -73,7 +168,9 @@ bool encode_once(const std::vector<DracoAttribute>& attributes, size_t vertex_co
     for (size_t t = 0; t < triangle_count; ++t)
         mesh.AddFace({draco::PointIndex(indices[t * 3]), draco::PointIndex(indices[t * 3 + 1]),
                       draco::PointIndex(indices[t * 3 + 2])});
-    draco::Encoder encoder;
+    // Quantisation per attribute, not per semantic (draco::Encoder), so that what Draco
+    // quantises is what check_encodable checked.
+    std::vector<std::pair<int, int>> bits;
     for (const DracoAttribute& a : attributes) {
         draco::GeometryAttribute ga;
         ga.Init(semantic_type(a.name), nullptr, uint8_t(a.components),
@@ -93,7 +190,7 @@ bool encode_once(const std::vector<DracoAttribute>& attributes, size_t vertex_co
             }
         }
         ids[a.name] = int(pa->unique_id());
-        if (a.bits > 0) encoder.SetAttributeQuantization(semantic_type(a.name), a.bits);
+        if (a.bits > 0) bits.emplace_back(id, a.bits);
     }
     if (with_index) {
         draco::GeometryAttribute ga;
@@ -103,16 +200,30 @@ bool encode_once(const std::vector<DracoAttribute>& attributes, size_t vertex_co
         for (uint32_t v = 0; v < vertex_count; ++v)
             pa->SetAttributeValue(draco::AttributeValueIndex(v), &v);
     }
+    draco::ExpertEncoder encoder(mesh);
+    for (const auto& b : bits)
+        encoder.SetAttributeQuantization(b.first, b.second);
     encoder.SetSpeedOptions(speed, speed);
     encoder.SetEncodingMethod(edgebreaker ? draco::MESH_EDGEBREAKER_ENCODING
                                           : draco::MESH_SEQUENTIAL_ENCODING);
     draco::EncoderBuffer buffer;
-    draco::Status st = encoder.EncodeMeshToBuffer(mesh, &buffer);
+    draco::Status st = encoder.EncodeToBuffer(&buffer);
     if (!st.ok()) {
         error = std::string("Draco encoder: ") + st.error_msg();
         return false;
     }
     bytes.assign(buffer.data(), buffer.data() + buffer.size());
+    return true;
+}
+
+// A backstop for check_encodable's bounds: infinity must not reach a file as base data.
+bool decoded_finite(const DracoMesh& m, std::string& error) {
+    for (const auto& kv : m.attributes)
+        for (float v : kv.second)
+            if (!std::isfinite(v)) {
+                error = "Draco decoded a non-finite value";
+                return false;
+            }
     return true;
 }
 
@@ -134,9 +245,11 @@ bool draco_encode(const std::vector<DracoAttribute>& attributes, size_t vertex_c
                   const uint32_t* indices, size_t triangle_count, bool edgebreaker, int speed,
                   bool want_order, bool strict_order, DracoEncoded& out, std::string& error) {
     out = DracoEncoded();
-    if (!encode_once(attributes, vertex_count, indices, triangle_count, edgebreaker, speed, false,
+    if (!check_encodable(attributes, vertex_count, indices, triangle_count, error) ||
+        !encode_once(attributes, vertex_count, indices, triangle_count, edgebreaker, speed, false,
                      out.bytes, out.ids, error) ||
-        !draco_decode(out.bytes.data(), out.bytes.size(), out.decoded, error))
+        !draco_decode(out.bytes.data(), out.bytes.size(), out.decoded, error) ||
+        !decoded_finite(out.decoded, error))
         return false;
     if (!want_order) return true;
 

@@ -116,10 +116,11 @@ std::vector<uint8_t> encode_frames(const std::vector<float>& frames, size_t V, s
     return best;
 }
 
-// Replaces the primitive's base with a KHR_draco_mesh_compression one; returns the decoded
-// point -> input vertex map and updates r (base, V, indices) to the decoded mesh.
-std::vector<uint32_t> make_draco_base(Doc& d, Prim& r, const EncodeOptions& o,
-                                      std::vector<int>& uses) {
+// Replaces the primitive's base with a KHR_draco_mesh_compression one; sets order to the decoded
+// point -> input vertex map and updates r (base, V, indices) to the decoded mesh. Returns false,
+// with why and the primitive untouched, when Draco cannot code it.
+bool make_draco_base(Doc& d, Prim& r, const EncodeOptions& o, std::vector<int>& uses,
+                     std::vector<uint32_t>& order, std::string& why) {
     tinygltf::Model& m = d.model;
     tinygltf::Primitive& pr = m.meshes[r.mesh].primitives[r.prim];
     std::vector<detail::DracoAttribute> attrs;
@@ -142,10 +143,9 @@ std::vector<uint32_t> make_draco_base(Doc& d, Prim& r, const EncodeOptions& o,
         attrs.push_back(std::move(da));
     }
     detail::DracoEncoded enc;
-    std::string error;
     if (!detail::draco_encode(attrs, r.V, r.indices.data(), r.indices.size() / 3, true, 0, true,
-                              true, enc, error))
-        d.fail(r.where + ": --draco-base: " + error);
+                              true, enc, why))
+        return false;
     // Attribute accessors describe the decoded data: count, float (integers for joints), min/max.
     for (auto& kv : pr.attributes) {
         const tinygltf::Accessor& old = m.accessors[size_t(kv.second)];
@@ -189,7 +189,8 @@ std::vector<uint32_t> make_draco_base(Doc& d, Prim& r, const EncodeOptions& o,
         const std::vector<float>& v = enc.decoded.attributes[id->second];
         r.base_attributes[name] = xyz_of(v.data(), r.V, r.V ? v.size() / r.V : 0);
     }
-    return enc.point_to_vertex;
+    order = std::move(enc.point_to_vertex);
+    return true;
 }
 
 // Non-POSITION targets (NORMAL, TANGENT) of a --draco-base primitive follow the new order.
@@ -421,8 +422,13 @@ FileReport detail::compress_doc(Doc& d, const EncodeOptions& o) {
         const bool only_position = in_prim.attributes.size() == 1;
         const bool stream_base = o.draco_base && o.base_in_stream && !o.fallback && !r.draco &&
                                  !r.indices.empty() && (only_position || o.meshopt_attributes);
-        if (o.draco_base && !r.draco && !stream_base) {
-            order = make_draco_base(d, r, o, uses);
+        // A primitive Draco cannot code (a range its float quantisation cannot hold, no proper
+        // triangle, too many vertices: draco_io's check_encodable) keeps its plain base, as with
+        // --raw-base: the input is valid glTF, and a plain base is a correct output that every
+        // player reads, where refusing the file would fail a conversion Draco is optional to.
+        std::string draco_skipped;
+        if (o.draco_base && !r.draco && !stream_base &&
+            make_draco_base(d, r, o, uses, order, draco_skipped)) {
             std::vector<float> f((r.T + 1) * r.V * 3);
             std::copy(r.base.begin(), r.base.end(), f.begin());
             for (size_t t = 1; t <= r.T; ++t)
@@ -456,6 +462,7 @@ FileReport detail::compress_doc(Doc& d, const EncodeOptions& o) {
         pr.step = step;
         pr.stream_bytes = stream.size();
         pr.draco_base = r.draco;
+        pr.draco_skipped = draco_skipped;
         pr.stream_base = stream_base;
         double psq = 0;
         size_t ps = 0;

@@ -171,6 +171,8 @@ struct PrimitiveReport {
     size_t raw_bytes = 0;          // float32 POSITION target data it replaces
     double rms = 0, max_error = 0; // of decoded targets against the input (target frames only)
     bool draco_base = false;
+    // Why a primitive meant for a Draco base kept a plain one (empty when it did not).
+    std::string draco_skipped;
     bool stream_base = false; // POSITION and indices supplied by the stream
     struct Attribute {        // a NORMAL or TANGENT stream, or targets dropped
         std::string name;     // "NORMAL", "TANGENT"

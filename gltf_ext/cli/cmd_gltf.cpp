@@ -183,6 +183,7 @@ json primitives_json(const gltf::FileReport& r) {
                  {"rms", p.rms},
                  {"max_error", p.max_error},
                  {"draco_base", p.draco_base},
+                 {"draco_skipped", p.draco_skipped},
                  {"stream_base", p.stream_base},
                  {"attributes", attributes_json(p)}});
     return a;
@@ -211,6 +212,10 @@ void print_summary(const std::string& out, const gltf::FileReport& r, const char
         out.c_str(), what, r.primitives.size(), r.primitives.size() == 1 ? "" : "s", r.in_bytes,
         r.out_bytes, r.out_bytes ? double(r.in_bytes) / double(r.out_bytes) : 0.0, raw, streams,
         streams ? double(raw) / double(streams) : 0.0, steps_text(r).c_str(), r.rms, r.max_error);
+    for (const auto& p : r.primitives)
+        if (!p.draco_skipped.empty())
+            std::printf("  %s: plain base, Draco cannot code it (%s)\n", p.where.c_str(),
+                        p.draco_skipped.c_str());
     for (const auto& p : r.primitives)
         for (const auto& at : p.attributes) {
             if (at.dropped)
