@@ -25,7 +25,7 @@ double rms_error(const float* a, const float* b, size_t vertex_count) {
 std::vector<IFrameResult> compare_iframe(const float* positions, size_t vertex_count,
                                          const uint32_t* indices, size_t triangle_count,
                                          const std::vector<double>& steps, int min_bits,
-                                         int max_bits) {
+                                         int max_bits, size_t max_memory) {
     std::vector<IFrameResult> out;
     std::vector<uint8_t> stream(hdmc_encode_bound(vertex_count, 1, triangle_count));
     std::vector<float> recon(vertex_count * 3);
@@ -53,7 +53,8 @@ std::vector<IFrameResult> compare_iframe(const float* positions, size_t vertex_c
             detail::DracoEncoded enc;
             std::string error;
             if (!detail::draco_encode({pos}, vertex_count, indices, triangle_count,
-                                      edgebreaker != 0, kDracoSpeed, true, false, enc, error))
+                                      edgebreaker != 0, kDracoSpeed, true, false, max_memory, enc,
+                                      error))
                 throw Error(error);
             // Error per input vertex through the decoded order (a vertex Draco split into
             // several points counts once per point).

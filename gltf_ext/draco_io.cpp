@@ -86,7 +86,8 @@ std::string number(double v) {
 // here, before Draco sees the mesh. The bounds mirror Draco's float arithmetic with a margin
 // of 2^-20 (its rounding errs by a few 2^-24). Octahedral normals take any finite vector.
 bool check_encodable(const std::vector<DracoAttribute>& attributes, size_t vertex_count,
-                     const uint32_t* indices, size_t triangle_count, std::string& error) {
+                     const uint32_t* indices, size_t triangle_count, size_t max_memory,
+                     std::string& error) {
     // The vertex-order probe carries each index through a float (read_mesh), exact to 2^24.
     constexpr size_t kMaxVertices = size_t(1) << 24;
     if (vertex_count == 0) {
@@ -96,6 +97,11 @@ bool check_encodable(const std::vector<DracoAttribute>& attributes, size_t verte
     if (vertex_count > kMaxVertices) {
         error = std::to_string(vertex_count) + " vertices, more than the " +
                 std::to_string(kMaxVertices) + " a Draco base supports here";
+        return false;
+    }
+    if (max_memory && vertex_count * 8 > max_memory) {
+        error = std::to_string(vertex_count) + " vertices: Draco would need more than the " +
+                std::to_string(max_memory >> 20) + " MB memory budget";
         return false;
     }
     size_t proper = 0;
@@ -129,6 +135,15 @@ bool check_encodable(const std::vector<DracoAttribute>& attributes, size_t verte
                         (a.integer ? "a 16-bit unsigned integer" : "finite");
                 return false;
             }
+        // Draco's entropy coder sizes a histogram by the largest symbol, int per value up to it:
+        // a b-bit quantised attribute's residuals reach 2^b (measured: 3.3 GB at 30 bits on an
+        // 8-vertex mesh), the order probe's vertex indices 2 V.
+        if (max_memory && a.bits > 0 && (size_t(4) << a.bits) > max_memory) {
+            error = w + ": Draco's " + std::to_string(a.bits) + "-bit quantisation needs " +
+                    std::to_string((size_t(4) << a.bits) >> 20) + " MB, more than the " +
+                    std::to_string(max_memory >> 20) + " MB memory budget";
+            return false;
+        }
         if (a.integer || a.bits == 0 || semantic_type(a.name) == draco::GeometryAttribute::NORMAL)
             continue;
         size_t n = size_t(a.components);
@@ -243,9 +258,10 @@ bool draco_decode(const uint8_t* data, size_t size, DracoMesh& mesh, std::string
 
 bool draco_encode(const std::vector<DracoAttribute>& attributes, size_t vertex_count,
                   const uint32_t* indices, size_t triangle_count, bool edgebreaker, int speed,
-                  bool want_order, bool strict_order, DracoEncoded& out, std::string& error) {
+                  bool want_order, bool strict_order, size_t max_memory, DracoEncoded& out,
+                  std::string& error) {
     out = DracoEncoded();
-    if (!check_encodable(attributes, vertex_count, indices, triangle_count, error) ||
+    if (!check_encodable(attributes, vertex_count, indices, triangle_count, max_memory, error) ||
         !encode_once(attributes, vertex_count, indices, triangle_count, edgebreaker, speed, false,
                      out.bytes, out.ids, error) ||
         !draco_decode(out.bytes.data(), out.bytes.size(), out.decoded, error) ||

@@ -40,9 +40,12 @@ struct DracoEncoded {
 // second encoding that carries each vertex's index. With strict_order the two encodings must
 // decode identically (needed when targets follow the order); without it, `decoded` and the
 // map come from the second encoding, which has the same per-vertex quantisation error.
-// Returns false and sets error on failure.
+// max_memory (0: no limit) bounds what Draco's entropy coder allocates, which grows with the
+// quantisation bits. Returns false and sets error on failure, also when Draco cannot code the
+// mesh (draco_io.cpp, check_encodable).
 bool draco_encode(const std::vector<DracoAttribute>& attributes, size_t vertex_count,
                   const uint32_t* indices, size_t triangle_count, bool edgebreaker, int speed,
-                  bool want_order, bool strict_order, DracoEncoded& out, std::string& error);
+                  bool want_order, bool strict_order, size_t max_memory, DracoEncoded& out,
+                  std::string& error);
 
 } // namespace hdmc::gltf::detail

@@ -144,7 +144,7 @@ bool make_draco_base(Doc& d, Prim& r, const EncodeOptions& o, std::vector<int>& 
     }
     detail::DracoEncoded enc;
     if (!detail::draco_encode(attrs, r.V, r.indices.data(), r.indices.size() / 3, true, 0, true,
-                              true, enc, why))
+                              true, o.limits.max_memory, enc, why))
         return false;
     // Attribute accessors describe the decoded data: count, float (integers for joints), min/max.
     for (auto& kv : pr.attributes) {

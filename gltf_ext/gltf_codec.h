@@ -228,11 +228,12 @@ struct IFrameResult {
 };
 
 // Codes one mesh (positions + triangles) with HDMC intra coding at each step and with Draco at
-// each quantisation in [min_bits, max_bits], Edgebreaker and sequential. Throws Error.
+// each quantisation in [min_bits, max_bits], Edgebreaker and sequential. Throws Error, also
+// when Draco cannot code the mesh or would need more than max_memory bytes (0: no limit).
 std::vector<IFrameResult> compare_iframe(const float* positions, size_t vertex_count,
                                          const uint32_t* indices, size_t triangle_count,
                                          const std::vector<double>& steps, int min_bits,
-                                         int max_bits);
+                                         int max_bits, size_t max_memory = 0);
 
 // Reads the first frame-like mesh of a glTF file for compare_iframe: the base of the first
 // primitive with morph targets (or the first triangle primitive).

@@ -51,12 +51,12 @@ const std::vector<uint32_t> kFaces = {0, 1, 2, 0, 2, 3, 1, 3, 2, 0, 3, 1};
 
 // draco_encode both ways (Edgebreaker, sequential); true when both code it.
 bool encodes(const std::vector<DracoAttribute>& a, size_t V, const std::vector<uint32_t>& idx,
-             std::string& error) {
+             std::string& error, size_t max_memory = size_t(64) << 20) {
     for (bool edgebreaker : {true, false}) {
         gltf::detail::DracoEncoded out;
         error.clear();
         if (!gltf::detail::draco_encode(a, V, idx.data(), idx.size() / 3, edgebreaker, 3, true,
-                                        false, out, error))
+                                        false, max_memory, out, error))
             return false;
         for (const auto& kv : out.decoded.attributes)
             for (float v : kv.second)
@@ -95,7 +95,7 @@ TEST_CASE("draco_encode refuses what Draco cannot code, with a message, not a si
         {"range exactly FLT_MAX", {P(tetrahedron(0, M))}, 4, kFaces, "range"},
         {"-FLT_MAX/2 .. FLT_MAX/2", {P(tetrahedron(-M / 2, M / 2))}, 4, kFaces, "range"},
         {"range 1e-40: step below FLT_MIN", {P(scaled(1e-40f))}, 4, kFaces, "range"},
-        {"30 bits of a 1e-32 range", {P(scaled(1e-32f), 30)}, 4, kFaces, "range"},
+        {"24 bits of a 1e-33 range", {P(scaled(1e-33f), 24)}, 4, kFaces, "range"},
         {"TEXCOORD_0 of +-1.71e38",
          {P(tetrahedron()), attribute("TEXCOORD_0", 2, uv_huge, 12)},
          4,
@@ -134,6 +134,8 @@ TEST_CASE("draco_encode refuses what Draco cannot code, with a message, not a si
         {"index past the vertices", {P(tetrahedron())}, 4, {0, 1, 4}, "vertex 4 of 4"},
         {"31 bits", {P(tetrahedron(), 31)}, 4, kFaces, "31 bits"},
         {"values short of the count", {P({0, 0, 0})}, 4, kFaces, "values"},
+        // Draco's histogram of 4 * 2^30 bytes, over the 64 MB budget
+        {"30 bits of a unit range", {P(tetrahedron(), 30)}, 4, kFaces, "memory budget"},
     };
     for (const Case& c : cases) {
         INFO(std::string(c.what));
@@ -151,10 +153,12 @@ TEST_CASE("draco_encode codes what lies within Draco's float arithmetic") {
     };
     CHECK(encodes(P(tetrahedron()), 4, kFaces, error));
     // Half of FLT_MAX each way, a range of 1e-30 at 14 bits, 30 bits of a unit range, unquantised
-    // +-1.71e38 (nothing to overflow), one degenerate triangle among proper ones, all points equal.
+    // +-1.71e38 (nothing to overflow), 30 bits without a memory budget, one degenerate triangle
+    // among proper ones, all points equal.
     CHECK(encodes(P(tetrahedron(-FLT_MAX / 4, FLT_MAX / 4)), 4, kFaces, error));
     CHECK(encodes(P(scaled(1e-30f)), 4, kFaces, error));
-    CHECK(encodes(P(tetrahedron(), 30), 4, kFaces, error));
+    CHECK(encodes(P(tetrahedron(), 30), 4, kFaces, error, 0));
+    CHECK(encodes(P(tetrahedron(), 24), 4, kFaces, error));
     CHECK(encodes(P(tetrahedron(-kHuge, kHuge), 0), 4, kFaces, error));
     CHECK(encodes(P(tetrahedron()), 4, {0, 0, 1, 0, 1, 2}, error));
     CHECK(encodes(P(std::vector<float>(12, 7.0f)), 4, kFaces, error));

@@ -598,7 +598,7 @@ int cmd_compare_iframe(int argc, char** argv) {
     std::vector<gltf::IFrameResult> rs;
     try {
         rs = gltf::compare_iframe(pos.data(), pos.size() / 3, idx.data(), idx.size() / 3, steps, lo,
-                                  hi);
+                                  hi, max_memory_from(args));
     } catch (const gltf::Error& e) {
         throw Error(in + ": " + e.what());
     }
