@@ -97,4 +97,9 @@ for n in huge-x huge-y flt-max-range half-flt-max tiny-range huge-x-normal huge-
   done
 done
 refused "compare-iframe OBJ frames ±1.71e38" "huge-obj" "" "$hdmc" compare-iframe "$d/huge-obj"
+# libdraco's entropy coder allocates 4 * 2^bits bytes (4 GB at 30 bits): beyond the budget.
+refused "compare-iframe at 30 bits" "plain.gltf" "" "$hdmc" compare-iframe "$work/plain.gltf" \
+  --min-bits 30 --max-bits 30
+accepted "encode --draco-base --draco-bits 30 (plain base)" "$hdmc" encode "$work/plain.gltf" \
+  "$d/out.glb" --draco-base --draco-bits 30 --max-memory 256M
 rm -rf "$d"
