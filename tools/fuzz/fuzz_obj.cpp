@@ -1,9 +1,11 @@
 // libFuzzer target: `hdmc encode FRAMES_DIR` on arbitrary bytes: the OBJ sequence reader, then,
-// for sequences small enough to keep the fuzzer fast, the encoder and a decode of its stream.
+// for sequences small enough to keep the fuzzer fast, the encoder and a decode of its stream;
+// for a third of the sizes `hdmc compare-iframe FRAMES_DIR` instead (HDMC and Draco on frame 0:
+// OBJ text reaches Draco with any float coordinates).
 // The input is split at NUL bytes into up to kMaxFrames frames, written as 1.obj, 2.obj ...
-// (one piece gives a one-frame sequence). cli::Error is the expected outcome of bad input;
-// encoder error codes are too. A crash, sanitizer report, escaping exception, hang, or a decode
-// that differs from the encoder's reconstruction by one bit is a finding.
+// (one piece gives a one-frame sequence). cli::Error and gltf::Error are the expected outcomes
+// of bad input; encoder error codes are too. A crash, sanitizer report, escaping exception, hang,
+// or a decode that differs from the encoder's reconstruction by one bit is a finding.
 #include <algorithm>
 #include <cstdint>
 #include <cstdio>
@@ -14,6 +16,7 @@
 
 #include "cli.h"
 #include "fuzz_file.h"
+#include "gltf_codec.h"
 #include "hdmc.h"
 
 namespace {
@@ -52,6 +55,25 @@ void encode_and_check(const hdmc::cli::Sequence& s, size_t size) {
     }
 }
 
+// `hdmc compare-iframe FRAMES_DIR` at one Draco quantisation picked by the size (the CLI's 8..16
+// would cost 9 times as much) and one HDMC step, the CLI's middle one.
+void compare_iframe(const hdmc::cli::Sequence& s, size_t size) {
+    size_t triangles = s.indices.size() / 3;
+    if (s.vertex_count > (1u << 16) || triangles > (1u << 15)) return;
+    hdmc::cli::Sequence first;
+    first.vertex_count = s.vertex_count;
+    first.frame_count = 1;
+    first.positions.assign(s.positions.begin(), s.positions.begin() + long(s.vertex_count * 3));
+    double diagonal = hdmc::cli::bounding_box_diagonal(first);
+    int bits = 1 + int((size / 3) % 30);
+    try {
+        hdmc::gltf::compare_iframe(first.positions.data(), s.vertex_count, s.indices.data(),
+                                   triangles, {diagonal > 0 ? diagonal / 1000 : 1e-3}, bits, bits,
+                                   size_t(64) << 20);
+    } catch (const hdmc::gltf::Error&) {
+    }
+}
+
 } // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
@@ -71,6 +93,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     } catch (const hdmc::cli::Error&) {
         return 0;
     }
-    encode_and_check(s, size);
+    if (size % 3 == 0)
+        compare_iframe(s, size);
+    else
+        encode_and_check(s, size);
     return 0;
 }

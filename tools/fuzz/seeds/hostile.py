@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""Writes the hostile inputs of issue #15 and shrunk copies of the shared glTF assets.
+"""Writes the hostile inputs of issue #15, meshes libdraco's encoder cannot code, and shrunk
+copies of the shared glTF assets.
 
 usage: hostile.py OUT_DIR PLAIN.gltf COMPRESSED.gltf SHARED_GLTF_DIR
   PLAIN.gltf / COMPRESSED.gltf: small mesh caches made by `hdmc convert` (data-URI buffers)
@@ -10,6 +11,7 @@ usage: hostile.py OUT_DIR PLAIN.gltf COMPRESSED.gltf SHARED_GLTF_DIR
     -max_len; skipped when the shared data is absent
 Called by make_seeds.sh; nothing it writes is committed.
 """
+import base64
 import copy
 import json
 import os
@@ -112,6 +114,71 @@ def gltf_variants(plain, compressed):
     return v
 
 
+# fuzz_gltf_encode picks its path by the input's size ((size >> 1) % 5, fuzz_gltf_encode.cpp's
+# Base) and fuzz_obj by size % 3 == 0 (compare-iframe, at 1 + (size / 3) % 30 Draco bits):
+# trailing white space steers a seed.
+GLTF_PATHS = {"draco-base": 2, "no-meshopt": 3, "compare-iframe": 4}
+
+
+def steer_gltf(text, path):
+    while (len(text.encode()) >> 1) % 5 != GLTF_PATHS[path]:
+        text += " "
+    return text
+
+
+def steer_obj_compare(text, bits=None):
+    n = lambda: len(text.encode())
+    while n() % 3 != 0 or (bits and 1 + (n() // 3) % 30 != bits):
+        text += "\n"
+    return text
+
+
+def draco_variants(plain):
+    """Meshes libdraco's encoder cannot code (it crashed on the first): name -> document."""
+    head, data = plain["buffers"][0]["uri"].split(",", 1)
+    buf = bytes(base64.b64decode(data))
+
+    def doc(move, extra=None):
+        j, b = copy.deepcopy(plain), bytearray(buf)
+        a = j["accessors"][0]
+        off = j["bufferViews"][a["bufferView"]].get("byteOffset", 0) + a.get("byteOffset", 0)
+        vs = [move(i, list(struct.unpack_from("<3f", b, off + 12 * i))) for i in range(a["count"])]
+        for i, v in enumerate(vs):
+            struct.pack_into("<3f", b, off + 12 * i, *v)
+        a["min"] = [min(v[c] for v in vs) for c in range(3)]
+        a["max"] = [max(v[c] for v in vs) for c in range(3)]
+        if extra:
+            extra(j, b, a["count"])
+        j["buffers"][0] = {"uri": head + "," + base64.b64encode(bytes(b)).decode(),
+                           "byteLength": len(b)}
+        return j
+
+    def attribute(semantic, comps, value):
+        def add(j, b, n):
+            vals = [value(i) for i in range(n)]
+            j["bufferViews"].append({"buffer": 0, "byteOffset": len(b), "byteLength": 4 * comps * n})
+            for v in vals:
+                b.extend(struct.pack("<%df" % comps, *v))
+            j["accessors"].append({"bufferView": len(j["bufferViews"]) - 1, "componentType": 5126,
+                                   "count": n, "type": "VEC%d" % comps,
+                                   "min": [min(v[c] for v in vals) for c in range(comps)],
+                                   "max": [max(v[c] for v in vals) for c in range(comps)]})
+            j["meshes"][0]["primitives"][0]["attributes"][semantic] = len(j["accessors"]) - 1
+        return add
+
+    h = 1.71e38  # finite; the range of -h .. h overflows float
+    spread = lambda i, v: [(-h if i % 2 else h), v[1], v[2]] if i < 2 else v
+    normal = attribute("NORMAL", 3, lambda i: [0.0, 1.0, 0.0])
+    v = {}
+    for path in GLTF_PATHS:
+        v["draco-range-overflow-" + path] = (doc(spread, normal), path)
+    v["draco-uv-overflow-no-meshopt"] = (
+        doc(lambda i, p: p, attribute("TEXCOORD_0", 2, lambda i: [(-h if i % 2 else h), 0.5])),
+        "no-meshopt")
+    v["draco-tiny-range-draco-base"] = (doc(lambda i, p: [c * 1e-39 for c in p]), "draco-base")
+    return v
+
+
 def glb(json_text, bin_bytes):
     js = json_text.encode()
     js += b" " * (-len(js) % 4)
@@ -185,6 +252,9 @@ def main():
         write(os.path.join(out, "regress-gltf", name + ".gltf"),
               doc if isinstance(doc, str) else json.dumps(doc))
 
+    for name, (doc, path) in draco_variants(plain).items():
+        write(os.path.join(out, "regress-gltf", name + ".gltf"), steer_gltf(json.dumps(doc), path))
+
     if os.path.isdir(shared):
         for f in sorted(os.listdir(shared)):
             if not f.endswith(".glb"):
@@ -218,6 +288,13 @@ def main():
           "v -3e38 3e38 0\nv 1 0 0\nv 0 1e-45 0\nf 1 2 3\n")
     write(os.path.join(r, "same-point"), "v 1 1 1\nv 1 1 1\nv 1 1 1\nf 1 2 3\nf 1 1 1\n\0"
           "v 1 1 1\nv 1 1 1\nv 1 1 1\nf 1 2 3\nf 1 1 1\n")
+    write(os.path.join(r, "draco-range-overflow-compare-iframe"), steer_obj_compare(
+        "v -1.71e38 0 0\nv 1.71e38 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\nf 1 3 4\nf 2 4 3\n"))
+    # Draco's histogram of 4 * 2^30 bytes: beyond fuzz_obj's 64 MB budget (it took 3.3 GB).
+    write(os.path.join(r, "draco-30-bits-compare-iframe"), steer_obj_compare(
+        "v 0.3 -1 0\nv -0.15 -1 0.26\nv -0.15 -1 -0.26\nv 0.3 1 0\nv -0.15 1 0.26\n"
+        "v -0.15 1 -0.26\nv 0 -1 0\nv 0 1 0\nf 1 2 3\nf 2 4 5\nf 2 5 3\nf 3 5 6\nf 3 6 1\n"
+        "f 1 6 4\nf 8 1 2\nf 8 5 4\nf 7 2 3\nf 8 6 5\nf 7 3 1\nf 8 4 6\n", bits=30))
     n = 20000  # a fan of n-2 triangles round vertex 1: high valence for the best-mode predictor
     fan = "".join("v %d %d 0\n" % (i % 101, i // 101) for i in range(n)) + \
         "f " + " ".join(str(i + 1) for i in range(n)) + "\n"
