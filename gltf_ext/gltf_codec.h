@@ -184,6 +184,8 @@ struct PrimitiveReport {
     size_t raw_bytes = 0;          // float32 POSITION target data it replaces
     double rms = 0, max_error = 0; // of decoded targets against the input (target frames only)
     bool draco_base = false;
+    // Why a primitive meant for a Draco base kept a plain one (empty when it did not).
+    std::string draco_skipped;
     bool stream_base = false; // POSITION and indices supplied by the stream
     struct Attribute {        // a NORMAL or TANGENT stream, or targets dropped
         std::string name;     // "NORMAL", "TANGENT"
@@ -239,11 +241,12 @@ struct IFrameResult {
 };
 
 // Codes one mesh (positions + triangles) with HDMC intra coding at each step and with Draco at
-// each quantisation in [min_bits, max_bits], Edgebreaker and sequential. Throws Error.
+// each quantisation in [min_bits, max_bits], Edgebreaker and sequential. Throws Error, also
+// when Draco cannot code the mesh or would need more than max_memory bytes (0: no limit).
 std::vector<IFrameResult> compare_iframe(const float* positions, size_t vertex_count,
                                          const uint32_t* indices, size_t triangle_count,
                                          const std::vector<double>& steps, int min_bits,
-                                         int max_bits);
+                                         int max_bits, size_t max_memory = 0);
 
 // Reads the first frame-like mesh of a glTF file for compare_iframe: the base of the first
 // primitive with morph targets (or the first triangle primitive).
