@@ -59,10 +59,18 @@ void compare_iframe(const std::string& path, size_t size) {
     }
 }
 
+fuzz::ScratchDir& planted(fuzz::ScratchDir& s) {
+    s.plant_neighbours();
+    return s;
+}
+
 } // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-    static const fuzz::ScratchDir scratch("gltf-encode");
+    // Its inputs' URIs can name the neighbours (fuzz_file.h); no output may hold what lies
+    // outside the folder.
+    static fuzz::ScratchDir dir("gltf-encode");
+    static const fuzz::ScratchDir& scratch = planted(dir);
     static const gltf::EncodeOptions choices[kChoices - 1] = {
         options(kRawBase), options(kStreamBase), options(kDracoBase), options(kNoMeshopt)};
     bool glb_in = size >= 4 && data[0] == 'g' && data[1] == 'l' && data[2] == 'T' && data[3] == 'F';
@@ -83,6 +91,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         out = gltf::encode_file(path, glb_out, o);
     } catch (const gltf::Error&) {
         return 0;
+    }
+    if (fuzz::ScratchDir::leaks(out.bytes)) {
+        std::fprintf(stderr, "encode_file output holds a file from outside the input's folder\n");
+        std::abort();
     }
     std::string again =
         scratch.write(glb_out ? "out.glb" : "out.gltf", out.bytes.data(), out.bytes.size());
