@@ -1,7 +1,8 @@
-// Reading files whose names come from untrusted input (a command line run on uploads, a glTF
-// buffer or image URI): never blocks on a FIFO or device, never reads more than a budget, and
-// can confine what it opens to one folder. Shared by the CLI and the glTF layer, which turn a
-// refusal into their own one-line errors.
+// What untrusted input reaches on this machine: files whose names it gives (a command line run
+// on uploads, a glTF buffer or image URI), read without ever blocking on a FIFO or device,
+// within a budget, and confined to one folder when asked; and the terminal, where its text
+// (names, URIs, JSON strings) appears only escaped and cut short. Shared by the CLI and the glTF
+// layer, which turn a refusal into their own one-line errors.
 #pragma once
 
 #include <cstddef>

@@ -8,7 +8,8 @@
 // and the file opened must lie inside the folder once symlinks are resolved; it must be a regular
 // file (FIFOs and devices are refused without blocking) no larger than what is left of the
 // budget. A refusal names the URI, never the size or type of a file outside the folder.
-// Limits::allow_outside_folder lifts the folder rule (not the others).
+// Limits::allow_outside_folder lifts the folder rule (not the others); an absolute path is then
+// still joined to the folder, as tinygltf joins it.
 
 #include <cstring>
 
