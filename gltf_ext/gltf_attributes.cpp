@@ -159,13 +159,13 @@ void decode_target_attributes(Doc& d, Prim& r, std::vector<int>* uses,
         size_t length = 0;
         const uint8_t* bytes = view_bytes(d, kv.second, w, &length);
         std::vector<float> deltas;
-        decode_stream_deltas(d, r, bytes, length, base->second.data(), w, deltas);
+        hdmc_stream_info info =
+            decode_stream_deltas(d, r, bytes, length, base->second.data(), w, deltas);
         if (reports) {
             PrimitiveReport::Attribute ar;
             ar.name = kv.first;
             ar.stream_bytes = length;
-            hdmc_stream_info info; // decode_stream_deltas read it already
-            if (hdmc_read_info(&info, bytes, length) == HDMC_OK) ar.step = info.step;
+            ar.step = info.step;
             reports->push_back(ar);
         }
         const tinygltf::Primitive& pr = d.model.meshes[r.mesh].primitives[r.prim];

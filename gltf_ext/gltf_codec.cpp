@@ -540,7 +540,7 @@ Output decode_file(const std::string& in_path, bool glb, const Limits& limits) {
         if (!r.hdmc) continue;
         hdmc_stream_info info;
         std::vector<float> deltas;
-        size_t length = prim_stream(d, r, info, &deltas).second;
+        size_t length = prim_stream(d, r, info, deltas).second;
         PrimitiveReport pr;
         pr.where = r.where;
         pr.vertices = r.V;
@@ -579,8 +579,12 @@ FileReport describe_file(const std::string& path, const Limits& limits) {
         for (int acc : r.target_position)
             pr.raw_bytes += acc >= 0 ? r.V * 12 : 0;
         if (r.hdmc) {
+            // Decoded as decode_file decodes them (and the NORMAL / TANGENT streams below), so
+            // that info refuses what decode refuses: the header and packet framing alone do not
+            // tell whether the payloads decode.
             hdmc_stream_info info;
-            size_t length = prim_stream(d, r, info, nullptr).second;
+            std::vector<float> deltas;
+            size_t length = prim_stream(d, r, info, deltas).second;
             decode_target_attributes(d, r, nullptr, &pr.attributes);
             pr.structure = hdmc_structure_name(info.structure);
             pr.step = info.step;

@@ -148,14 +148,16 @@ Prim read_prim(const Doc& d, size_t mesh, size_t primitive);
 // Absolute frames: frame 0 = base, frame t + 1 = base + target t.
 std::vector<float> read_frames(const Doc& d, const Prim& r);
 std::vector<Prim> morph_prims(const Doc& d);
-// Reads a stream's header and checks its counts against r's; where names it in messages
-// (default: the primitive's extension).
+// Reads a stream's header, checks its counts against r's and decodes its connectivity block
+// (into triangles when not null); where names it in messages (default: the primitive's
+// extension).
 void check_stream(const Doc& d, const Prim& r, const uint8_t* bytes, size_t length,
-                  hdmc_stream_info& info, const std::string& where = "");
-// The primitive's HDMC stream, checked against its counts and decoded into target deltas unless
-// deltas is null.
+                  hdmc_stream_info& info, const std::string& where = "",
+                  std::vector<uint32_t>* triangles = nullptr);
+// The primitive's HDMC stream, checked against its counts and decoded into target deltas (also
+// for info: a stream is known good only once it decodes).
 std::pair<const uint8_t*, size_t> prim_stream(const Doc& d, const Prim& r, hdmc_stream_info& info,
-                                              std::vector<float>* deltas);
+                                              std::vector<float>& deltas);
 void decode_prim_stream(const Doc& d, const Prim& r, std::vector<float>& deltas);
 
 // ------------------------------------------------------------------------------------------------
@@ -224,9 +226,11 @@ void store_target(Doc& d, Prim& r, size_t t, const float* delta, bool plain,
                   std::vector<int>& uses);
 void store_target_attribute(Doc& d, Prim& r, size_t t, const std::string& attribute,
                             const float* delta, bool plain, std::vector<int>& uses);
-// Decodes one HDMC stream of r's frame layout into deltas against base (V * 3), naming `where`.
-void decode_stream_deltas(const Doc& d, const Prim& r, const uint8_t* bytes, size_t length,
-                          const float* base, const std::string& where, std::vector<float>& deltas);
+// Decodes one HDMC stream of r's frame layout (check_stream, then every frame) into deltas
+// against base (V * 3), naming `where`. Returns the stream's header.
+hdmc_stream_info decode_stream_deltas(const Doc& d, const Prim& r, const uint8_t* bytes,
+                                      size_t length, const float* base, const std::string& where,
+                                      std::vector<float>& deltas);
 
 // ------------------------------------------------------------------------------------------------
 // NORMAL and TANGENT targets (gltf_attributes.cpp)

@@ -106,7 +106,7 @@ MorphDocument load_morph_document(const std::string& path, bool decode_targets,
             hdmc_stream_info info;
             // Decoded even when the caller decodes again (the viewer, frame by frame): a file
             // whose stream fails anywhere is refused on load, as decode refuses it.
-            auto stream = prim_stream(d, r, info, &mp.targets);
+            auto stream = prim_stream(d, r, info, mp.targets);
             mp.stream.assign(stream.first, stream.first + stream.second);
             if (!decode_targets) std::vector<float>().swap(mp.targets);
             // Every attribute stream checked; with decode_targets the NORMAL one is decoded

@@ -86,29 +86,19 @@ void read_stream_base(const Doc& d, Prim& r, const tinygltf::Primitive& pr) {
     size_t length = 0;
     const uint8_t* bytes = view_bytes(d, r.hdmc_ext.buffer_view, w, &length);
     hdmc_stream_info info;
-    check_stream(d, r, bytes, length, info);
+    std::vector<uint32_t> triangles;
+    check_stream(d, r, bytes, length, info, "", &triangles);
     size_t index_count = accessor_at(d, pr.indices, r.where + ".indices").count;
-    if (size_t(info.triangle_count) * 3 != index_count || index_count == 0)
+    if (triangles.size() != index_count || index_count == 0)
         d.fail(w + ".base: the stream carries " + std::to_string(info.triangle_count) +
                " triangles, the indices accessor counts " + std::to_string(index_count) +
                " indices");
-    // hdmc_decode_connectivity's traversal state grows with V and T, as a best-mode decoder's.
-    hdmc_stream_info as_best = info;
-    as_best.mode = HDMC_MODE_BEST;
-    if (d.limits.max_memory && hdmc_decoder_memory(&as_best) > d.limits.max_memory)
-        d.fail(w + ": decoding " + std::to_string(info.vertex_count) + " vertices and " +
-               std::to_string(info.triangle_count) + " triangles is over the memory budget");
-    // Into untouched memory first: a block that claims more than it codes fails at its first
-    // impossible index, before the claim costs anything (the CLI's decode does the same).
-    std::unique_ptr<uint32_t[]> decoded(new uint32_t[index_count]);
-    hdmc_result res = hdmc_decode_connectivity(decoded.get(), index_count, bytes, length);
-    if (res != HDMC_OK) d.fail(w + ": " + hdmc_result_message(res));
-    r.indices.assign(decoded.get(), decoded.get() + index_count);
+    r.indices = std::move(triangles);
     hdmc_decoder_options o;
     hdmc_decoder_options_default(&o);
     o.max_memory = d.limits.max_memory;
     hdmc_decoder* dec = nullptr;
-    res = hdmc_decoder_create_with_options(&dec, bytes, length, &o);
+    hdmc_result res = hdmc_decoder_create_with_options(&dec, bytes, length, &o);
     if (res == HDMC_OK) {
         r.base.assign(r.V * 3, 0.0f);
         res = hdmc_decoder_decode_frame(dec, 0, r.base.data(), r.base.size());
@@ -275,7 +265,8 @@ std::vector<Prim> morph_prims(const Doc& d) {
 }
 
 void check_stream(const Doc& d, const Prim& r, const uint8_t* bytes, size_t length,
-                  hdmc_stream_info& info, const std::string& where) {
+                  hdmc_stream_info& info, const std::string& where,
+                  std::vector<uint32_t>* triangles) {
     std::string w = where.empty() ? r.where + ".extensions." + kExtensionName : where;
     hdmc_result res = hdmc_read_info(&info, bytes, length);
     if (res != HDMC_OK) d.fail(w + ": " + hdmc_result_message(res));
@@ -284,22 +275,38 @@ void check_stream(const Doc& d, const Prim& r, const uint8_t* bytes, size_t leng
                std::to_string(info.vertex_count) + " vertices, the primitive needs " +
                std::to_string(r.T + 1) + " (base + " + std::to_string(r.T) + " targets) of " +
                std::to_string(r.V));
+    // The connectivity block is decoded even where nothing uses it (a paper-mode stream's frames
+    // never read it, and glTF takes the triangles from the primitive): a block that does not
+    // decode makes the stream corrupt (docs/FORMAT.md 3), as `hdmc decode` of an .hdmc finds.
+    // hdmc_decode_connectivity's traversal state grows with V and T, as a best-mode decoder's.
+    hdmc_stream_info as_best = info;
+    as_best.mode = HDMC_MODE_BEST;
+    if (d.limits.max_memory && hdmc_decoder_memory(&as_best) > d.limits.max_memory)
+        d.fail(w + ": decoding " + std::to_string(info.vertex_count) + " vertices and " +
+               std::to_string(info.triangle_count) + " triangles is over the memory budget");
+    // Into untouched memory first: a block that claims more than it codes fails at its first
+    // impossible index, before the claim costs anything (the CLI's decode does the same).
+    const size_t index_count = size_t(info.triangle_count) * 3;
+    std::unique_ptr<uint32_t[]> decoded(new uint32_t[index_count ? index_count : 1]);
+    res = hdmc_decode_connectivity(decoded.get(), index_count, bytes, length);
+    if (res != HDMC_OK) d.fail(w + ": " + hdmc_result_message(res));
+    if (triangles) triangles->assign(decoded.get(), decoded.get() + index_count);
 }
 
 // The stream of an EXT_hdmc_morph_compression primitive: checked against the primitive's counts,
-// and decoded into target deltas unless deltas is null. Returns the stream's bytes.
+// and decoded into target deltas. Returns the stream's bytes.
 std::pair<const uint8_t*, size_t> prim_stream(const Doc& d, const Prim& r, hdmc_stream_info& info,
-                                              std::vector<float>* deltas) {
+                                              std::vector<float>& deltas) {
     std::string w = r.where + ".extensions." + kExtensionName;
     size_t length = 0;
     const uint8_t* bytes = view_bytes(d, r.hdmc_ext.buffer_view, w, &length);
-    check_stream(d, r, bytes, length, info);
-    if (deltas) decode_stream_deltas(d, r, bytes, length, r.base.data(), w, *deltas);
+    info = decode_stream_deltas(d, r, bytes, length, r.base.data(), w, deltas);
     return {bytes, length};
 }
 
-void decode_stream_deltas(const Doc& d, const Prim& r, const uint8_t* bytes, size_t length,
-                          const float* base, const std::string& where, std::vector<float>& deltas) {
+hdmc_stream_info decode_stream_deltas(const Doc& d, const Prim& r, const uint8_t* bytes,
+                                      size_t length, const float* base, const std::string& where,
+                                      std::vector<float>& deltas) {
     hdmc_stream_info info;
     check_stream(d, r, bytes, length, info, where);
     try {
@@ -307,11 +314,12 @@ void decode_stream_deltas(const Doc& d, const Prim& r, const uint8_t* bytes, siz
     } catch (const Error& e) {
         d.fail(e.what());
     }
+    return info;
 }
 
 void decode_prim_stream(const Doc& d, const Prim& r, std::vector<float>& deltas) {
     hdmc_stream_info info;
-    prim_stream(d, r, info, &deltas);
+    prim_stream(d, r, info, deltas);
 }
 
 void add_unique(std::vector<std::string>& list, const std::string& s) {

@@ -15,6 +15,7 @@
 
 #include "gltf_codec.h"
 #include "hdmc.h"
+#include "test_util.h"
 
 using nlohmann::json;
 using namespace hdmc;
@@ -915,5 +916,57 @@ TEST_CASE("glTF: dropping the normals of a target that has nothing else is refus
         std::string out = temp_dir() + "/normal_only_target.glb";
         write_bytes(out, gltf::encode_file(path, true, o).bytes);
         CHECK(gltf::load_morph_document(out, false).primitives.size() == 1);
+    }
+}
+
+TEST_CASE("glTF: info decodes every stream as decode does, so it refuses what decode refuses") {
+    Fixture f;
+    std::string in = f.write("stream_source.gltf");
+    for (bool paper : {false, true}) {
+        CAPTURE(paper);
+        gltf::EncodeOptions o;
+        o.step = 0.01;
+        o.draco_base = paper; // a paper-mode stream's frames never read its connectivity block
+        if (paper) o.codec.mode = HDMC_MODE_PAPER;
+        const std::vector<uint8_t> glb = gltf::encode_file(in, true, o).bytes;
+        const size_t json_length = size_t(glb[12] | glb[13] << 8 | glb[14] << 16 | glb[15] << 24);
+        json j = json::parse(std::string(glb.begin() + 20, glb.begin() + 20 + long(json_length)));
+        const json& view =
+            j["bufferViews"]
+             [j["meshes"][0]["primitives"][0]["extensions"][gltf::kExtensionName]["bufferView"]
+                  .get<size_t>()];
+        const size_t at = 20 + json_length + 8 + view.value("byteOffset", size_t(0));
+        const std::vector<uint8_t> stream(
+            glb.begin() + long(at), glb.begin() + long(at + view["byteLength"].get<size_t>()));
+        // docs/FORMAT.md 3 and 4: the connectivity method byte, and the last packet's flags byte.
+        ByteReader r(stream.data(), stream.size());
+        r.skip(format::kHeaderBytes);
+        const size_t block = size_t(r.varint());
+        const size_t method = r.position();
+        r.skip(block + 4);
+        size_t flags = 0;
+        while (r.remaining()) {
+            const uint32_t type = r.u8();
+            for (uint32_t i = 0; i <= type >> 4; ++i)
+                r.varint(); // index and references
+            const size_t length = size_t(r.varint());
+            flags = r.position();
+            r.skip(length + 4);
+        }
+        REQUIRE_FALSE(r.failed());
+        for (size_t byte : {method, flags}) {
+            std::vector<uint8_t> bad = stream;
+            bad[byte] = byte == method ? 3 : 0xff;
+            refresh_checksums(bad);
+            std::vector<uint8_t> file = glb;
+            std::copy(bad.begin(), bad.end(), file.begin() + long(at));
+            std::string path = temp_dir() + "/undecodable.glb";
+            write_bytes(path, file);
+            CAPTURE(byte);
+            CHECK_THROWS_WITH_AS(gltf::decode_file(path, true), doctest::Contains("corrupt"),
+                                 gltf::Error);
+            CHECK_THROWS_WITH_AS(gltf::describe_file(path), doctest::Contains("corrupt"),
+                                 gltf::Error);
+        }
     }
 }

@@ -667,8 +667,8 @@ hdmc_decoder_options decoder_options(size_t max_memory) {
     return o;
 }
 
-Sequence decode_stream(const std::vector<uint8_t>& stream, const std::string& name,
-                       size_t max_memory) {
+hdmc_stream_info open_stream(const std::vector<uint8_t>& stream, const std::string& name,
+                             size_t max_memory, std::vector<uint32_t>* triangles) {
     hdmc_stream_info info;
     hdmc_result r = hdmc_read_info(&info, stream.data(), stream.size());
     if (r != HDMC_OK) throw Error(name + ": " + hdmc_result_message(r));
@@ -681,23 +681,52 @@ Sequence decode_stream(const std::vector<uint8_t>& stream, const std::string& na
                     std::to_string(info.vertex_count) + " vertices need " + bytes_text(output) +
                     " decoded, " + over_budget(max_memory));
     check_decoder_memory(info, size_t(output), max_memory, name);
-    Sequence s;
-    s.vertex_count = info.vertex_count;
-    s.frame_count = info.frame_count;
     // Nothing bounds T by the connectivity block's size (zeros decode as repeated indices), so
     // the indices go first into memory that is not touched in advance: a block that claims
     // more than it codes fails at its first impossible index, long before the claim is paid.
+    // Decoded in paper mode too, whose frames never read it: a block that does not decode makes
+    // the stream corrupt (docs/FORMAT.md 3).
     const size_t index_count = size_t(info.triangle_count) * 3;
     std::unique_ptr<uint32_t[]> indices(new uint32_t[index_count ? index_count : 1]);
     r = hdmc_decode_connectivity(indices.get(), index_count, stream.data(), stream.size());
     if (r != HDMC_OK) throw Error(name + ": " + hdmc_result_message(r));
-    s.indices.assign(indices.get(), indices.get() + index_count);
-    indices.reset();
-    s.positions.resize(size_t(info.vertex_count) * 3 * info.frame_count);
+    if (triangles) triangles->assign(indices.get(), indices.get() + index_count);
+    return info;
+}
+
+std::vector<hdmc_frame_info> decode_frames(const std::vector<uint8_t>& stream,
+                                           const std::string& name, size_t max_memory, float* out) {
+    hdmc_decoder* d = nullptr;
     hdmc_decoder_options o = decoder_options(max_memory);
-    r = hdmc_decode_with_options(s.positions.data(), s.positions.size(), stream.data(),
-                                 stream.size(), &o);
+    hdmc_result r = hdmc_decoder_create_with_options(&d, stream.data(), stream.size(), &o);
     if (r != HDMC_OK) throw Error(name + ": " + hdmc_result_message(r));
+    std::unique_ptr<hdmc_decoder, void (*)(hdmc_decoder*)> owned(d, hdmc_decoder_destroy);
+    const hdmc_stream_info info = *hdmc_decoder_info(d);
+    const size_t n = size_t(info.vertex_count) * 3;
+    std::vector<hdmc_frame_info> frames(info.frame_count);
+    std::vector<uint32_t> decode_order(info.frame_count);
+    for (uint32_t f = 0; f < info.frame_count; ++f) {
+        hdmc_decoder_frame_info(d, f, &frames[f]);
+        decode_order[frames[f].coding_order] = f;
+    }
+    // In decode order every frame is decoded once, its references still held.
+    std::vector<float> scratch(out ? 0 : n);
+    for (uint32_t f : decode_order) {
+        r = hdmc_decoder_decode_frame(d, f, out ? out + size_t(f) * n : scratch.data(), n);
+        if (r != HDMC_OK) throw Error(name + ": " + hdmc_result_message(r));
+        hdmc_decoder_frame_info(d, f, &frames[f]);
+    }
+    return frames;
+}
+
+Sequence decode_stream(const std::vector<uint8_t>& stream, const std::string& name,
+                       size_t max_memory) {
+    Sequence s;
+    hdmc_stream_info info = open_stream(stream, name, max_memory, &s.indices);
+    s.vertex_count = info.vertex_count;
+    s.frame_count = info.frame_count;
+    s.positions.resize(size_t(info.vertex_count) * 3 * info.frame_count);
+    decode_frames(stream, name, max_memory, s.positions.data());
     return s;
 }
 

@@ -152,8 +152,18 @@ void check_decoder_memory(const hdmc_stream_info& info, size_t output_bytes, siz
 // Decoder options with the budget, for hdmc_decoder_create_with_options.
 hdmc_decoder_options decoder_options(size_t max_memory);
 
-// Decodes a whole stream. Throws Error naming `name` with the library's message, or when the
-// decoded frames (frames x vertices x 12 bytes) and the decoder would exceed max_memory.
+// What `hdmc decode` checks of a stream before its frames: the header and the packet framing
+// (hdmc_read_info), the decoded frames (frames x vertices x 12 bytes) plus the indices and the
+// decoder against max_memory, and the connectivity block decoded (into triangles when not
+// null). Returns the header. Throws Error naming `name` with the library's message.
+hdmc_stream_info open_stream(const std::vector<uint8_t>& stream, const std::string& name,
+                             size_t max_memory, std::vector<uint32_t>* triangles);
+// Decodes every frame of a stream open_stream accepted, frame f into out + 3V f, or with out
+// null into one frame of scratch (the frames checked, not kept). Returns each frame's facts,
+// those of the decode (golomb_k, nonzero_count, symbol_count) included. Throws as open_stream.
+std::vector<hdmc_frame_info> decode_frames(const std::vector<uint8_t>& stream,
+                                           const std::string& name, size_t max_memory, float* out);
+// Decodes a whole stream: open_stream, then decode_frames. Throws as they do.
 Sequence decode_stream(const std::vector<uint8_t>& stream, const std::string& name,
                        size_t max_memory = kDefaultMaxMemory);
 

@@ -419,7 +419,9 @@ int cmd_info(int argc, char** argv) {
     CommandSpec spec{"info",
                      "FILE.hdmc [--json]   (or FILE.glb)",
                      "Describes a stream: header fields, block sizes, and per frame its type, "
-                     "references and packet payload bytes. Checks every checksum. With a "
+                     "references and packet payload bytes. Decodes every frame (without "
+                     "writing them), so it refuses what decode refuses and takes about as long, "
+                     "within the same --max-memory. With a "
                      ".glb/.gltf: the primitives with morph targets, each stream's structure, "
                      "step and bytes, NORMAL / TANGENT streams included (hdmc info FILE.glb "
                      "--help). Errors need the original: RMS and angular error (degrees): see "
@@ -431,29 +433,24 @@ int cmd_info(int argc, char** argv) {
     if (!parse_args(spec, argc, argv, args)) return 0;
     const size_t max_memory = max_memory_from(args);
     std::vector<uint8_t> stream = read_file(args.positional[0], max_memory);
-    hdmc_stream_info header;
-    hdmc_result r = hdmc_read_info(&header, stream.data(), stream.size());
-    if (r != HDMC_OK) throw Error(args.positional[0] + ": " + hdmc_result_message(r));
-    check_decoder_memory(header, 0, max_memory, args.positional[0]);
-    hdmc_decoder* d = nullptr;
-    hdmc_decoder_options options = decoder_options(max_memory);
-    r = hdmc_decoder_create_with_options(&d, stream.data(), stream.size(), &options);
-    if (r != HDMC_OK) throw Error(args.positional[0] + ": " + hdmc_result_message(r));
-    const hdmc_stream_info info = *hdmc_decoder_info(d);
+    // Every frame is decoded, as decode does (one frame held at a time), so that info refuses
+    // exactly the streams decode refuses, payloads that do not decode included: the packet
+    // framing alone cannot tell. The budget is decode's too, decoded frames counted though
+    // info does not keep them, because it is also what bounds the time (a frame costs O(V) for
+    // a few bytes of stream). Measured: 300 frames x 32 770 vertices (1.1 MB) in 1.1 s.
+    const hdmc_stream_info info = open_stream(stream, args.positional[0], max_memory, nullptr);
     json frames = json::array();
-    for (uint32_t f = 0; f < info.frame_count; ++f) {
-        hdmc_frame_info fi;
-        hdmc_decoder_frame_info(d, f, &fi);
+    for (const hdmc_frame_info& fi :
+         decode_frames(stream, args.positional[0], max_memory, nullptr)) {
         json refs = json::array();
         for (uint32_t i = 0; i < fi.reference_count; ++i)
             refs.push_back(fi.references[i]);
-        frames.push_back(json{{"index", f},
+        frames.push_back(json{{"index", fi.index},
                               {"coding_order", fi.coding_order},
                               {"type", hdmc_frame_type_name(fi.type)},
                               {"refs", refs},
                               {"bytes", fi.payload_bytes}});
     }
-    hdmc_decoder_destroy(d);
     json j{
         {"file", args.positional[0]},
         {"version", info.version},

@@ -1,0 +1,102 @@
+# Spec-invalid input: streams `decode` refuses are refused by `info` too (for the same reason,
+# by the same checks); meshes the glTF 2.0 specification forbids, buffers without a source and
+# extension objects of the wrong types are refused before anything is written.
+mkdir -p "$work/spec"
+"$hdmc" encode "$work/frames" "$work/spec/best.hdmc" >/dev/null 2>&1
+"$hdmc" encode "$work/frames" "$work/spec/paper.hdmc" --mode paper >/dev/null 2>&1
+# Streams patched per docs/FORMAT.md: the connectivity block (§3: method 3, a raw index >= V, an
+# empty payload) with its CRC made good, and a frame payload whose flags byte (§5.4) is 0xff
+# under a good packet CRC.
+python3 - "$work/spec" <<'PY'
+import struct, sys, zlib
+out = sys.argv[1]
+def varint(n):
+    b = b''
+    while True:
+        if n < 0x80: return b + bytes([n])
+        b += bytes([n & 0x7f | 0x80]); n >>= 7
+def read_varint(b, i):
+    n = s = 0
+    while True:
+        n |= (b[i] & 0x7f) << s; s += 7; i += 1
+        if not b[i - 1] & 0x80: return n, i
+for mode in ('best', 'paper'):
+    s = open('%s/%s.hdmc' % (out, mode), 'rb').read()
+    V, F, T = struct.unpack_from('<III', s, 8)
+    size, i = read_varint(s, 40)
+    head, block, packets = s[:40], s[i:i + size], s[i + size + 4:]
+    def write(name, block, packets=packets):
+        open('%s/%s-%s.hdmc' % (out, mode, name), 'wb').write(
+            head + varint(len(block)) + block + struct.pack('<I', zlib.crc32(block)) + packets)
+    write('method3', bytes([3]) + block[1:])
+    raw = [v % V for v in range(3 * T)]
+    write('raw', bytes([1]) + struct.pack('<%dI' % len(raw), *raw))
+    raw[7] = V
+    write('raw-index', bytes([1]) + struct.pack('<%dI' % len(raw), *raw))
+    write('empty-block', b'')
+    p = 0  # the first packet: type, index, references, size, payload, CRC
+    refs = packets[0] >> 4
+    _, p = read_varint(packets, 1)
+    for _ in range(refs): _, p = read_varint(packets, p)
+    n, p = read_varint(packets, p)
+    body = packets[:p] + b'\xff' + packets[p + 1:p + n]
+    write('payload', block, body + struct.pack('<I', zlib.crc32(body)) + packets[p + n + 4:])
+PY
+for mode in best paper; do
+  accepted "info: $mode stream with raw connectivity" "$hdmc" info "$work/spec/$mode-raw.hdmc"
+  for c in method3 raw-index empty-block payload; do
+    f="$work/spec/$mode-$c.hdmc"
+    refused "decode: $mode stream ($c)" "$mode-$c.hdmc" "$work/spec/out" "$hdmc" decode "$f" "$work/spec/out"
+    decode_err=$(cat "$work/err")
+    refused "info: $mode stream ($c)" "$mode-$c.hdmc" "" "$hdmc" info "$f"
+    [ "$(sed 's/^hdmc info/hdmc decode/' "$work/err")" = "$decode_err" ] ||
+      bad "info: $mode stream ($c): not decode's reason: $(cat "$work/err") / $decode_err"
+    refused "info --json: $mode stream ($c)" "$mode-$c.hdmc" "" "$hdmc" info "$f" --json
+  done
+done
+# The same inside glTF: a stream's last frame payload and its connectivity block (which a
+# paper-mode stream's frames never read), in the default output and in --draco-base --mode paper.
+"$hdmc" encode "$work/plain.gltf" "$work/spec/best.glb" >/dev/null 2>&1
+"$hdmc" encode "$work/plain.gltf" "$work/spec/paper.glb" --draco-base --mode paper >/dev/null 2>&1
+python3 - "$work/spec" <<'PY'
+import json, struct, sys, zlib
+out = sys.argv[1]
+def read_varint(b, i):
+    n = s = 0
+    while True:
+        n |= (b[i] & 0x7f) << s; s += 7; i += 1
+        if not b[i - 1] & 0x80: return n, i
+for mode in ('best', 'paper'):
+    glb = bytearray(open('%s/%s.glb' % (out, mode), 'rb').read())
+    n = struct.unpack_from('<I', glb, 12)[0]
+    j = json.loads(glb[20:20 + n])
+    bv = j['bufferViews'][j['meshes'][0]['primitives'][0]['extensions']
+                          ['EXT_hdmc_morph_compression']['bufferView']]
+    at = 20 + n + 8 + bv.get('byteOffset', 0)
+    s = glb[at:at + bv['byteLength']]
+    size, i = read_varint(s, 40)
+    def write(name, s):
+        g = bytearray(glb); g[at:at + len(s)] = s
+        open('%s/%s-%s.glb' % (out, mode, name), 'wb').write(g)
+    c = bytearray(s); c[i] = 3
+    c[i + size:i + size + 4] = struct.pack('<I', zlib.crc32(bytes(c[i:i + size])))
+    write('method3', c)
+    p = i + size + 4
+    while True:  # to the last packet
+        start, refs = p, s[p] >> 4
+        _, p = read_varint(s, p + 1)
+        for _ in range(refs): _, p = read_varint(s, p)
+        length, p = read_varint(s, p)
+        if p + length + 4 == len(s): break
+        p += length + 4
+    c = bytearray(s); c[p] = 0xff
+    c[p + length:p + length + 4] = struct.pack('<I', zlib.crc32(bytes(c[start:p + length])))
+    write('payload', c)
+PY
+for mode in best paper; do
+  for c in method3 payload; do
+    f="$work/spec/$mode-$c.glb"
+    refused "decode: glTF, $mode stream ($c)" "$mode-$c.glb" "$work/spec/out.glb" "$hdmc" decode "$f" "$work/spec/out.glb"
+    refused "info: glTF, $mode stream ($c)" "$mode-$c.glb" "" "$hdmc" info "$f"
+  done
+done
