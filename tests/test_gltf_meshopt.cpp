@@ -402,7 +402,7 @@ TEST_CASE("glTF: malformed EXT_meshopt_compression views are refused by every en
         "mode", [](json& e, json&) { e["mode"] = "POINTS"; }, "mode must be");
     refused(
         "filter", [](json& e, json&) { e["filter"] = "QUATERNION", e["byteStride"] = 12; },
-        "filter QUATERNION with byteStride 12");
+        "filter 'QUATERNION' with byteStride 12");
     refused(
         "unknown-filter", [](json& e, json&) { e["filter"] = "COLOR"; }, "unknown filter");
     refused(
