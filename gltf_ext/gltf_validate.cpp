@@ -100,6 +100,7 @@ struct Checker {
     const json& doc;
     size_t max_memory;
     std::vector<int64_t> buffer_length, view_length, view_stride, accessor_count;
+    std::vector<size_t> mesh_targets; // morph targets of each mesh (of all its primitives)
 
     size_t size_of(const char* array) const {
         auto it = doc.find(array);
@@ -372,7 +373,7 @@ struct Checker {
     int64_t attribute_map(const json& map, const std::string& w, int64_t count) const {
         if (!map.is_object()) bad(w + ": not an object");
         for (auto it = map.begin(); it != map.end(); ++it) {
-            std::string aw = w + "." + it.key();
+            std::string aw = at(w, it.key().c_str());
             int64_t a = check_index(*it, "accessor", accessor_count.size(), aw);
             if (count < 0) count = accessor_count[size_t(a)];
             if (accessor_count[size_t(a)] != count)
@@ -383,16 +384,28 @@ struct Checker {
         return count;
     }
 
-    void meshes() const {
+    // Default weights, of a mesh or a node: one number per morph target of the mesh (glTF 2.0
+    // 3.7.2.2 and 5.25; the Khronos validator's MESH_INVALID_WEIGHTS_COUNT and
+    // NODE_WEIGHTS_INVALID errors). Refused, not repaired: nothing tells which weights are
+    // missing or extra, and players disagree on what they show.
+    void weights(const json& o, const std::string& w, size_t targets) const {
+        const json* wt = array(o, "weights", w);
+        if (!wt) return;
+        for (size_t i = 0; i < wt->size(); ++i)
+            if (!(*wt)[i].is_number()) bad(item(w + ".weights", i) + ": not a number");
+        if (wt->size() != targets)
+            bad(w + ".weights: " + std::to_string(wt->size()) + " weights for " +
+                std::to_string(targets) + " morph targets");
+    }
+
+    void meshes() {
         double claimed = 0; // bytes of frames the morph primitives decode to
         for (size_t m = 0; m < size_of("meshes"); ++m) {
             const json& mesh = doc["meshes"][m];
             std::string mw = item("meshes", m);
             const json* prims = array(mesh, "primitives", mw, true);
             if (prims->empty()) bad(mw + ".primitives: empty");
-            if (const json* wt = array(mesh, "weights", mw))
-                for (size_t i = 0; i < wt->size(); ++i)
-                    if (!(*wt)[i].is_number()) bad(item(mw + ".weights", i) + ": not a number");
+            size_t mesh_T = 0;
             for (size_t p = 0; p < prims->size(); ++p) {
                 const json& prim = (*prims)[p];
                 std::string pw = item(mw + ".primitives", p);
@@ -417,13 +430,33 @@ struct Checker {
                 number(prim, "mode", pw, 0, 6, 4);
                 const json* targets = array(prim, "targets", pw);
                 size_t T = targets ? targets->size() : 0;
+                // glTF 2.0 3.7.2.2: every primitive of a mesh has the same number of targets
+                // (the validator's MESH_PRIMITIVES_UNEQUAL_TARGETS_COUNT). Refused, not
+                // repaired: the mesh's weights drive target i of every primitive together, and
+                // no count is the right one to cut or pad the others to.
+                if (p == 0) mesh_T = T;
+                if (T != mesh_T)
+                    bad(pw + ".targets: " + std::to_string(T) + " morph targets, " + mw +
+                        ".primitives[0] has " + std::to_string(mesh_T) +
+                        " (all primitives of a mesh have the same number)");
                 for (size_t t = 0; t < T; ++t) {
                     // glTF 2.0 schema: a morph target has at least one attribute (tinygltf
                     // would write an empty one as null).
                     const json& target = (*targets)[t];
+                    std::string tw = item(pw + ".targets", t);
                     if (target.is_object() && target.empty())
-                        bad(item(pw + ".targets", t) + ": a morph target without attributes");
-                    attribute_map(target, item(pw + ".targets", t), V);
+                        bad(tw + ": a morph target without attributes");
+                    attribute_map(target, tw, V);
+                    // A target displaces an attribute of the base (glTF 2.0 3.7.2.2; the
+                    // validator's MESH_PRIMITIVE_MORPH_TARGET_NO_BASE_ACCESSOR): a NORMAL delta
+                    // without base normals has nothing to apply to, and its stream (the
+                    // extension's attributes.NORMAL) no frame 0. Refused, not repaired by
+                    // dropping the target: the input is invalid as it stands, and which of the
+                    // two the author got wrong is not ours to guess.
+                    for (auto it = target.begin(); it != target.end(); ++it)
+                        if (!attrs->contains(it.key()))
+                            bad(at(tw, it.key().c_str()) + ": the primitive has no " +
+                                shown_key(it.key()) + " attribute for this target to displace");
                 }
                 if (const json* ext = object(prim, "extensions", pw)) {
                     std::string ew = pw + ".extensions";
@@ -450,6 +483,8 @@ struct Checker {
                         " vertices need about " + human_bytes(claimed) +
                         " in all, over the memory budget of " + human_bytes(double(max_memory)));
             }
+            weights(mesh, mw, mesh_T);
+            mesh_targets.push_back(mesh_T);
         }
     }
 
@@ -459,7 +494,10 @@ struct Checker {
         for (size_t n = 0; n < N; ++n) {
             const json& o = doc["nodes"][n];
             std::string w = item("nodes", n);
-            index(o, "mesh", "meshes", w);
+            int64_t mesh = index(o, "mesh", "meshes", w);
+            if (o.contains("weights") && mesh < 0)
+                bad(w + ".weights: the node has no mesh (glTF 2.0 5.25: weights need one)");
+            if (mesh >= 0) weights(o, w, mesh_targets[size_t(mesh)]);
             index(o, "skin", "skins", w);
             index(o, "camera", "cameras", w);
             if (const json* ch = array(o, "children", w))
@@ -568,7 +606,7 @@ struct Checker {
 } // namespace
 
 std::string validate_document(const nlohmann::json& doc, size_t max_memory) {
-    Checker c{doc, max_memory, {}, {}, {}, {}};
+    Checker c{doc, max_memory, {}, {}, {}, {}, {}};
     try {
         c.top_level();
         c.buffers();

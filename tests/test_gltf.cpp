@@ -970,3 +970,54 @@ TEST_CASE("glTF: info decodes every stream as decode does, so it refuses what de
         }
     }
 }
+
+TEST_CASE("glTF: meshes the specification forbids are refused by every entry point") {
+    SUBCASE("primitives of one mesh with different target counts") {
+        for (size_t targets : {size_t(1), size_t(0)}) {
+            Fixture f;
+            json p = f.j["meshes"][0]["primitives"][0];
+            p["targets"].erase(targets);
+            if (targets == 0) p.erase("targets");
+            f.j["meshes"][0]["primitives"].push_back(p);
+            refused_everywhere(f.write("unequal_targets.gltf"),
+                               "meshes[0].primitives[1].targets: " + std::to_string(targets) +
+                                   " morph targets, meshes[0].primitives[0] has 2");
+        }
+    }
+    SUBCASE("mesh weights of another length") {
+        Fixture f;
+        f.j["meshes"][0]["weights"] = {0, 0, 0};
+        refused_everywhere(f.write("mesh_weights.gltf"),
+                           "meshes[0].weights: 3 weights for 2 morph targets");
+        Fixture g;
+        g.j["meshes"].push_back(
+            {{"primitives", {{{"attributes", {{"POSITION", 0}}}}}}, {"weights", {0.5}}});
+        refused_everywhere(g.write("weights_without_targets.gltf"),
+                           "meshes[1].weights: 1 weights for 0 morph targets");
+    }
+    SUBCASE("node weights of another length, or without a mesh") {
+        Fixture f;
+        f.j["nodes"][0]["weights"] = {1};
+        refused_everywhere(f.write("node_weights.gltf"),
+                           "nodes[0].weights: 1 weights for 2 morph targets");
+        Fixture g;
+        g.j["nodes"].push_back({{"weights", {1, 1}}});
+        refused_everywhere(g.write("node_weights_no_mesh.gltf"),
+                           "nodes[1].weights: the node has no mesh");
+    }
+    SUBCASE("a target attribute the base does not have") {
+        Fixture f;
+        f.j["meshes"][0]["primitives"][0]["targets"][1]["NORMAL"] = 2;
+        refused_everywhere(f.write("normal_target.gltf"),
+                           "meshes[0].primitives[0].targets[1].NORMAL: the primitive has no "
+                           "NORMAL attribute");
+    }
+    SUBCASE("the valid forms still load") {
+        Fixture f;
+        f.j["meshes"][0]["primitives"].push_back(f.j["meshes"][0]["primitives"][0]);
+        f.j["nodes"][0]["weights"] = {0.5, 0.5};
+        std::string path = f.write("two_primitives.gltf");
+        CHECK(gltf::load_morph_document(path, false).primitives.size() == 2);
+        CHECK(gltf::encode_file(path, true, gltf::EncodeOptions()).report.primitives.size() == 2);
+    }
+}

@@ -100,3 +100,48 @@ for mode in best paper; do
     refused "info: glTF, $mode stream ($c)" "$mode-$c.glb" "" "$hdmc" info "$f"
   done
 done
+# Meshes the glTF 2.0 specification forbids (the Khronos validator reports each as an error):
+# refused by every command, in a plain file and in a compressed one.
+"$hdmc" encode "$work/plain.gltf" "$work/spec/compressed.gltf" >/dev/null 2>&1
+python3 - "$work/plain.gltf" "$work/spec/compressed.gltf" "$work/spec" <<'PY'
+import copy, json, sys
+plain, compressed, out = sys.argv[1:4]
+def write(src, name, mutate):
+    j = json.load(open(src))
+    mutate(j)
+    json.dump(j, open('%s/%s.gltf' % (out, name), 'w'))
+def second_primitive(targets):
+    def mutate(j):
+        p = copy.deepcopy(j['meshes'][0]['primitives'][0])
+        p.pop('extensions', None)
+        p['targets'] = p['targets'][:targets]
+        if not targets: del p['targets']
+        j['meshes'][0]['primitives'].append(p)
+    return mutate
+def normal_target(j):
+    j['meshes'][0]['primitives'][0]['targets'][0]['NORMAL'] = j['meshes'][0]['primitives'][0]['targets'][0]['POSITION']
+for src, tag in ((plain, 'plain'), (compressed, 'compressed')):
+    write(src, tag + '-unequal-targets', second_primitive(3))
+    write(src, tag + '-no-targets-beside', second_primitive(0))
+    write(src, tag + '-mesh-weights', lambda j: j['meshes'][0].update(weights=[0, 0, 0]))
+    write(src, tag + '-node-weights', lambda j: j['nodes'][0].update(weights=[1] * 7))
+    write(src, tag + '-normal-target', normal_target)
+    write(src, tag + '-weights-ok', lambda j: j['meshes'][0].update(weights=[0] * 5))
+write(plain, 'plain-same-targets', second_primitive(5))
+PY
+for tag in plain compressed; do
+  for c in unequal-targets no-targets-beside mesh-weights node-weights normal-target; do
+    f="$work/spec/$tag-$c.gltf"
+    refused "info: $tag $c" "$tag-$c.gltf" "" "$hdmc" info "$f"
+    refused "encode: $tag $c" "$tag-$c.gltf" "$work/spec/out.glb" "$hdmc" encode "$f" "$work/spec/out.glb"
+    refused "decode: $tag $c" "$tag-$c.gltf" "$work/spec/out.glb" "$hdmc" decode "$f" "$work/spec/out.glb"
+  done
+  accepted "encode: $tag, one weight per target" "$hdmc" encode "$work/spec/$tag-weights-ok.gltf" "$work/spec/ok.glb"
+done
+m=$("$hdmc" info "$work/spec/plain-mesh-weights.gltf" 2>&1)
+case $m in
+*"meshes[0].weights: 3 weights for 5 morph targets"*) ok "info: mesh weights: the message names the object and both counts" ;;
+*) bad "info: mesh weights: the message does not name the object and both counts: $m" ;;
+esac
+accepted "encode: two primitives with 5 targets each" "$hdmc" encode "$work/spec/plain-same-targets.gltf" "$work/spec/ok.glb"
+rm -f "$work/spec/ok.glb"
