@@ -157,7 +157,7 @@ Doc load_doc(const std::string& path, const Limits& limits) {
         d.fail("asset.version is " + files::quoted(j["asset"]["version"].get<std::string>()) +
                ", not 2.x");
 
-    std::string problem = detail::validate_document(j, limits.max_memory);
+    std::string problem = detail::validate_document(j, limits.max_memory, glb);
     if (!problem.empty()) d.fail(problem);
 
     std::map<std::pair<size_t, size_t>, int> draco_indices;

@@ -9,20 +9,13 @@
 
 #include "files.h"
 #include "gltf_doc.h"
+#include "gltf_validate.h"
 
 namespace hdmc::gltf::detail {
 
 namespace {
 
 constexpr const char* kMeshoptExtension = "EXT_meshopt_compression";
-
-bool is_fallback_buffer(const nlohmann::json& b) {
-    if (!b.is_object() || !b.contains("extensions") || !b["extensions"].is_object()) return false;
-    const nlohmann::json& e = b["extensions"];
-    if (!e.contains(kMeshoptExtension) || !e[kMeshoptExtension].is_object()) return false;
-    const nlohmann::json& x = e[kMeshoptExtension];
-    return x.contains("fallback") && x["fallback"].is_boolean() && x["fallback"].get<bool>();
-}
 
 // A non-negative integer member of an extension object (fallback when absent).
 size_t member(const Doc& d, const nlohmann::json& o, const char* key, const std::string& w,
@@ -42,7 +35,7 @@ size_t member(const Doc& d, const nlohmann::json& o, const char* key, const std:
 void hide_meshopt_fallbacks(nlohmann::json& j) {
     if (!j.contains("buffers") || !j["buffers"].is_array()) return;
     for (nlohmann::json& b : j["buffers"])
-        if (is_fallback_buffer(b) && !b.contains("uri")) {
+        if (is_meshopt_fallback_buffer(b) && !b.contains("uri")) {
             // Three zero bytes (tinygltf refuses an empty buffer); no view may read them.
             b["uri"] = "data:application/octet-stream;base64,AAAA";
             b["byteLength"] = 3;

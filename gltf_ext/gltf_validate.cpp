@@ -99,6 +99,7 @@ bool integer(const json& v, int64_t* out) {
 struct Checker {
     const json& doc;
     size_t max_memory;
+    bool glb;
     std::vector<int64_t> buffer_length, view_length, view_stride, accessor_count;
     std::vector<size_t> mesh_targets; // morph targets of each mesh (of all its primitives)
 
@@ -232,6 +233,16 @@ struct Checker {
             std::string w = item("buffers", b);
             buffer_length.push_back(number(o, "byteLength", w, 1, INT64_MAX, 0, true));
             if (o.contains("uri") && !o["uri"].is_string()) bad(w + ".uri: not a string");
+            // Without a uri a buffer's bytes are a GLB's BIN chunk, which only buffers[0] can be
+            // (glTF 2.0 4.4.3.3), or come from an extension: of those only EXT_meshopt_compression
+            // fallbacks are known here, buffers no view reads plainly. tinygltf would give every
+            // other one a copy of the BIN chunk (2 500 of them in a 460 KB file: 1 GB), or fail on
+            // a .gltf, in its own words.
+            if (!o.contains("uri") && !is_meshopt_fallback_buffer(o) && !(glb && b == 0))
+                bad(w + ".uri: missing (" +
+                    (glb ? "only buffers[0] can be the GLB's BIN chunk"
+                         : "a .gltf file has no BIN chunk") +
+                    ", and it is no EXT_meshopt_compression fallback)");
         }
         for (size_t v = 0; v < size_of("bufferViews"); ++v) {
             const json& o = doc["bufferViews"][v];
@@ -605,8 +616,17 @@ struct Checker {
 
 } // namespace
 
-std::string validate_document(const nlohmann::json& doc, size_t max_memory) {
-    Checker c{doc, max_memory, {}, {}, {}, {}, {}};
+bool is_meshopt_fallback_buffer(const nlohmann::json& b) {
+    const char* const name = "EXT_meshopt_compression";
+    if (!b.is_object() || !b.contains("extensions") || !b["extensions"].is_object()) return false;
+    const nlohmann::json& e = b["extensions"];
+    if (!e.contains(name) || !e[name].is_object()) return false;
+    const nlohmann::json& x = e[name];
+    return x.contains("fallback") && x["fallback"].is_boolean() && x["fallback"].get<bool>();
+}
+
+std::string validate_document(const nlohmann::json& doc, size_t max_memory, bool glb) {
+    Checker c{doc, max_memory, glb, {}, {}, {}, {}, {}};
     try {
         c.top_level();
         c.buffers();

@@ -20,7 +20,12 @@ namespace hdmc::gltf::detail {
 int json_depth(const char* text, size_t size, int limit);
 
 // Checks the document; returns an empty string when it is sound, else the first problem (one
-// line, without the file name). max_memory bounds the decoded data its accessors can claim.
-std::string validate_document(const nlohmann::json& doc, size_t max_memory);
+// line, without the file name). max_memory bounds the decoded data its accessors can claim;
+// glb: the document is a GLB's JSON chunk (whose buffers[0] may be the BIN chunk).
+std::string validate_document(const nlohmann::json& doc, size_t max_memory, bool glb);
+
+// Whether a buffer is an EXT_meshopt_compression fallback (extensions.EXT_meshopt_compression
+// .fallback is true): it may have no uri, and no bufferView reads its bytes plainly.
+bool is_meshopt_fallback_buffer(const nlohmann::json& b);
 
 } // namespace hdmc::gltf::detail

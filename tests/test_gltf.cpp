@@ -1021,3 +1021,10 @@ TEST_CASE("glTF: meshes the specification forbids are refused by every entry poi
         CHECK(gltf::encode_file(path, true, gltf::EncodeOptions()).report.primitives.size() == 2);
     }
 }
+
+TEST_CASE("glTF: a .gltf buffer without uri is refused before tinygltf") {
+    Fixture f;
+    f.j["buffers"].push_back({{"byteLength", 16}});
+    refused_everywhere(f.write("uriless.gltf"),
+                       "buffers[1].uri: missing (a .gltf file has no BIN chunk");
+}

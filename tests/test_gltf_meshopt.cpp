@@ -425,15 +425,18 @@ TEST_CASE("glTF: malformed EXT_meshopt_compression views are refused by every en
     refused(
         "view-stride", [&](json&, json& j) { j["bufferViews"][view]["byteStride"] = 16; },
         "do not fit in");
-    // A fallback flag that is not true: the buffer is then an ordinary one whose bytes are missing.
+    // A fallback flag that is not true: the buffer is then an ordinary one whose bytes are
+    // missing, and not the BIN chunk, which only buffers[0] can be.
+    size_t fallback = good["bufferViews"][view]["buffer"];
+    REQUIRE(fallback > 0);
     std::string f = variant(
         "fallback-flag",
         [&](json&, json& j) {
-            size_t b = j["bufferViews"][view]["buffer"];
-            j["buffers"][b]["extensions"]["EXT_meshopt_compression"]["fallback"] = "yes";
+            j["buffers"][fallback]["extensions"]["EXT_meshopt_compression"]["fallback"] = "yes";
         },
         bin);
-    CHECK_MESSAGE(f.find("byteLength") != std::string::npos, f);
+    CHECK_MESSAGE(
+        f.find("buffers[" + std::to_string(fallback) + "].uri: missing") != std::string::npos, f);
     // Damaged data: every byte of the coded TEXCOORD_0 replaced.
     json e = good["bufferViews"][view]["extensions"]["EXT_meshopt_compression"];
     std::vector<uint8_t> damaged = bin;
@@ -492,4 +495,26 @@ TEST_CASE("glTF: a morph target without attributes is refused (fuzz_gltf_read fi
     write_bytes(path, make_glb(j, bin));
     std::string m = refusal(path);
     CHECK_MESSAGE(m.find("targets[0]: a morph target without attributes") != std::string::npos, m);
+}
+
+TEST_CASE("glTF: only a GLB's buffers[0] or an EXT_meshopt_compression fallback has no uri") {
+    Skinned s;
+    std::vector<uint8_t> bin;
+    const json plain = glb_json(s.glb, &bin);
+    REQUIRE_FALSE(plain["buffers"][0].contains("uri"));
+    auto with_buffer = [&](const std::string& name, const json& buffer) {
+        json j = plain;
+        j["buffers"].push_back(buffer);
+        if (buffer.contains("extensions")) j["extensionsUsed"].push_back("EXT_meshopt_compression");
+        std::string path = temp_path(name);
+        write_bytes(path, make_glb(j, bin));
+        return refusal(path);
+    };
+    // tinygltf copies the BIN chunk for each: many of them cost the chunk's size many times.
+    CHECK(with_buffer("second.glb", {{"byteLength", bin.size()}}) ==
+          temp_path("second.glb") + ": buffers[1].uri: missing (only buffers[0] can be the GLB's "
+                                    "BIN chunk, and it is no EXT_meshopt_compression fallback)");
+    CHECK(with_buffer("fallback.glb",
+                      {{"byteLength", 64},
+                       {"extensions", {{"EXT_meshopt_compression", {{"fallback", true}}}}}}) == "");
 }

@@ -145,3 +145,52 @@ case $m in
 esac
 accepted "encode: two primitives with 5 targets each" "$hdmc" encode "$work/spec/plain-same-targets.gltf" "$work/spec/ok.glb"
 rm -f "$work/spec/ok.glb"
+# Buffers without a uri: only a GLB's buffers[0] can be its BIN chunk (tinygltf copied the chunk
+# for every other one: 2 500 of them cost the chunk's size 2 500 times), and an
+# EXT_meshopt_compression fallback has no bytes at all.
+python3 - "$work/plain.glb" "$work/plain.gltf" "$work/spec" <<'PY'
+import json, struct, sys
+glb, gltf, out = sys.argv[1:4]
+b = open(glb, 'rb').read()
+n = struct.unpack_from('<I', b, 12)[0]
+j = json.loads(b[20:20 + n])
+size = struct.unpack_from('<I', b, 20 + n)[0]
+bin_ = b[20 + n + 8:20 + n + 8 + size]
+def write(name, j):
+    t = json.dumps(j).encode()
+    t += b' ' * (-len(t) % 4)
+    body = struct.pack('<II', len(t), 0x4E4F534A) + t + struct.pack('<II', len(bin_), 0x004E4942) + bin_
+    open('%s/%s.glb' % (out, name), 'wb').write(struct.pack('<III', 0x46546C67, 2, 12 + len(body)) + body)
+def variant(mutate):
+    k = json.loads(json.dumps(j)); mutate(k); return k
+# 2 500 buffers on a BIN chunk padded to 400 KB: a 460 KB file that cost about 1 GB.
+plain_bin = bin_
+bin_ = bin_ + bytes(400000 - len(bin_))
+write('uriless-many', variant(lambda k: k['buffers'].extend({'byteLength': len(bin_)} for _ in range(2500))))
+bin_ = plain_bin
+def used(k):
+    k['buffers'].append({'byteLength': len(bin_)})
+    k['bufferViews'].append({'buffer': 1, 'byteLength': 16})
+    k['images'] = [{'bufferView': len(k['bufferViews']) - 1, 'mimeType': 'image/png'}]
+write('uriless-used', variant(used))
+def fallback(k):
+    k['buffers'].append({'byteLength': 64, 'extensions': {'EXT_meshopt_compression': {'fallback': True}}})
+    k['extensionsUsed'] = k.get('extensionsUsed', []) + ['EXT_meshopt_compression']
+write('uriless-fallback', variant(fallback))
+def not_fallback(k):
+    fallback(k)
+    k['buffers'][-1]['extensions']['EXT_meshopt_compression']['fallback'] = 'true'
+write('uriless-not-fallback', variant(not_fallback))
+t = json.load(open(gltf))
+t['buffers'].append({'byteLength': 16})
+json.dump(t, open(out + '/uriless.gltf', 'w'))
+PY
+for c in uriless-many.glb uriless-used.glb uriless-not-fallback.glb uriless.gltf; do
+  refused "info: buffer without uri ($c)" "$c" "" "$hdmc" info "$work/spec/$c"
+  refused "encode: buffer without uri ($c)" "$c" "$work/spec/out.glb" "$hdmc" encode "$work/spec/$c" "$work/spec/out.glb"
+  refused "decode: buffer without uri ($c)" "$c" "$work/spec/out.glb" "$hdmc" decode "$work/spec/$c" "$work/spec/out.glb"
+done
+accepted "info: an EXT_meshopt_compression fallback buffer without uri" "$hdmc" info "$work/spec/uriless-fallback.glb"
+accepted "encode: an EXT_meshopt_compression fallback buffer without uri" \
+  "$hdmc" encode "$work/spec/uriless-fallback.glb" "$work/spec/ok.glb"
+rm -f "$work/spec/ok.glb"
