@@ -140,7 +140,7 @@ int add_pending_view(Doc& d, std::vector<uint8_t> bytes, int target, const std::
 // ------------------------------------------------------------------------------------------------
 // Extensions and morph primitives
 
-HdmcExt parse_hdmc_ext(const Doc& d, const tinygltf::Value& v, const std::string& where);
+HdmcExt parse_hdmc_ext(const tinygltf::Value& v);
 DracoExt parse_draco_ext(const Doc& d, const tinygltf::Value& v, const std::string& where);
 bool has_position_target(const tinygltf::Primitive& p);
 // The base and layout of one primitive with targets (not the target data).

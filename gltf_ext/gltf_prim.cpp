@@ -23,27 +23,15 @@ namespace hdmc::gltf::detail {
 // ------------------------------------------------------------------------------------------------
 // Extension objects (typed, checked)
 
-HdmcExt parse_hdmc_ext(const Doc& d, const tinygltf::Value& v, const std::string& where) {
-    std::string w = where + ".extensions." + kExtensionName;
-    if (!v.IsObject()) d.fail(w + ": not an object");
-    if (!v.Has("bufferView") || !v.Get("bufferView").IsNumber())
-        d.fail(w + ".bufferView: missing or not a number");
-    double bv = v.Get("bufferView").GetNumberAsDouble();
-    if (bv != std::floor(bv) || bv < 0 || bv >= double(d.model.bufferViews.size()))
-        d.fail(w + ".bufferView: " + std::to_string(bv) + " out of range");
+// gltf_validate checked every member's type and index (hdmc_extension there).
+HdmcExt parse_hdmc_ext(const tinygltf::Value& v) {
     HdmcExt e;
-    e.buffer_view = int(bv);
-    if (v.Has("base")) {
-        if (!v.Get("base").IsBool()) d.fail(w + ".base: not a boolean");
-        e.base = v.Get("base").Get<bool>();
-    }
-    if (v.Has("attributes")) { // gltf_validate checked the indices
+    e.buffer_view = int(v.Get("bufferView").GetNumberAsDouble());
+    if (v.Has("base")) e.base = v.Get("base").Get<bool>();
+    if (v.Has("attributes")) {
         const tinygltf::Value& a = v.Get("attributes");
-        for (const std::string& k : a.Keys()) {
-            if (k != "NORMAL" && k != "TANGENT")
-                d.fail(w + ".attributes." + k + ": only NORMAL and TANGENT streams are defined");
+        for (const std::string& k : a.Keys())
             e.attributes[k] = int(a.Get(k).GetNumberAsDouble());
-        }
     }
     return e;
 }
@@ -225,7 +213,7 @@ Prim read_prim(const Doc& d, size_t m, size_t p) {
     auto h = pr.extensions.find(kExtensionName);
     if (h != pr.extensions.end()) {
         r.hdmc = true;
-        r.hdmc_ext = parse_hdmc_ext(d, h->second, r.where);
+        r.hdmc_ext = parse_hdmc_ext(h->second);
         if (r.hdmc_ext.base) read_stream_base(d, r, pr);
     }
     return r;

@@ -471,13 +471,8 @@ struct Checker {
                 }
                 if (const json* ext = object(prim, "extensions", pw)) {
                     std::string ew = pw + ".extensions";
-                    if (const json* h = object(*ext, "EXT_hdmc_morph_compression", ew)) {
-                        std::string hw = ew + ".EXT_hdmc_morph_compression";
-                        index(*h, "bufferView", "bufferViews", hw, true);
-                        if (const json* at = object(*h, "attributes", hw))
-                            for (auto it = at->begin(); it != at->end(); ++it)
-                                index(*at, it.key().c_str(), "bufferViews", hw + ".attributes");
-                    }
+                    if (const json* h = object(*ext, "EXT_hdmc_morph_compression", ew))
+                        hdmc_extension(*h, ew + ".EXT_hdmc_morph_compression");
                     if (const json* d = object(*ext, "KHR_draco_mesh_compression", ew)) {
                         std::string dw = ew + ".KHR_draco_mesh_compression";
                         index(*d, "bufferView", "bufferViews", dw, true);
@@ -497,6 +492,22 @@ struct Checker {
             weights(mesh, mw, mesh_T);
             mesh_targets.push_back(mesh_T);
         }
+    }
+
+    // Every member of the extension object with the type its schema and README give it
+    // (EXT_hdmc_morph_compression/schema): tinygltf drops a null member, so "base": null would
+    // otherwise read as an absent one, false.
+    void hdmc_extension(const json& h, const std::string& hw) const {
+        index(h, "bufferView", "bufferViews", hw, true);
+        if (h.contains("base") && !h["base"].is_boolean()) bad(hw + ".base: not a boolean");
+        if (const json* a = object(h, "attributes", hw))
+            for (auto it = a->begin(); it != a->end(); ++it) {
+                if (it.key() != "NORMAL" && it.key() != "TANGENT")
+                    bad(at(hw + ".attributes", it.key().c_str()) +
+                        ": only NORMAL and TANGENT streams are defined");
+                index(*a, it.key().c_str(), "bufferViews", hw + ".attributes");
+            }
+        object(h, "extensions", hw);
     }
 
     void nodes() const {

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <string>
 #include <sys/stat.h>
+#include <tuple>
 #include <unistd.h>
 #include <vector>
 
@@ -1027,4 +1028,36 @@ TEST_CASE("glTF: a .gltf buffer without uri is refused before tinygltf") {
     f.j["buffers"].push_back({{"byteLength", 16}});
     refused_everywhere(f.write("uriless.gltf"),
                        "buffers[1].uri: missing (a .gltf file has no BIN chunk");
+}
+
+TEST_CASE("glTF: every member of the extension object has its schema's type") {
+    Fixture f;
+    gltf::EncodeOptions o;
+    o.step = 0.01;
+    const std::vector<uint8_t> text = gltf::encode_file(f.write("ext_source.gltf"), false, o).bytes;
+    const json compressed = json::parse(std::string(text.begin(), text.end()));
+    REQUIRE(compressed["meshes"][0]["primitives"][0]["extensions"][gltf::kExtensionName]["base"] ==
+            true);
+    const std::string w = "meshes[0].primitives[0].extensions.EXT_hdmc_morph_compression";
+    const std::vector<std::tuple<std::string, json, std::string>> cases = {
+        {"base", nullptr, ".base: not a boolean"}, // tinygltf would drop it: false
+        {"base", 1, ".base: not a boolean"},
+        {"bufferView", "0", ".bufferView: not an integer index"},
+        {"bufferView", nullptr, ".bufferView: not an integer index"},
+        {"attributes", json::array(), ".attributes: not an object"},
+        {"attributes", {{"NORMAL", "0"}}, ".attributes.NORMAL: not an integer index"},
+        {"attributes", {{"COLOR_0", 0}}, ".attributes.COLOR_0: only NORMAL and TANGENT"},
+        {"extensions", nullptr, ".extensions: not an object"},
+        {"extensions", json::array(), ".extensions: not an object"},
+        {"", nullptr, ": not an object"},
+    };
+    for (const auto& [key, value, message] : cases) {
+        CAPTURE(key);
+        CAPTURE(value.dump());
+        json j = compressed;
+        json& ext = j["meshes"][0]["primitives"][0]["extensions"][gltf::kExtensionName];
+        (key.empty() ? ext : ext[key]) = value;
+        std::string path = write_text("ext_type.gltf", j.dump());
+        refused_everywhere(path, w + message);
+    }
 }

@@ -194,3 +194,39 @@ accepted "info: an EXT_meshopt_compression fallback buffer without uri" "$hdmc" 
 accepted "encode: an EXT_meshopt_compression fallback buffer without uri" \
   "$hdmc" encode "$work/spec/uriless-fallback.glb" "$work/spec/ok.glb"
 rm -f "$work/spec/ok.glb"
+# Every member of the EXT_hdmc_morph_compression object with its schema's type (tinygltf drops
+# a null member: "base": null read as false, and the stream's base went unused).
+"$hdmc" encode "$work/plain.gltf" "$work/spec/ext.gltf" >/dev/null 2>&1
+python3 - "$work/spec/ext.gltf" "$work/spec" <<'PY'
+import json, sys
+src, out = sys.argv[1:3]
+cases = {
+    'base-null': ('base', None), 'base-number': ('base', 1), 'base-string': ('base', 'true'),
+    'bufferView-string': ('bufferView', '0'), 'bufferView-null': ('bufferView', None),
+    'bufferView-fraction': ('bufferView', 0.5), 'attributes-array': ('attributes', [0]),
+    'attributes-null': ('attributes', None), 'attribute-string': ('attributes', {'NORMAL': '0'}),
+    'attribute-key': ('attributes', {'COLOR_0': 0}), 'extensions-null': ('extensions', None),
+    'extensions-array': ('extensions', []), 'object-null': (None, None), 'object-array': (None, [0]),
+    'extras-ok': ('extras', None), 'extensions-ok': ('extensions', {}),
+}
+for name, (key, value) in cases.items():
+    j = json.load(open(src))
+    ext = j['meshes'][0]['primitives'][0]['extensions']
+    assert ext['EXT_hdmc_morph_compression']['base'] is True
+    if key is None:
+        ext['EXT_hdmc_morph_compression'] = value
+    else:
+        ext['EXT_hdmc_morph_compression'][key] = value
+    json.dump(j, open('%s/ext-%s.gltf' % (out, name), 'w'))
+PY
+for c in base-null base-number base-string bufferView-string bufferView-null bufferView-fraction \
+  attributes-array attributes-null attribute-string attribute-key extensions-null extensions-array \
+  object-null object-array; do
+  f="$work/spec/ext-$c.gltf"
+  refused "info: extension member of the wrong type ($c)" "ext-$c.gltf" "" "$hdmc" info "$f"
+  refused "decode: extension member of the wrong type ($c)" "ext-$c.gltf" "$work/spec/out.glb" "$hdmc" decode "$f" "$work/spec/out.glb"
+done
+for c in extras-ok extensions-ok; do
+  accepted "decode: extension with $c" "$hdmc" decode "$work/spec/ext-$c.gltf" "$work/spec/ok.glb"
+done
+rm -f "$work/spec/ok.glb"
