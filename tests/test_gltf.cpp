@@ -8,6 +8,7 @@
 #include <fstream>
 #include <string>
 #include <sys/stat.h>
+#include <tuple>
 #include <unistd.h>
 #include <vector>
 
@@ -15,6 +16,7 @@
 
 #include "gltf_codec.h"
 #include "hdmc.h"
+#include "test_util.h"
 
 using nlohmann::json;
 using namespace hdmc;
@@ -915,5 +917,147 @@ TEST_CASE("glTF: dropping the normals of a target that has nothing else is refus
         std::string out = temp_dir() + "/normal_only_target.glb";
         write_bytes(out, gltf::encode_file(path, true, o).bytes);
         CHECK(gltf::load_morph_document(out, false).primitives.size() == 1);
+    }
+}
+
+TEST_CASE("glTF: info decodes every stream as decode does, so it refuses what decode refuses") {
+    Fixture f;
+    std::string in = f.write("stream_source.gltf");
+    for (bool paper : {false, true}) {
+        CAPTURE(paper);
+        gltf::EncodeOptions o;
+        o.step = 0.01;
+        o.draco_base = paper; // a paper-mode stream's frames never read its connectivity block
+        if (paper) o.codec.mode = HDMC_MODE_PAPER;
+        const std::vector<uint8_t> glb = gltf::encode_file(in, true, o).bytes;
+        const size_t json_length = size_t(glb[12] | glb[13] << 8 | glb[14] << 16 | glb[15] << 24);
+        json j = json::parse(std::string(glb.begin() + 20, glb.begin() + 20 + long(json_length)));
+        const json& view =
+            j["bufferViews"]
+             [j["meshes"][0]["primitives"][0]["extensions"][gltf::kExtensionName]["bufferView"]
+                  .get<size_t>()];
+        const size_t at = 20 + json_length + 8 + view.value("byteOffset", size_t(0));
+        const std::vector<uint8_t> stream(
+            glb.begin() + long(at), glb.begin() + long(at + view["byteLength"].get<size_t>()));
+        // docs/FORMAT.md 3 and 4: the connectivity method byte, and the last packet's flags byte.
+        ByteReader r(stream.data(), stream.size());
+        r.skip(format::kHeaderBytes);
+        const size_t block = size_t(r.varint());
+        const size_t method = r.position();
+        r.skip(block + 4);
+        size_t flags = 0;
+        while (r.remaining()) {
+            const uint32_t type = r.u8();
+            for (uint32_t i = 0; i <= type >> 4; ++i)
+                r.varint(); // index and references
+            const size_t length = size_t(r.varint());
+            flags = r.position();
+            r.skip(length + 4);
+        }
+        REQUIRE_FALSE(r.failed());
+        for (size_t byte : {method, flags}) {
+            std::vector<uint8_t> bad = stream;
+            bad[byte] = byte == method ? 3 : 0xff;
+            refresh_checksums(bad);
+            std::vector<uint8_t> file = glb;
+            std::copy(bad.begin(), bad.end(), file.begin() + long(at));
+            std::string path = temp_dir() + "/undecodable.glb";
+            write_bytes(path, file);
+            CAPTURE(byte);
+            CHECK_THROWS_WITH_AS(gltf::decode_file(path, true), doctest::Contains("corrupt"),
+                                 gltf::Error);
+            CHECK_THROWS_WITH_AS(gltf::describe_file(path), doctest::Contains("corrupt"),
+                                 gltf::Error);
+        }
+    }
+}
+
+TEST_CASE("glTF: meshes the specification forbids are refused by every entry point") {
+    SUBCASE("primitives of one mesh with different target counts") {
+        for (size_t targets : {size_t(1), size_t(0)}) {
+            Fixture f;
+            json p = f.j["meshes"][0]["primitives"][0];
+            p["targets"].erase(targets);
+            if (targets == 0) p.erase("targets");
+            f.j["meshes"][0]["primitives"].push_back(p);
+            refused_everywhere(f.write("unequal_targets.gltf"),
+                               "meshes[0].primitives[1].targets: " + std::to_string(targets) +
+                                   " morph targets, meshes[0].primitives[0] has 2");
+        }
+    }
+    SUBCASE("mesh weights of another length") {
+        Fixture f;
+        f.j["meshes"][0]["weights"] = {0, 0, 0};
+        refused_everywhere(f.write("mesh_weights.gltf"),
+                           "meshes[0].weights: 3 weights for 2 morph targets");
+        Fixture g;
+        g.j["meshes"].push_back(
+            {{"primitives", {{{"attributes", {{"POSITION", 0}}}}}}, {"weights", {0.5}}});
+        refused_everywhere(g.write("weights_without_targets.gltf"),
+                           "meshes[1].weights: 1 weights for 0 morph targets");
+    }
+    SUBCASE("node weights of another length, or without a mesh") {
+        Fixture f;
+        f.j["nodes"][0]["weights"] = {1};
+        refused_everywhere(f.write("node_weights.gltf"),
+                           "nodes[0].weights: 1 weights for 2 morph targets");
+        Fixture g;
+        g.j["nodes"].push_back({{"weights", {1, 1}}});
+        refused_everywhere(g.write("node_weights_no_mesh.gltf"),
+                           "nodes[1].weights: the node has no mesh");
+    }
+    SUBCASE("a target attribute the base does not have") {
+        Fixture f;
+        f.j["meshes"][0]["primitives"][0]["targets"][1]["NORMAL"] = 2;
+        refused_everywhere(f.write("normal_target.gltf"),
+                           "meshes[0].primitives[0].targets[1].NORMAL: the primitive has no "
+                           "NORMAL attribute");
+    }
+    SUBCASE("the valid forms still load") {
+        Fixture f;
+        f.j["meshes"][0]["primitives"].push_back(f.j["meshes"][0]["primitives"][0]);
+        f.j["nodes"][0]["weights"] = {0.5, 0.5};
+        std::string path = f.write("two_primitives.gltf");
+        CHECK(gltf::load_morph_document(path, false).primitives.size() == 2);
+        CHECK(gltf::encode_file(path, true, gltf::EncodeOptions()).report.primitives.size() == 2);
+    }
+}
+
+TEST_CASE("glTF: a .gltf buffer without uri is refused before tinygltf") {
+    Fixture f;
+    f.j["buffers"].push_back({{"byteLength", 16}});
+    refused_everywhere(f.write("uriless.gltf"),
+                       "buffers[1].uri: missing (a .gltf file has no BIN chunk");
+}
+
+TEST_CASE("glTF: every member of the extension object has its schema's type") {
+    Fixture f;
+    gltf::EncodeOptions o;
+    o.step = 0.01;
+    const std::vector<uint8_t> text = gltf::encode_file(f.write("ext_source.gltf"), false, o).bytes;
+    const json compressed = json::parse(std::string(text.begin(), text.end()));
+    REQUIRE(compressed["meshes"][0]["primitives"][0]["extensions"][gltf::kExtensionName]["base"] ==
+            true);
+    const std::string w = "meshes[0].primitives[0].extensions.EXT_hdmc_morph_compression";
+    const std::vector<std::tuple<std::string, json, std::string>> cases = {
+        {"base", nullptr, ".base: not a boolean"}, // tinygltf would drop it: false
+        {"base", 1, ".base: not a boolean"},
+        {"bufferView", "0", ".bufferView: not an integer index"},
+        {"bufferView", nullptr, ".bufferView: not an integer index"},
+        {"attributes", json::array(), ".attributes: not an object"},
+        {"attributes", {{"NORMAL", "0"}}, ".attributes.NORMAL: not an integer index"},
+        {"attributes", {{"COLOR_0", 0}}, ".attributes.COLOR_0: only NORMAL and TANGENT"},
+        {"extensions", nullptr, ".extensions: not an object"},
+        {"extensions", json::array(), ".extensions: not an object"},
+        {"", nullptr, ": not an object"},
+    };
+    for (const auto& [key, value, message] : cases) {
+        CAPTURE(key);
+        CAPTURE(value.dump());
+        json j = compressed;
+        json& ext = j["meshes"][0]["primitives"][0]["extensions"][gltf::kExtensionName];
+        (key.empty() ? ext : ext[key]) = value;
+        std::string path = write_text("ext_type.gltf", j.dump());
+        refused_everywhere(path, w + message);
     }
 }
