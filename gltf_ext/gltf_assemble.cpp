@@ -8,16 +8,15 @@
 #include <cassert>
 #include <cmath>
 #include <cstring>
-#include <fstream>
 #include <iterator>
 #include <limits>
 #include <map>
 #include <numeric>
 #include <set>
-#include <sstream>
+#include <ostream>
+#include <streambuf>
 
 #include <nlohmann/json.hpp>
-#include <sys/stat.h>
 #include <tiny_gltf.h>
 
 namespace hdmc::gltf::detail {

@@ -7,17 +7,14 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
-#include <fstream>
 #include <iterator>
 #include <limits>
 #include <map>
 #include <memory>
 #include <numeric>
 #include <set>
-#include <sstream>
 
 #include <nlohmann/json.hpp>
-#include <sys/stat.h>
 #include <tiny_gltf.h>
 
 #include "draco_io.h"
