@@ -14,6 +14,7 @@
 
 #include "draco_io.h"
 #include "gltf_codec.h"
+#include "test_util.h"
 
 using namespace hdmc;
 using gltf::detail::DracoAttribute;
@@ -66,12 +67,7 @@ bool encodes(const std::vector<DracoAttribute>& a, size_t V, const std::vector<u
 }
 
 std::string temp_path(const std::string& name) {
-    static std::string dir;
-    if (dir.empty()) {
-        char tmpl[] = "/tmp/hdmc_draco_guard_XXXXXX";
-        dir = mkdtemp(tmpl);
-    }
-    return dir + "/" + name;
+    return test_temp_dir("draco-guard") + "/" + name;
 }
 
 } // namespace

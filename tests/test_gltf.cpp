@@ -24,12 +24,7 @@ using namespace hdmc;
 namespace {
 
 std::string temp_dir() {
-    static std::string dir;
-    if (dir.empty()) {
-        char tmpl[] = "/tmp/hdmc_gltf_test_XXXXXX";
-        dir = mkdtemp(tmpl);
-    }
-    return dir;
+    return test_temp_dir("gltf");
 }
 
 void write_bytes(const std::string& path, const std::vector<uint8_t>& b) {

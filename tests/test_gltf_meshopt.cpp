@@ -18,6 +18,7 @@
 
 #include "gltf_codec.h"
 #include "hdmc.h"
+#include "test_util.h"
 
 using nlohmann::json;
 using namespace hdmc;
@@ -25,12 +26,7 @@ using namespace hdmc;
 namespace {
 
 std::string temp_path(const std::string& name) {
-    static std::string dir;
-    if (dir.empty()) {
-        char tmpl[] = "/tmp/hdmc_meshopt_test_XXXXXX";
-        dir = mkdtemp(tmpl);
-    }
-    return dir + "/" + name;
+    return test_temp_dir("meshopt") + "/" + name;
 }
 
 void write_bytes(const std::string& path, const std::vector<uint8_t>& b) {

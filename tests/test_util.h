@@ -12,6 +12,8 @@
 #include <vector>
 
 #include <doctest/doctest.h>
+#include <filesystem>
+#include <stdlib.h>
 
 #include "bitstream.h"
 #include "format.h"
@@ -179,4 +181,26 @@ inline void refresh_checksums(std::vector<uint8_t>& s) {
         if (!put_crc(start, format::kHeaderBytes + r.position())) return;
         r.u32();
     }
+}
+
+// A folder of its own (tag) for a test file's scratch files, under one folder per run of the
+// test binary that is removed, with everything in it, when the binary exits.
+inline std::string test_temp_dir(const std::string& tag) {
+    struct Root {
+        std::string path;
+        Root() {
+            char t[] = "/tmp/hdmc-tests-XXXXXX";
+            if (mkdtemp(t)) path = t;
+        }
+        ~Root() {
+            std::error_code ec;
+            if (!path.empty()) std::filesystem::remove_all(path, ec);
+        }
+    };
+    static Root root;
+    REQUIRE(!root.path.empty());
+    std::string dir = root.path + "/" + tag;
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);
+    return dir;
 }
