@@ -27,14 +27,15 @@ std::string prim_name(size_t m, size_t p);
 // Loading
 
 // A bufferView the output codes with EXT_meshopt_compression: input is what the mode's encoder
-// takes (filtered when filter is not NONE; empty: the view's pending bytes, for views an input
-// had compressed, re-coded unfiltered and so losslessly); the view's pending bytes are what a
-// decoder gets back.
+// takes (filtered when filter is not NONE); the view's pending bytes are what a decoder gets
+// back. A view an input had compressed keeps its coded bytes instead (coded; input empty) and
+// its filter: it is written byte for byte as it came, since nothing changes a view in place.
 struct MeshoptView {
     std::vector<uint8_t> input;
     size_t count = 0, stride = 0;
-    std::string filter;              // "NONE", "EXPONENTIAL"
+    std::string filter;              // "NONE", "EXPONENTIAL", or an input's "OCTAHEDRAL", ...
     std::string mode = "ATTRIBUTES"; // or "TRIANGLES", "INDICES"
+    std::vector<uint8_t> coded;      // an input's compressed bytes, written as they are
 };
 
 // A loaded document. `pending` holds the bytes of bufferViews created by this run (their
@@ -186,9 +187,9 @@ void decode_prim_stream(const Doc& d, const Prim& r, std::vector<float>& deltas)
 // Before tinygltf parses the JSON: a fallback buffer has no bytes and no uri, which tinygltf
 // would take for the GLB's binary chunk (or refuse in a .gltf); it gets a stand-in of 3 bytes.
 void hide_meshopt_fallbacks(nlohmann::json& j);
-// After it: decodes every compressed bufferView of j (the input's JSON) into
-// d.pending, checking every field, the source range and the memory budget first, and marks it
-// in d.meshopt to be coded again (unfiltered) if it reaches the output. Throws Error.
+// After it: decodes every compressed bufferView of j (the input's JSON) that something uses into
+// d.pending, checking every field, the source range and the memory budget first, and keeps its
+// coded bytes in d.meshopt, written as they are if it reaches the output. Throws Error.
 void decode_meshopt_views(Doc& d, const nlohmann::json& j);
 // A pending view of count float vectors of `components` (stride 4 x components) that the output
 // codes with the exponential filter at `bits` of mantissa (1 .. 24); its pending bytes are the

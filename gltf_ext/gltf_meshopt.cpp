@@ -3,6 +3,7 @@
 // the output codes the vertex attributes of primitives whose base the HDMC stream supplies.
 
 #include <algorithm>
+#include <cassert>
 #include <cstring>
 
 #include <meshoptimizer.h>
@@ -125,7 +126,10 @@ void decode_meshopt_views(Doc& d, const nlohmann::json& j) {
         bv.buffer = -1;
         bv.byteOffset = 0;
         d.pending[int(v)] = std::move(out);
-        d.meshopt[int(v)] = MeshoptView{{}, count, stride, "NONE", mode};
+        MeshoptView kept{{}, count, stride, filter, mode, {}};
+        check_budget(d, double(length), w);
+        kept.coded.assign(in, in + length);
+        d.meshopt[int(v)] = std::move(kept);
         any = true;
     }
     if (any) {
@@ -156,6 +160,11 @@ int add_meshopt_integers(Doc& d, std::vector<uint8_t> bytes, size_t count, size_
 
 size_t append_meshopt_view(const MeshoptView& mv, const uint8_t* pending,
                            std::vector<uint8_t>& data) {
+    assert(mv.coded.empty() || mv.input.empty());
+    if (!mv.coded.empty()) {
+        data.insert(data.end(), mv.coded.begin(), mv.coded.end());
+        return mv.coded.size();
+    }
     const uint8_t* input = mv.input.empty() ? pending : mv.input.data();
     size_t at = data.size(), coded = 0;
     if (mv.mode == "ATTRIBUTES") {

@@ -305,15 +305,29 @@ TEST_CASE("glTF: a primitive with other attributes takes its base from its strea
         // Its normals are what a meshopt decoder gives: the filtered input.
         CHECK(p.normals == exp_filtered(s.normal, 3, o.meshopt_normal_bits));
 
-        // Encoding the output again passes its meshopt views through, coded again losslessly.
+        // Encoding the output again passes its meshopt views through byte for byte, filter and
+        // all.
         gltf::Output again = gltf::encode_file(path, true, o);
         std::string again_path = temp_path("skinned.again.glb");
         write_bytes(again_path, again.bytes);
-        json ja = glb_json(again.bytes);
-        size_t nv =
-            ja["accessors"][ja["meshes"][0]["primitives"][0]["attributes"]["NORMAL"].get<size_t>()]
-              ["bufferView"];
-        CHECK(ja["bufferViews"][nv]["extensions"].contains("EXT_meshopt_compression"));
+        std::vector<uint8_t> bin_first, bin_again;
+        json ja = glb_json(again.bytes, &bin_again);
+        auto normal_view = [](const json& j, const std::vector<uint8_t>& bin, json* ext) {
+            size_t nv = j["accessors"][j["meshes"][0]["primitives"][0]["attributes"]["NORMAL"]
+                                           .get<size_t>()]["bufferView"];
+            REQUIRE(j["bufferViews"][nv]["extensions"].contains("EXT_meshopt_compression"));
+            *ext = j["bufferViews"][nv]["extensions"]["EXT_meshopt_compression"];
+            size_t at = ext->value("byteOffset", size_t(0)), n = (*ext)["byteLength"];
+            REQUIRE(at + n <= bin.size());
+            return std::vector<uint8_t>(bin.begin() + long(at), bin.begin() + long(at + n));
+        };
+        json ef, ea;
+        std::vector<uint8_t> coded_again = normal_view(ja, bin_again, &ea);
+        CHECK(ea.value("filter", "NONE") == "EXPONENTIAL");
+        if (glb) { // the first output's bytes, in its BIN chunk
+            json jf = glb_json(out.bytes, &bin_first);
+            CHECK(coded_again == normal_view(jf, bin_first, &ef));
+        }
         CHECK(gltf::load_morph_document(again_path).primitives[0].normals == p.normals);
 
         // hdmc decode writes every attribute plainly, with the values a meshopt decoder gives.

@@ -46,7 +46,7 @@ if [ -x "$GLTFPACK" ]; then
     check "gltfpack -c sample" "$GLTFPACK" -i "$WORK/plain.glb" -o "$WORK/packed-c.glb" -af 0 -c
     check "encode packed-c.glb" "$HDMC" encode "$WORK/packed-c.glb" "$WORK/packed-c.hdmc.glb"
     check "validate packed-c.hdmc.glb" node "$VALIDATE" "$WORK/packed-c.hdmc.glb"
-    # The views it passes through stay EXT_meshopt_compression (coded again, losslessly).
+    # The views it passes through stay EXT_meshopt_compression, byte for byte as gltfpack coded them.
     check "hdmc shrinks gltfpack -c's output" test "$(stat -c %s "$WORK/packed-c.hdmc.glb")" -lt "$(stat -c %s "$WORK/packed-c.glb")"
     check "decode packed-c.hdmc.glb" "$HDMC" decode "$WORK/packed-c.hdmc.glb" "$WORK/packed-c.dec.glb"
     check "validate packed-c.dec.glb" node "$VALIDATE" "$WORK/packed-c.dec.glb"
