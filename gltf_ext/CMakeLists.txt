@@ -5,7 +5,7 @@ add_library(hdmc_files STATIC files.cpp)
 target_include_directories(hdmc_files PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
 # Plumbing shared by the CLI and its tests.
-add_library(hdmc_cli_common STATIC cli/cli.cpp)
+add_library(hdmc_cli_common STATIC cli/cli.cpp cli/output_files.cpp)
 target_include_directories(hdmc_cli_common PUBLIC cli)
 target_link_libraries(hdmc_cli_common PUBLIC hdmc hdmc_files nlohmann_json::nlohmann_json)
 
