@@ -460,7 +460,7 @@ std::vector<uint8_t> assemble(Doc& d, bool glb) {
         if (it->is_array())
             for (auto& element : *it)
                 if (element.is_null()) element = nlohmann::json::object();
-    if (glb) return make_glb(j.dump(), bin, bin_size);
+    if (glb) return make_glb(compact_json(j), bin, bin_size);
     std::string text = j.dump(2);
     return std::vector<uint8_t>(text.begin(), text.end());
 }

@@ -321,50 +321,6 @@ void supply_base(Doc& d, Prim& r, std::vector<int>& uses, bool plain) {
     }
 }
 
-// Every attribute of a stream-base primitive but POSITION as an EXT_meshopt_compression view:
-// floats (and normalized integers, dequantized) through the exponential filter, which keeps
-// them float accessors (core glTF, no KHR_mesh_quantization); other integers (JOINTS_n)
-// losslessly, each element padded to a multiple of 4 bytes.
-void meshopt_base_attributes(Doc& d, Prim& r, const EncodeOptions& o, std::vector<int>& uses) {
-    tinygltf::Model& m = d.model;
-    tinygltf::Primitive& pr = m.meshes[r.mesh].primitives[r.prim];
-    for (auto& kv : pr.attributes) {
-        if (kv.first == "POSITION") continue;
-        std::string w = r.where + ".attributes." + kv.first;
-        const tinygltf::Accessor old = accessor_at(d, kv.second, w);
-        if (old.count != r.V)
-            d.fail(w + ": " + std::to_string(old.count) + " vertices, POSITION has " +
-                   std::to_string(r.V));
-        int n = type_components(old.type);
-        std::vector<double> v = read_accessor(d, kv.second, w, -1);
-        tinygltf::Accessor a;
-        a.name = old.name;
-        a.type = old.type;
-        a.count = r.V;
-        bool integer = old.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT && !old.normalized;
-        if (integer) {
-            size_t cs = component_size(old.componentType), elem = cs * size_t(n);
-            size_t stride = (elem + 3) / 4 * 4;
-            std::vector<uint8_t> bytes(r.V * stride);
-            for (size_t i = 0; i < r.V; ++i)
-                for (size_t c = 0; c < size_t(n); ++c) {
-                    // Signed types (custom attributes) keep their two's complement bits.
-                    uint32_t x = uint32_t(int64_t(v[i * size_t(n) + c]));
-                    std::memcpy(&bytes[i * stride + c * cs], &x, cs); // little-endian low bytes
-                }
-            a.componentType = old.componentType;
-            a.bufferView = add_meshopt_integers(d, std::move(bytes), r.V, stride);
-        } else {
-            int bits = kv.first == "NORMAL" || kv.first == "TANGENT" ? o.meshopt_normal_bits
-                       : kv.first.compare(0, 9, "TEXCOORD_") == 0    ? o.meshopt_texcoord_bits
-                                                                     : o.meshopt_generic_bits;
-            a.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
-            a.bufferView = add_meshopt_attribute(d, to_float(v), r.V, n, bits);
-        }
-        kv.second = replace_accessor(d, uses, kv.second, a);
-    }
-}
-
 // A mesh cache keys one frame at a time, so its `weights` output is frames x targets floats of
 // which one per key is non-zero: it grows with the square of the frame count. Rewritten as a
 // sparse accessor over zeros (core glTF, same values exactly) when that is smaller.
@@ -467,8 +423,6 @@ FileReport detail::compress_doc(Doc& d, const EncodeOptions& o) {
     for (size_t i = 0; i < prims.size(); ++i) {
         Prim& r = prims[i];
         if (!coded_here(r)) continue;
-        const tinygltf::Primitive& in_prim = d.model.meshes[r.mesh].primitives[r.prim];
-        const bool only_position = in_prim.attributes.size() == 1;
         const bool stream_base = takes_stream_base(d, r, o);
         check_encode_budget(r);
         std::vector<float> frames = read_frames(d, r);
@@ -503,7 +457,6 @@ FileReport detail::compress_doc(Doc& d, const EncodeOptions& o) {
         if (stream_base) {
             r.base.assign(recon.begin(), recon.begin() + long(r.V * 3));
             supply_base(d, r, uses, false);
-            if (!only_position) meshopt_base_attributes(d, r, o, uses);
         }
         // Targets: decoded frame minus the base the file carries.
         std::vector<float> deltas(r.V * 3);
@@ -568,6 +521,13 @@ FileReport detail::compress_doc(Doc& d, const EncodeOptions& o) {
                 freed.insert(freed.end(), f.begin(), f.end());
             }
         remove_accessors(d, freed);
+    }
+    // The other attributes of stream-base primitives, and the rest of the scene; runtimes
+    // without meshopt (--raw-base, --no-meshopt) and fallbacks get the rest plain. Files with
+    // extensions whose accessor references this layer does not know keep the rest as it is.
+    if (o.meshopt_attributes && o.draco_base && !o.fallback) {
+        std::vector<int> scene_uses = accessor_uses(d.model);
+        compress_scene(d, o, scene_uses, o.scene && accessor_refs_known(d.model));
     }
     rep.rms = samples ? std::sqrt(sum_sq / double(samples)) : 0;
     rep.seconds = double(clock()) / CLOCKS_PER_SEC - t0;

@@ -142,6 +142,25 @@ enum class TargetAttributes {
     drop,     // removed: players then shade every frame with the base's normals
 };
 
+// Precisions of the rest of the scene (EncodeOptions::scene): every primitive without an HDMC
+// stream or targets, skins and animations, coded with EXT_meshopt_compression. Each is no
+// coarser than gltfpack's default for the same data (-vp 14, -vn 8, -vt 12, -vc 8, -ar 12,
+// -at 16, -as 16); docs/RESULTS.md measures them.
+struct ScenePrecision {
+    // Grid bits: positions on one grid over the largest extent of every coded mesh (floats
+    // through the exponential filter, so the node hierarchy and skins stay as they are);
+    // texcoords and colors over each accessor's extent (16-bit normalized integers on that grid
+    // when in [0, 1], else the exponential filter).
+    int position_bits = 14, texcoord_bits = 12, color_bits = 8;
+    int normal_bits = 8;        // octahedral NORMAL and TANGENT, 8-bit (KHR_mesh_quantization)
+    int rotation_bits = 12;     // quaternion filter of animated rotations
+    int vector_bits = 16;       // exponential-filter mantissa of translations and scales
+    int morph_weight_bits = 16; // the same for animated morph weights
+    // Skin weights are 8-bit normalized (summing to 255 exactly); joints, indices, inverse bind
+    // matrices and key times are coded losslessly.
+    bool reorder = true; // vertex cache, then fetch order, for primitives that own their data
+};
+
 struct EncodeOptions {
     hdmc_encode_options codec;  // structure, predictor ... ; codec.step is ignored (see step)
     double step = 0;            // > 0: quantizer step; 0: per mesh, bounding-box diagonal / 1000
@@ -154,14 +173,13 @@ struct EncodeOptions {
     // accessor); false: a KHR_draco_mesh_compression base for every primitive (--draco-base).
     bool base_in_stream = true;
     // With base_in_stream: the other attributes of such a primitive (normals, UVs, colors,
-    // joints, weights) go with EXT_meshopt_compression; false (--no-meshopt): only primitives
-    // of POSITION alone take their base from the stream, the others get a Draco base.
+    // joints, weights) go with EXT_meshopt_compression at scene_precision; false (--no-meshopt):
+    // only primitives of POSITION alone take their base from the stream, the others get a
+    // Draco base, and the rest of the scene stays plain.
     bool meshopt_attributes = true;
-    // Mantissa bits of the exponential filter those floats pass through (1 .. 24): a component
-    // errs by at most 2^-bits of its vector's largest magnitude rounded up to a power of two.
-    // The defaults err no more than the Draco base's quantisation bits above (measured on the
-    // shared assets, docs/RESULTS.md "Whole file").
-    int meshopt_normal_bits = 10, meshopt_texcoord_bits = 14, meshopt_generic_bits = 14;
+    // With meshopt_attributes, the rest of the scene is coded too (false: --morph-only).
+    bool scene = true;
+    ScenePrecision scene_precision;
     bool fallback = false; // keep plain (decoded) target data for loaders without the extension
     TargetAttributes normals = TargetAttributes::compress; // NORMAL and TANGENT targets
     // Quantizer step of their streams, in the units of a unit normal: each coordinate errs by at
@@ -209,7 +227,8 @@ struct Output {
     FileReport report;
 };
 
-// Compresses every primitive with POSITION morph targets; everything else passes through.
+// Compresses every primitive with POSITION morph targets and (EncodeOptions::scene) the rest
+// of the scene; images and what it cannot code pass through.
 // glb selects the container of the output (.glb, else .gltf with a data-URI buffer).
 Output encode_file(const std::string& in_path, bool glb, const EncodeOptions& options);
 

@@ -115,6 +115,8 @@ bool keep_image_uri(const std::string*, const std::string*, const tinygltf::Imag
 // Accessors
 
 size_t component_size(int component_type); // 0 for an unknown type
+// One component as a number: normalized integers scaled to [0, 1] or [-1, 1] when normalized.
+double read_component(const uint8_t* p, int component_type, bool normalized);
 int type_components(int type);             // 0 for an unknown type
 // The bytes of a bufferView (pending or in a buffer), checked against its buffer.
 const uint8_t* view_bytes(const Doc& d, int view, const std::string& where, size_t* length);
@@ -191,13 +193,11 @@ void hide_meshopt_fallbacks(nlohmann::json& j);
 // d.pending, checking every field, the source range and the memory budget first, and keeps its
 // coded bytes in d.meshopt, written as they are if it reaches the output. Throws Error.
 void decode_meshopt_views(Doc& d, const nlohmann::json& j);
-// A pending view of count float vectors of `components` (stride 4 x components) that the output
-// codes with the exponential filter at `bits` of mantissa (1 .. 24); its pending bytes are the
-// filter's decoded values. Returns the view.
-int add_meshopt_attribute(Doc& d, const std::vector<float>& values, size_t count, int components,
-                          int bits);
-// The same for integer data (JOINTS_n) of `stride` bytes per element (a multiple of 4), unfiltered.
-int add_meshopt_integers(Doc& d, std::vector<uint8_t> bytes, size_t count, size_t stride);
+// Any pending view the output codes with meshopt: input is what the mode's encoder takes (the
+// filtered values; empty: the pending bytes themselves), decoded what a decoder gets back.
+// vertex: the view holds vertex attributes, so it has a byteStride. Returns the view.
+int add_meshopt_view(Doc& d, std::vector<uint8_t> input, std::vector<uint8_t> decoded, size_t count,
+                     size_t stride, const char* filter, const char* mode, int target, bool vertex);
 // assemble() writes a meshopt view's coded bytes in the output buffer, then describes it here.
 struct MeshoptWritten {
     int view = -1; // in the output
@@ -217,12 +217,21 @@ void describe_meshopt_views(nlohmann::json& j, const std::vector<MeshoptWritten>
 // Every bufferView the document uses, by the references this layer knows (gltf_assemble.cpp):
 // the others never reach an output.
 void mark_views(const Doc& d, std::vector<bool>& used);
+// The JSON text of a GLB (gltf_json.cpp): without members that equal their default, numbers
+// with the fewest digits that read back as the same float32 (extras keep theirs).
+std::string compact_json(nlohmann::json& j);
 // Rebuilds the document into one buffer holding exactly the used bufferViews; returns the file.
 std::vector<uint8_t> assemble(Doc& d, bool glb);
 
 // Compresses the targets of every eligible primitive of d in place (gltf_codec.cpp); the mesh
 // cache builder runs it on the document it made.
 FileReport compress_doc(Doc& d, const EncodeOptions& o);
+
+// Codes with EXT_meshopt_compression (gltf_scene.cpp), at the precisions of
+// o.scene_precision, the attributes besides POSITION of primitives whose stream supplies the
+// base, and with `everything` each accessor that only other primitives without targets,
+// skins and animations refer to. uses: accessor_uses of the model.
+void compress_scene(Doc& d, const EncodeOptions& o, const std::vector<int>& uses, bool everything);
 
 void add_unique(std::vector<std::string>& list, const std::string& s);
 void remove_all(std::vector<std::string>& list, const std::string& s);

@@ -1,6 +1,6 @@
 // EXT_meshopt_compression, read and written with libmeshoptimizer: every compressed bufferView
 // of an input is decoded when the file is loaded, so the rest of this layer sees plain data;
-// the output codes the vertex attributes of primitives whose base the HDMC stream supplies.
+// the output codes what gltf_scene.cpp gives it.
 
 #include <algorithm>
 #include <cassert>
@@ -138,23 +138,12 @@ void decode_meshopt_views(Doc& d, const nlohmann::json& j) {
     }
 }
 
-int add_meshopt_attribute(Doc& d, const std::vector<float>& values, size_t count, int components,
-                          int bits) {
-    size_t stride = size_t(components) * 4;
-    std::vector<uint8_t> filtered(count * stride);
-    meshopt_encodeFilterExp(filtered.data(), count, stride, bits, values.data());
-    std::vector<uint8_t> decoded = filtered;
-    meshopt_decodeFilterExp(decoded.data(), count, stride);
-    int view = add_pending_view(d, std::move(decoded), TINYGLTF_TARGET_ARRAY_BUFFER);
-    d.model.bufferViews[size_t(view)].byteStride = int(stride);
-    d.meshopt[view] = MeshoptView{std::move(filtered), count, stride, "EXPONENTIAL"};
-    return view;
-}
-
-int add_meshopt_integers(Doc& d, std::vector<uint8_t> bytes, size_t count, size_t stride) {
-    int view = add_pending_view(d, bytes, TINYGLTF_TARGET_ARRAY_BUFFER);
-    d.model.bufferViews[size_t(view)].byteStride = int(stride);
-    d.meshopt[view] = MeshoptView{std::move(bytes), count, stride, "NONE"};
+int add_meshopt_view(Doc& d, std::vector<uint8_t> input, std::vector<uint8_t> decoded, size_t count,
+                     size_t stride, const char* filter, const char* mode, int target, bool vertex) {
+    assert(decoded.size() == count * stride && (input.empty() || input.size() == decoded.size()));
+    int view = add_pending_view(d, std::move(decoded), target);
+    if (vertex) d.model.bufferViews[size_t(view)].byteStride = int(stride);
+    d.meshopt[view] = MeshoptView{std::move(input), count, stride, filter, mode, {}};
     return view;
 }
 
@@ -205,6 +194,7 @@ void describe_meshopt_views(nlohmann::json& j, const std::vector<MeshoptWritten>
         // The view itself names where a decoder puts the data: in the fallback buffer, which
         // has no bytes of its own.
         bv["buffer"] = fallback;
+        fallback_length = (fallback_length + 3) / 4 * 4; // 2-byte indices leave odd lengths
         bv["byteOffset"] = fallback_length;
         bv["byteLength"] = w.count * w.stride;
         bv["extensions"][kMeshoptExtension] = ext;

@@ -177,16 +177,8 @@ struct Sample {
     }
 };
 
-// What an EXT_meshopt_compression decoder returns for floats the exponential filter coded.
-std::vector<float> exp_filtered(const std::vector<float>& v, size_t components, int bits) {
-    size_t count = v.size() / components, stride = components * 4;
-    std::vector<float> out(v.size());
-    meshopt_encodeFilterExp(out.data(), count, stride, bits, v.data());
-    meshopt_decodeFilterExp(out.data(), count, stride);
-    return out;
-}
-
-// An accessor of a plain (decoded) GLB as floats, normalized integers scaled to [0, 1].
+// An accessor of a plain (decoded) GLB as floats, normalized integers scaled to [0, 1] (or
+// [-1, 1]).
 std::vector<float> read_floats(const json& j, const std::vector<uint8_t>& bin, size_t index) {
     const json& a = j["accessors"][index];
     const json& bv = j["bufferViews"][a["bufferView"].get<size_t>()];
@@ -201,6 +193,9 @@ std::vector<float> read_floats(const json& j, const std::vector<uint8_t>& bin, s
             float x = 0;
             if (ct == 5126)
                 std::memcpy(&x, p, 4);
+            else if (ct == 5120)
+                x = a.value("normalized", false) ? std::max(float(int8_t(*p)) / 127, -1.0f)
+                                                 : float(int8_t(*p));
             else if (cs == 1)
                 x = a.value("normalized", false) ? float(*p) / 255 : float(*p);
             else if (ct == 5122) {
@@ -302,8 +297,6 @@ TEST_CASE("glTF: a primitive with other attributes takes its base from its strea
                 worst = std::max(worst, std::fabs(shown - s.frames[f * s.V * 3 + i]));
             }
         CHECK(worst <= (0.5 + o.codec.deadzone) * o.step * std::sqrt(2.0) + 1e-6);
-        // Its normals are what a meshopt decoder gives: the filtered input.
-        CHECK(p.normals == exp_filtered(s.normal, 3, o.meshopt_normal_bits));
 
         // Encoding the output again passes its meshopt views through byte for byte, filter and
         // all.
@@ -323,37 +316,48 @@ TEST_CASE("glTF: a primitive with other attributes takes its base from its strea
         };
         json ef, ea;
         std::vector<uint8_t> coded_again = normal_view(ja, bin_again, &ea);
-        CHECK(ea.value("filter", "NONE") == "EXPONENTIAL");
+        CHECK(ea.value("filter", "NONE") == "OCTAHEDRAL");
         if (glb) { // the first output's bytes, in its BIN chunk
             json jf = glb_json(out.bytes, &bin_first);
             CHECK(coded_again == normal_view(jf, bin_first, &ef));
         }
         CHECK(gltf::load_morph_document(again_path).primitives[0].normals == p.normals);
 
-        // hdmc decode writes every attribute plainly, with the values a meshopt decoder gives.
+        // hdmc decode writes every attribute without meshopt, with the values a meshopt
+        // decoder gives (the viewer's reader agrees), within ScenePrecision of the input.
         gltf::Output dec = gltf::decode_file(path, true);
         std::vector<uint8_t> bin;
         json k = glb_json(dec.bytes, &bin);
-        CHECK_FALSE(k.contains("extensionsRequired"));
+        auto required_after = k.value("extensionsRequired", std::vector<std::string>());
+        CHECK(std::count(required_after.begin(), required_after.end(), "EXT_meshopt_compression") ==
+              0);
         const json& kp = k["meshes"][0]["primitives"][0]["attributes"];
-        CHECK(read_floats(k, bin, kp["NORMAL"]) ==
-              exp_filtered(s.normal, 3, o.meshopt_normal_bits));
-        CHECK(read_floats(k, bin, kp["TEXCOORD_0"]) ==
-              exp_filtered(s.uv, 2, o.meshopt_texcoord_bits));
-        CHECK(read_floats(k, bin, kp["WEIGHTS_0"]) ==
-              exp_filtered(s.weights, 4, o.meshopt_generic_bits));
+        const gltf::ScenePrecision& sp = o.scene_precision;
+        std::vector<float> normals = read_floats(k, bin, kp["NORMAL"]);
+        CHECK(p.normals == normals);
+        double worst_degrees = 0;
+        for (size_t i = 0; i < s.V; ++i) {
+            const float *a = &normals[i * 3], *b = &s.normal[i * 3];
+            double dot = a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+            double cross = std::hypot(a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                                      a[0] * b[1] - a[1] * b[0]);
+            worst_degrees = std::max(worst_degrees, std::atan2(cross, dot) * 180 / M_PI);
+        }
+        CHECK(worst_degrees < 1.0); // 8-bit octahedral: about 0.9 degrees at most
+        std::vector<float> uv = read_floats(k, bin, kp["TEXCOORD_0"]);
+        for (size_t i = 0; i < uv.size(); ++i)
+            CHECK(std::fabs(uv[i] - s.uv[i]) <= std::ldexp(1.0, -sp.texcoord_bits) / 2 + 1e-6);
+        std::vector<float> w = read_floats(k, bin, kp["WEIGHTS_0"]);
+        for (size_t i = 0; i < w.size(); ++i)
+            CHECK(std::fabs(w[i] - s.weights[i]) <= 0.5f / 255 + 1e-6f);
         std::vector<float> color(s.color.begin(), s.color.end());
         for (float& c : color)
             c /= 255;
-        CHECK(read_floats(k, bin, kp["COLOR_0"]) == exp_filtered(color, 4, o.meshopt_generic_bits));
+        CHECK(read_floats(k, bin, kp["COLOR_0"]) == color); // quantized already: exactly
         std::vector<float> joints(s.joints.begin(), s.joints.end());
         CHECK(read_floats(k, bin, kp["JOINTS_0"]) == joints); // integers: lossless
         std::vector<float> offsets(s.offsets.begin(), s.offsets.end());
         CHECK(read_floats(k, bin, kp["_OFFSET"]) == offsets); // signed ones too
-        // Within the filter's bound of the input: 2^-bits of the vector's largest magnitude.
-        std::vector<float> uv = read_floats(k, bin, kp["TEXCOORD_0"]);
-        for (size_t i = 0; i < uv.size(); ++i)
-            CHECK(std::fabs(uv[i] - s.uv[i]) <= std::ldexp(1.0, -o.meshopt_texcoord_bits));
     }
 
     // A non-indexed primitive: the stream supplies an indices accessor too.

@@ -49,12 +49,23 @@ std::vector<OptionSpec> gltf_encode_options() {
                  "go with EXT_meshopt_compression)"});
     o.push_back({"no-meshopt", nullptr,
                  "no EXT_meshopt_compression: a primitive with attributes besides POSITION gets a "
-                 "Draco base (which repeats frame 0 and the triangles of its stream)"});
-    o.push_back({"attribute-bits", "N",
-                 "EXT_meshopt_compression: mantissa bits of texture coordinates, "
-                 "colors, weights and other float attributes (default 14)"});
-    o.push_back({"normal-bits", "N",
-                 "EXT_meshopt_compression: mantissa bits of normals and tangents (default 10)"});
+                 "Draco base (which repeats frame 0 and the triangles of its stream) and the rest "
+                 "of the scene stays as it is"});
+    o.push_back({"morph-only", nullptr,
+                 "compress the primitives with morph targets only (default: also every other "
+                 "mesh, skin and animation, with EXT_meshopt_compression at gltfpack's default "
+                 "precisions or finer)"});
+    // The defaults from their one home (option specs hold C strings: these live on).
+    const gltf::ScenePrecision p;
+    static const std::string attribute_help =
+        "EXT_meshopt_compression: grid bits of texture coordinates and colors over their extent "
+        "(default " +
+        std::to_string(p.texcoord_bits) + " and " + std::to_string(p.color_bits) + ")";
+    static const std::string normal_help =
+        "EXT_meshopt_compression: octahedral bits of normals and tangents (default " +
+        std::to_string(p.normal_bits) + ", at most 16)";
+    o.push_back({"attribute-bits", "N", attribute_help.c_str()});
+    o.push_back({"normal-bits", "N", normal_help.c_str()});
     o.push_back({"raw-base", nullptr, "keep the base mesh as plain data (runtimes without Draco)"});
     o.push_back({"draco-bits", "N", "Draco base: position quantisation bits (default 14)"});
     o.push_back({"fallback", nullptr,
@@ -96,10 +107,11 @@ gltf::EncodeOptions gltf_options_from(const Args& args) {
         throw Error("--raw-base and --draco-base are mutually exclusive", 2);
     o.draco_position_bits = int(args.count("draco-bits", 14, 1, 30));
     o.meshopt_attributes = args.flags.count("no-meshopt") == 0;
+    o.scene = args.flags.count("morph-only") == 0;
+    gltf::ScenePrecision& p = o.scene_precision;
     if (args.has("attribute-bits"))
-        o.meshopt_texcoord_bits = o.meshopt_generic_bits =
-            int(args.count("attribute-bits", 14, 1, 24));
-    o.meshopt_normal_bits = int(args.count("normal-bits", 10, 1, 24));
+        p.texcoord_bits = p.color_bits = int(args.count("attribute-bits", p.texcoord_bits, 1, 16));
+    p.normal_bits = int(args.count("normal-bits", p.normal_bits, 1, 16));
     o.fallback = args.flags.count("fallback") > 0;
     std::string normals = args.get("normals", "compress");
     if (normals == "compress")

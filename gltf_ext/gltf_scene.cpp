@@ -1,0 +1,507 @@
+// The rest of a scene besides its HDMC streams: the vertex attributes and indices of every
+// primitive no stream codes, skins' inverse bind matrices and animation samplers, coded with
+// EXT_meshopt_compression, quantized where glTF (with KHR_mesh_quantization) lets an accessor
+// hold integers. A character's bytes are mostly these: its morph targets are a small part.
+//
+// Each accessor is coded by what refers to it; one referred to as two kinds of data, or by
+// something this layer leaves alone (morph targets, a Draco or HDMC primitive), keeps its bytes.
+// An input's meshopt views were already kept byte for byte (gltf_meshopt.cpp).
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <tuple>
+
+#include <meshoptimizer.h>
+
+#include "gltf_doc.h"
+
+namespace hdmc::gltf::detail {
+
+namespace {
+
+enum class Kind {
+    none,     // nothing refers to it (yet)
+    keep,     // left as it is
+    position, // vertex attributes
+    normal,
+    tangent,
+    texcoord,
+    color,
+    joints,
+    weights,
+    attribute, // any other: coded as it is
+    indices,
+    matrices, // inverse bind matrices
+    times,    // animation sampler inputs
+    rotation, // animation sampler outputs, by the path they drive
+    vector,   // translation, scale
+    morph_weights,
+    lossless, // anything else coded as it is
+};
+
+void claim(std::vector<Kind>& kinds, int accessor, Kind k) {
+    if (accessor < 0 || size_t(accessor) >= kinds.size()) return;
+    Kind& c = kinds[size_t(accessor)];
+    c = c == Kind::none || c == k ? k : Kind::keep;
+}
+
+Kind attribute_kind(const std::string& name) {
+    auto is = [&](const char* prefix) { return name.rfind(prefix, 0) == 0; };
+    if (name == "POSITION") return Kind::position;
+    if (name == "NORMAL") return Kind::normal;
+    if (name == "TANGENT") return Kind::tangent;
+    if (is("TEXCOORD_")) return Kind::texcoord;
+    if (is("COLOR_")) return Kind::color;
+    if (is("JOINTS_")) return Kind::joints;
+    if (is("WEIGHTS_")) return Kind::weights;
+    return Kind::attribute;
+}
+
+// A primitive is coded here when nothing else codes it: no HDMC stream, no Draco, no targets
+// (whose deltas would have to follow any requantization of the base).
+bool scene_primitive(const tinygltf::Primitive& pr) {
+    return pr.targets.empty() && !pr.extensions.count(kExtensionName) &&
+           !pr.extensions.count(kDracoExtension);
+}
+
+// What each accessor is coded as; `everything` false: only the attributes besides POSITION
+// of primitives whose stream supplies the base (their positions and indices are the stream's).
+std::vector<Kind> classify(const tinygltf::Model& m, bool everything) {
+    std::vector<Kind> kinds(m.accessors.size(), Kind::none);
+    for (const auto& mesh : m.meshes)
+        for (const auto& pr : mesh.primitives) {
+            bool ours = everything && scene_primitive(pr);
+            auto ext = pr.extensions.find(kExtensionName);
+            bool stream_base = ext != pr.extensions.end() && parse_hdmc_ext(ext->second).base;
+            claim(kinds, pr.indices, ours ? Kind::indices : Kind::keep);
+            for (const auto& kv : pr.attributes)
+                claim(kinds, kv.second,
+                      ours || (stream_base && kv.first != "POSITION") ? attribute_kind(kv.first)
+                                                                      : Kind::keep);
+            for (const auto& t : pr.targets)
+                for (const auto& kv : t)
+                    claim(kinds, kv.second, Kind::keep);
+        }
+    // Skins and animations: coded with everything, else kept (claimed, so that an accessor
+    // they share with an attribute keeps its bytes too).
+    for (const auto& s : m.skins)
+        claim(kinds, s.inverseBindMatrices, everything ? Kind::matrices : Kind::keep);
+    for (const auto& an : m.animations) {
+        std::vector<Kind> output(an.samplers.size(), Kind::none);
+        for (const auto& c : an.channels) {
+            if (c.sampler < 0 || size_t(c.sampler) >= an.samplers.size()) continue;
+            bool cubic = an.samplers[size_t(c.sampler)].interpolation == "CUBICSPLINE";
+            // A cubic spline's tangents are not unit quaternions: no quaternion filter.
+            Kind k = c.target_path == "rotation" ? (cubic ? Kind::vector : Kind::rotation)
+                     : c.target_path == "translation" || c.target_path == "scale" ? Kind::vector
+                     : c.target_path == "weights" ? Kind::morph_weights
+                                                  : Kind::keep;
+            Kind& o = output[size_t(c.sampler)];
+            o = o == Kind::none || o == k ? k : Kind::keep;
+        }
+        for (size_t s = 0; s < an.samplers.size(); ++s) {
+            Kind out = output[s] == Kind::none ? Kind::lossless : output[s];
+            claim(kinds, an.samplers[s].input, everything ? Kind::times : Kind::keep);
+            claim(kinds, an.samplers[s].output, everything ? out : Kind::keep);
+        }
+    }
+    // Instancing attributes (and anything else) keep their bytes.
+    for (const auto& n : m.nodes) {
+        auto it = n.extensions.find("EXT_mesh_gpu_instancing");
+        if (it == n.extensions.end() || !it->second.IsObject()) continue;
+        const tinygltf::Value& at = it->second.Get("attributes");
+        if (!at.IsObject()) continue;
+        for (const std::string& key : at.Keys())
+            if (at.Get(key).IsNumber())
+                claim(kinds, int(at.Get(key).GetNumberAsDouble()), Kind::keep);
+    }
+    return kinds;
+}
+
+// The largest extent of the values, over each component.
+double extent_of(const std::vector<double>& v, int n) {
+    double extent = 0;
+    for (int c = 0; c < n; ++c) {
+        double lo = INFINITY, hi = -INFINITY;
+        for (size_t i = size_t(c); i < v.size(); i += size_t(n))
+            lo = std::min(lo, v[i]), hi = std::max(hi, v[i]);
+        extent = std::max(extent, hi - lo);
+    }
+    return extent;
+}
+
+// Bits of an exponential-filter mantissa that err no more than a grid of step `grid`: a value
+// v is stored in steps of 2^(e - mantissa + 1), 2^e > |v|, so the largest magnitude sets it.
+int exp_bits_for_grid(const std::vector<double>& v, double grid) {
+    double largest = 0;
+    for (double x : v)
+        largest = std::max(largest, std::fabs(x));
+    if (largest == 0 || !(grid > 0)) return largest == 0 ? 1 : 24;
+    int e = 0;
+    std::frexp(largest, &e);
+    int mantissa = int(std::ceil(double(e) + 1 - std::log2(grid)));
+    return std::min(24, std::max(1, mantissa));
+}
+
+// The grid of `bits` over the values' largest extent (their largest magnitude for one value).
+double grid_of(const std::vector<double>& v, int n, int bits) {
+    double extent = extent_of(v, n);
+    if (extent <= 0)
+        for (double x : v)
+            extent = std::max(extent, std::fabs(x));
+    return extent / std::ldexp(1.0, bits);
+}
+
+// Values of [0, 1] as 16-bit normalized integers on a grid of `bits` over their extent (at
+// most 16): the low bits are zero, which the vertex codec stores for next to nothing.
+std::vector<uint8_t> unit_grid(const std::vector<double>& v, int n, int bits, size_t stride,
+                               size_t count) {
+    double extent = extent_of(v, n);
+    int k = bits + (extent > 0 ? std::max(0, int(std::ceil(-std::log2(extent)))) : 0);
+    uint32_t unit = 1u << (16 - std::min(16, k));
+    std::vector<uint8_t> out(count * stride, 0);
+    for (size_t i = 0; i < count; ++i)
+        for (int c = 0; c < n; ++c) {
+            double q = std::round(v[i * size_t(n) + size_t(c)] * 65535.0 / unit) * unit;
+            uint16_t x = uint16_t(std::min(65535.0, std::max(0.0, q)));
+            std::memcpy(&out[i * stride + size_t(c) * 2], &x, 2);
+        }
+    return out;
+}
+
+bool in_unit_range(const std::vector<double>& v) {
+    return std::all_of(v.begin(), v.end(), [](double x) { return x >= 0 && x <= 1; });
+}
+
+std::vector<float> padded4(const std::vector<double>& v, int n, float w) {
+    size_t count = v.size() / size_t(n);
+    std::vector<float> out(count * 4, w);
+    for (size_t i = 0; i < count; ++i)
+        for (int c = 0; c < n; ++c)
+            out[i * 4 + size_t(c)] = float(v[i * size_t(n) + size_t(c)]);
+    return out;
+}
+
+// Weights to 8-bit normalized integers that still sum to 255 (the largest takes the rest).
+std::vector<uint8_t> unit_weights(const std::vector<double>& v, size_t count) {
+    std::vector<uint8_t> out(count * 4);
+    for (size_t i = 0; i < count; ++i) {
+        const double* w = &v[i * 4];
+        double sum = w[0] + w[1] + w[2] + w[3];
+        int q[4], total = 0, top = 0;
+        for (int c = 0; c < 4; ++c) {
+            q[c] = sum > 0 ? int(std::lround(w[c] / sum * 255)) : 0;
+            total += q[c];
+            if (w[c] > w[top]) top = c;
+        }
+        if (sum > 0) q[top] = std::max(0, q[top] + 255 - total);
+        for (int c = 0; c < 4; ++c)
+            out[i * 4 + size_t(c)] = uint8_t(q[c]);
+    }
+    return out;
+}
+
+// What one accessor codes to, before accessors of one layout are put in one view.
+struct Piece {
+    std::vector<uint8_t> input, decoded; // input empty: the decoded bytes themselves
+    size_t count = 0, stride = 0;
+    std::string filter, mode;
+    int target = 0;
+    bool vertex = false;
+};
+
+struct Coded {
+    Piece piece;
+    int component_type = TINYGLTF_COMPONENT_TYPE_FLOAT;
+    bool normalized = false;
+};
+
+Piece piece(std::vector<uint8_t> input, std::vector<uint8_t> decoded, size_t count, size_t stride,
+            const char* filter, const char* mode, int target, bool vertex) {
+    assert(decoded.size() == count * stride);
+    return Piece{std::move(input), std::move(decoded), count, stride, filter, mode, target, vertex};
+}
+
+// The accessor's elements as they are (in their componentType, of at most 16 bits when
+// integers, so that the float round trip is exact), each padded to a multiple of 4 bytes.
+Coded lossless(const tinygltf::Accessor& a, const std::vector<double>& v, int target, bool vertex) {
+    size_t elem = component_size(a.componentType) * size_t(type_components(a.type));
+    size_t stride = (elem + 3) / 4 * 4;
+    std::vector<double> stored;
+    std::vector<uint8_t> packed =
+        pack_components(to_float(v), a.componentType, a.normalized, stored);
+    std::vector<uint8_t> bytes(a.count * stride, 0);
+    for (size_t i = 0; i < a.count; ++i)
+        std::memcpy(&bytes[i * stride], &packed[i * elem], elem);
+    return Coded{piece({}, std::move(bytes), a.count, stride, "NONE", "ATTRIBUTES", target, vertex),
+                 a.componentType, a.normalized};
+}
+
+// What a view's EXT_meshopt_compression object and the fallback range add to the JSON, about.
+constexpr size_t kMeshoptViewJsonBytes = 140;
+
+// Accessors of one layout share a view: one EXT_meshopt_compression object each would make
+// the JSON most of a character's file, and the codec codes them as one run.
+void add_views(Doc& d, std::vector<std::pair<size_t, Piece>>& pieces) {
+    using Key = std::tuple<std::string, std::string, size_t, int, bool>;
+    std::map<Key, std::vector<size_t>> groups;
+    for (size_t i = 0; i < pieces.size(); ++i) {
+        const Piece& q = pieces[i].second;
+        // Not indices: the index codec predicts each new vertex as the next unseen one, which
+        // a second primitive's indices, starting again from 0, are not (2.9x the bytes).
+        std::string mode = q.mode == "ATTRIBUTES" ? q.mode : q.mode + std::to_string(i);
+        groups[Key(q.filter, mode, q.stride, q.target, q.vertex)].push_back(i);
+    }
+    for (const auto& g : groups) {
+        const std::string& filter = std::get<0>(g.first);
+        const std::string& mode = pieces[g.second.front()].second.mode;
+        const size_t stride = std::get<2>(g.first);
+        bool filtered = false;
+        size_t count = 0;
+        for (size_t i : g.second)
+            filtered = filtered || !pieces[i].second.input.empty(), count += pieces[i].second.count;
+        std::vector<uint8_t> input, decoded;
+        decoded.reserve(count * stride);
+        if (filtered) input.reserve(count * stride);
+        std::vector<size_t> offsets;
+        for (size_t i : g.second) {
+            Piece& q = pieces[i].second;
+            offsets.push_back(decoded.size());
+            if (filtered)
+                input.insert(input.end(), q.input.empty() ? q.decoded.begin() : q.input.begin(),
+                             q.input.empty() ? q.decoded.end() : q.input.end());
+            decoded.insert(decoded.end(), q.decoded.begin(), q.decoded.end());
+            q.input.clear(), q.input.shrink_to_fit(), q.decoded.clear(), q.decoded.shrink_to_fit();
+        }
+        const int target = std::get<3>(g.first);
+        const bool vertex = std::get<4>(g.first);
+        // A few bytes (a short animation's key times) cost less plain than their coded bytes
+        // and the view's extension object together.
+        MeshoptView trial{input, count, stride, filter, mode, {}};
+        std::vector<uint8_t> coded;
+        append_meshopt_view(trial, decoded.data(), coded);
+        int view = -1;
+        if (coded.size() + kMeshoptViewJsonBytes < decoded.size()) {
+            view = add_meshopt_view(d, std::move(input), std::move(decoded), count, stride,
+                                    filter.c_str(), mode.c_str(), target, vertex);
+        } else {
+            view = add_pending_view(d, std::move(decoded), target);
+            if (vertex) d.model.bufferViews[size_t(view)].byteStride = int(stride);
+        }
+        for (size_t k = 0; k < g.second.size(); ++k) {
+            tinygltf::Accessor& a = d.model.accessors[pieces[g.second[k]].first];
+            a.bufferView = view;
+            a.byteOffset = offsets[k];
+        }
+    }
+}
+
+} // namespace
+
+void compress_scene(Doc& d, const EncodeOptions& o, const std::vector<int>& uses, bool everything) {
+    tinygltf::Model& m = d.model;
+    const ScenePrecision& p = o.scene_precision;
+    std::vector<Kind> kinds = classify(m, everything);
+    bool quantized = false;
+
+    // Vertex order: a primitive that owns its accessors is reordered for the vertex cache, then
+    // for fetch (both codecs code neighbours against each other); unused vertices go.
+    std::map<int, std::vector<unsigned>> remap; // accessor -> old vertex -> new (~0: dropped)
+    std::map<int, size_t> new_count;
+    for (size_t mi = 0; mi < m.meshes.size() && p.reorder; ++mi)
+        for (size_t pi = 0; pi < m.meshes[mi].primitives.size(); ++pi) {
+            tinygltf::Primitive& pr = m.meshes[mi].primitives[pi];
+            if (!scene_primitive(pr) || pr.mode != kModeTriangles || pr.indices < 0 ||
+                uses[size_t(pr.indices)] != 1 || kinds[size_t(pr.indices)] != Kind::indices)
+                continue;
+            auto pos = pr.attributes.find("POSITION");
+            if (pos == pr.attributes.end()) continue;
+            size_t V = m.accessors[size_t(pos->second)].count;
+            bool owned = true;
+            for (const auto& kv : pr.attributes) {
+                Kind k = kinds[size_t(kv.second)];
+                owned = owned && uses[size_t(kv.second)] == 1 && k != Kind::keep &&
+                        m.accessors[size_t(kv.second)].count == V &&
+                        m.accessors[size_t(kv.second)].bufferView >= 0 &&
+                        !m.accessors[size_t(kv.second)].sparse.isSparse &&
+                        !d.meshopt.count(m.accessors[size_t(kv.second)].bufferView);
+            }
+            const tinygltf::Accessor& ia = m.accessors[size_t(pr.indices)];
+            if (!owned || ia.count % 3 || ia.sparse.isSparse || ia.bufferView < 0 ||
+                d.meshopt.count(ia.bufferView))
+                continue;
+            std::string w = prim_name(mi, pi) + ".indices";
+            std::vector<double> iv = read_accessor(d, pr.indices, w, TINYGLTF_TYPE_SCALAR);
+            std::vector<unsigned> idx(iv.size());
+            bool in_range = true;
+            for (size_t i = 0; i < iv.size(); ++i)
+                idx[i] = unsigned(iv[i]), in_range = in_range && iv[i] < double(V);
+            if (!in_range) continue;
+            meshopt_optimizeVertexCache(idx.data(), idx.data(), idx.size(), V);
+            std::vector<unsigned> r(V);
+            size_t unique = meshopt_optimizeVertexFetchRemap(r.data(), idx.data(), idx.size(), V);
+            for (const auto& kv : pr.attributes)
+                remap[kv.second] = r, new_count[kv.second] = unique;
+            for (unsigned& i : idx)
+                i = r[i];
+            // The indices, already remapped, are coded below from this copy.
+            std::vector<uint8_t> bytes(idx.size() * 4);
+            std::memcpy(bytes.data(), idx.data(), bytes.size());
+            tinygltf::Accessor a = ia;
+            a.componentType = TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
+            a.normalized = false;
+            a.byteOffset = 0;
+            a.bufferView = add_pending_view(d, std::move(bytes), 0);
+            m.accessors[size_t(pr.indices)] = a;
+        }
+
+    // Positions share one grid over every mesh's extent, as gltfpack's -vp does (all meshes
+    // are quantized with one transform there); each is stored no coarser than that grid.
+    double position_extent = 0;
+    for (size_t ai = 0; ai < m.accessors.size(); ++ai) {
+        const tinygltf::Accessor& a = m.accessors[ai];
+        if (kinds[ai] == Kind::position && a.minValues.size() == 3 && a.maxValues.size() == 3)
+            for (int c = 0; c < 3; ++c)
+                position_extent = std::max(position_extent, a.maxValues[c] - a.minValues[c]);
+    }
+    const double position_grid = position_extent / std::ldexp(1.0, p.position_bits);
+    std::vector<std::pair<size_t, Piece>> pieces; // accessor, what it codes to
+    size_t held = 0;
+    for (size_t ai = 0; ai < m.accessors.size(); ++ai) {
+        Kind k = kinds[ai];
+        tinygltf::Accessor& a = m.accessors[ai];
+        if (k == Kind::none || k == Kind::keep || a.bufferView < 0 || a.sparse.isSparse ||
+            d.meshopt.count(a.bufferView))
+            continue;
+        const bool is_float = a.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT;
+        const int n = type_components(a.type);
+        // Matrices of small integers have padded columns; 32-bit integers do not survive the
+        // float round trip of lossless(): both rare, both left as they are.
+        const bool matrix = a.type == TINYGLTF_TYPE_MAT2 || a.type == TINYGLTF_TYPE_MAT3 ||
+                            a.type == TINYGLTF_TYPE_MAT4;
+        if (k != Kind::indices && !is_float && (matrix || component_size(a.componentType) > 2))
+            continue;
+        std::string w = "accessors[" + std::to_string(ai) + "]";
+        // What it codes to is held until the views are made, besides its values as doubles.
+        check_budget(d, double(held) + double(a.count) * n * (sizeof(double) + 8), w);
+        std::vector<double> v = read_accessor(d, int(ai), w, -1);
+        auto r = remap.find(int(ai));
+        if (r != remap.end()) {
+            std::vector<double> moved(new_count[int(ai)] * size_t(n));
+            for (size_t i = 0; i < a.count; ++i)
+                if (r->second[i] != ~0u)
+                    std::copy_n(&v[i * size_t(n)], n, &moved[r->second[i] * size_t(n)]);
+            v = std::move(moved);
+            a.count = new_count[int(ai)];
+        }
+        const size_t count = a.count;
+        const bool vertex = k <= Kind::attribute;
+        const int target = vertex ? TINYGLTF_TARGET_ARRAY_BUFFER : 0;
+        Coded c;
+        // Filtered (input) and decoded (pending) bytes of a filtered view.
+        auto filtered = [&](std::vector<uint8_t> in, size_t stride, const char* filter) {
+            std::vector<uint8_t> out = in;
+            if (!std::strcmp(filter, "EXPONENTIAL"))
+                meshopt_decodeFilterExp(out.data(), count, stride);
+            else if (!std::strcmp(filter, "OCTAHEDRAL"))
+                meshopt_decodeFilterOct(out.data(), count, stride);
+            else
+                meshopt_decodeFilterQuat(out.data(), count, stride);
+            return piece(std::move(in), std::move(out), count, stride, filter, "ATTRIBUTES", target,
+                         vertex);
+        };
+        auto exponential = [&](int bits) {
+            size_t stride = size_t(n) * 4;
+            std::vector<float> f = to_float(v);
+            std::vector<uint8_t> in(count * stride);
+            meshopt_encodeFilterExp(in.data(), count, stride, bits, f.data());
+            return Coded{filtered(std::move(in), stride, "EXPONENTIAL")};
+        };
+        if (k == Kind::indices) {
+            size_t top = 0;
+            for (double x : v)
+                top = std::max(top, size_t(x));
+            size_t stride = top < 65536 ? 2 : 4;
+            std::vector<uint8_t> bytes(count * stride);
+            for (size_t i = 0; i < count; ++i) {
+                uint32_t x = uint32_t(v[i]);
+                std::memcpy(&bytes[i * stride], &x, stride);
+            }
+            bool triangles = count % 3 == 0;
+            for (const auto& mesh : m.meshes)
+                for (const auto& pr : mesh.primitives)
+                    if (pr.indices == int(ai)) triangles = triangles && pr.mode == kModeTriangles;
+            c.piece = piece({}, std::move(bytes), count, stride, "NONE",
+                            triangles ? "TRIANGLES" : "INDICES",
+                            TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER, false);
+            c.component_type = stride == 2 ? TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT
+                                           : TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
+        } else if (!is_float) {
+            // Joints, and what an input had quantized already: as they are.
+            c = lossless(a, v, target, vertex);
+        } else if (k == Kind::position && is_float && n == 3) {
+            c = exponential(exp_bits_for_grid(v, position_grid));
+        } else if ((k == Kind::normal && n == 3) || (k == Kind::tangent && n == 4)) {
+            // Up to 8 bits in bytes, up to 16 in shorts.
+            size_t stride = p.normal_bits <= 8 ? 4 : 8;
+            std::vector<float> f = padded4(v, n, 0);
+            std::vector<uint8_t> in(count * stride);
+            meshopt_encodeFilterOct(in.data(), count, stride, p.normal_bits, f.data());
+            c = Coded{filtered(std::move(in), stride, "OCTAHEDRAL"),
+                      stride == 4 ? TINYGLTF_COMPONENT_TYPE_BYTE : TINYGLTF_COMPONENT_TYPE_SHORT,
+                      true};
+            quantized = true;
+        } else if ((k == Kind::texcoord || k == Kind::color) && in_unit_range(v)) {
+            size_t stride = (size_t(n) * 2 + 3) / 4 * 4;
+            c = Coded{piece({},
+                            unit_grid(v, n, k == Kind::texcoord ? p.texcoord_bits : p.color_bits,
+                                      stride, count),
+                            count, stride, "NONE", "ATTRIBUTES", target, true),
+                      TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, true};
+        } else if (k == Kind::texcoord || k == Kind::color) {
+            c = exponential(exp_bits_for_grid(
+                v, grid_of(v, n, k == Kind::texcoord ? p.texcoord_bits : p.color_bits)));
+        } else if (k == Kind::weights && n == 4) {
+            c = Coded{
+                piece({}, unit_weights(v, count), count, 4, "NONE", "ATTRIBUTES", target, true),
+                TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, true};
+        } else if (k == Kind::rotation && n == 4) {
+            std::vector<float> f = to_float(v);
+            std::vector<uint8_t> in(count * 8);
+            meshopt_encodeFilterQuat(in.data(), count, 8, p.rotation_bits, f.data());
+            c = Coded{filtered(std::move(in), 8, "QUATERNION"), TINYGLTF_COMPONENT_TYPE_SHORT,
+                      true};
+        } else if (k == Kind::vector && is_float) {
+            c = exponential(p.vector_bits);
+        } else if (k == Kind::morph_weights && is_float) {
+            c = exponential(p.morph_weight_bits);
+        } else {
+            c = lossless(a, v, target, vertex); // matrices, times, the rest: exactly
+        }
+        a.componentType = c.component_type;
+        a.normalized = c.normalized;
+        if (!a.minValues.empty() || k == Kind::position) {
+            // min and max of what a decoder reads back, in stored units
+            const Piece& q = c.piece;
+            size_t cs = component_size(a.componentType);
+            std::vector<double> stored(count * size_t(n));
+            for (size_t e = 0; e < count; ++e)
+                for (int j = 0; j < n; ++j)
+                    stored[e * size_t(n) + size_t(j)] = read_component(
+                        &q.decoded[e * q.stride + size_t(j) * cs], a.componentType, false);
+            set_min_max(a, stored, n);
+        }
+        held += c.piece.decoded.size() + c.piece.input.size();
+        pieces.emplace_back(ai, std::move(c.piece));
+    }
+    add_views(d, pieces);
+    if (quantized) {
+        add_unique(m.extensionsUsed, "KHR_mesh_quantization");
+        add_unique(m.extensionsRequired, "KHR_mesh_quantization");
+    }
+}
+
+} // namespace hdmc::gltf::detail
