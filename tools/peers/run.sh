@@ -3,10 +3,12 @@
 # HDMC_VARIANTS in peers.py (paper and best mode, IPP and IBP, ablation variants, the defaults), each
 # as the whole mesh-cache .glb of `hdmc convert` (as written and gzipped, decoded by `hdmc decode`;
 # a Draco base by npm `draco3d`) and as the bare stream of `hdmc encode` (stream only), against
-# gltfpack -cc + gzip -9
+# gltfpack -cc and -cz
 # (npm `gltfpack`, decoded by npm `meshoptimizer`'s MeshoptDecoder) and Draco per frame (Debian
 # `draco`: draco_encoder -cl 10 -qp N / draco_decoder), on the shared sequences and the generated
-# synthetic-creature (synth.py: 40 000 vertices, large articulated motion). Writes RD plots and BD
+# synthetic-creature (synth.py: 40 000 vertices, large articulated motion); every file as written,
+# gzip -9 and brotli -q 11 (Debian `brotli`), the better peer the smallest of all peer variants and
+# transports, HDMC in the same transport. Writes RD plots and BD
 # tables (with the ablation table) into docs/results/peers/ and the section between
 # <!-- peers:begin --> and <!-- peers:end --> of docs/RESULTS.md.
 #
@@ -29,6 +31,13 @@ if ! command -v draco_encoder >/dev/null || ! command -v draco_decoder >/dev/nul
     apt-get install -y --no-install-recommends draco >/dev/null || { apt-get update >/dev/null && apt-get install -y --no-install-recommends draco >/dev/null; }
   else
     echo "run.sh: draco_encoder/draco_decoder missing: apt-get install draco" >&2; exit 1
+  fi
+fi
+if ! command -v brotli >/dev/null; then
+  if [ "$(id -u)" = 0 ]; then
+    apt-get install -y --no-install-recommends brotli >/dev/null || { apt-get update >/dev/null && apt-get install -y --no-install-recommends brotli >/dev/null; }
+  else
+    echo "run.sh: brotli missing: apt-get install brotli" >&2; exit 1
   fi
 fi
 command -v node >/dev/null || { echo "run.sh: node is required (apt-get install nodejs npm)" >&2; exit 1; }
