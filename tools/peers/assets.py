@@ -11,7 +11,7 @@ Every file is measured as written, gzip -9 -n and brotli -q 11. Quality (gltf_co
 space, rest pose): morph RMS = RMS over every POSITION target delta of every input vertex of every
 primitive with targets; static error = max and RMS over every input vertex of every primitive of the
 base POSITION. hdmc keeps the input's primitives and vertex order, so its figures are vertex i
-against vertex i; gltfpack reorders and welds vertices, so an input vertex is matched to the nearest
+against vertex i (were that ever not so, hdmc is matched as gltfpack is, marked "matched"); gltfpack reorders and welds vertices, so an input vertex is matched to the nearest
 coded vertex in world space, ties among close ones broken by the target deltas (details and
 failure cases in gltf_compare.mjs; any bias of that matching is in gltfpack's favour).
 
@@ -86,10 +86,7 @@ def measure_hdmc(inp, tmp):
     out, plain = os.path.join(tmp, "hdmc.glb"), os.path.join(tmp, "hdmc-plain.glb")
     run([HDMC, "encode", inp, out])
     run([HDMC, "decode", out, plain])
-    m = compare(inp, plain)
-    if m.get("identity_order") is None:
-        raise Failure(f"{os.path.basename(inp)}: hdmc decode's output does not keep the input's primitives and "
-                      "vertex counts; this script's hdmc figures assume it does")
+    m = compare(inp, plain)  # no identity_order if a future hdmc reorders: then matched, and the table says so
     return {"command": "hdmc encode IN OUT.glb", "bytes": sizes(out), **quality(m, True), "compare": m,
             "extensions": m.get("coded_extensions", [])}
 
@@ -151,7 +148,8 @@ def table(results):
         h = r["hdmc"]
         c = next((x for x in r["gltfpack_vp"] if x["bits"] == r["choice_bits"]), None)
         hb = h["bytes"]
-        row = [r["asset"], hb["written"], hb["brotli"], hb["gzip"], g4(h["morph_rms"])]
+        row = [r["asset"], hb["written"], hb["brotli"], hb["gzip"],
+               g4(h["morph_rms"]) + (" (matched)" if h["order"] != "identity" else "")]
         if c:
             cb = c["bytes"]
             row += [f"-cz -vp {c['bits']}", g4(c["morph_rms"]), cb["written"], cb["brotli"], cb["gzip"],
