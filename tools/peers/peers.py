@@ -321,9 +321,10 @@ def pareto(points):
 
 def better_peers(out):
     """The better peer per transport (Pareto front of every peer variant's points in it) and over all
-    transports; and for every HDMC variant its whole .glb in the transport of each point of the latter
-    (its size there log-linearly interpolated in PSNR between its measured neighbours, as bytes_at;
-    points outside its PSNR range are left out)."""
+    transports; and for every HDMC variant its whole .glb in the transport of each point of the latter:
+    when the front is all in one transport, HDMC's measured points in that transport; else its size
+    log-linearly interpolated in PSNR (bytes_at) to each front point's PSNR, in that point's
+    transport (points outside its PSNR range left out)."""
     tagged = {}
     for t, _ in TRANSPORTS:
         pts = [dict(light(p), peer=c, transport=t) for c in PEER_CURVES[t] for p in out["points"].get(c, [])]
@@ -335,6 +336,11 @@ def better_peers(out):
         if v["error"]:
             continue
         v["same"] = same_transport_name(v["label"])
+        one = {q["transport"] for q in front}
+        if len(one) == 1:  # the front is in one transport: HDMC's measured points in it, not interpolated
+            t = one.pop()
+            out["points"][v["same"]] = [dict(light(p), transport=t) for p in out["points"][glb_transport_name(v["label"], t)]]
+            continue
         curve = []
         for q in front:
             b = bytes_at(out["points"][glb_transport_name(v["label"], q["transport"])], q["psnr"])
@@ -766,8 +772,9 @@ def transports_table(results):
          "points (no point of another has at least its PSNR for fewer bytes). Per transport (*as written*, "
          "*gzip* = gzip -9 -n, *brotli* = brotli -q 11; Draco: each frame's .drc compressed on its own) HDMC's "
          "whole .glb in that transport against the front of the peers in that transport; *any*: the front over "
-         "all variants and all transports, HDMC in the transport of each front point (its size interpolated "
-         "log-linearly in PSNR to that point's PSNR). In brackets: which peer curves make up the front. "
+         "all variants and all transports, HDMC in the transport of each front point (when the front is all "
+         "in one transport, HDMC's measured points in it; else its size interpolated log-linearly in PSNR to "
+         "each front point's PSNR). *Better peer made of*: the peer curves on the front. "
          "*Stream only*: the bare stream as written against the better peer as written.\n",
          "| Sequence | transport | better peer made of | " + " | ".join(
              f"{lab} .glb" for lab in (DEFAULT_LABEL, "best IBP")) + f" | {DEFAULT_LABEL} stream only |",
