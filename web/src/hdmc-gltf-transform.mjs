@@ -11,14 +11,24 @@
 //
 // Reading decodes every compressed primitive's streams into ordinary accessors (POSITION targets,
 // NORMAL / TANGENT targets named in "attributes", and with "base": true the POSITION and indices
-// the stream supplies), so every glTF Transform function sees a plain document; the extension is
-// then dropped from the document. Writing encodes the primitives that hdmc() marked, with the
-// native encoder's choices (gltf_ext/gltf_codec.cpp, compress_doc): one step per mesh
+// the stream supplies), so every glTF Transform function sees a plain document. The extension
+// stays in the document, as glTF Transform's own KHR_draco_mesh_compression and
+// EXT_meshopt_compression do: each such primitive gets an HDMCPrimitiveSettings holding the
+// settings read from its streams (step, structure, mode, ... from the stream header; base flag,
+// attribute streams from the extension object), the stream bytes and a fingerprint of what they
+// decoded to. Writing then gives every marked primitive a stream: an untouched one (same base,
+// indices and targets, bit for bit, and the settings as read) its original stream bytes, a
+// changed one (weld, transforms, ...) a new stream coded with the settings read from the file,
+// and a primitive hdmc() marked one coded with the native encoder's choices
+// (gltf_ext/gltf_codec.cpp, compress_doc): one step per mesh
 // (bounding-box diagonal of all its frames / 1000 unless given), the smallest of the five
 // structures unless one is given, best mode, NORMAL / TANGENT streams at step 1/128, targets
 // written as accessors without data (one shared accessor per attribute where they are pure
 // placeholders) with min/max rounded outward to 2 digits, and the base taken from the stream
-// when the primitive has only POSITION and indices (and KHR_draco_mesh_compression is not used).
+// for every indexed triangle primitive whose POSITION and indices no other primitive uses, when
+// KHR_draco_mesh_compression is not used (the CLI's takes_stream_base; its other attributes are
+// written as the document says: with EXT_meshopt_compression when the document uses it, which
+// hdmc({ meshopt: EXTMeshoptCompression }) arranges).
 // For the same plain input and options the streams are byte for byte `hdmc encode`'s.
 
 import { Extension, ExtensionProperty, GLB_BUFFER, PropertyType } from '@gltf-transform/core';
@@ -28,7 +38,11 @@ import { HDMCEncoder } from './hdmc-encoder.mjs';
 const NAME = 'EXT_hdmc_morph_compression';
 const DRACO = 'KHR_draco_mesh_compression';
 const STREAM_ATTRIBUTES = [ 'NORMAL', 'TANGENT' ];
+const MESHOPT = 'EXT_meshopt_compression';
 const STRUCTURES = [ 'ipp', 'ibp', 'ltr', 'hmocc', 'base' ];
+// hdmc_mode, hdmc_predictor, hdmc_k_source, hdmc_bipred as HDMCEncoder names them.
+const MODES = [ 'paper', 'best' ], PREDICTORS = [ 'zero', 'first' ], K_SOURCES = [ 'indices', 'values' ],
+	BIPREDS = [ 'average', 'distance' ];
 const TRIANGLES = 4;
 const FLOAT = 5126, BYTE = 5120, UNSIGNED_BYTE = 5121, SHORT = 5122, UNSIGNED_SHORT = 5123, UNSIGNED_INT = 5125;
 
@@ -222,7 +236,7 @@ function eligible( prim ) {
 // Encoder options of hdmc() that go to the codec.
 function codecOptions( o ) {
 
-	const { step, rms, structure, base, normals, normalStep, sparseWeights, ...codec } = o;
+	const { step, rms, structure, base, normals, normalStep, sparseWeights, meshopt, ...codec } = o;
 	return codec;
 
 }
@@ -322,15 +336,17 @@ function encodePrimitive( plan, step, options, streamBase ) {
 
 }
 
-// Marked primitives of a document with their plans, and one step per mesh.
-function planDocument( doc ) {
+// Marked primitives of a document with their plans, and one step per mesh. skip: primitives
+// that keep their streams (they take no part in the default step, as the CLI's passed-through
+// streams do not).
+function planDocument( doc, skip = new Set() ) {
 
 	const plans = [];
 	const meshFrames = new Map();
 	doc.getRoot().listMeshes().forEach( ( mesh, m ) => mesh.listPrimitives().forEach( ( prim, p ) => {
 
 		const settings = prim.getExtension( NAME );
-		if ( ! settings || ! eligible( prim ) ) return;
+		if ( ! settings || ! eligible( prim ) || skip.has( prim ) ) return;
 		const where = `meshes[${ m }].primitives[${ p }]`;
 		const plan = { ...primitiveFrames( prim, where ), prim, mesh, where, options: settings.getOptions() };
 		plans.push( plan );
@@ -368,24 +384,131 @@ function planDocument( doc ) {
 
 }
 
-// Whether the primitive's base can come from its stream: positions and triangles alone, accessors
-// used by this primitive only, no Draco coding the base.
+// Whether the primitive's base can come from its stream, the CLI's takes_stream_base: an indexed
+// triangle primitive whose POSITION and indices no other primitive uses, no Draco coding the
+// base. The stream codes frame 0 and the triangles anyway, so nothing is stored twice; other
+// attributes stay accessors (EXT_meshopt_compression codes them when the document uses it).
 function streamBaseFor( doc, plan ) {
 
 	const mode = plan.options.base || 'auto';
 	if ( mode === 'plain' ) return false;
-	const root = doc.getRoot();
-	const draco = root.listExtensionsUsed().some( ( e ) => e.extensionName === DRACO );
-	const pure = ( acc ) => acc && parentsBut( acc, root ).every( ( p ) => p === plan.prim );
-	const ok = ! draco && plan.indexAccessor && plan.prim.listSemantics().length === 1 &&
-		pure( plan.position ) && pure( plan.indexAccessor ) && plan.V <= 0xffffffff;
+	const ok = streamBasePossible( doc, plan.prim );
 	if ( mode === 'stream' && ! ok ) {
 
-		throw new Error( `${ plan.where }: base 'stream' needs a primitive of POSITION and indices alone, used by no other primitive, and no ${ DRACO }` );
+		throw new Error( `${ plan.where }: base 'stream' needs indices, POSITION and indices used by no other primitive, and no ${ DRACO }` );
 
 	}
 
 	return ok;
+
+}
+
+function streamBasePossible( doc, prim ) {
+
+	const root = doc.getRoot();
+	const draco = root.listExtensionsUsed().some( ( e ) => e.extensionName === DRACO );
+	const position = prim.getAttribute( 'POSITION' ), indices = prim.getIndices();
+	const pure = ( acc ) => acc && parentsBut( acc, root ).every( ( p ) => p === prim );
+	return ! draco && !! indices && pure( position ) && pure( indices ) && position.getCount() <= 0xffffffff;
+
+}
+
+// ------------------------------------------------------------------------------------------------
+// What a read primitive was: its streams and a fingerprint of what they decoded to
+
+// A 64-bit hash (two 32-bit lanes) of a typed array's values, float bits as they are.
+function hashArray( h, array ) {
+
+	const words = array instanceof Float32Array ? new Uint32Array( array.buffer, array.byteOffset, array.length ) : array;
+	let a = h[ 0 ], b = h[ 1 ];
+	for ( let i = 0; i < words.length; i ++ ) {
+
+		const w = words[ i ] >>> 0;
+		a = Math.imul( a ^ w, 0x01000193 );
+		b = Math.imul( ( b ^ w ) + 0x9e3779b9 | 0, 0x85ebca6b );
+		b ^= b >>> 13;
+
+	}
+
+	h[ 0 ] = a >>> 0;
+	h[ 1 ] = b >>> 0;
+
+}
+
+function hashString( h, text ) {
+
+	hashArray( h, Uint32Array.from( text, ( c ) => c.codePointAt( 0 ) ) );
+
+}
+
+// What a primitive's streams depend on: vertex and target counts, its POSITION, indices and
+// NORMAL / TANGENT (the attribute streams' base), and every target attribute, values and layout.
+function fingerprint( prim ) {
+
+	const h = [ 0x811c9dc5, 0x2545f491 ];
+	const add = ( label, acc ) => {
+
+		if ( ! acc ) {
+
+			hashString( h, label + ':none' );
+			return;
+
+		}
+
+		const array = acc.getArray();
+		hashString( h, `${ label }:${ acc.getType() }:${ acc.getComponentType() }:${ acc.getNormalized() }:${ acc.getCount() }` );
+		if ( array ) hashArray( h, array );
+
+	};
+
+	hashString( h, `mode ${ prim.getMode() }` );
+	add( 'POSITION', prim.getAttribute( 'POSITION' ) );
+	add( 'indices', prim.getIndices() );
+	for ( const s of STREAM_ATTRIBUTES ) add( s, prim.getAttribute( s ) );
+	prim.listTargets().forEach( ( t, i ) => {
+
+		hashString( h, `target ${ i }:${ t.listSemantics().sort().join( ',' ) }` );
+		for ( const s of [ 'POSITION', ...STREAM_ATTRIBUTES ] ) if ( t.getAttribute( s ) ) add( `${ i }.${ s }`, t.getAttribute( s ) );
+
+	} );
+	return h[ 0 ].toString( 16 ).padStart( 8, '0' ) + h[ 1 ].toString( 16 ).padStart( 8, '0' );
+
+}
+
+// The streams a primitive was read with (not a plain object, so that glTF Transform's copy and
+// clone share it instead of copying it through JSON).
+class HDMCSource {
+
+	constructor( { stream, attributes, base, options, fingerprint } ) {
+
+		this.stream = stream; // Uint8Array, the POSITION stream
+		this.attributes = attributes; // { NORMAL?: Uint8Array, TANGENT?: Uint8Array }
+		this.base = base; // the stream supplied the base ("base": true)
+		this.options = options; // the settings read, as hdmc() options
+		this.fingerprint = fingerprint;
+		Object.freeze( this );
+
+	}
+
+}
+
+const sameOptions = ( a, b ) => JSON.stringify( Object.entries( a ).sort() ) === JSON.stringify( Object.entries( b ).sort() );
+
+// The hdmc() options that reproduce a stream's coding: its header's parameters (deadzone and the
+// best-mode tool switches are not in the header: the defaults), the base flag and the attribute
+// streams' step.
+function optionsFromStreams( info, ext, attributeInfos ) {
+
+	const name = ( list, v ) => ( typeof v === 'number' && list[ v ] !== undefined ? list[ v ] : v );
+	const o = {
+		step: info.step, structure: info.structure, mode: name( MODES, info.mode ), bFrames: info.bFrames,
+		ltrPeriod: info.ltrPeriod, predictor: name( PREDICTORS, info.predictor ), kSource: name( K_SOURCES, info.kSource ),
+		bipred: name( BIPREDS, info.bipred ), separateRemainder: info.separateRemainderModel,
+		base: ext.base === true ? 'auto' : 'plain',
+		normals: attributeInfos.length ? 'compress' : 'keep',
+	};
+	if ( attributeInfos.length ) o.normalStep = attributeInfos[ 0 ].step;
+	return o;
 
 }
 
@@ -405,7 +528,21 @@ export class HDMCPrimitiveSettings extends ExtensionProperty {
 
 	getDefaults() {
 
-		return Object.assign( super.getDefaults(), { options: {} } );
+		return Object.assign( super.getDefaults(), { options: {}, source: null } );
+
+	}
+
+	// What the primitive was read with (streams, settings, fingerprint), or null for one hdmc()
+	// marked. Writing reuses those streams while the primitive and the options are unchanged.
+	getSource() {
+
+		return this.get( 'source' );
+
+	}
+
+	setSource( source ) {
+
+		return this.set( 'source', source );
 
 	}
 
@@ -428,7 +565,7 @@ HDMCPrimitiveSettings.EXTENSION_NAME = NAME;
 export class EXTHDMCMorphCompression extends Extension {
 
 	extensionName = NAME;
-	prewriteTypes = [ PropertyType.ACCESSOR ];
+	prewriteTypes = [ PropertyType.ACCESSOR, PropertyType.BUFFER ];
 
 	static EXTENSION_NAME = NAME;
 
@@ -444,18 +581,26 @@ export class EXTHDMCMorphCompression extends Extension {
 		requireLoaded();
 		const json = context.jsonDoc.json;
 		const done = new Set(); // accessors filled so far: a shared one is given once, then copied
+		const read = [];
 		( json.meshes || [] ).forEach( ( meshDef, m ) => meshDef.primitives.forEach( ( primDef, p ) => {
 
 			const ext = primDef.extensions && primDef.extensions[ NAME ];
 			if ( ! ext ) return;
 			const where = `meshes[${ m }].primitives[${ p }].extensions.${ NAME }`;
 			const prim = context.meshes[ m ].listPrimitives()[ p ];
-			this._decodePrimitive( context, prim, primDef, ext, where, done );
+			read.push( [ prim, this._decodePrimitive( context, prim, primDef, ext, where, done ) ] );
 
 		} ) );
-		// Once decoded the document is plain: nothing of the extension is left to write unless
-		// hdmc() asks for it again.
-		this.dispose();
+		// The extension stays: each primitive is marked to be written compressed again, with its
+		// own streams while it is untouched. Fingerprints are taken once every primitive is
+		// decoded (a shared accessor is copied when its second user is decoded).
+		for ( const [ prim, r ] of read ) {
+
+			const source = new HDMCSource( { ...r, fingerprint: fingerprint( prim ) } );
+			prim.setExtension( NAME, this.createPrimitiveSettings().setOptions( r.options ).setSource( source ) );
+
+		}
+
 		return this;
 
 	}
@@ -543,6 +688,7 @@ export class EXTHDMCMorphCompression extends Extension {
 
 		} );
 
+		const attributes = {}, attributeInfos = [];
 		for ( const [ name, view ] of Object.entries( ext.attributes || {} ) ) {
 
 			if ( ! STREAM_ATTRIBUTES.includes( name ) ) throw new Error( `${ where }.attributes: ${ name } is not NORMAL or TANGENT` );
@@ -551,65 +697,137 @@ export class EXTHDMCMorphCompression extends Extension {
 			const components = baseAccessor.getElementSize();
 			if ( components < 3 ) throw new Error( `${ where }.attributes.${ name }: not VEC3 or VEC4` );
 			const baseAttr = xyz( readValues( baseAccessor ), V, components );
-			const attrDeltas = HDMCDecoder.decodeMorphTargets( this._view( context, view, `${ where }.attributes.${ name }` ), baseAttr, T );
+			const attrStream = this._view( context, view, `${ where }.attributes.${ name }` );
+			const attrDeltas = HDMCDecoder.decodeMorphTargets( attrStream, baseAttr, T );
 			targets.forEach( ( target, t ) => {
 
 				if ( target.getAttribute( name ) ) fill( target, name, attrDeltas[ t ] );
 
 			} );
+			attributes[ name ] = attrStream.slice();
+			attributeInfos.push( HDMCDecoder.readInfo( attrStream ) );
 
 		}
 
+		return { stream: stream.slice(), attributes, base: ext.base === true, options: optionsFromStreams( info, ext, attributeInfos ) };
+
 	}
 
-	prewrite( context ) {
+	prewrite( context, propertyType ) {
+
+		if ( propertyType === PropertyType.BUFFER ) {
+
+			// EXT_meshopt_compression's accessor prewrite (after this one) has passed: the
+			// placeholders it was kept from are themselves again.
+			for ( const acc of context.extensionData[ NAME + ':unsparse' ] || [] ) acc.setSparse( false );
+			delete context.extensionData[ NAME + ':unsparse' ];
+			return this;
+
+		}
 
 		requireLoaded();
 		const doc = this.document;
 		const json = context.jsonDoc.json;
 		const root = doc.getRoot();
-		const encoded = new Map(); // Primitive -> { stream, base, attributes: { NAME: stream } }
-		for ( const plan of planDocument( doc ) ) {
+		const encoded = new Map(); // Primitive -> { stream, base, attributes: { NAME: stream }, reused }
+		const pushed = new Set();
+		const push = ( prim, data ) => {
 
-			const streamBase = streamBaseFor( doc, plan );
-			const r = encodePrimitive( plan, plan.step, plan.options, streamBase );
-			const buffer = plan.position.getBuffer() || root.listBuffers()[ 0 ];
+			const buffer = prim.getAttribute( 'POSITION' ).getBuffer() || root.listBuffers()[ 0 ];
 			const views = context.otherBufferViews.get( buffer ) || [];
 			context.otherBufferViews.set( buffer, views );
-			views.push( r.stream );
-			const out = { stream: r.stream, base: streamBase, attributes: {} };
+			if ( ! pushed.has( data ) ) views.push( data ); // a stream shared by cloned primitives: one view
+			pushed.add( data );
 
-			if ( streamBase ) {
+		};
 
-				// POSITION and indices without data: the stream supplies them.
-				const posDef = context.createAccessorDef( plan.position );
-				posDef.componentType = FLOAT;
-				delete posDef.normalized;
-				const b = bounds( r.base );
-				posDef.min = b.min;
-				posDef.max = b.max;
-				context.accessorIndexMap.set( plan.position, json.accessors.length );
-				json.accessors.push( posDef );
-				const indexDef = context.createAccessorDef( plan.indexAccessor );
-				indexDef.componentType = plan.V <= 65535 ? UNSIGNED_SHORT : UNSIGNED_INT;
-				indexDef.count = plan.indices.length;
-				delete indexDef.min;
-				delete indexDef.max;
-				context.accessorIndexMap.set( plan.indexAccessor, json.accessors.length );
-				json.accessors.push( indexDef );
+		const claimed = [];
+		const claim = ( acc, def ) => {
+
+			context.accessorIndexMap.set( acc, json.accessors.length );
+			json.accessors.push( def );
+			claimed.push( acc );
+
+		};
+
+		// POSITION and indices without data: the stream supplies them.
+		const claimBase = ( prim, positions ) => {
+
+			const position = prim.getAttribute( 'POSITION' ), indices = prim.getIndices();
+			const posDef = context.createAccessorDef( position );
+			posDef.componentType = FLOAT;
+			delete posDef.normalized;
+			const b = bounds( positions );
+			posDef.min = b.min;
+			posDef.max = b.max;
+			claim( position, posDef );
+			const indexDef = context.createAccessorDef( indices );
+			indexDef.componentType = position.getCount() <= 65535 ? UNSIGNED_SHORT : UNSIGNED_INT;
+			indexDef.count = indices.getCount();
+			delete indexDef.min;
+			delete indexDef.max;
+			claim( indices, indexDef );
+
+		};
+
+		// Untouched primitives read with streams: those streams again, byte for byte.
+		const reused = new Set();
+		root.listMeshes().forEach( ( mesh, m ) => mesh.listPrimitives().forEach( ( prim, p ) => {
+
+			const settings = prim.getExtension( NAME );
+			const source = settings && settings.getSource();
+			if ( ! source || ! eligible( prim ) || ! sameOptions( settings.getOptions(), source.options ) ) return;
+			if ( fingerprint( prim ) !== source.fingerprint ) return;
+			const where = `meshes[${ m }].primitives[${ p }]`;
+			const plan = { prim, where, targets: prim.listTargets(), options: settings.getOptions() };
+			const streamBase = source.base && streamBasePossible( doc, prim );
+			push( prim, source.stream );
+			if ( streamBase ) claimBase( prim, prim.getAttribute( 'POSITION' ).getArray() );
+			const values = ( semantic ) => plan.targets.map( ( t ) => t.getAttribute( semantic ) && t.getAttribute( semantic ).getArray() );
+			claimed.push( ...this._placeholders( context, plan, 'POSITION', values( 'POSITION' ), true ) );
+			const out = { stream: source.stream, base: streamBase, attributes: {}, reused: true };
+			for ( const [ name, stream ] of Object.entries( source.attributes ) ) {
+
+				push( prim, stream );
+				out.attributes[ name ] = stream;
+				claimed.push( ...this._placeholders( context, plan, name, values( name ), true ) );
 
 			}
 
-			this._placeholders( context, plan, 'POSITION', r.deltas );
+			encoded.set( prim, out );
+			reused.add( prim );
+
+		} ) );
+
+		// The others: coded here, with the settings read from the file or hdmc()'s options.
+		for ( const plan of planDocument( doc, reused ) ) {
+
+			const streamBase = streamBaseFor( doc, plan );
+			const r = encodePrimitive( plan, plan.step, plan.options, streamBase );
+			push( plan.prim, r.stream );
+			const out = { stream: r.stream, base: streamBase, attributes: {}, reused: false };
+			if ( streamBase ) claimBase( plan.prim, r.base );
+			claimed.push( ...this._placeholders( context, plan, 'POSITION', r.deltas ) );
 			for ( const [ name, a ] of Object.entries( r.attributes ) ) {
 
-				views.push( a.stream );
+				push( plan.prim, a.stream );
 				out.attributes[ name ] = a.stream;
-				this._placeholders( context, plan, name, a.deltas );
+				claimed.push( ...this._placeholders( context, plan, name, a.deltas ) );
 
 			}
 
 			encoded.set( plan.prim, out );
+
+		}
+
+		// EXT_meshopt_compression's accessor prewrite, which runs after this one, codes every
+		// accessor but sparse ones, claimed or not: the accessors written here without data are
+		// flagged sparse until this extension's buffer prewrite, which runs after it.
+		if ( root.listExtensionsUsed().some( ( e ) => e.extensionName === MESHOPT ) ) {
+
+			const flagged = [ ...new Set( claimed ) ].filter( ( acc ) => ! acc.getSparse() );
+			for ( const acc of flagged ) acc.setSparse( true );
+			context.extensionData[ NAME + ':unsparse' ] = flagged;
 
 		}
 
@@ -622,7 +840,9 @@ export class EXTHDMCMorphCompression extends Extension {
 	// every target naming them. One shared accessor when all of them are pure placeholders (used
 	// by this primitive's targets under this attribute only, no name, extras or extensions) of one
 	// layout, as the native encoder shares them; an accessor with other users keeps its data.
-	_placeholders( context, plan, semantic, deltas ) {
+	// deltas: per target index, the decoded values (floats), or with stored = true the values as
+	// the accessor holds them. Returns the accessors written without data.
+	_placeholders( context, plan, semantic, deltas, stored = false ) {
 
 		const json = context.jsonDoc.json;
 		const root = this.document.getRoot();
@@ -650,7 +870,7 @@ export class EXTHDMCMorphCompression extends Extension {
 			def.max = [ - Infinity, - Infinity, - Infinity ];
 			for ( const t of ts ) {
 
-				const b = bounds( storeValues( deltas[ t ], acc.getComponentType(), acc.getNormalized() ) );
+				const b = bounds( stored ? deltas[ t ] : storeValues( deltas[ t ], acc.getComponentType(), acc.getNormalized() ) );
 				for ( let c = 0; c < 3; c ++ ) {
 
 					def.min[ c ] = Math.min( def.min[ c ], float ? roundOutward( b.min[ c ], false ) : b.min[ c ] );
@@ -681,7 +901,7 @@ export class EXTHDMCMorphCompression extends Extension {
 			const index = json.accessors.length;
 			json.accessors.push( first );
 			for ( const { acc } of entries ) context.accessorIndexMap.set( acc, index );
-			return;
+			return entries.map( ( e ) => e.acc );
 
 		}
 
@@ -691,6 +911,8 @@ export class EXTHDMCMorphCompression extends Extension {
 			json.accessors.push( def );
 
 		}
+
+		return entries.map( ( e ) => e.acc );
 
 	}
 
@@ -790,8 +1012,13 @@ function alignOtherViews( context ) {
 //   mode           'best' (default) | 'paper'; and bFrames, ltrPeriod, predictor, kSource, bipred,
 //                  separateRemainder, bStepCode, deadzone, traversal / contexts / parallelograms
 //                  (false as the CLI's --no-*) as HDMCEncoder.encode takes them
-//   base           'auto' (default: from the stream when the primitive has POSITION and indices
-//                  alone), 'stream' (required), 'plain'
+//   base           'auto' (default: from the stream for every indexed primitive whose POSITION and
+//                  indices no other primitive uses, without KHR_draco_mesh_compression: the CLI's
+//                  policy), 'stream' (required), 'plain'
+//   meshopt        EXTMeshoptCompression (the class from @gltf-transform/extensions): adds it to the
+//                  document (required) when a stream-base primitive has other attributes, so they
+//                  are coded with it as the CLI codes them (register it and 'meshopt.encoder' with
+//                  the I/O); without it they are written as the rest of the document says
 //   normals        'compress' (default: NORMAL / TANGENT targets as streams), 'keep', 'drop'
 //   normalStep     step of those streams in unit-normal units (default 1/128)
 //   sparseWeights  rewrite dense `weights` animation outputs as sparse when smaller (default true)
@@ -804,6 +1031,14 @@ export function hdmc( options = {} ) {
 	if ( o.structure !== undefined && ! STRUCTURES.includes( o.structure ) ) throw new Error( `[${ NAME }] unknown structure '${ o.structure }'` );
 	if ( o.normals !== undefined && ! [ 'compress', 'keep', 'drop' ].includes( o.normals ) ) throw new Error( `[${ NAME }] normals: compress, keep or drop` );
 	if ( o.base !== undefined && ! [ 'auto', 'stream', 'plain' ].includes( o.base ) ) throw new Error( `[${ NAME }] base: auto, stream or plain` );
+	const { meshopt } = o;
+	delete o.meshopt;
+	if ( meshopt !== undefined && meshopt !== false && ! ( meshopt && meshopt.EXTENSION_NAME === MESHOPT ) ) {
+
+		throw new Error( `[${ NAME }] meshopt: the EXTMeshoptCompression class of @gltf-transform/extensions, or false` );
+
+	}
+
 	const transform = async ( doc ) => {
 
 		await ready;
@@ -832,6 +1067,14 @@ export function hdmc( options = {} ) {
 
 			ext.dispose();
 			return;
+
+		}
+
+		// The CLI codes a stream-base primitive's other attributes with EXT_meshopt_compression.
+		if ( meshopt && doc.getRoot().listMeshes().some( ( m ) => m.listPrimitives().some( ( p ) =>
+			p.getExtension( NAME ) && p.listSemantics().length > 1 && ( o.base || 'auto' ) !== 'plain' && streamBasePossible( doc, p ) ) ) ) {
+
+			doc.createExtension( meshopt ).setRequired( true );
 
 		}
 
