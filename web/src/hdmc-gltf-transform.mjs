@@ -424,7 +424,10 @@ function hashArray( h, array ) {
 	for ( let i = 0; i < words.length; i ++ ) {
 
 		const w = words[ i ] >>> 0;
+		// Each lane folds its high bits down: a bare FNV step (xor, multiply) only flips the top
+		// bit for a flipped sign bit, so two sign flips (a mirrored vertex) would cancel.
 		a = Math.imul( a ^ w, 0x01000193 );
+		a ^= a >>> 15;
 		b = Math.imul( ( b ^ w ) + 0x9e3779b9 | 0, 0x85ebca6b );
 		b ^= b >>> 13;
 
@@ -475,17 +478,114 @@ function fingerprint( prim ) {
 
 }
 
+// One 32-bit hash per vertex of every attribute and target value of a primitive (bits as they
+// are), to recognise the same vertices in another order; null when an accessor has no data.
+function vertexHashes( prim ) {
+
+	const position = prim.getAttribute( 'POSITION' );
+	const V = position.getCount();
+	const accessors = [ ...prim.listSemantics().sort().map( ( s ) => prim.getAttribute( s ) ),
+		...prim.listTargets().flatMap( ( t ) => t.listSemantics().sort().map( ( s ) => t.getAttribute( s ) ) ) ];
+	const h = new Uint32Array( V ).fill( 0x811c9dc5 );
+	for ( const acc of accessors ) {
+
+		const array = acc.getArray();
+		if ( ! array || acc.getCount() !== V ) return null;
+		const words = array instanceof Float32Array ? new Uint32Array( array.buffer, array.byteOffset, array.length ) : array;
+		const k = acc.getElementSize();
+		for ( let v = 0; v < V; v ++ ) {
+
+			let x = h[ v ];
+			for ( let c = 0; c < k; c ++ ) {
+
+				x = Math.imul( x ^ ( words[ v * k + c ] >>> 0 ), 0x01000193 );
+				x ^= x >>> 15; // as hashArray: sign flips must not cancel
+
+			}
+			h[ v ] = x;
+
+		}
+
+	}
+
+	return h;
+
+}
+
+// A primitive whose vertices are those of its source in another order (what weld() leaves of a
+// mesh without duplicate vertices: first-use order) is given back the source's order in place,
+// so that its source streams fit it; returns how to undo that (after the write), or null (nothing
+// changed) when it is not such a permutation, or its accessors are used elsewhere.
+function restoreSourceOrder( prim, source, root ) {
+
+	const position = prim.getAttribute( 'POSITION' );
+	const V = position.getCount();
+	if ( ! source.vertexHashes || source.vertexHashes.length !== V ) return null;
+	const indices = prim.getIndices();
+	const accessors = new Set( [ ...prim.listAttributes(), ...prim.listTargets().flatMap( ( t ) => t.listAttributes() ) ] );
+	if ( indices && accessors.has( indices ) ) return null;
+	const mine = new Set( [ prim, ...prim.listTargets() ] );
+	for ( const acc of [ ...accessors, ...( indices ? [ indices ] : [] ) ] ) {
+
+		if ( ! parentsBut( acc, root ).every( ( p ) => mine.has( p ) ) ) return null;
+
+	}
+
+	const current = vertexHashes( prim );
+	if ( ! current ) return null;
+	const at = new Map(); // hash -> source vertices with it (identical vertices may repeat)
+	source.vertexHashes.forEach( ( hash, u ) => {
+
+		if ( ! at.has( hash ) ) at.set( hash, [] );
+		at.get( hash ).push( u );
+
+	} );
+	const to = new Uint32Array( V ); // current vertex -> source vertex
+	for ( let v = 0; v < V; v ++ ) {
+
+		const list = at.get( current[ v ] );
+		if ( ! list || ! list.length ) return null;
+		to[ v ] = list.pop();
+
+	}
+
+	const undo = [];
+	for ( const acc of accessors ) {
+
+		const array = acc.getArray(), k = acc.getElementSize();
+		const out = new array.constructor( array.length );
+		for ( let v = 0; v < V; v ++ ) for ( let c = 0; c < k; c ++ ) out[ to[ v ] * k + c ] = array[ v * k + c ];
+		undo.push( [ acc, array ] );
+		acc.setArray( out );
+
+	}
+
+	if ( indices ) {
+
+		const array = indices.getArray();
+		undo.push( [ indices, array ] );
+		indices.setArray( array.map( ( i ) => to[ i ] ) );
+
+	}
+
+	if ( fingerprint( prim ) === source.fingerprint ) return undo;
+	for ( const [ acc, array ] of undo ) acc.setArray( array );
+	return null;
+
+}
+
 // The streams a primitive was read with (not a plain object, so that glTF Transform's copy and
 // clone share it instead of copying it through JSON).
 class HDMCSource {
 
-	constructor( { stream, attributes, base, options, fingerprint } ) {
+	constructor( { stream, attributes, base, options, fingerprint, vertexHashes } ) {
 
 		this.stream = stream; // Uint8Array, the POSITION stream
 		this.attributes = attributes; // { NORMAL?: Uint8Array, TANGENT?: Uint8Array }
 		this.base = base; // the stream supplied the base ("base": true)
 		this.options = options; // the settings read, as hdmc() options
 		this.fingerprint = fingerprint;
+		this.vertexHashes = vertexHashes; // Uint32Array, one per vertex (restoreSourceOrder)
 		Object.freeze( this );
 
 	}
@@ -596,7 +696,7 @@ export class EXTHDMCMorphCompression extends Extension {
 		// decoded (a shared accessor is copied when its second user is decoded).
 		for ( const [ prim, r ] of read ) {
 
-			const source = new HDMCSource( { ...r, fingerprint: fingerprint( prim ) } );
+			const source = new HDMCSource( { ...r, fingerprint: fingerprint( prim ), vertexHashes: vertexHashes( prim ) } );
 			prim.setExtension( NAME, this.createPrimitiveSettings().setOptions( r.options ).setSource( source ) );
 
 		}
@@ -772,12 +872,21 @@ export class EXTHDMCMorphCompression extends Extension {
 
 		// Untouched primitives read with streams: those streams again, byte for byte.
 		const reused = new Set();
+		const restore = context.extensionData[ NAME + ':restore' ] = []; // [ accessor, array ] put back in write()
 		root.listMeshes().forEach( ( mesh, m ) => mesh.listPrimitives().forEach( ( prim, p ) => {
 
 			const settings = prim.getExtension( NAME );
 			const source = settings && settings.getSource();
 			if ( ! source || ! eligible( prim ) || ! sameOptions( settings.getOptions(), source.options ) ) return;
-			if ( fingerprint( prim ) !== source.fingerprint ) return;
+			if ( fingerprint( prim ) !== source.fingerprint ) {
+
+				// Written in the source's vertex order when only the order changed (weld()).
+				const undo = restoreSourceOrder( prim, source, root );
+				if ( ! undo ) return;
+				restore.push( ...undo );
+
+			}
+
 			const where = `meshes[${ m }].primitives[${ p }]`;
 			const plan = { prim, where, targets: prim.listTargets(), options: settings.getOptions() };
 			const streamBase = source.base && streamBasePossible( doc, prim );
@@ -918,6 +1027,9 @@ export class EXTHDMCMorphCompression extends Extension {
 
 	write( context ) {
 
+		// The vertex order restoreSourceOrder() wrote in is undone: the document is as it was.
+		for ( const [ acc, array ] of ( context.extensionData[ NAME + ':restore' ] || [] ).reverse() ) acc.setArray( array );
+		delete context.extensionData[ NAME + ':restore' ];
 		const json = context.jsonDoc.json;
 		const encoded = context.extensionData[ NAME ] || new Map();
 		for ( const mesh of this.document.getRoot().listMeshes() ) {
