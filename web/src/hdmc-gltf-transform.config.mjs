@@ -2,11 +2,12 @@
 // EXT_hdmc_morph_compression next to its own extensions and adds an `hdmc` command:
 //
 //   gltf-transform inspect in.glb --config node_modules/hdmc-three/dist/hdmc-gltf-transform.config.mjs
-//   gltf-transform weld in.glb out.glb --config ...      (hdmc files read as plain morph targets)
+//   gltf-transform weld in.glb out.glb --config ...      (hdmc files stay hdmc: untouched streams
+//                                                         kept, changed primitives coded again)
 //   gltf-transform hdmc in.glb out.glb --step 0.001 --config ...
 //
 // The CLI replaces its extension list with the config's, so the config lists them all.
-import { ALL_EXTENSIONS } from '@gltf-transform/extensions';
+import { ALL_EXTENSIONS, EXTMeshoptCompression } from '@gltf-transform/extensions';
 import { EXTHDMCMorphCompression, hdmc, ready } from './hdmc-gltf-transform.mjs';
 
 await ready;
@@ -21,8 +22,8 @@ export default {
 			.command( 'hdmc', 'Compress morph targets with EXT_hdmc_morph_compression' )
 			.help( 'Codes the POSITION (and NORMAL / TANGENT) morph targets of every triangle primitive as HDMC\n' +
 				'streams, with the defaults of `hdmc encode`: one step per mesh (bounding-box diagonal / 1000),\n' +
-				'the smallest of five prediction structures, best mode, the base from the stream when the\n' +
-				'primitive has POSITION and indices alone.' )
+				'the smallest of five prediction structures, best mode, the base from the stream for every\n' +
+				'indexed primitive (its other attributes with EXT_meshopt_compression).' )
 			.argument( '<input>', 'Path to read glTF 2.0 (.glb, .gltf) model' )
 			.argument( '<output>', 'Path to write output' )
 			.option( '--step <step>', 'Quantizer step (default: per mesh, bounding-box diagonal / 1000)', { validator: program.NUMBER } )
@@ -37,7 +38,8 @@ export default {
 
 				const o = {};
 				for ( const key of OPTIONS ) if ( options[ key ] !== undefined ) o[ key ] = options[ key ];
-				return Session.create( io, logger, args.input, args.output ).transform( hdmc( o ) );
+				// Other attributes of a stream-base primitive with EXT_meshopt_compression, as the CLI.
+				return Session.create( io, logger, args.input, args.output ).transform( hdmc( { ...o, meshopt: EXTMeshoptCompression } ) );
 
 			} );
 
