@@ -21,8 +21,10 @@ export interface HDMCTransformOptions extends Omit<HDMCEncodeOptions, 'step' | '
 	rms?: number;
 	/** default: all five, the smallest kept */
 	structure?: HDMCStructure;
-	/** 'auto' (default): the base from the stream when the primitive has POSITION and indices alone */
+	/** 'auto' (default): the base from the stream for every indexed primitive whose POSITION and indices no other primitive uses, without KHR_draco_mesh_compression (the CLI's policy) */
 	base?: 'auto' | 'stream' | 'plain';
+	/** EXTMeshoptCompression (@gltf-transform/extensions): added to the document so that a stream-base primitive's other attributes are coded with it, as the CLI does; false or omitted: not added */
+	meshopt?: (new (...args: any[]) => Extension) & { EXTENSION_NAME: string } | false;
 	/** NORMAL / TANGENT targets: 'compress' (default, as streams), 'keep' as accessors, 'drop' */
 	normals?: 'compress' | 'keep' | 'drop';
 	/** step of the NORMAL / TANGENT streams in unit-normal units (default 1/128) */
@@ -31,7 +33,24 @@ export interface HDMCTransformOptions extends Omit<HDMCEncodeOptions, 'step' | '
 	sparseWeights?: boolean;
 }
 
-/** Attached by hdmc() to each primitive it marks: the options it is encoded with on write. */
+/** The streams a primitive was read with (shared, not copied, by clone()). */
+export interface HDMCSource {
+	readonly stream: Uint8Array;
+	readonly attributes: { NORMAL?: Uint8Array; TANGENT?: Uint8Array };
+	/** the stream supplied the base ("base": true) */
+	readonly base: boolean;
+	/** the settings read from the streams, as hdmc() options */
+	readonly options: HDMCTransformOptions;
+	/** of the base, indices, NORMAL / TANGENT and targets the streams decoded to */
+	readonly fingerprint: string;
+	readonly vertexHashes: Uint32Array | null;
+}
+
+/**
+ * Attached by hdmc() to each primitive it marks, and by reading to each primitive read from a
+ * stream: the options it is encoded with on write, and for a read one its source streams, written
+ * again unchanged while the primitive and the options are.
+ */
 export declare class HDMCPrimitiveSettings extends ExtensionProperty {
 	static EXTENSION_NAME: string;
 	readonly extensionName: string;
@@ -40,12 +59,16 @@ export declare class HDMCPrimitiveSettings extends ExtensionProperty {
 	protected init(): void;
 	getOptions(): HDMCTransformOptions;
 	setOptions(options: HDMCTransformOptions): this;
+	getSource(): HDMCSource | null;
+	setSource(source: HDMCSource | null): this;
 }
 
 /**
  * `io.registerExtensions([EXTHDMCMorphCompression])`: reading decodes every compressed
- * primitive into ordinary target accessors (bit for bit what `hdmc decode` writes) and drops the
- * extension; writing encodes the primitives hdmc() marked, streams byte for byte `hdmc encode`'s.
+ * primitive into ordinary target accessors (bit for bit what `hdmc decode` writes) and keeps the
+ * extension, each such primitive marked with the settings read; writing gives untouched read
+ * primitives their streams again, codes changed ones with the read settings, and those hdmc()
+ * marked with its options (streams byte for byte `hdmc encode`'s).
  */
 export declare class EXTHDMCMorphCompression extends Extension {
 	/** 'EXT_hdmc_morph_compression' */
