@@ -157,7 +157,8 @@ test( 'io.read decodes every hdmc file into the accessors `hdmc decode` writes, 
 	for ( const [ name, file, plain ] of written ) {
 
 		const a = await io.read( at( file ) ), b = await io.read( at( plain ) );
-		assert.ok( ! a.getRoot().listExtensionsUsed().some( ( e ) => e.extensionName === 'EXT_hdmc_morph_compression' ), `${ name }: extension kept` );
+		// The extension stays in the document (written compressed again, below).
+		assert.ok( a.getRoot().listExtensionsUsed().some( ( e ) => e.extensionName === 'EXT_hdmc_morph_compression' ), `${ name }: extension dropped` );
 		assertSameArrays( a, b, name );
 		// Each target has its own accessor, as in the plain file.
 		assert.equal( a.getRoot().listAccessors().length, b.getRoot().listAccessors().length, `${ name }: accessor count` );
@@ -222,8 +223,9 @@ test( 'doc.transform(hdmc({ step })) writes the streams of `hdmc encode --step`,
 		[ 'plain.glb', {}, [], 'default-step' ],
 		[ 'plain.glb', { step: 0.002, structure: 'ltr' }, [ '--step', '0.002', '--structure', 'ltr' ], 'ltr' ],
 		[ 'plain.glb', { step: 0.004, mode: 'paper' }, [ '--step', '0.004', '--mode', 'paper' ], 'paper' ],
-		// NORMAL targets as a stream; the native encoder's default would Draco-code such a base.
-		[ 'plain.normals.glb', { step: 0.003 }, [ '--step', '0.003', '--raw-base' ], 'normals' ],
+		// NORMAL targets as a stream, a plain base (the default takes it from the stream and codes
+		// NORMAL with EXT_meshopt_compression: the last test).
+		[ 'plain.normals.glb', { step: 0.003, base: 'plain' }, [ '--step', '0.003', '--raw-base' ], 'normals' ],
 	];
 	for ( const [ input, options, flags, label ] of cases ) {
 
@@ -245,7 +247,7 @@ test( 'hdmc() on the shared assets: the streams of `hdmc encode --raw-base`, fil
 	for ( const f of [ 'Horse', 'flamingo', 'RobotExpressive' ] ) {
 
 		const input = join( sharedGltf, `${ f }.glb` );
-		const r = await compareWithNative( input, { step: 0.002 }, [ '--step', '0.002', '--raw-base' ], f );
+		const r = await compareWithNative( input, { step: 0.002, base: 'plain' }, [ '--step', '0.002', '--raw-base' ], f );
 		console.log( `# ${ f }: hdmc() ${ r.sizeA } bytes, hdmc encode --raw-base ${ r.sizeB } bytes` );
 		validate( r.ours, input );
 		hdmc( 'decode', r.ours, at( `${ f }.gt.decoded.glb` ) );
@@ -254,12 +256,13 @@ test( 'hdmc() on the shared assets: the streams of `hdmc encode --raw-base`, fil
 
 } );
 
-test( 'read -> write round trips: plain without hdmc(), compressed again with it', async () => {
+test( 'read -> write round trips: plain once the extension is disposed, compressed again with hdmc()', async () => {
 
 	for ( const [ name, file, , baseline ] of written ) {
 
 		const doc = await io.read( at( file ) );
 		const plainOut = at( `rt-plain-${ written.indexOf( written.find( ( w ) => w[ 1 ] === file ) ) }.glb` );
+		doc.getRoot().listExtensionsUsed().find( ( e ) => e.extensionName === 'EXT_hdmc_morph_compression' ).dispose();
 		await io.write( plainOut, doc );
 		assert.ok( ! ( readGlb( readFileSync( plainOut ) ).json.extensionsUsed || [] ).includes( 'EXT_hdmc_morph_compression' ), name );
 		validate( plainOut, baseline );
@@ -447,5 +450,246 @@ test( 'pipeline weld -> prune -> hdmc -> draco on the sample, the shared assets 
 		console.log( `# pipeline ${ name }: ${ statSync( input ).size } -> ${ statSync( out ).size } bytes (hdmc encode: ${ statSync( native ).size })` );
 
 	}
+
+} );
+
+// ------------------------------------------------------------------------------------------------
+// A document read with the extension is written compressed again (as glTF Transform's own Draco
+// and meshopt extensions do): untouched primitives keep their stream bytes, changed ones are coded
+// again with the settings read from the stream.
+
+const NAME = 'EXT_hdmc_morph_compression';
+const usesDraco = ( file ) => ( readGlbOrGltf( file ).extensionsUsed || [] ).includes( 'KHR_draco_mesh_compression' );
+// glTF Transform codes these again by its own rules (and its CLI decodes meshopt for good).
+const usesOtherCodec = ( file ) => usesDraco( file ) || ( readGlbOrGltf( file ).extensionsUsed || [] ).includes( 'EXT_meshopt_compression' );
+function readGlbOrGltf( file ) {
+
+	return file.endsWith( '.gltf' ) ? JSON.parse( readFileSync( file, 'utf8' ) ) : readGlb( readFileSync( file ) ).json;
+
+}
+
+// Every stream of a file (POSITION and attribute streams), primitive by primitive, as Buffers.
+function allStreams( file ) {
+
+	const json = readGlbOrGltf( file );
+	const uri = file.endsWith( '.gltf' ) && json.buffers[ 0 ].uri;
+	const bin = ! uri ? readGlb( readFileSync( file ) ).bin
+		: uri.startsWith( 'data:' ) ? Buffer.from( uri.slice( uri.indexOf( ',' ) + 1 ), 'base64' ) : readFileSync( resolve( file, '..', uri ) );
+	const view = ( v ) => Buffer.from( bin.subarray( json.bufferViews[ v ].byteOffset || 0, ( json.bufferViews[ v ].byteOffset || 0 ) + json.bufferViews[ v ].byteLength ) );
+	const out = [];
+	for ( const m of json.meshes || [] ) for ( const p of m.primitives ) {
+
+		const e = p.extensions && p.extensions[ NAME ];
+		if ( ! e ) continue;
+		out.push( { base: !! e.base, position: view( e.bufferView ),
+			attributes: Object.fromEntries( Object.entries( e.attributes || {} ).map( ( [ k, v ] ) => [ k, view( v ) ] ) ) } );
+
+	}
+
+	return out;
+
+}
+
+function assertSameStreams( a, b, name ) {
+
+	const sa = allStreams( a ), sb = allStreams( b );
+	assert.equal( sa.length, sb.length, `${ name }: compressed primitives` );
+	sa.forEach( ( s, i ) => {
+
+		assert.ok( s.position.equals( sb[ i ].position ), `${ name }: primitive ${ i }: POSITION stream differs` );
+		assert.deepEqual( Object.keys( s.attributes ), Object.keys( sb[ i ].attributes ), `${ name }: primitive ${ i }: attribute streams` );
+		for ( const k of Object.keys( s.attributes ) ) assert.ok( s.attributes[ k ].equals( sb[ i ].attributes[ k ] ), `${ name }: primitive ${ i }: ${ k } stream differs` );
+		assert.equal( s.base, sb[ i ].base, `${ name }: primitive ${ i }: base flag` );
+
+	} );
+
+}
+
+// What a player shows of every target of every primitive: fl32(base + target), per label.
+function shownFrames( doc ) {
+
+	const out = new Map();
+	doc.getRoot().listMeshes().forEach( ( mesh, m ) => mesh.listPrimitives().forEach( ( prim, p ) => {
+
+		const base = prim.getAttribute( 'POSITION' ).getArray();
+		prim.listTargets().forEach( ( t, i ) => {
+
+			const d = t.getAttribute( 'POSITION' );
+			if ( d ) out.set( `meshes[${ m }].primitives[${ p }].targets[${ i }]`, Float32Array.from( base, ( b, k ) => b + d.getArray()[ k ] ) );
+
+		} );
+
+	} ) );
+	return out;
+
+}
+
+// Largest difference between the frames two documents show, and the largest coordinate.
+function frameDifference( docA, docB, name ) {
+
+	const a = shownFrames( docA ), b = shownFrames( docB );
+	assert.deepEqual( [ ...a.keys() ], [ ...b.keys() ], `${ name }: targets` );
+	let worst = 0, scale = 0;
+	for ( const [ k, fa ] of a ) {
+
+		const fb = b.get( k );
+		assert.equal( fa.length, fb.length, `${ name }: ${ k } vertices` );
+		for ( let i = 0; i < fa.length; i ++ ) {
+
+			worst = Math.max( worst, Math.abs( fa[ i ] - fb[ i ] ) );
+			scale = Math.max( scale, Math.abs( fb[ i ] ) );
+
+		}
+
+	}
+
+	return { worst, scale };
+
+}
+
+// The files to round-trip: everything hdmc wrote above, and pcow (the tracker's file) when the
+// shared sequences are present.
+function roundTripInputs() {
+
+	const inputs = written.map( ( [ name, file, plain, baseline ] ) => ( { name, file, plain, baseline } ) );
+	const pcow = join( sharedGltf, '..', 'sequences', 'pcow.tar.xz' );
+	if ( existsSync( pcow ) ) {
+
+		if ( ! existsSync( at( 'pcow.glb' ) ) ) {
+
+			execFileSync( 'tar', [ '-xJf', pcow, '-C', tmp ] );
+			hdmc( 'convert', 'pcow', 'pcow.glb' );
+			hdmc( 'decode', 'pcow.glb', 'pcow.plain.glb' );
+
+		}
+
+		inputs.push( { name: 'pcow mesh cache', file: 'pcow.glb', plain: 'pcow.plain.glb', baseline: null } );
+
+	}
+
+	return inputs;
+
+}
+
+// Checks one written file against its input: still hdmc (used, and required when the input
+// requires it), decodes with `hdmc decode`, and shows the input's frames: bit for bit (every
+// accessor, through the native decoder) when the base is not Draco- or meshopt-coded, else the
+// frames to a float rounding (glTF Transform codes a Draco base again at its own quantisation,
+// meshopt's index codec may rotate triangles; the stream's targets are relative to whichever base
+// the file has). Returns the size ratio.
+async function checkKeptHdmc( input, out, label ) {
+
+	const json = readGlbOrGltf( at( out ) ), inJson = readGlbOrGltf( at( input.file ) );
+	assert.ok( ( json.extensionsUsed || [] ).includes( NAME ), `${ label }: ${ NAME } dropped` );
+	assert.equal( ( json.extensionsRequired || [] ).includes( NAME ), ( inJson.extensionsRequired || [] ).includes( NAME ), `${ label }: required` );
+	const decoded = at( out.replace( /\.(glb|gltf)$/, '.decoded.glb' ) );
+	hdmc( 'decode', out, decoded );
+	const back = await io.read( decoded ), ref = await io.read( at( input.plain ) );
+	if ( ! usesOtherCodec( at( input.file ) ) ) assertSameArrays( back, ref, label );
+	else {
+
+		const { worst, scale } = frameDifference( back, ref, label );
+		assert.ok( worst <= scale * 2 ** - 22, `${ label }: shown frames differ by ${ worst }` );
+
+	}
+
+	return statSync( at( out ) ).size / statSync( at( input.file ) ).size;
+
+}
+
+test( 'io.read -> io.write of an hdmc file, no hdmc(): still hdmc, the same streams byte for byte, within 1 % (no Draco or meshopt base), the same targets', async () => {
+
+	for ( const input of roundTripInputs() ) {
+
+		const doc = await io.read( at( input.file ) );
+		assert.ok( doc.getRoot().listExtensionsUsed().some( ( e ) => e.extensionName === NAME ), `${ input.name }: extension not kept in the document` );
+		const out = `keep-${ input.file.replace( /\.gltf$/, '.glb' ) }`;
+		await io.write( at( out ), doc );
+		assertSameStreams( at( out ), at( input.file ), input.name );
+		const ratio = await checkKeptHdmc( input, out, input.name );
+		console.log( `# read -> write ${ input.name }: ${ statSync( at( input.file ) ).size } -> ${ statSync( at( out ) ).size } bytes (${ ( ( ratio - 1 ) * 100 ).toFixed( 2 ) } %)` );
+		if ( ! usesOtherCodec( at( input.file ) ) && ! input.file.endsWith( '.gltf' ) ) assert.ok( ratio <= 1.01, `${ input.name }: ${ ratio }` ); // smaller is fine (glTF Transform lays the rest out again)
+		validate( at( out ), input.baseline );
+
+	}
+
+} );
+
+test( 'gltf-transform copy / prune / weld with the config keep an hdmc file hdmc, within 1 % (no Draco or meshopt base), the same streams and targets', async () => {
+
+	const inputs = roundTripInputs().filter( ( i ) => [ 'sample.glb', 'encoded.glb', 'sample.normals.raw.glb', 'sample.paper.glb', 'pcow.glb', 'Horse.glb', 'RobotExpressive.raw.glb' ].includes( i.file ) );
+	const jobs = [];
+	for ( const input of inputs ) for ( const command of [ 'copy', 'prune', 'weld' ] ) jobs.push( { input, command, out: `gt-${ command }-${ input.file }` } );
+	const queue = jobs.slice();
+	const worker = async () => {
+
+		for ( let job; ( job = queue.shift() ); ) job.result = await gtAsync( [ job.command, job.input.file, job.out ] );
+
+	};
+
+	await Promise.all( [ worker(), worker() ] );
+	for ( const { input, command, out, result } of jobs ) {
+
+		const label = `${ command } ${ input.name }`;
+		assert.equal( result.status, 0, `${ label }: ${ result.stderr }` );
+		const ratio = await checkKeptHdmc( input, out, label );
+		console.log( `# gltf-transform ${ label }: ${ statSync( at( input.file ) ).size } -> ${ statSync( at( out ) ).size } bytes (${ ( ( ratio - 1 ) * 100 ).toFixed( 2 ) } %)` );
+		if ( ! usesOtherCodec( at( input.file ) ) ) assert.ok( ratio <= 1.01, `${ label }: ${ ratio }` );
+		// Nothing these commands do changes a primitive here (weld only reorders, and is undone
+		// for the write): every stream is the input's.
+		if ( ! usesDraco( at( input.file ) ) ) assertSameStreams( at( out ), at( input.file ), label );
+
+	}
+
+	validate( jobs.filter( ( j ) => ! j.input.baseline ).map( ( j ) => at( j.out ) ) );
+
+} );
+
+test( 'a changed primitive of a read document is coded again with the settings read from its stream: `hdmc encode --step S --structure X` of the same change', async () => {
+
+	for ( const [ file, flags ] of [ [ 'sample.glb', [] ], [ 'sample.paper.glb', [ '--mode', 'paper' ] ], [ 'sample.normals.raw.glb', [ '--raw-base' ] ] ] ) {
+
+		const info = JSON.parse( hdmc( 'info', file, '--json' ) ).primitives[ 0 ];
+		const doc = await io.read( at( file ) );
+		// Scaled by 2 (base and targets): every stream must change.
+		for ( const mesh of doc.getRoot().listMeshes() ) functions.transformMesh( mesh, [ 2, 0, 0, 0, 0, 2, 0, 0, 0, 0, 2, 0, 0, 0, 0, 1 ] );
+		const out = `changed-${ file }`;
+		await io.write( at( out ), doc );
+		const after = JSON.parse( hdmc( 'info', out, '--json' ) ).primitives[ 0 ];
+		assert.equal( after.step, info.step, `${ file }: step` );
+		assert.equal( after.structure, info.structure, `${ file }: structure` );
+		assert.ok( ! allStreams( at( out ) )[ 0 ].position.equals( allStreams( at( file ) )[ 0 ].position ), `${ file }: stream not coded again` );
+		// The same change written plain, then coded by the CLI with the read settings.
+		const plain = `changed-plain-${ file }`;
+		const copy = await io.read( at( file ) );
+		for ( const mesh of copy.getRoot().listMeshes() ) functions.transformMesh( mesh, [ 2, 0, 0, 0, 0, 2, 0, 0, 0, 0, 2, 0, 0, 0, 0, 1 ] );
+		copy.getRoot().listExtensionsUsed().find( ( e ) => e.extensionName === NAME ).dispose();
+		await io.write( at( plain ), copy );
+		const native = `changed-native-${ file }`;
+		hdmc( 'encode', plain, native, '--step', String( info.step ), '--structure', info.structure, ...flags );
+		assertSameStreams( at( out ), at( native ), `${ file } changed` );
+		validate( at( out ) );
+		// And it shows the changed frames to within the step.
+		const { worst } = frameDifference( await io.read( at( out ) ), copy, file );
+		assert.ok( worst <= info.step * 2, `${ file }: changed frames off by ${ worst } (step ${ info.step })` );
+
+	}
+
+} );
+
+test( 'hdmc() takes the base from the stream for primitives with other attributes too, as `hdmc encode` does', async () => {
+
+	const doc = await io.read( at( 'plain.normals.glb' ) );
+	await doc.transform( ext.hdmc( { step: 0.003, meshopt: ( await import( '@gltf-transform/extensions' ) ).EXTMeshoptCompression } ) );
+	await io.write( at( 'policy.glb' ), doc );
+	hdmc( 'encode', 'plain.normals.glb', 'policy.native.glb', '--step', '0.003' );
+	const ours = allStreams( at( 'policy.glb' ) ), native = allStreams( at( 'policy.native.glb' ) );
+	assert.ok( native[ 0 ].base, 'the CLI takes the base from the stream' );
+	assertSameStreams( at( 'policy.glb' ), at( 'policy.native.glb' ), 'POSITION + NORMAL primitive' );
+	const json = readGlb( readFileSync( at( 'policy.glb' ) ) ).json;
+	assert.ok( json.extensionsRequired.includes( 'EXT_meshopt_compression' ), 'NORMAL not coded with EXT_meshopt_compression' );
+	console.log( `# hdmc() POSITION + NORMAL: ${ statSync( at( 'policy.glb' ) ).size } bytes, hdmc encode ${ statSync( at( 'policy.native.glb' ) ).size }` );
+	validate( at( 'policy.glb' ) );
+	assertSameArrays( await io.read( at( 'policy.glb' ) ), await io.read( ( hdmc( 'decode', 'policy.glb', 'policy.decoded.glb' ), at( 'policy.decoded.glb' ) ) ), 'policy' );
 
 } );
