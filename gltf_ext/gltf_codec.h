@@ -142,20 +142,24 @@ enum class TargetAttributes {
     drop,     // removed: players then shade every frame with the base's normals
 };
 
-// Precisions of the rest of the scene (EncodeOptions::scene): every primitive without an HDMC
-// stream or targets, skins and animations, coded with EXT_meshopt_compression. Each is no
-// coarser than gltfpack's default for the same data (-vp 14, -vn 8, -vt 12, -vc 8, -ar 12,
-// -at 16, -as 16); docs/RESULTS.md measures them.
+// Precisions of what EXT_meshopt_compression codes (EncodeOptions::scene_precision): the rest
+// of the scene and the attributes besides POSITION of stream-base primitives. Each errs no more
+// than gltfpack's default for the same data (-vp 14, -vn 8, -vt 12, -vc 8, -ar 12, -at 16,
+// -as 16). Only filters whose decoding is exact are used (none, exponential): meshoptimizer's
+// octahedral and quaternion decoders round differently from one build and version to another,
+// so what a player shows would not be what `hdmc decode` writes (docs/RESULTS.md measures what
+// they would save).
 struct ScenePrecision {
     // Grid bits: positions on one grid over the largest extent of every coded mesh (floats
     // through the exponential filter, so the node hierarchy and skins stay as they are);
     // texcoords and colors over each accessor's extent (16-bit normalized integers on that grid
     // when in [0, 1], else the exponential filter).
     int position_bits = 14, texcoord_bits = 12, color_bits = 8;
-    int normal_bits = 8;        // octahedral NORMAL and TANGENT, 8-bit (KHR_mesh_quantization)
-    int rotation_bits = 12;     // quaternion filter of animated rotations
-    int vector_bits = 16;       // exponential-filter mantissa of translations and scales
-    int morph_weight_bits = 16; // the same for animated morph weights
+    int normal_bits = 8;        // NORMAL and TANGENT: 8-bit normalized (KHR_mesh_quantization)
+    int rotation_bits = 13;     // exponential-filter mantissa of animated rotations: errs
+                                // 2^-12 at most, gltfpack's 12-bit quaternions 2^-11.5
+    int vector_bits = 16;       // the same for translations and scales
+    int morph_weight_bits = 16; // and animated morph weights
     // Skin weights are 8-bit normalized (summing to 255 exactly); joints, indices, inverse bind
     // matrices and key times are coded losslessly.
     bool reorder = true; // vertex cache, then fetch order, for primitives that own their data

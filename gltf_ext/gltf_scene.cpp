@@ -176,12 +176,17 @@ bool in_unit_range(const std::vector<double>& v) {
     return std::all_of(v.begin(), v.end(), [](double x) { return x >= 0 && x <= 1; });
 }
 
-std::vector<float> padded4(const std::vector<double>& v, int n, float w) {
-    size_t count = v.size() / size_t(n);
-    std::vector<float> out(count * 4, w);
+// Unit vectors (xyz of a tangent's xyzw, whose w is +-1) as 8-bit normalized integers on a grid
+// of `bits` (at most 8), 4 bytes each.
+std::vector<uint8_t> unit_vectors(const std::vector<double>& v, int n, size_t count, int bits) {
+    const double scale = double((1 << (std::min(bits, 8) - 1)) - 1), unit = 127.0 / scale;
+    std::vector<uint8_t> out(count * 4, 0);
     for (size_t i = 0; i < count; ++i)
-        for (int c = 0; c < n; ++c)
-            out[i * 4 + size_t(c)] = float(v[i * size_t(n) + size_t(c)]);
+        for (int c = 0; c < n; ++c) {
+            double x = std::round(v[i * size_t(n) + size_t(c)] * scale) * unit;
+            out[i * 4 + size_t(c)] =
+                uint8_t(int8_t(std::max(-127.0, std::min(127.0, std::round(x)))));
+        }
     return out;
 }
 
@@ -242,59 +247,63 @@ Coded lossless(const tinygltf::Accessor& a, const std::vector<double>& v, int ta
 
 // What a view's EXT_meshopt_compression object and the fallback range add to the JSON, about.
 constexpr size_t kMeshoptViewJsonBytes = 140;
+// Less saved than this in a whole file does not pay for making every player load a meshopt
+// decoder (a mesh cache's key times alone: some hundred bytes).
+constexpr size_t kMeshoptLeastSaving = 512;
+
+struct Group {
+    std::string filter, mode;
+    size_t stride = 0, count = 0;
+    int target = 0;
+    bool vertex = false;
+    std::vector<uint8_t> input, decoded;              // input empty: decoded is the encoder's input
+    std::vector<std::pair<size_t, size_t>> accessors; // accessor, byte offset in the view
+    size_t coded = 0;
+};
 
 // Accessors of one layout share a view: one EXT_meshopt_compression object each would make
-// the JSON most of a character's file, and the codec codes them as one run.
+// the JSON most of a character's file, and the codec codes them as one run. A view whose
+// coded bytes and extension object are no smaller than its plain bytes stays plain.
 void add_views(Doc& d, std::vector<std::pair<size_t, Piece>>& pieces) {
     using Key = std::tuple<std::string, std::string, size_t, int, bool>;
-    std::map<Key, std::vector<size_t>> groups;
+    std::map<Key, Group> groups;
     for (size_t i = 0; i < pieces.size(); ++i) {
-        const Piece& q = pieces[i].second;
+        Piece& q = pieces[i].second;
         // Not indices: the index codec predicts each new vertex as the next unseen one, which
         // a second primitive's indices, starting again from 0, are not (2.9x the bytes).
         std::string mode = q.mode == "ATTRIBUTES" ? q.mode : q.mode + std::to_string(i);
-        groups[Key(q.filter, mode, q.stride, q.target, q.vertex)].push_back(i);
+        Group& g = groups[Key(q.filter, mode, q.stride, q.target, q.vertex)];
+        if (g.accessors.empty()) g.filter = q.filter, g.mode = q.mode, g.stride = q.stride;
+        g.target = q.target, g.vertex = q.vertex;
+        g.accessors.emplace_back(pieces[i].first, g.decoded.size());
+        // The filter is in the key: a group's pieces all have filtered input, or none has.
+        g.input.insert(g.input.end(), q.input.begin(), q.input.end());
+        g.decoded.insert(g.decoded.end(), q.decoded.begin(), q.decoded.end());
+        g.count += q.count;
+        q = Piece();
     }
-    for (const auto& g : groups) {
-        const std::string& filter = std::get<0>(g.first);
-        const std::string& mode = pieces[g.second.front()].second.mode;
-        const size_t stride = std::get<2>(g.first);
-        bool filtered = false;
-        size_t count = 0;
-        for (size_t i : g.second)
-            filtered = filtered || !pieces[i].second.input.empty(), count += pieces[i].second.count;
-        std::vector<uint8_t> input, decoded;
-        decoded.reserve(count * stride);
-        if (filtered) input.reserve(count * stride);
-        std::vector<size_t> offsets;
-        for (size_t i : g.second) {
-            Piece& q = pieces[i].second;
-            offsets.push_back(decoded.size());
-            if (filtered)
-                input.insert(input.end(), q.input.empty() ? q.decoded.begin() : q.input.begin(),
-                             q.input.empty() ? q.decoded.end() : q.input.end());
-            decoded.insert(decoded.end(), q.decoded.begin(), q.decoded.end());
-            q.input.clear(), q.input.shrink_to_fit(), q.decoded.clear(), q.decoded.shrink_to_fit();
-        }
-        const int target = std::get<3>(g.first);
-        const bool vertex = std::get<4>(g.first);
-        // A few bytes (a short animation's key times) cost less plain than their coded bytes
-        // and the view's extension object together.
-        MeshoptView trial{input, count, stride, filter, mode, {}};
+    size_t saving = 0;
+    for (auto& kv : groups) {
+        Group& g = kv.second;
         std::vector<uint8_t> coded;
-        append_meshopt_view(trial, decoded.data(), coded);
+        append_meshopt_view(MeshoptView{g.input, g.count, g.stride, g.filter, g.mode, {}},
+                            g.decoded.data(), coded);
+        g.coded = coded.size() + kMeshoptViewJsonBytes;
+        saving += g.coded < g.decoded.size() ? g.decoded.size() - g.coded : 0;
+    }
+    for (auto& kv : groups) {
+        Group& g = kv.second;
         int view = -1;
-        if (coded.size() + kMeshoptViewJsonBytes < decoded.size()) {
-            view = add_meshopt_view(d, std::move(input), std::move(decoded), count, stride,
-                                    filter.c_str(), mode.c_str(), target, vertex);
+        if (saving >= kMeshoptLeastSaving && g.coded < g.decoded.size()) {
+            view = add_meshopt_view(d, std::move(g.input), std::move(g.decoded), g.count, g.stride,
+                                    g.filter.c_str(), g.mode.c_str(), g.target, g.vertex);
         } else {
-            view = add_pending_view(d, std::move(decoded), target);
-            if (vertex) d.model.bufferViews[size_t(view)].byteStride = int(stride);
+            view = add_pending_view(d, std::move(g.decoded), g.target);
+            if (g.vertex) d.model.bufferViews[size_t(view)].byteStride = int(g.stride);
         }
-        for (size_t k = 0; k < g.second.size(); ++k) {
-            tinygltf::Accessor& a = d.model.accessors[pieces[g.second[k]].first];
-            a.bufferView = view;
-            a.byteOffset = offsets[k];
+        for (const auto& a : g.accessors) {
+            d.model.accessors[a.first].bufferView = view;
+            d.model.accessors[a.first].byteOffset = a.second;
         }
     }
 }
@@ -404,12 +413,8 @@ void compress_scene(Doc& d, const EncodeOptions& o, const std::vector<int>& uses
         // Filtered (input) and decoded (pending) bytes of a filtered view.
         auto filtered = [&](std::vector<uint8_t> in, size_t stride, const char* filter) {
             std::vector<uint8_t> out = in;
-            if (!std::strcmp(filter, "EXPONENTIAL"))
-                meshopt_decodeFilterExp(out.data(), count, stride);
-            else if (!std::strcmp(filter, "OCTAHEDRAL"))
-                meshopt_decodeFilterOct(out.data(), count, stride);
-            else
-                meshopt_decodeFilterQuat(out.data(), count, stride);
+            meshopt_decodeFilterExp(out.data(), count, stride);
+
             return piece(std::move(in), std::move(out), count, stride, filter, "ATTRIBUTES", target,
                          vertex);
         };
@@ -445,14 +450,9 @@ void compress_scene(Doc& d, const EncodeOptions& o, const std::vector<int>& uses
         } else if (k == Kind::position && is_float && n == 3) {
             c = exponential(exp_bits_for_grid(v, position_grid));
         } else if ((k == Kind::normal && n == 3) || (k == Kind::tangent && n == 4)) {
-            // Up to 8 bits in bytes, up to 16 in shorts.
-            size_t stride = p.normal_bits <= 8 ? 4 : 8;
-            std::vector<float> f = padded4(v, n, 0);
-            std::vector<uint8_t> in(count * stride);
-            meshopt_encodeFilterOct(in.data(), count, stride, p.normal_bits, f.data());
-            c = Coded{filtered(std::move(in), stride, "OCTAHEDRAL"),
-                      stride == 4 ? TINYGLTF_COMPONENT_TYPE_BYTE : TINYGLTF_COMPONENT_TYPE_SHORT,
-                      true};
+            c = Coded{piece({}, unit_vectors(v, n, count, p.normal_bits), count, 4, "NONE",
+                            "ATTRIBUTES", target, true),
+                      TINYGLTF_COMPONENT_TYPE_BYTE, true};
             quantized = true;
         } else if ((k == Kind::texcoord || k == Kind::color) && in_unit_range(v)) {
             size_t stride = (size_t(n) * 2 + 3) / 4 * 4;
@@ -469,11 +469,7 @@ void compress_scene(Doc& d, const EncodeOptions& o, const std::vector<int>& uses
                 piece({}, unit_weights(v, count), count, 4, "NONE", "ATTRIBUTES", target, true),
                 TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, true};
         } else if (k == Kind::rotation && n == 4) {
-            std::vector<float> f = to_float(v);
-            std::vector<uint8_t> in(count * 8);
-            meshopt_encodeFilterQuat(in.data(), count, 8, p.rotation_bits, f.data());
-            c = Coded{filtered(std::move(in), 8, "QUATERNION"), TINYGLTF_COMPONENT_TYPE_SHORT,
-                      true};
+            c = exponential(p.rotation_bits);
         } else if (k == Kind::vector && is_float) {
             c = exponential(p.vector_bits);
         } else if (k == Kind::morph_weights && is_float) {

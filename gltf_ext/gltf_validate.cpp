@@ -231,7 +231,11 @@ struct Checker {
         for (size_t b = 0; b < size_of("buffers"); ++b) {
             const json& o = doc["buffers"][b];
             std::string w = item("buffers", b);
-            buffer_length.push_back(number(o, "byteLength", w, 1, INT64_MAX, 0, true));
+            // An EXT_meshopt_compression fallback holds no bytes: glTF Transform writes one of
+            // byteLength 0 when it compressed nothing (its schema minimum is 1; no view can read
+            // it either way).
+            const int64_t least = is_meshopt_fallback_buffer(o) && !o.contains("uri") ? 0 : 1;
+            buffer_length.push_back(number(o, "byteLength", w, least, INT64_MAX, 0, true));
             if (o.contains("uri") && !o["uri"].is_string()) bad(w + ".uri: not a string");
             // Without a uri a buffer's bytes are a GLB's BIN chunk, which only buffers[0] can be
             // (glTF 2.0 4.4.3.3), or come from an extension: of those only EXT_meshopt_compression

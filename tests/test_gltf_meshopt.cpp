@@ -84,7 +84,8 @@ struct Skinned {
     std::vector<uint8_t> glb;
     // indexed false: one vertex per triangle corner and no indices accessor.
     explicit Skinned(bool indexed = true) {
-        const uint32_t rings = 6, segments = 9, F = 5;
+        // Large enough for meshopt to pay (a few hundred bytes saved are not worth a decoder).
+        const uint32_t rings = 14, segments = 20, F = 5;
         V = hdmc_sample_vertex_count(rings, segments);
         frames.resize(V * 3 * F);
         indices.resize(hdmc_sample_triangle_count(rings, segments) * 3);
@@ -185,7 +186,8 @@ std::vector<float> read_floats(const json& j, const std::vector<uint8_t>& bin, s
     size_t n = a["type"] == "SCALAR" ? 1 : a["type"] == "VEC2" ? 2 : a["type"] == "VEC3" ? 3 : 4;
     int ct = a["componentType"];
     size_t cs = ct == 5126 || ct == 5125 ? 4 : ct == 5123 || ct == 5122 ? 2 : 1;
-    size_t stride = bv.value("byteStride", n * cs), at = bv.value("byteOffset", size_t(0));
+    size_t stride = bv.value("byteStride", n * cs),
+           at = bv.value("byteOffset", size_t(0)) + a.value("byteOffset", size_t(0));
     std::vector<float> out;
     for (size_t i = 0; i < a["count"].get<size_t>(); ++i)
         for (size_t c = 0; c < n; ++c) {
@@ -276,7 +278,8 @@ TEST_CASE("glTF: a primitive with other attributes takes its base from its strea
             REQUIRE(bv["extensions"].contains("EXT_meshopt_compression"));
             const json& e = bv["extensions"]["EXT_meshopt_compression"];
             CHECK(e["mode"] == "ATTRIBUTES");
-            CHECK(e["count"] == s.V);
+            CHECK(a["count"] == s.V);
+            CHECK(e["count"].get<size_t>() % s.V == 0); // views of one layout are shared
             CHECK(e["byteLength"].get<size_t>() < bv["byteLength"].get<size_t>());
             CHECK(j["buffers"][bv["buffer"].get<size_t>()]["extensions"]["EXT_meshopt_compression"]
                    ["fallback"] == true);
@@ -316,7 +319,7 @@ TEST_CASE("glTF: a primitive with other attributes takes its base from its strea
         };
         json ef, ea;
         std::vector<uint8_t> coded_again = normal_view(ja, bin_again, &ea);
-        CHECK(ea.value("filter", "NONE") == "OCTAHEDRAL");
+        CHECK(ea.value("filter", "NONE") == "NONE");
         if (glb) { // the first output's bytes, in its BIN chunk
             json jf = glb_json(out.bytes, &bin_first);
             CHECK(coded_again == normal_view(jf, bin_first, &ef));
@@ -343,7 +346,7 @@ TEST_CASE("glTF: a primitive with other attributes takes its base from its strea
                                       a[0] * b[1] - a[1] * b[0]);
             worst_degrees = std::max(worst_degrees, std::atan2(cross, dot) * 180 / M_PI);
         }
-        CHECK(worst_degrees < 1.0); // 8-bit octahedral: about 0.9 degrees at most
+        CHECK(worst_degrees <= 0.391); // 8-bit components: sqrt(3) * 0.5 / 127 radians
         std::vector<float> uv = read_floats(k, bin, kp["TEXCOORD_0"]);
         for (size_t i = 0; i < uv.size(); ++i)
             CHECK(std::fabs(uv[i] - s.uv[i]) <= std::ldexp(1.0, -sp.texcoord_bits) / 2 + 1e-6);

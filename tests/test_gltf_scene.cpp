@@ -333,8 +333,8 @@ TEST_CASE("glTF: static and skinned meshes, skins and animations are coded with 
         MESSAGE("mesh " << mesh << ": position error " << worst_position << " (grid " << grid
                         << "), normal " << worst_degrees << " degrees");
         CHECK(worst_position <= grid / 2);
-        // An 8-bit octahedral normal errs by about 0.9 degrees at most.
-        CHECK(worst_degrees < 1.0);
+        // 8-bit components err by 0.5/127 each: sqrt(3) * 0.5 / 127 radians, 0.39 degrees.
+        CHECK(worst_degrees <= 0.391);
         // The same triangles, however reordered.
         std::vector<double> idx = values(g, pr["indices"]);
         std::vector<double> in_idx(s.indices.begin(), s.indices.end());
@@ -390,9 +390,10 @@ TEST_CASE("glTF: static and skinned meshes, skins and animations are coded with 
     }
     MESSAGE("rotation error " << worst_rot << " per component, translation error " << worst_trn
                               << " steps of the exponential filter");
-    // The quaternion filter stores the three smaller components, within +-1/sqrt(2), on a
-    // signed grid of `rotation_bits`; the largest follows from them.
-    CHECK(worst_rot <= std::sqrt(0.5) / std::ldexp(1.0, p.rotation_bits - 1));
+    // Components below 1 in magnitude, in mantissa steps of 2^(1 - bits + 1): no coarser than
+    // gltfpack's 12-bit quaternions, whose three smaller components are in +-1/sqrt(2).
+    CHECK(worst_rot <= std::ldexp(1.0, 1 - p.rotation_bits));
+    CHECK(worst_rot <= std::sqrt(0.5) / std::ldexp(1.0, 11));
     CHECK(worst_trn <= 0.5);
 }
 
@@ -437,4 +438,32 @@ TEST_CASE("glTF: a real character keeps its structure through the whole-scene en
     }
     for (size_t i = 0; i < a.j["animations"].size(); ++i)
         CHECK(a.j["animations"][i]["channels"].size() == b.j["animations"][i]["channels"].size());
+}
+
+TEST_CASE("glTF: an empty EXT_meshopt_compression fallback buffer (as glTF Transform writes one "
+          "when it compressed nothing) is read; another empty buffer is refused") {
+    Scene s;
+    std::string in = scene_path("empty-fallback.in.glb");
+    write_file(in, s.glb);
+    Glb g = parse_glb(s.glb);
+    for (int fallback = 0; fallback < 2; ++fallback) {
+        CAPTURE(fallback);
+        json j = g.j;
+        json b = {{"byteLength", 0}};
+        if (fallback) b["extensions"]["EXT_meshopt_compression"]["fallback"] = true;
+        j["buffers"].push_back(b);
+        j["extensionsUsed"] = {"EXT_meshopt_compression"};
+        std::string path = scene_path(fallback ? "empty-fallback.glb" : "empty-buffer.glb");
+        write_file(path, write_glb(j, g.bin));
+        std::string error;
+        try {
+            gltf::decode_file(path, true);
+        } catch (const gltf::Error& e) {
+            error = e.what();
+        }
+        if (fallback)
+            CHECK(error.empty());
+        else
+            CHECK(error.find("buffers[1].byteLength") != std::string::npos);
+    }
 }

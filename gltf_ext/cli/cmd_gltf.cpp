@@ -62,8 +62,8 @@ std::vector<OptionSpec> gltf_encode_options() {
         "(default " +
         std::to_string(p.texcoord_bits) + " and " + std::to_string(p.color_bits) + ")";
     static const std::string normal_help =
-        "EXT_meshopt_compression: octahedral bits of normals and tangents (default " +
-        std::to_string(p.normal_bits) + ", at most 16)";
+        "EXT_meshopt_compression: bits of normals and tangents (default and at most " +
+        std::to_string(p.normal_bits) + ")";
     o.push_back({"attribute-bits", "N", attribute_help.c_str()});
     o.push_back({"normal-bits", "N", normal_help.c_str()});
     o.push_back({"raw-base", nullptr, "keep the base mesh as plain data (runtimes without Draco)"});
@@ -111,7 +111,7 @@ gltf::EncodeOptions gltf_options_from(const Args& args) {
     gltf::ScenePrecision& p = o.scene_precision;
     if (args.has("attribute-bits"))
         p.texcoord_bits = p.color_bits = int(args.count("attribute-bits", p.texcoord_bits, 1, 16));
-    p.normal_bits = int(args.count("normal-bits", p.normal_bits, 1, 16));
+    p.normal_bits = int(args.count("normal-bits", p.normal_bits, 2, 8));
     o.fallback = args.flags.count("fallback") > 0;
     std::string normals = args.get("normals", "compress");
     if (normals == "compress")

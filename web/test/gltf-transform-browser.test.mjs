@@ -31,14 +31,14 @@ before( async () => {
 	assert.ok( existsSync( cli ), `hdmc CLI not found at ${ cli } (set HDMC_CLI)` );
 	const core = await import( '@gltf-transform/core' );
 	const functions = await import( '@gltf-transform/functions' );
-	const { KHRDracoMeshCompression, EXTMeshoptCompression } = await import( '@gltf-transform/extensions' );
+	const { KHRDracoMeshCompression, EXTMeshoptCompression, KHRMeshQuantization } = await import( '@gltf-transform/extensions' );
 	const draco3d = ( await import( 'draco3dgltf' ) ).default;
 	const { MeshoptDecoder, MeshoptEncoder } = await import( 'meshoptimizer' );
 	await Promise.all( [ MeshoptDecoder.ready, MeshoptEncoder.ready ] );
 	const ext = await import( join( web, 'dist', 'hdmc-gltf-transform.mjs' ) );
 	await ext.ready;
 	const io = new core.NodeIO()
-		.registerExtensions( [ ext.EXTHDMCMorphCompression, KHRDracoMeshCompression, EXTMeshoptCompression ] )
+		.registerExtensions( [ ext.EXTHDMCMorphCompression, KHRDracoMeshCompression, EXTMeshoptCompression, KHRMeshQuantization ] )
 		.registerDependencies( {
 			'draco3d.decoder': await draco3d.createDecoderModule(),
 			'draco3d.encoder': await draco3d.createEncoderModule(),

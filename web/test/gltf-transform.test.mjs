@@ -104,7 +104,7 @@ before( async () => {
 	await ext.ready;
 	// The CLI codes the other attributes of a stream-base primitive with EXT_meshopt_compression.
 	io = new core.NodeIO()
-		.registerExtensions( [ ext.EXTHDMCMorphCompression, extensions.KHRDracoMeshCompression, extensions.EXTMeshoptCompression ] )
+		.registerExtensions( [ ext.EXTHDMCMorphCompression, extensions.KHRDracoMeshCompression, extensions.EXTMeshoptCompression, extensions.KHRMeshQuantization ] )
 		.registerDependencies( {
 			'draco3d.decoder': await draco3d.createDecoderModule(),
 			'draco3d.encoder': await draco3d.createEncoderModule(),
