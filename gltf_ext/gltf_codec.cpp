@@ -12,6 +12,7 @@
 #include <memory>
 #include <set>
 
+#include <meshoptimizer.h>
 #include <nlohmann/json.hpp>
 #include <tiny_gltf.h>
 
@@ -244,32 +245,67 @@ bool make_draco_base(Doc& d, Prim& r, const EncodeOptions& o, std::vector<int>& 
 }
 
 // Non-POSITION targets (NORMAL, TANGENT) of a --draco-base primitive follow the new order.
+// Accessor `index` with its elements in `order` (new element i = old order[i]), as plain data;
+// bounds: with min and max (else only when it had them).
+tinygltf::Accessor permuted(Doc& d, int index, const std::vector<uint32_t>& order,
+                            const std::string& where, bool bounds) {
+    const tinygltf::Accessor old = d.model.accessors[size_t(index)];
+    int n = type_components(old.type);
+    std::vector<double> v = read_accessor(d, index, where, -1);
+    std::vector<float> p(order.size() * size_t(n));
+    for (size_t i = 0; i < order.size(); ++i)
+        for (int c = 0; c < n; ++c)
+            p[i * size_t(n) + size_t(c)] = float(v[order[i] * size_t(n) + size_t(c)]);
+    tinygltf::Accessor a = old;
+    a.count = order.size();
+    a.sparse = decltype(a.sparse)();
+    a.byteOffset = 0;
+    std::vector<double> stored;
+    a.bufferView = add_pending_view(d, pack_components(p, a.componentType, a.normalized, stored),
+                                    TINYGLTF_TARGET_ARRAY_BUFFER);
+    if (bounds || !old.minValues.empty()) set_min_max(a, stored, n);
+    return a;
+}
+
 void permute_other_targets(Doc& d, Prim& r, const std::vector<uint32_t>& order,
                            std::vector<int>& uses) {
-    tinygltf::Model& m = d.model;
-    tinygltf::Primitive& pr = m.meshes[r.mesh].primitives[r.prim];
+    tinygltf::Primitive& pr = d.model.meshes[r.mesh].primitives[r.prim];
     for (size_t t = 0; t < pr.targets.size(); ++t)
         for (auto& kv : pr.targets[t]) {
             if (kv.first == "POSITION") continue;
-            const tinygltf::Accessor old = m.accessors[size_t(kv.second)];
-            int n = type_components(old.type);
-            std::vector<double> v = read_accessor(
-                d, kv.second, r.where + ".targets[" + std::to_string(t) + "]." + kv.first, -1);
-            std::vector<float> p(order.size() * size_t(n));
-            for (size_t i = 0; i < order.size(); ++i)
-                for (int c = 0; c < n; ++c)
-                    p[i * size_t(n) + size_t(c)] = float(v[order[i] * size_t(n) + size_t(c)]);
-            tinygltf::Accessor a = old;
-            a.count = order.size();
-            a.sparse = decltype(a.sparse)();
-            a.byteOffset = 0;
-            std::vector<double> stored;
-            a.bufferView =
-                add_pending_view(d, pack_components(p, a.componentType, a.normalized, stored),
-                                 TINYGLTF_TARGET_ARRAY_BUFFER);
-            set_min_max(a, stored, n);
-            kv.second = replace_accessor(d, uses, kv.second, a);
+            std::string w = r.where + ".targets[" + std::to_string(t) + "]." + kv.first;
+            kv.second =
+                replace_accessor(d, uses, kv.second, permuted(d, kv.second, order, w, true));
         }
+}
+
+void supply_base(Doc& d, Prim& r, std::vector<int>& uses, bool plain);
+
+// A base the file keeps, in vertex cache then fetch order (what the meshopt codecs code best):
+// the attributes, r.base and r.indices (triangles reordered too); order receives new vertex ->
+// input vertex. Nothing changes when some vertex is unused (the order would drop it).
+void reorder_base(Doc& d, Prim& r, std::vector<int>& uses, std::vector<uint32_t>& order) {
+    std::vector<unsigned> idx(r.indices.begin(), r.indices.end());
+    meshopt_optimizeVertexCache(idx.data(), idx.data(), idx.size(), r.V);
+    std::vector<unsigned> remap(r.V);
+    if (meshopt_optimizeVertexFetchRemap(remap.data(), idx.data(), idx.size(), r.V) != r.V) return;
+    order.assign(r.V, 0);
+    for (size_t v = 0; v < r.V; ++v)
+        order[remap[v]] = uint32_t(v);
+    for (size_t i = 0; i < idx.size(); ++i)
+        r.indices[i] = remap[idx[i]];
+    std::vector<float> base(r.V * 3);
+    for (size_t v = 0; v < r.V; ++v)
+        std::copy_n(&r.base[order[v] * 3], 3, &base[v * 3]);
+    r.base = std::move(base);
+    tinygltf::Primitive& pr = d.model.meshes[r.mesh].primitives[r.prim];
+    for (auto& kv : pr.attributes)
+        if (kv.first != "POSITION")
+            kv.second = replace_accessor(
+                d, uses, kv.second,
+                permuted(d, kv.second, order, r.where + ".attributes." + kv.first, false));
+    supply_base(d, r, uses, true);
+    permute_other_targets(d, r, order, uses);
 }
 
 // The primitive's POSITION and indices accessors for r.base and r.indices: plain data, or
@@ -417,13 +453,22 @@ FileReport detail::compress_doc(Doc& d, const EncodeOptions& o) {
         mesh_step[kv.first] = o.step > 0 ? o.step : (diag > 0 ? diag / 1000 : 1e-3);
     }
 
+    // A stream quantizes frame 0 within (0.5 + deadzone) step: coarser than half the scene's
+    // position grid, the base is the file's (EncodeOptions::fine_base).
+    const double grid = scene_position_grid(d, o.scene_precision.position_bits);
+    auto meshopt_base = [&](const Prim& r) {
+        return o.fine_base && o.meshopt_attributes && takes_stream_base(d, r, o) &&
+               (0.5 + o.codec.deadzone) * mesh_step[r.mesh] > grid / 2;
+    };
+
     double sum_sq = 0;
     size_t samples = 0;
     std::vector<size_t> compressed; // prims coded here
     for (size_t i = 0; i < prims.size(); ++i) {
         Prim& r = prims[i];
         if (!coded_here(r)) continue;
-        const bool stream_base = takes_stream_base(d, r, o);
+        const bool fine_base = meshopt_base(r);
+        const bool stream_base = takes_stream_base(d, r, o) && !fine_base;
         check_encode_budget(r);
         std::vector<float> frames = read_frames(d, r);
         std::vector<float> reordered; // frames in the Draco base's point order, when it has one
@@ -435,7 +480,18 @@ FileReport detail::compress_doc(Doc& d, const EncodeOptions& o) {
         // --raw-base: the input is valid glTF, and a plain base is a correct output that every
         // player reads, where refusing the file would fail a conversion Draco is optional to.
         std::string draco_skipped;
-        if (o.draco_base && !r.draco && !stream_base &&
+        if (fine_base && o.scene_precision.reorder) {
+            reorder_base(d, r, uses, order);
+            if (!order.empty()) {
+                reordered.resize((r.T + 1) * r.V * 3);
+                for (size_t t = 0; t <= r.T; ++t)
+                    for (size_t p = 0; p < r.V; ++p)
+                        for (int a = 0; a < 3; ++a)
+                            reordered[(t * r.V + p) * 3 + size_t(a)] =
+                                frames[(t * V_in + order[p]) * 3 + size_t(a)];
+            }
+        }
+        if (o.draco_base && !r.draco && !stream_base && !fine_base &&
             make_draco_base(d, r, o, uses, order, draco_skipped)) {
             reordered.resize((r.T + 1) * r.V * 3);
             std::copy(r.base.begin(), r.base.end(), reordered.begin());

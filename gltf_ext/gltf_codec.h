@@ -62,6 +62,7 @@ struct MorphPrimitive {
     std::vector<float> weights;            // mesh.weights (default weights), or zeros
     bool compressed = false;               // the targets came from EXT_hdmc_morph_compression
     bool draco_base = false;               // the base came from KHR_draco_mesh_compression
+    bool stream_base = false;    // POSITION and indices came from the stream (the input's order)
     std::vector<uint8_t> stream; // the HDMC stream, when compressed (for hdmc_decoder_create)
     // NORMAL of the base, vertex_count * 3, as the file gives it (dequantized, Draco-decoded);
     // empty when the primitive has no NORMAL attribute.
@@ -181,6 +182,13 @@ struct EncodeOptions {
     // only primitives of POSITION alone take their base from the stream, the others get a
     // Draco base, and the rest of the scene stays plain.
     bool meshopt_attributes = true;
+    // With meshopt_attributes: a primitive's base positions err no more than the scene's
+    // position grid (ScenePrecision::position_bits), as gltfpack's default: when its stream's
+    // quantizer is coarser, the base stays the file's, coded with EXT_meshopt_compression like
+    // any other mesh, and the stream (which still codes frame 0, as its I-frame) supplies the
+    // targets against it. false (--coarse-base; mesh caches from `convert`, whose frame 0 is one
+    // frame among the others): the stream supplies the base at its own step.
+    bool fine_base = true;
     // With meshopt_attributes, the rest of the scene is coded too (false: --morph-only).
     bool scene = true;
     ScenePrecision scene_precision;

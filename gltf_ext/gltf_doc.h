@@ -227,6 +227,9 @@ std::vector<uint8_t> assemble(Doc& d, bool glb);
 // cache builder runs it on the document it made.
 FileReport compress_doc(Doc& d, const EncodeOptions& o);
 
+// The step of the position grid of the scene: `bits` over the largest extent of every
+// primitive's POSITION bounds (gltf_scene.cpp; 0 without any).
+double scene_position_grid(const Doc& d, int bits);
 // Codes with EXT_meshopt_compression (gltf_scene.cpp), at the precisions of
 // o.scene_precision, the attributes besides POSITION of primitives whose stream supplies the
 // base, and with `everything` each accessor that only other primitives without targets,

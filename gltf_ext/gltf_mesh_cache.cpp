@@ -188,7 +188,11 @@ Output build_mesh_cache(const float* positions, size_t V, size_t F, const uint32
     Output out;
     out.report.in_bytes = (F * n + triangle_count * 3) * 4;
     if (options) {
-        out.report = compress_doc(d, *options);
+        // Frame 0 of a mesh cache is one frame among the others, not a pose of its own: the
+        // stream supplies it at the stream's step.
+        EncodeOptions o = *options;
+        o.fine_base = false;
+        out.report = compress_doc(d, o);
         out.report.in_bytes = (F * n + triangle_count * 3) * 4;
     }
     out.bytes = assemble(d, glb);

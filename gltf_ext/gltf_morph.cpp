@@ -105,6 +105,7 @@ MorphDocument load_morph_document(const std::string& path, bool decode_targets,
         }
         if (r.hdmc) {
             mp.compressed = true;
+            mp.stream_base = r.hdmc_ext.base;
             hdmc_stream_info info;
             // Decoded even when the caller decodes again (the viewer, frame by frame): a file
             // whose stream fails anywhere is refused on load, as decode refuses it.
@@ -344,8 +345,10 @@ std::vector<uint32_t> match_vertices(const MorphPrimitive& a, const MorphPrimiti
                                      bool* identity, MatchStats* stats) {
     const size_t V = a.vertex_count, W = b.vertex_count, T = a.target_count;
     // Draco may also split vertices (a non-manifold one becomes several points): then the
-    // counts differ and every point is matched.
-    const bool renumbered = b.draco_base && !a.draco_base;
+    // counts differ and every point is matched. A compressed primitive whose base is the
+    // file's (not its stream's) may be in vertex cache and fetch order: matched too.
+    const bool renumbered = (b.draco_base && !a.draco_base) ||
+                            (b.compressed && !b.stream_base && !b.draco_base && !a.compressed);
     if (b.target_count != T || (W != V && !renumbered))
         throw Error(b.where + ": " + std::to_string(b.target_count) + " targets of " +
                     std::to_string(W) + " vertices, the original has " + std::to_string(T) +
@@ -354,6 +357,11 @@ std::vector<uint32_t> match_vertices(const MorphPrimitive& a, const MorphPrimiti
     std::iota(map.begin(), map.end(), 0u);
     if (identity) *identity = !renumbered;
     if (!renumbered) return map;
+    // A file base that is the original's exactly (--raw-base) is in the original's order.
+    if (!b.draco_base && W == V && a.base.size() == V * 3 && a.base == b.base) {
+        if (identity) *identity = true;
+        return map;
+    }
     if (a.base.size() != V * 3 || b.base.size() != W * 3 || a.targets.size() != T * V * 3 ||
         b.targets.size() != T * W * 3)
         throw Error(b.where + ": the targets must be decoded to match vertices");

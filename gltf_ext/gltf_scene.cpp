@@ -11,6 +11,7 @@
 #include <cassert>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <map>
 #include <tuple>
 
@@ -74,13 +75,17 @@ std::vector<Kind> classify(const tinygltf::Model& m, bool everything) {
     for (const auto& mesh : m.meshes)
         for (const auto& pr : mesh.primitives) {
             bool ours = everything && scene_primitive(pr);
+            // An HDMC primitive: its stream supplies POSITION and the indices (base), or takes
+            // the file's, which are then coded here like any other (unless Draco codes them).
             auto ext = pr.extensions.find(kExtensionName);
-            bool stream_base = ext != pr.extensions.end() && parse_hdmc_ext(ext->second).base;
-            claim(kinds, pr.indices, ours ? Kind::indices : Kind::keep);
+            bool hdmc = ext != pr.extensions.end() && !pr.extensions.count(kDracoExtension);
+            bool stream_base = hdmc && parse_hdmc_ext(ext->second).base;
+            bool base = ours || (hdmc && !stream_base);
+            claim(kinds, pr.indices, base ? Kind::indices : Kind::keep);
             for (const auto& kv : pr.attributes)
                 claim(kinds, kv.second,
-                      ours || (stream_base && kv.first != "POSITION") ? attribute_kind(kv.first)
-                                                                      : Kind::keep);
+                      base || (hdmc && kv.first != "POSITION") ? attribute_kind(kv.first)
+                                                               : Kind::keep);
             for (const auto& t : pr.targets)
                 for (const auto& kv : t)
                     claim(kinds, kv.second, Kind::keep);
@@ -190,19 +195,30 @@ std::vector<uint8_t> unit_vectors(const std::vector<double>& v, int n, size_t co
     return out;
 }
 
-// Weights to 8-bit normalized integers that still sum to 255 (the largest takes the rest).
+// Weights to 8-bit normalized integers that sum to 255 exactly, by largest remainder: each
+// gets the floor of its share, the largest fractions one more (ties to the larger weight, then
+// the lower index), so no weight moves by a step or more and the largest stays largest.
 std::vector<uint8_t> unit_weights(const std::vector<double>& v, size_t count) {
-    std::vector<uint8_t> out(count * 4);
+    std::vector<uint8_t> out(count * 4, 0);
     for (size_t i = 0; i < count; ++i) {
         const double* w = &v[i * 4];
-        double sum = w[0] + w[1] + w[2] + w[3];
-        int q[4], total = 0, top = 0;
+        double sum = 0;
+        for (int c = 0; c < 4; ++c)
+            sum += std::max(0.0, w[c]);
+        if (!(sum > 0)) continue;
+        double share[4];
+        int q[4], total = 0, rank[4] = {0, 1, 2, 3};
         for (int c = 0; c < 4; ++c) {
-            q[c] = sum > 0 ? int(std::lround(w[c] / sum * 255)) : 0;
+            share[c] = std::max(0.0, w[c]) / sum * 255;
+            q[c] = int(std::floor(share[c]));
             total += q[c];
-            if (w[c] > w[top]) top = c;
         }
-        if (sum > 0) q[top] = std::max(0, q[top] + 255 - total);
+        std::stable_sort(rank, rank + 4, [&](int x, int y) {
+            double fx = share[x] - q[x], fy = share[y] - q[y];
+            return fx != fy ? fx > fy : w[x] > w[y];
+        });
+        for (int k = 0; k < 255 - total && k < 4; ++k)
+            ++q[rank[k]];
         for (int c = 0; c < 4; ++c)
             out[i * 4 + size_t(c)] = uint8_t(q[c]);
     }
@@ -310,6 +326,22 @@ void add_views(Doc& d, std::vector<std::pair<size_t, Piece>>& pieces) {
 
 } // namespace
 
+double scene_position_grid(const Doc& d, int bits) {
+    double extent = 0;
+    for (const auto& mesh : d.model.meshes)
+        for (const auto& pr : mesh.primitives) {
+            auto it = pr.attributes.find("POSITION");
+            if (it == pr.attributes.end() || it->second < 0 ||
+                size_t(it->second) >= d.model.accessors.size())
+                continue;
+            const tinygltf::Accessor& a = d.model.accessors[size_t(it->second)];
+            if (a.minValues.size() == 3 && a.maxValues.size() == 3)
+                for (int c = 0; c < 3; ++c)
+                    extent = std::max(extent, a.maxValues[size_t(c)] - a.minValues[size_t(c)]);
+        }
+    return extent / std::ldexp(1.0, bits);
+}
+
 void compress_scene(Doc& d, const EncodeOptions& o, const std::vector<int>& uses, bool everything) {
     tinygltf::Model& m = d.model;
     const ScenePrecision& p = o.scene_precision;
@@ -369,14 +401,7 @@ void compress_scene(Doc& d, const EncodeOptions& o, const std::vector<int>& uses
 
     // Positions share one grid over every mesh's extent, as gltfpack's -vp does (all meshes
     // are quantized with one transform there); each is stored no coarser than that grid.
-    double position_extent = 0;
-    for (size_t ai = 0; ai < m.accessors.size(); ++ai) {
-        const tinygltf::Accessor& a = m.accessors[ai];
-        if (kinds[ai] == Kind::position && a.minValues.size() == 3 && a.maxValues.size() == 3)
-            for (int c = 0; c < 3; ++c)
-                position_extent = std::max(position_extent, a.maxValues[c] - a.minValues[c]);
-    }
-    const double position_grid = position_extent / std::ldexp(1.0, p.position_bits);
+    const double position_grid = scene_position_grid(d, p.position_bits);
     std::vector<std::pair<size_t, Piece>> pieces; // accessor, what it codes to
     size_t held = 0;
     for (size_t ai = 0; ai < m.accessors.size(); ++ai) {
@@ -421,9 +446,21 @@ void compress_scene(Doc& d, const EncodeOptions& o, const std::vector<int>& uses
         auto exponential = [&](int bits) {
             size_t stride = size_t(n) * 4;
             std::vector<float> f = to_float(v);
+            // The filter takes each vector's largest exponent, and frexp gives 0 for 0: a zero
+            // component would coarsen its vector to steps of 2^(1 - bits). FLT_MIN has the
+            // smallest exponent and still codes as 0.
+            for (size_t i = 0; i < count * size_t(n); ++i)
+                if (f[i] == 0) f[i] = std::numeric_limits<float>::min();
             std::vector<uint8_t> in(count * stride);
             meshopt_encodeFilterExp(in.data(), count, stride, bits, f.data());
-            return Coded{filtered(std::move(in), stride, "EXPONENTIAL")};
+            Coded e{filtered(std::move(in), stride, "EXPONENTIAL")};
+            // Rounding the mantissa up can carry a value near FLT_MAX past it: then as it is.
+            for (size_t i = 0; i < count * size_t(n); ++i) {
+                float x;
+                std::memcpy(&x, &e.piece.decoded[i * 4], 4);
+                if (!std::isfinite(x)) return lossless(a, v, target, vertex);
+            }
+            return e;
         };
         if (k == Kind::indices) {
             size_t top = 0;

@@ -210,7 +210,14 @@ TEST_CASE("--draco-base and --no-meshopt keep a plain base where Draco cannot co
             gltf::MorphDocument doc = gltf::load_morph_document(again);
             REQUIRE(doc.primitives.size() == 1);
             CHECK(doc.primitives[0].vertex_count == 4);
-            if (!r.stream_base) CHECK(doc.primitives[0].base == pos); // plain: exact
+            // The file's base, coded by the scene's rules: within half the position grid.
+            if (!r.stream_base) {
+                const double grid =
+                    2 * double(kHuge) / std::ldexp(1.0, o.scene_precision.position_bits);
+                for (size_t i = 0; i < pos.size(); ++i)
+                    CHECK(std::fabs(double(doc.primitives[0].base[i]) - double(pos[i])) <=
+                          grid / 2);
+            }
         }
     }
 }

@@ -1029,6 +1029,7 @@ TEST_CASE("glTF: every member of the extension object has its schema's type") {
     Fixture f;
     gltf::EncodeOptions o;
     o.step = 0.01;
+    o.fine_base = false; // the stream supplies the base: "base" is in the object
     const std::vector<uint8_t> text = gltf::encode_file(f.write("ext_source.gltf"), false, o).bytes;
     const json compressed = json::parse(std::string(text.begin(), text.end()));
     REQUIRE(compressed["meshes"][0]["primitives"][0]["extensions"][gltf::kExtensionName]["base"] ==

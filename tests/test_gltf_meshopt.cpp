@@ -253,6 +253,7 @@ TEST_CASE("glTF: a primitive with other attributes takes its base from its strea
     write_bytes(in, s.glb);
     gltf::EncodeOptions o;
     o.step = 0.002;
+    o.fine_base = false; // the stream's base at its step (--coarse-base)
     for (bool glb : {true, false}) {
         CAPTURE(glb);
         gltf::Output out = gltf::encode_file(in, glb, o);

@@ -158,8 +158,9 @@ struct Scene {
             double t = k / 30.0, h = 0.5 * 2.1 * t;
             times.push_back(float(t));
             rotation.insert(rotation.end(), {0.0f, float(std::sin(h)), 0.0f, float(std::cos(h))});
+            // Small, with a zero component: the exponential filter must not take 0's exponent.
             translation.insert(translation.end(),
-                               {float(0.3 * t), float(std::sin(6 * t)), float(-1.5 + t * t)});
+                               {0.0f, float(0.002 * std::sin(6 * t)), float(0.001 * (1 + t))});
         }
         std::vector<uint8_t> bin;
         json views = json::array(), accessors = json::array();
@@ -465,5 +466,60 @@ TEST_CASE("glTF: an empty EXT_meshopt_compression fallback buffer (as glTF Trans
             CHECK(error.empty());
         else
             CHECK(error.find("buffers[1].byteLength") != std::string::npos);
+    }
+}
+
+TEST_CASE("glTF: a blend-shape base is no coarser than the scene's position grid; "
+          "--coarse-base takes it from the stream") {
+    const uint32_t rings = 10, segments = 14, F = 6;
+    size_t V = hdmc_sample_vertex_count(rings, segments);
+    std::vector<float> frames(V * 3 * F);
+    std::vector<uint32_t> indices(hdmc_sample_triangle_count(rings, segments) * 3);
+    hdmc_generate_sample(frames.data(), indices.data(), rings, segments, F);
+    gltf::Output plain = gltf::build_mesh_cache(frames.data(), V, F, indices.data(),
+                                                indices.size() / 3, 30, {}, true, nullptr);
+    std::string in = scene_path("shapes.glb");
+    write_file(in, plain.bytes);
+    double extent = 0;
+    for (int c = 0; c < 3; ++c) {
+        double lo = INFINITY, hi = -INFINITY;
+        for (size_t v = 0; v < V; ++v)
+            lo = std::min(lo, double(frames[v * 3 + size_t(c)])),
+            hi = std::max(hi, double(frames[v * 3 + size_t(c)]));
+        extent = std::max(extent, hi - lo);
+    }
+    for (bool fine : {true, false}) {
+        CAPTURE(fine);
+        gltf::EncodeOptions o;
+        o.fine_base = fine;
+        gltf::Output enc = gltf::encode_file(in, true, o);
+        REQUIRE(enc.report.primitives.size() == 1);
+        CHECK(enc.report.primitives[0].stream_base == !fine);
+        std::string out = scene_path(fine ? "shapes.fine.glb" : "shapes.coarse.glb");
+        write_file(out, enc.bytes);
+        gltf::MorphDocument doc = gltf::load_morph_document(out);
+        REQUIRE(doc.primitives.size() == 1);
+        const gltf::MorphPrimitive& p = doc.primitives[0];
+        REQUIRE(p.vertex_count == V);
+        // Vertices may be reordered: each base vertex against its nearest input vertex.
+        double worst = 0;
+        for (size_t i = 0; i < V; ++i) {
+            double best = INFINITY;
+            for (size_t v = 0; v < V; ++v) {
+                double d = 0;
+                for (size_t c = 0; c < 3; ++c)
+                    d = std::max(d, std::fabs(double(p.base[i * 3 + c]) - frames[v * 3 + c]));
+                best = std::min(best, d);
+            }
+            worst = std::max(worst, best);
+        }
+        double grid = extent / std::ldexp(1.0, o.scene_precision.position_bits);
+        MESSAGE(std::string(fine ? "fine" : "coarse")
+                << " base: largest error " << worst << ", grid " << grid << ", step "
+                << enc.report.primitives[0].step);
+        if (fine)
+            CHECK(worst <= grid / 2);
+        else
+            CHECK(worst > grid / 2); // the stream's step is far coarser than the grid
     }
 }

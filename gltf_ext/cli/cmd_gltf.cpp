@@ -51,6 +51,10 @@ std::vector<OptionSpec> gltf_encode_options() {
                  "no EXT_meshopt_compression: a primitive with attributes besides POSITION gets a "
                  "Draco base (which repeats frame 0 and the triangles of its stream) and the rest "
                  "of the scene stays as it is"});
+    o.push_back({"coarse-base", nullptr,
+                 "a primitive's stream supplies its base positions at the stream's step (default: "
+                 "when that is coarser than the scene's 14-bit position grid, the base stays the "
+                 "file's, coded with EXT_meshopt_compression)"});
     o.push_back({"morph-only", nullptr,
                  "compress the primitives with morph targets only (default: also every other "
                  "mesh, skin and animation, with EXT_meshopt_compression at gltfpack's default "
@@ -108,6 +112,7 @@ gltf::EncodeOptions gltf_options_from(const Args& args) {
     o.draco_position_bits = int(args.count("draco-bits", 14, 1, 30));
     o.meshopt_attributes = args.flags.count("no-meshopt") == 0;
     o.scene = args.flags.count("morph-only") == 0;
+    o.fine_base = args.flags.count("coarse-base") == 0;
     gltf::ScenePrecision& p = o.scene_precision;
     if (args.has("attribute-bits"))
         p.texcoord_bits = p.color_bits = int(args.count("attribute-bits", p.texcoord_bits, 1, 16));

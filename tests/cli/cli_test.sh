@@ -161,11 +161,11 @@ assert n['max_degrees'] > 0 and abs(n['max_degrees'] - a['max_degrees']) <= 1e-4
 # encode's mean is over the targets; eval's also counts frame 0, where the angle is 0
 assert abs(n['mean_degrees'] * (T + 1) / T - a['mean_degrees']) <= 1e-4, (n, a)
 assert abs(q['max_error'] - p['max_error']) <= 1e-6 * p['max_error'], (q, p)"
-check "glTF eval of the default encode (base in the stream, NORMAL with meshopt): encode's figures" python3 -c "
+check "glTF eval of the default encode (a base of its own in cache order, NORMAL with meshopt): vertices matched, encode's figures" python3 -c "
 import json; l=lambda f: json.load(open('$work/' + f + '.json'))
 e, v = l('n-enc'), l('n-enc-eval'); p, q = e['primitives'][0], v['primitives'][0]
 a = p['attributes'][0]; n = q['normals']
-assert p['stream_base'] and not p['draco_base'] and q['vertex_order'] == 'same', (p, q)
+assert not p['stream_base'] and not p['draco_base'] and q['vertex_order'] == 'matched', (p, q)
 assert 0 < n['mean_degrees'] <= n['max_degrees'] <= a['max_degrees'] + 1e-4, (n, a)
 assert abs(q['max_error'] - p['max_error']) <= 1e-6 * p['max_error'], (q, p)"
 check "glTF eval of a --no-meshopt encode (Draco base): vertices matched, within encode's bounds" python3 -c "

@@ -10,8 +10,8 @@ For each asset IN.glb:
 Every file is measured as written, gzip -9 -n and brotli -q 11. Quality (gltf_compare.mjs, in world
 space, rest pose): morph RMS = RMS over every POSITION target delta of every input vertex of every
 primitive with targets; static error = max and RMS over every input vertex of every primitive of the
-base POSITION. hdmc keeps the input's primitives and vertex order, so its figures are vertex i
-against vertex i (were that ever not so, hdmc is matched as gltfpack is, marked "matched"); gltfpack reorders and welds vertices, so an input vertex is matched to the nearest
+base POSITION. Both hdmc (which reorders the vertices of meshes without targets) and gltfpack
+(which reorders and welds vertices) are matched the same way: an input vertex is matched to the nearest
 coded vertex in world space, ties among close ones broken by the target deltas (details and
 failure cases in gltf_compare.mjs; any bias of that matching is in gltfpack's favour).
 
@@ -86,8 +86,10 @@ def measure_hdmc(inp, tmp):
     out, plain = os.path.join(tmp, "hdmc.glb"), os.path.join(tmp, "hdmc-plain.glb")
     run([HDMC, "encode", inp, out])
     run([HDMC, "decode", out, plain])
-    m = compare(inp, plain)  # no identity_order if a future hdmc reorders: then matched, and the table says so
-    return {"command": "hdmc encode IN OUT.glb", "bytes": sizes(out), **quality(m, True), "compare": m,
+    m = compare(inp, plain)
+    # Matched like gltfpack's: hdmc reorders the vertices of meshes without targets (cache and fetch
+    # order), so vertex i against vertex i would compare unrelated vertices there.
+    return {"command": "hdmc encode IN OUT.glb", "bytes": sizes(out), **quality(m, False), "compare": m,
             "extensions": m.get("coded_extensions", [])}
 
 
@@ -157,7 +159,7 @@ def table(results):
         else:
             row += ["none of -vp 8..16 qualifies"] + ["n/a"] * 6
         o.append("| " + " | ".join(map(str, row)) + " |")
-    o += ["", "Errors in world space (rest pose; the input's units). hdmc: vertex i against vertex i; gltfpack: "
+    o += ["", "Errors in world space (rest pose; the input's units). hdmc and gltfpack both "
           "matched by nearest position (gltf_compare.mjs). A choice needs morph RMS <= hdmc's and static max and "
           "RMS <= gltfpack default's; *meets*: which of the two a file meets.", "",
           "| asset | file | bytes as written | brotli | gzip | morph RMS | static max | static RMS | meets |",

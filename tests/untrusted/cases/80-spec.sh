@@ -196,7 +196,7 @@ accepted "encode: an EXT_meshopt_compression fallback buffer without uri" \
 rm -f "$work/spec/ok.glb"
 # Every member of the EXT_hdmc_morph_compression object with its schema's type (tinygltf drops
 # a null member: "base": null read as false, and the stream's base went unused).
-"$hdmc" encode "$work/plain.gltf" "$work/spec/ext.gltf" >/dev/null 2>&1
+"$hdmc" encode "$work/plain.gltf" "$work/spec/ext.gltf" --coarse-base >/dev/null 2>&1
 python3 - "$work/spec/ext.gltf" "$work/spec" <<'PY'
 import json, sys
 src, out = sys.argv[1:3]
