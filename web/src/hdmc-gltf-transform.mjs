@@ -1190,6 +1190,17 @@ export function hdmc( options = {} ) {
 
 		}
 
+		// With every primitive's vertex data in its stream, glTF Transform's EXT_meshopt_compression
+		// (kept from a read file) has nothing to code, and writes an empty fallback buffer
+		// (byteLength 0, which glTF forbids): the extension goes.
+		const unused = doc.getRoot().listExtensionsUsed().find( ( e ) => e.extensionName === MESHOPT );
+		if ( unused && ( o.base || 'auto' ) !== 'plain' && doc.getRoot().listMeshes().every( ( m ) => m.listPrimitives().every( ( p ) =>
+			p.getExtension( NAME ) && p.listSemantics().length === 1 && streamBasePossible( doc, p ) ) ) ) {
+
+			unused.dispose();
+
+		}
+
 		if ( o.sparseWeights !== false ) sparsifyWeights( doc );
 		if ( o.rms !== undefined ) {
 

@@ -187,7 +187,7 @@ async function compareWithNative( input, options, flags, label ) {
 	await doc.transform( ext.hdmc( options ) );
 	const ours = at( `${ label }.gt.glb` ), native = at( `${ label }.native.glb` );
 	await io.write( ours, doc );
-	hdmc( 'encode', input, native, ...flags );
+	hdmc( 'encode', input, native, '--coarse-base', ...flags ); // hdmc() takes the stream's base
 	const a = readGlb( readFileSync( ours ) ).json, b = readGlb( readFileSync( native ) ).json;
 	assert.ok( a.extensionsRequired.includes( 'EXT_hdmc_morph_compression' ), `${ label }: extension not required` );
 	const sa = hdmcStreams( ours ), sb = hdmcStreams( native );
@@ -399,7 +399,7 @@ test( 'gltf-transform inspect / copy / prune / weld work on every file hdmc writ
 	const c = gt( [ 'hdmc', 'plain.glb', 'cli-hdmc.glb', '--step', '0.003' ] );
 	assert.equal( c.status, 0, c.stderr );
 	validate( at( 'cli-hdmc.glb' ) );
-	hdmc( 'encode', 'plain.glb', 'cli-native.glb', '--step', '0.003' );
+	hdmc( 'encode', 'plain.glb', 'cli-native.glb', '--step', '0.003', '--coarse-base' );
 	assert.ok( Buffer.from( hdmcStreams( at( 'cli-hdmc.glb' ) )[ 0 ].stream ).equals( Buffer.from( hdmcStreams( at( 'cli-native.glb' ) )[ 0 ].stream ) ) );
 
 } );
@@ -666,7 +666,7 @@ test( 'a changed primitive of a read document is coded again with the settings r
 		copy.getRoot().listExtensionsUsed().find( ( e ) => e.extensionName === NAME ).dispose();
 		await io.write( at( plain ), copy );
 		const native = `changed-native-${ file }`;
-		hdmc( 'encode', plain, native, '--step', String( info.step ), '--structure', info.structure, ...flags );
+		hdmc( 'encode', plain, native, '--step', String( info.step ), '--structure', info.structure, '--coarse-base', ...flags );
 		assertSameStreams( at( out ), at( native ), `${ file } changed` );
 		validate( at( out ) );
 		// And it shows the changed frames to within the step.
@@ -682,7 +682,7 @@ test( 'hdmc() takes the base from the stream for primitives with other attribute
 	const doc = await io.read( at( 'plain.normals.glb' ) );
 	await doc.transform( ext.hdmc( { step: 0.003, meshopt: ( await import( '@gltf-transform/extensions' ) ).EXTMeshoptCompression } ) );
 	await io.write( at( 'policy.glb' ), doc );
-	hdmc( 'encode', 'plain.normals.glb', 'policy.native.glb', '--step', '0.003' );
+	hdmc( 'encode', 'plain.normals.glb', 'policy.native.glb', '--step', '0.003', '--coarse-base' );
 	const ours = allStreams( at( 'policy.glb' ) ), native = allStreams( at( 'policy.native.glb' ) );
 	assert.ok( native[ 0 ].base, 'the CLI takes the base from the stream' );
 	assertSameStreams( at( 'policy.glb' ), at( 'policy.native.glb' ), 'POSITION + NORMAL primitive' );
