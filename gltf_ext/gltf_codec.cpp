@@ -12,7 +12,6 @@
 #include <memory>
 #include <set>
 
-#include <meshoptimizer.h>
 #include <nlohmann/json.hpp>
 #include <tiny_gltf.h>
 
@@ -286,14 +285,13 @@ void supply_base(Doc& d, Prim& r, std::vector<int>& uses, bool plain);
 // input vertex. Nothing changes when some vertex is unused (the order would drop it).
 void reorder_base(Doc& d, Prim& r, std::vector<int>& uses, std::vector<uint32_t>& order) {
     std::vector<unsigned> idx(r.indices.begin(), r.indices.end());
-    meshopt_optimizeVertexCache(idx.data(), idx.data(), idx.size(), r.V);
-    std::vector<unsigned> remap(r.V);
-    if (meshopt_optimizeVertexFetchRemap(remap.data(), idx.data(), idx.size(), r.V) != r.V) return;
+    size_t unique = 0;
+    std::vector<unsigned> remap = cache_fetch_order(idx, r.V, unique);
+    if (unique != r.V) return;
     order.assign(r.V, 0);
     for (size_t v = 0; v < r.V; ++v)
         order[remap[v]] = uint32_t(v);
-    for (size_t i = 0; i < idx.size(); ++i)
-        r.indices[i] = remap[idx[i]];
+    r.indices.assign(idx.begin(), idx.end());
     std::vector<float> base(r.V * 3);
     for (size_t v = 0; v < r.V; ++v)
         std::copy_n(&r.base[order[v] * 3], 3, &base[v * 3]);

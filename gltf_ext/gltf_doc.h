@@ -227,6 +227,10 @@ std::vector<uint8_t> assemble(Doc& d, bool glb);
 // cache builder runs it on the document it made.
 FileReport compress_doc(Doc& d, const EncodeOptions& o);
 
+// Vertex cache, then fetch order, what the meshopt codecs code best (gltf_scene.cpp): indices
+// (of V vertices) reordered and renumbered in place; returns old vertex -> new (~0u: unused,
+// dropped), unique the vertices kept.
+std::vector<unsigned> cache_fetch_order(std::vector<unsigned>& indices, size_t V, size_t& unique);
 // The step of the position grid of the scene: `bits` over the largest extent of every
 // primitive's POSITION bounds (gltf_scene.cpp; 0 without any).
 double scene_position_grid(const Doc& d, int bits);

@@ -1,7 +1,9 @@
-// The rest of a scene besides its HDMC streams: the vertex attributes and indices of every
-// primitive no stream codes, skins' inverse bind matrices and animation samplers, coded with
-// EXT_meshopt_compression, quantized where glTF (with KHR_mesh_quantization) lets an accessor
-// hold integers. A character's bytes are mostly these: its morph targets are a small part.
+// What is not in HDMC streams: the vertex attributes and indices of every primitive without
+// targets, the base of an HDMC primitive that keeps the file's, the other attributes of one
+// whose stream supplies its base, skins' inverse bind matrices and animation samplers, coded
+// with EXT_meshopt_compression, quantized where glTF (with KHR_mesh_quantization) lets an
+// accessor hold integers. A character's bytes are mostly these: its morph targets are a small
+// part.
 //
 // Each accessor is coded by what refers to it; one referred to as two kinds of data, or by
 // something this layer leaves alone (morph targets, a Draco or HDMC primitive), keeps its bytes.
@@ -326,6 +328,15 @@ void add_views(Doc& d, std::vector<std::pair<size_t, Piece>>& pieces) {
 
 } // namespace
 
+std::vector<unsigned> cache_fetch_order(std::vector<unsigned>& indices, size_t V, size_t& unique) {
+    meshopt_optimizeVertexCache(indices.data(), indices.data(), indices.size(), V);
+    std::vector<unsigned> remap(V);
+    unique = meshopt_optimizeVertexFetchRemap(remap.data(), indices.data(), indices.size(), V);
+    for (unsigned& i : indices)
+        i = remap[i];
+    return remap;
+}
+
 double scene_position_grid(const Doc& d, int bits) {
     double extent = 0;
     for (const auto& mesh : d.model.meshes)
@@ -381,13 +392,10 @@ void compress_scene(Doc& d, const EncodeOptions& o, const std::vector<int>& uses
             for (size_t i = 0; i < iv.size(); ++i)
                 idx[i] = unsigned(iv[i]), in_range = in_range && iv[i] < double(V);
             if (!in_range) continue;
-            meshopt_optimizeVertexCache(idx.data(), idx.data(), idx.size(), V);
-            std::vector<unsigned> r(V);
-            size_t unique = meshopt_optimizeVertexFetchRemap(r.data(), idx.data(), idx.size(), V);
+            size_t unique = 0;
+            std::vector<unsigned> r = cache_fetch_order(idx, V, unique);
             for (const auto& kv : pr.attributes)
                 remap[kv.second] = r, new_count[kv.second] = unique;
-            for (unsigned& i : idx)
-                i = r[i];
             // The indices, already remapped, are coded below from this copy.
             std::vector<uint8_t> bytes(idx.size() * 4);
             std::memcpy(bytes.data(), idx.data(), bytes.size());
@@ -435,14 +443,6 @@ void compress_scene(Doc& d, const EncodeOptions& o, const std::vector<int>& uses
         const bool vertex = k <= Kind::attribute;
         const int target = vertex ? TINYGLTF_TARGET_ARRAY_BUFFER : 0;
         Coded c;
-        // Filtered (input) and decoded (pending) bytes of a filtered view.
-        auto filtered = [&](std::vector<uint8_t> in, size_t stride, const char* filter) {
-            std::vector<uint8_t> out = in;
-            meshopt_decodeFilterExp(out.data(), count, stride);
-
-            return piece(std::move(in), std::move(out), count, stride, filter, "ATTRIBUTES", target,
-                         vertex);
-        };
         auto exponential = [&](int bits) {
             size_t stride = size_t(n) * 4;
             std::vector<float> f = to_float(v);
@@ -453,7 +453,10 @@ void compress_scene(Doc& d, const EncodeOptions& o, const std::vector<int>& uses
                 if (f[i] == 0) f[i] = std::numeric_limits<float>::min();
             std::vector<uint8_t> in(count * stride);
             meshopt_encodeFilterExp(in.data(), count, stride, bits, f.data());
-            Coded e{filtered(std::move(in), stride, "EXPONENTIAL")};
+            std::vector<uint8_t> out = in; // what a decoder gets back
+            meshopt_decodeFilterExp(out.data(), count, stride);
+            Coded e{piece(std::move(in), std::move(out), count, stride, "EXPONENTIAL", "ATTRIBUTES",
+                          target, vertex)};
             // Rounding the mantissa up can carry a value near FLT_MAX past it: then as it is.
             for (size_t i = 0; i < count * size_t(n); ++i) {
                 float x;
