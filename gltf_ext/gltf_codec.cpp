@@ -280,6 +280,22 @@ void permute_other_targets(Doc& d, Prim& r, const std::vector<uint32_t>& order,
 
 void supply_base(Doc& d, Prim& r, std::vector<int>& uses, bool plain);
 
+// Whether r's POSITION is in an input's meshopt view that accessors other than r's POSITION
+// and its targets (which its streams replace) also read.
+bool base_view_shared(const Doc& d, const Prim& r) {
+    const tinygltf::Primitive& pr = d.model.meshes[r.mesh].primitives[r.prim];
+    const int position = pr.attributes.at("POSITION");
+    const int view = d.model.accessors[size_t(position)].bufferView;
+    if (view < 0 || !d.meshopt.count(view) || d.meshopt.at(view).coded.empty()) return false;
+    std::set<int> own = {position};
+    for (const auto& t : pr.targets)
+        for (const auto& kv : t)
+            own.insert(kv.second);
+    for (size_t a = 0; a < d.model.accessors.size(); ++a)
+        if (d.model.accessors[a].bufferView == view && !own.count(int(a))) return true;
+    return false;
+}
+
 // A base the file keeps, in vertex cache then fetch order (what the meshopt codecs code best):
 // the attributes, r.base and r.indices (triangles reordered too); order receives new vertex ->
 // input vertex. Nothing changes when some vertex is unused (the order would drop it).
@@ -478,7 +494,11 @@ FileReport detail::compress_doc(Doc& d, const EncodeOptions& o) {
         // --raw-base: the input is valid glTF, and a plain base is a correct output that every
         // player reads, where refusing the file would fail a conversion Draco is optional to.
         std::string draco_skipped;
-        if (fine_base && o.scene_precision.reorder) {
+        // An optimised input's base in a meshopt view that other data keeps in the output (a
+        // gltfpack file's one view of every mesh's positions) stays as it is, in its order:
+        // coded again, it would be stored twice.
+        const bool kept = fine_base && base_view_shared(d, r);
+        if (fine_base && o.scene_precision.reorder && !kept) {
             reorder_base(d, r, uses, order);
             if (!order.empty()) {
                 reordered.resize((r.T + 1) * r.V * 3);
