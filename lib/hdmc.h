@@ -1,5 +1,6 @@
 /*
  * libhdmc - hybrid compression of dynamic 3D meshes
+ * Copyright (c) 2026 the hdmc authors. MIT License: see LICENSE at the root of the project.
  *
  * Implements the codec of C.-H. Kwak and I. V. Bajic, "Hybrid compression of dynamic 3D mesh
  * data" (HDMC): temporal prediction (IPP, IBP, LTR/STR), axis reordering, an orthonormal 1D DCT

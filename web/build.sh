@@ -19,6 +19,8 @@ command -v emcc >/dev/null || { echo "build.sh: emcc not found (apt-get install 
 export NODE_PATH="${NODE_PATH:+$NODE_PATH:}/usr/share/nodejs"
 
 mkdir -p "$dist" "$here/build"
+# The npm package ships the project's licence (package.json says MIT).
+cp "$root/LICENSE" "$dist/LICENSE"
 objs=()
 # Same determinism flag as the native build (CMakeLists.txt): no fused multiply-adds.
 cflags=(-O3 -ffp-contract=off -I"$root/lib" -DNDEBUG)

@@ -37,7 +37,7 @@ const [ pack ] = JSON.parse( fs.readFileSync( process.argv[ 2 ], 'utf8' ) );
 const pkg = JSON.parse( fs.readFileSync( 'package.json', 'utf8' ) );
 const files = new Set( pack.files.map( ( f ) => f.path ) );
 const problems = [];
-const required = [ 'package.json', 'README.md', 'dist/hdmc.mjs', 'dist/hdmc.wasm', 'dist/hdmc-decoder.mjs',
+const required = [ 'package.json', 'README.md', 'dist/LICENSE', 'dist/hdmc.mjs', 'dist/hdmc.wasm', 'dist/hdmc-decoder.mjs',
 	'dist/hdmc-encoder.mjs', 'dist/hdmc-three.mjs', 'types/index.d.ts', 'types/decoder.d.ts', 'types/encoder.d.ts',
 	'types/gltf-transform.d.ts' ];
 // Every file package.json points at, so no entry point of the published package is dangling.
