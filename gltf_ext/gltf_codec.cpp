@@ -43,7 +43,12 @@ void decode_morph_stream(std::vector<float>& deltas, const uint8_t* stream, size
     }
     size_t n = vertex_count * 3;
     deltas.assign(target_count * n, 0.0f);
-    std::vector<float> frame(n);
+    std::vector<float> frame(n), first;
+    if (!base) { // a delta stream: its targets are relative to its own frame 0
+        first.resize(n);
+        res = hdmc_decoder_decode_frame(dec, 0, first.data(), n);
+        base = first.data();
+    }
     for (size_t t = 0; t < target_count && res == HDMC_OK; ++t) {
         res = hdmc_decoder_decode_frame(dec, uint32_t(t + 1), frame.data(), n);
         for (size_t i = 0; i < n && res == HDMC_OK; ++i)
@@ -451,7 +456,7 @@ FileReport detail::compress_doc(Doc& d, const EncodeOptions& o) {
     auto check_encode_budget = [&](const Prim& r) {
         check_budget(d,
                      encode_bytes(r.V, r.T + 1, r.indices.size() / 3, o.codec, candidates,
-                                  o.draco_base && !r.draco && !takes_stream_base(d, r, o)),
+                                  o.draco_base && !r.draco), // a Draco base or one of its own
                      r.where + ": coding " + std::to_string(r.T) + " targets of " +
                          std::to_string(r.V) + " vertices");
     };
@@ -498,8 +503,10 @@ FileReport detail::compress_doc(Doc& d, const EncodeOptions& o) {
         // gltfpack file's one view of every mesh's positions) stays as it is, in its order:
         // coded again, it would be stored twice.
         const bool kept = fine_base && base_view_shared(d, r);
-        if (fine_base && o.scene_precision.reorder && !kept) {
-            reorder_base(d, r, uses, order);
+        if (fine_base && !kept) {
+            if (o.scene_precision.reorder) reorder_base(d, r, uses, order);
+            // The base as the file holds it: what the targets are shown on and measured with.
+            code_base_positions(d, o.scene_precision, r, uses);
             if (!order.empty()) {
                 reordered.resize((r.T + 1) * r.V * 3);
                 for (size_t t = 0; t <= r.T; ++t)
@@ -523,11 +530,21 @@ FileReport detail::compress_doc(Doc& d, const EncodeOptions& o) {
         double step = mesh_step[r.mesh];
         std::vector<float> recon;
         hdmc_structure chosen = HDMC_STRUCTURE_IPP;
+        // With a base of its own the stream codes every frame minus the base ("delta"): its
+        // frame 0 is (all but) zeros, which cost next to nothing, instead of the base a second
+        // time. The predictions between frames see the same differences either way. (frames stays
+        // as read: the errors below are measured against it.)
+        if (fine_base && order.empty()) reordered = frames;
+        if (fine_base) // minus the base as coded, so that base + target shows the decoded frame
+            for (size_t f = 0; f <= r.T; ++f)
+                for (size_t k = 0; k < r.V * 3; ++k)
+                    reordered[f * r.V * 3 + k] -= r.base[k];
+        const std::vector<float>& coded = reordered.empty() ? frames : reordered;
         // Best mode predicts along the triangles, so its streams carry them; a stream that
         // supplies the base carries them for the loader.
-        std::vector<uint8_t> stream = encode_frames(
-            order.empty() ? frames : reordered, r.V, r.T + 1, r.indices, step, o, progress, recon,
-            chosen, r.where, d, o.codec.mode == HDMC_MODE_BEST || stream_base);
+        std::vector<uint8_t> stream =
+            encode_frames(coded, r.V, r.T + 1, r.indices, step, o, progress, recon, chosen, r.where,
+                          d, o.codec.mode == HDMC_MODE_BEST || stream_base);
         if (stream_base) {
             r.base.assign(recon.begin(), recon.begin() + long(r.V * 3));
             supply_base(d, r, uses, false);
@@ -546,10 +563,12 @@ FileReport detail::compress_doc(Doc& d, const EncodeOptions& o) {
         pr.stream_base = stream_base;
         double psq = 0;
         size_t ps = 0;
+        // The decoder's definition: minus the file's base, or for a delta stream its frame 0.
+        const float* from = fine_base ? recon.data() : r.base.data();
         for (size_t t = 0; t < r.T; ++t) {
             const float* f = &recon[(t + 1) * r.V * 3];
             for (size_t k = 0; k < r.V * 3; ++k)
-                deltas[k] = f[k] - r.base[k];
+                deltas[k] = f[k] - from[k];
             if (r.target_position[t] < 0) continue; // nothing to show: the player shows the base
             pr.raw_bytes += r.V * 12;
             store_target(d, r, t, deltas.data(), o.fallback, uses);
@@ -576,6 +595,7 @@ FileReport detail::compress_doc(Doc& d, const EncodeOptions& o) {
         tinygltf::Value::Object ext;
         ext["bufferView"] = tinygltf::Value(add_pending_view(d, std::move(stream), 0));
         if (stream_base) ext["base"] = tinygltf::Value(true);
+        if (fine_base) ext["delta"] = tinygltf::Value(true);
         code_target_attributes(d, r, o, chosen, input_base, order, uses, pr, ext);
         d.model.meshes[r.mesh].primitives[r.prim].extensions[kExtensionName] = tinygltf::Value(ext);
         rep.primitives.push_back(pr);

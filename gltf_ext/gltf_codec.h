@@ -63,6 +63,9 @@ struct MorphPrimitive {
     bool compressed = false;               // the targets came from EXT_hdmc_morph_compression
     bool draco_base = false;               // the base came from KHR_draco_mesh_compression
     bool stream_base = false;    // POSITION and indices came from the stream (the input's order)
+    // A delta stream ("delta": true): its frames are base-relative, frame k shows as
+    // base + (frame k - frame 0).
+    bool delta = false;
     std::vector<uint8_t> stream; // the HDMC stream, when compressed (for hdmc_decoder_create)
     // NORMAL of the base, vertex_count * 3, as the file gives it (dequantized, Draco-decoded);
     // empty when the primitive has no NORMAL attribute.
@@ -126,7 +129,8 @@ std::vector<uint32_t> match_vertices(const MorphPrimitive& original, const Morph
 
 // Decodes one EXT_hdmc_morph_compression stream into target deltas.
 // deltas: receives target_count * vertex_count * 3 floats (decoded frame t+1 minus base)
-// base: the primitive's POSITION, vertex_count * 3 floats
+// base: the primitive's POSITION, vertex_count * 3 floats; nullptr for a delta stream
+//       ("delta": true), whose targets are relative to its own decoded frame 0
 // Throws Error (prefixed with where) when the stream is bad or does not match the counts.
 void decode_morph_stream(std::vector<float>& deltas, const uint8_t* stream, size_t size,
                          const float* base, size_t vertex_count, size_t target_count,

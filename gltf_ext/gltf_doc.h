@@ -62,6 +62,9 @@ struct HdmcExt {
     int buffer_view = -1;                  // the POSITION stream
     std::map<std::string, int> attributes; // further streams: NORMAL, TANGENT -> bufferView
     bool base = false; // the stream supplies POSITION (its frame 0) and the indices
+    // Targets are the stream's frames minus its frame 0 (which codes no base: zeros), not
+    // minus the file's POSITION. Exclusive with base.
+    bool delta = false;
 };
 
 struct DracoExt {
@@ -234,6 +237,10 @@ std::vector<unsigned> cache_fetch_order(std::vector<unsigned>& indices, size_t V
 // The step of the position grid of the scene: `bits` over the largest extent of every
 // primitive's POSITION bounds (gltf_scene.cpp; 0 without any).
 double scene_position_grid(const Doc& d, int bits);
+// Codes r.base as the scene's rules code positions, now (a POSITION accessor on its own meshopt
+// view, which compress_scene then leaves as it is), and gives r.base the values a decoder gets:
+// what a delta stream's targets are then shown on. Left plain when the filter cannot hold it.
+void code_base_positions(Doc& d, const ScenePrecision& p, Prim& r, std::vector<int>& uses);
 // Codes with EXT_meshopt_compression (gltf_scene.cpp), at the precisions of
 // o.scene_precision, the attributes besides POSITION of primitives whose stream supplies the
 // base, and with `everything` each accessor that only other primitives without targets,
@@ -267,7 +274,8 @@ void store_target(Doc& d, Prim& r, size_t t, const float* delta, bool plain,
 void store_target_attribute(Doc& d, Prim& r, size_t t, const std::string& attribute,
                             const float* delta, bool plain, std::vector<int>& uses);
 // Decodes one HDMC stream of r's frame layout (check_stream, then every frame) into deltas
-// against base (V * 3), naming `where`. Returns the stream's header.
+// against base (V * 3; nullptr: against the stream's own frame 0), naming `where`. Returns the
+// stream's header.
 hdmc_stream_info decode_stream_deltas(const Doc& d, const Prim& r, const uint8_t* bytes,
                                       size_t length, const float* base, const std::string& where,
                                       std::vector<float>& deltas);

@@ -106,6 +106,7 @@ MorphDocument load_morph_document(const std::string& path, bool decode_targets,
         if (r.hdmc) {
             mp.compressed = true;
             mp.stream_base = r.hdmc_ext.base;
+            mp.delta = r.hdmc_ext.delta;
             hdmc_stream_info info;
             // Decoded even when the caller decodes again (the viewer, frame by frame): a file
             // whose stream fails anywhere is refused on load, as decode refuses it.

@@ -28,6 +28,7 @@ HdmcExt parse_hdmc_ext(const tinygltf::Value& v) {
     HdmcExt e;
     e.buffer_view = int(v.Get("bufferView").GetNumberAsDouble());
     if (v.Has("base")) e.base = v.Get("base").Get<bool>();
+    if (v.Has("delta")) e.delta = v.Get("delta").Get<bool>();
     if (v.Has("attributes")) {
         const tinygltf::Value& a = v.Get("attributes");
         for (const std::string& k : a.Keys())
@@ -289,7 +290,8 @@ std::pair<const uint8_t*, size_t> prim_stream(const Doc& d, const Prim& r, hdmc_
     std::string w = r.where + ".extensions." + kExtensionName;
     size_t length = 0;
     const uint8_t* bytes = view_bytes(d, r.hdmc_ext.buffer_view, w, &length);
-    info = decode_stream_deltas(d, r, bytes, length, r.base.data(), w, deltas);
+    info = decode_stream_deltas(d, r, bytes, length, r.hdmc_ext.delta ? nullptr : r.base.data(), w,
+                                deltas);
     return {bytes, length};
 }
 

@@ -248,6 +248,31 @@ Piece piece(std::vector<uint8_t> input, std::vector<uint8_t> decoded, size_t cou
     return Piece{std::move(input), std::move(decoded), count, stride, filter, mode, target, vertex};
 }
 
+// Values of n components through the exponential filter at `bits` of mantissa: false (out
+// untouched) when a value would decode to infinity (a mantissa rounded up past FLT_MAX).
+bool exponential_piece(const std::vector<double>& v, int n, int bits, int target, bool vertex,
+                       Piece& out) {
+    const size_t count = v.size() / size_t(n), stride = size_t(n) * 4;
+    std::vector<float> f = to_float(v);
+    // The filter takes each vector's largest exponent, and frexp gives 0 for 0: a zero
+    // component would coarsen its vector to steps of 2^(1 - bits). FLT_MIN has the smallest
+    // exponent and still codes as 0.
+    for (float& x : f)
+        if (x == 0) x = std::numeric_limits<float>::min();
+    std::vector<uint8_t> in(count * stride);
+    meshopt_encodeFilterExp(in.data(), count, stride, bits, f.data());
+    std::vector<uint8_t> decoded = in; // what a decoder gets back
+    meshopt_decodeFilterExp(decoded.data(), count, stride);
+    for (size_t i = 0; i < count * size_t(n); ++i) {
+        float x;
+        std::memcpy(&x, &decoded[i * 4], 4);
+        if (!std::isfinite(x)) return false;
+    }
+    out = piece(std::move(in), std::move(decoded), count, stride, "EXPONENTIAL", "ATTRIBUTES",
+                target, vertex);
+    return true;
+}
+
 // The accessor's elements as they are (in their componentType, of at most 16 bits when
 // integers, so that the float round trip is exact), each padded to a multiple of 4 bytes.
 Coded lossless(const tinygltf::Accessor& a, const std::vector<double>& v, int target, bool vertex) {
@@ -353,6 +378,30 @@ double scene_position_grid(const Doc& d, int bits) {
     return extent / std::ldexp(1.0, bits);
 }
 
+void code_base_positions(Doc& d, const ScenePrecision& p, Prim& r, std::vector<int>& uses) {
+    std::vector<double> v(r.base.begin(), r.base.end());
+    Piece q;
+    if (!exponential_piece(v, 3, exp_bits_for_grid(v, scene_position_grid(d, p.position_bits)),
+                           TINYGLTF_TARGET_ARRAY_BUFFER, true, q))
+        return; // stays plain, as it is
+    std::vector<double> stored(v.size());
+    for (size_t i = 0; i < v.size(); ++i) {
+        std::memcpy(&r.base[i], &q.decoded[i * 4], 4);
+        stored[i] = r.base[i];
+    }
+    tinygltf::Primitive& pr = d.model.meshes[r.mesh].primitives[r.prim];
+    tinygltf::Accessor a = d.model.accessors[size_t(pr.attributes.at("POSITION"))];
+    a.bufferView =
+        add_meshopt_view(d, std::move(q.input), std::move(q.decoded), r.V, 12, "EXPONENTIAL",
+                         "ATTRIBUTES", TINYGLTF_TARGET_ARRAY_BUFFER, true);
+    a.byteOffset = 0;
+    a.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
+    a.normalized = false;
+    a.sparse = decltype(a.sparse)();
+    set_min_max(a, stored, 3);
+    pr.attributes["POSITION"] = replace_accessor(d, uses, pr.attributes["POSITION"], a);
+}
+
 void compress_scene(Doc& d, const EncodeOptions& o, const std::vector<int>& uses, bool everything) {
     tinygltf::Model& m = d.model;
     const ScenePrecision& p = o.scene_precision;
@@ -444,25 +493,10 @@ void compress_scene(Doc& d, const EncodeOptions& o, const std::vector<int>& uses
         const int target = vertex ? TINYGLTF_TARGET_ARRAY_BUFFER : 0;
         Coded c;
         auto exponential = [&](int bits) {
-            size_t stride = size_t(n) * 4;
-            std::vector<float> f = to_float(v);
-            // The filter takes each vector's largest exponent, and frexp gives 0 for 0: a zero
-            // component would coarsen its vector to steps of 2^(1 - bits). FLT_MIN has the
-            // smallest exponent and still codes as 0.
-            for (size_t i = 0; i < count * size_t(n); ++i)
-                if (f[i] == 0) f[i] = std::numeric_limits<float>::min();
-            std::vector<uint8_t> in(count * stride);
-            meshopt_encodeFilterExp(in.data(), count, stride, bits, f.data());
-            std::vector<uint8_t> out = in; // what a decoder gets back
-            meshopt_decodeFilterExp(out.data(), count, stride);
-            Coded e{piece(std::move(in), std::move(out), count, stride, "EXPONENTIAL", "ATTRIBUTES",
-                          target, vertex)};
+            Coded e{Piece(), TINYGLTF_COMPONENT_TYPE_FLOAT, false};
             // Rounding the mantissa up can carry a value near FLT_MAX past it: then as it is.
-            for (size_t i = 0; i < count * size_t(n); ++i) {
-                float x;
-                std::memcpy(&x, &e.piece.decoded[i * 4], 4);
-                if (!std::isfinite(x)) return lossless(a, v, target, vertex);
-            }
+            if (!exponential_piece(v, n, bits, target, vertex, e.piece))
+                return lossless(a, v, target, vertex);
             return e;
         };
         if (k == Kind::indices) {

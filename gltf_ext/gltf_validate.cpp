@@ -504,6 +504,9 @@ struct Checker {
     void hdmc_extension(const json& h, const std::string& hw) const {
         index(h, "bufferView", "bufferViews", hw, true);
         if (h.contains("base") && !h["base"].is_boolean()) bad(hw + ".base: not a boolean");
+        if (h.contains("delta") && !h["delta"].is_boolean()) bad(hw + ".delta: not a boolean");
+        if (h.value("base", false) == true && h.value("delta", false) == true)
+            bad(hw + ": base and delta are exclusive (a delta stream codes no base)");
         if (const json* a = object(h, "attributes", hw))
             for (auto it = a->begin(); it != a->end(); ++it) {
                 if (it.key() != "NORMAL" && it.key() != "TANGENT")

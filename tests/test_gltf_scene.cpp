@@ -521,5 +521,51 @@ TEST_CASE("glTF: a blend-shape base is no coarser than the scene's position grid
             CHECK(worst <= grid / 2);
         else
             CHECK(worst > grid / 2); // the stream's step is far coarser than the grid
+        // A base of its own: the stream codes the targets relative to it ("delta"), and what a
+        // decoder shows (base + target) is what the encoder measured, vertex for vertex.
+        Glb g = parse_glb(enc.bytes);
+        const json& ext =
+            g.j["meshes"][0]["primitives"][0]["extensions"]["EXT_hdmc_morph_compression"];
+        CHECK(ext.value("delta", false) == fine);
+        CHECK(ext.value("base", false) == !fine);
+        double shown_max = 0;
+        for (size_t i = 0; i < V; ++i) {
+            size_t j = 0;
+            double best = INFINITY;
+            for (size_t v = 0; v < V; ++v) {
+                double d = 0;
+                for (size_t c = 0; c < 3; ++c)
+                    d += std::pow(double(p.base[i * 3 + c]) - frames[v * 3 + c], 2);
+                if (d < best) best = d, j = v;
+            }
+            for (size_t t = 0; t + 1 < F; ++t) {
+                double e2 = 0;
+                for (size_t c = 0; c < 3; ++c) {
+                    double shown =
+                        double(float(p.base[i * 3 + c] + p.targets[(t * V + i) * 3 + c]));
+                    e2 += std::pow(shown - frames[((t + 1) * V + j) * 3 + c], 2);
+                }
+                shown_max = std::max(shown_max, std::sqrt(e2));
+            }
+        }
+        CHECK(std::fabs(shown_max - enc.report.primitives[0].max_error) <=
+              1e-6 * enc.report.primitives[0].max_error);
+    }
+    // "delta" is a boolean and excludes "base".
+    Glb g = parse_glb(gltf::encode_file(in, true, gltf::EncodeOptions()).bytes);
+    for (const json& bad : {json{{"delta", 1}}, json{{"base", true}}}) {
+        json j = g.j;
+        j["meshes"][0]["primitives"][0]["extensions"]["EXT_hdmc_morph_compression"].update(bad);
+        std::string path = scene_path("bad-delta.glb");
+        write_file(path, write_glb(j, g.bin));
+        std::string error;
+        try {
+            gltf::decode_file(path, true);
+        } catch (const gltf::Error& e) {
+            error = e.what();
+        }
+        CAPTURE(error);
+        CHECK((error.find("delta: not a boolean") != std::string::npos ||
+               error.find("base and delta are exclusive") != std::string::npos));
     }
 }

@@ -57,6 +57,9 @@ struct EncodedStream {
     bool measured = true;
     bool deadzone_known = true; // false when stored: the stream does not record the deadzone
     std::vector<unsigned char> bytes;
+    // Added to every decoded frame: for a glTF delta stream the file's base minus the stream's
+    // frame 0 (its frames are base-relative); empty for every other stream.
+    std::vector<float> offset;
     hdmc_encode_options options{};
     hdmc_stream_info info{};
     std::vector<hdmc_frame_info> frames;

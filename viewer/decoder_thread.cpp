@@ -138,6 +138,8 @@ void DecoderThread::run() {
                 std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
                     .count();
             if (out.result == HDMC_OK) {
+                for (size_t k = 0; k < stream->offset.size() && k < out.positions.size(); ++k)
+                    out.positions[k] += stream->offset[k];
                 hdmc_decoder_frame_info(decoder, frame, &out.info);
                 hdmc_decoder_frame_status(decoder, frame, &out.status);
             }

@@ -194,6 +194,16 @@ std::shared_ptr<Sequence> load_gltf(const std::string& path, const std::string& 
         }
         if (decoded.vertex_count != p.vertex_count || decoded.frame_count != p.target_count + 1)
             throw InputError(path + ": " + p.where + ": the stream's counts do not match");
+        // A delta stream's frames are relative to its frame 0: shown, they sit on the base.
+        std::vector<float> offset;
+        if (p.delta) {
+            const size_t n = p.vertex_count * 3;
+            offset.resize(n);
+            for (size_t k = 0; k < n; ++k)
+                offset[k] = p.base[k] - decoded.positions[k];
+            for (size_t k = 0; k < decoded.positions.size(); ++k)
+                decoded.positions[k] += offset[k % n];
+        }
         cli::Sequence decoded_normals; // frame 0 the base's normals, frame t + 1 target t's
         if (!p.normal_stream.empty()) {
             try {
@@ -219,6 +229,7 @@ std::shared_ptr<Sequence> load_gltf(const std::string& path, const std::string& 
                   " (stored EXT_hdmc_morph_compression stream: frame 0 the base, frame k target k)";
         attach_stored(*s, std::vector<unsigned char>(p.stream.begin(), p.stream.end()),
                       std::move(decoded.positions), original, path);
+        std::const_pointer_cast<EncodedStream>(s->stored)->offset = std::move(offset);
         if (!p.normal_stream.empty())
             attach_stored_normals(
                 *s, std::vector<unsigned char>(p.normal_stream.begin(), p.normal_stream.end()),

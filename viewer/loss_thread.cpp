@@ -150,6 +150,8 @@ void LossThread::run_job(const Job& job) {
             return;
         }
         int r = hdmc_decoder_decode_frame(decoder, f, positions.data(), positions.size());
+        for (size_t k = 0; r == HDMC_OK && k < stream.offset.size() && k < positions.size(); ++k)
+            positions[k] += stream.offset[k];
         hdmc_frame_status s = r == HDMC_OK ? HDMC_FRAME_EXACT : HDMC_FRAME_CONCEALED;
         if (r == HDMC_OK) hdmc_decoder_frame_status(decoder, f, &s);
         a.status[f] = uint8_t(s);

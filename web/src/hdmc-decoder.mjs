@@ -317,13 +317,15 @@ export const HDMCDecoder = {
 	// Decodes one EXT_hdmc_morph_compression stream into glTF morph targets: returns
 	// frameCount - 1 Float32Arrays of vertexCount * 3, target i = decoded frame i + 1 - base
 	// (float32), i.e. three.js relative morph targets.
-	// base: the primitive's POSITION (Float32Array or array, vertexCount * 3 values).
+	// base: the primitive's POSITION (Float32Array or array, vertexCount * 3 values), or null for
+	// a delta stream ("delta": true), whose targets are relative to its own decoded frame 0.
 	// targetCount (optional): the primitive's target count; a stream coding another number of
 	// frames, or another vertex count than base, is rejected.
 	decodeMorphTargets( stream, base, targetCount ) {
 
 		return withDecoder( stream, ( decoder, info ) => {
 
+			if ( base === null ) base = decodeRange( decoder, info, 0, 1, null )[ 0 ];
 			const vertexCount = base.length / 3;
 			if ( info.vertexCount !== vertexCount || ( targetCount !== undefined && info.frameCount !== targetCount + 1 ) ) {
 
@@ -343,8 +345,14 @@ export const HDMCDecoder = {
 	// as a Float32Array of vertexCount * 3, indices: Uint32Array, the stream's triangles }.
 	decodeBase( stream ) {
 
-		const positions = withDecoder( stream, ( decoder, info ) => decodeRange( decoder, info, 0, 1, null )[ 0 ] );
-		return { positions, indices: this.decodeConnectivity( stream ) };
+		return { positions: this.decodeFirstFrame( stream ), indices: this.decodeConnectivity( stream ) };
+
+	},
+
+	// Frame 0 as a Float32Array of vertexCount * 3: a delta stream's targets are relative to it.
+	decodeFirstFrame( stream ) {
+
+		return withDecoder( stream, ( decoder, info ) => decodeRange( decoder, info, 0, 1, null )[ 0 ] );
 
 	},
 

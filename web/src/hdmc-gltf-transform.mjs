@@ -578,11 +578,12 @@ function restoreSourceOrder( prim, source, root ) {
 // clone share it instead of copying it through JSON).
 class HDMCSource {
 
-	constructor( { stream, attributes, base, options, fingerprint, vertexHashes } ) {
+	constructor( { stream, attributes, base, delta, options, fingerprint, vertexHashes } ) {
 
 		this.stream = stream; // Uint8Array, the POSITION stream
 		this.attributes = attributes; // { NORMAL?: Uint8Array, TANGENT?: Uint8Array }
 		this.base = base; // the stream supplied the base ("base": true)
+		this.delta = delta; // its targets are relative to its own frame 0 ("delta": true)
 		this.options = options; // the settings read, as hdmc() options
 		this.fingerprint = fingerprint;
 		this.vertexHashes = vertexHashes; // Uint32Array, one per vertex (restoreSourceOrder)
@@ -781,7 +782,8 @@ export class EXTHDMCMorphCompression extends Extension {
 
 		};
 
-		const deltas = HDMCDecoder.decodeMorphTargets( stream, base, T );
+		// A delta stream's targets are relative to its own frame 0, not to POSITION.
+		const deltas = HDMCDecoder.decodeMorphTargets( stream, ext.delta === true ? null : base, T );
 		targets.forEach( ( target, t ) => {
 
 			if ( target.getAttribute( 'POSITION' ) ) fill( target, 'POSITION', deltas[ t ] );
@@ -809,7 +811,7 @@ export class EXTHDMCMorphCompression extends Extension {
 
 		}
 
-		return { stream: stream.slice(), attributes, base: ext.base === true, options: optionsFromStreams( info, ext, attributeInfos ) };
+		return { stream: stream.slice(), attributes, base: ext.base === true, delta: ext.delta === true, options: optionsFromStreams( info, ext, attributeInfos ) };
 
 	}
 
@@ -894,7 +896,7 @@ export class EXTHDMCMorphCompression extends Extension {
 			if ( streamBase ) claimBase( prim, prim.getAttribute( 'POSITION' ).getArray() );
 			const values = ( semantic ) => plan.targets.map( ( t ) => t.getAttribute( semantic ) && t.getAttribute( semantic ).getArray() );
 			claimed.push( ...this._placeholders( context, plan, 'POSITION', values( 'POSITION' ), true ) );
-			const out = { stream: source.stream, base: streamBase, attributes: {}, reused: true };
+			const out = { stream: source.stream, base: streamBase, delta: source.delta, attributes: {}, reused: true };
 			for ( const [ name, stream ] of Object.entries( source.attributes ) ) {
 
 				push( prim, stream );
@@ -1042,6 +1044,7 @@ export class EXTHDMCMorphCompression extends Extension {
 				const primDef = meshDef.primitives[ i ];
 				const extDef = { bufferView: context.otherBufferViewsIndexMap.get( e.stream ) };
 				if ( e.base ) extDef.base = true;
+				if ( e.delta ) extDef.delta = true;
 				const names = Object.keys( e.attributes );
 				if ( names.length ) {
 

@@ -191,6 +191,8 @@ export class HDMCMeshCache {
 	// options.stream: the POSITION stream (bytes); options.normalStream: the NORMAL stream (optional)
 	// options.base, options.baseNormal: the glTF base the targets are relative to (vertexCount * 3
 	//   floats); default: the geometry's attributes as they are.
+	// options.reference: what the POSITION stream's targets are decoded against when not the base
+	//   (a delta stream's frame 0); the shown positions are still base + targets.
 	// options.worker: true (default: the shared module worker), false (decode on this thread,
 	//   asynchronously), or a Worker running hdmc-worker.mjs
 	// options.slots: decoded targets kept per attribute (default 8: the two a blend of neighbouring
@@ -321,7 +323,7 @@ export class HDMCMeshCache {
 
 		};
 
-		const message = { op: 'open', id: this.id, position: streamCopy( options.stream ), base: this._base, decoders: this.seekDecoders };
+		const message = { op: 'open', id: this.id, position: streamCopy( options.stream ), base: options.reference ? Float32Array.from( options.reference ) : this._base, decoders: this.seekDecoders };
 		if ( options.normalStream ) Object.assign( message, { normal: streamCopy( options.normalStream ), baseNormal: this._baseNormal } );
 		this._port.postMessage( message, [ message.position, ...( message.normal ? [ message.normal ] : [] ) ] );
 

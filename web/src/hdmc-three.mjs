@@ -284,6 +284,8 @@ export class GLTFHDMCExtension {
 			...this.options.meshCache,
 			stream, normalStream: normalBuffer ? new Uint8Array( normalBuffer ) : undefined,
 			base: baseVectors( geometry.attributes.position ),
+			// what the targets are relative to: the base, or a delta stream's frame 0
+			reference: primitiveDef.extensions[ EXTENSION_NAME ].delta === true ? HDMCDecoder.decodeFirstFrame( stream ) : undefined,
 			baseNormal: normalBuffer && geometry.attributes.normal ? baseVectors( geometry.attributes.normal ) : undefined,
 			worker: this.options.worker,
 		} );
@@ -390,7 +392,9 @@ export class GLTFHDMCExtension {
 		let decoded;
 		try {
 
-			decoded = HDMCDecoder.decodeMorphTargets( stream, baseVectors( position ), targets.length );
+			// A delta stream's targets are relative to its own frame 0.
+			const delta = primitiveDef.extensions[ EXTENSION_NAME ].delta === true;
+			decoded = HDMCDecoder.decodeMorphTargets( stream, delta ? null : baseVectors( position ), targets.length );
 
 		} catch ( e ) {
 
