@@ -248,7 +248,6 @@ bool make_draco_base(Doc& d, Prim& r, const EncodeOptions& o, std::vector<int>& 
     return true;
 }
 
-// Non-POSITION targets (NORMAL, TANGENT) of a --draco-base primitive follow the new order.
 // Accessor `index` with its elements in `order` (new element i = old order[i]), as plain data;
 // bounds: with min and max (else only when it had them).
 tinygltf::Accessor permuted(Doc& d, int index, const std::vector<uint32_t>& order,
@@ -271,6 +270,7 @@ tinygltf::Accessor permuted(Doc& d, int index, const std::vector<uint32_t>& orde
     return a;
 }
 
+// Non-POSITION targets (NORMAL, TANGENT) of a reordered base follow the new order.
 void permute_other_targets(Doc& d, Prim& r, const std::vector<uint32_t>& order,
                            std::vector<int>& uses) {
     tinygltf::Primitive& pr = d.model.meshes[r.mesh].primitives[r.prim];
@@ -475,7 +475,7 @@ FileReport detail::compress_doc(Doc& d, const EncodeOptions& o) {
     // A stream quantizes frame 0 within (0.5 + deadzone) step: coarser than half the scene's
     // position grid, the base is the file's (EncodeOptions::fine_base).
     const double grid = scene_position_grid(d, o.scene_precision.position_bits);
-    auto meshopt_base = [&](const Prim& r) {
+    auto own_base = [&](const Prim& r) {
         return o.fine_base && o.meshopt_attributes && takes_stream_base(d, r, o) &&
                (0.5 + o.codec.deadzone) * mesh_step[r.mesh] > grid / 2;
     };
@@ -486,7 +486,7 @@ FileReport detail::compress_doc(Doc& d, const EncodeOptions& o) {
     for (size_t i = 0; i < prims.size(); ++i) {
         Prim& r = prims[i];
         if (!coded_here(r)) continue;
-        const bool fine_base = meshopt_base(r);
+        const bool fine_base = own_base(r);
         const bool stream_base = takes_stream_base(d, r, o) && !fine_base;
         check_encode_budget(r);
         std::vector<float> frames = read_frames(d, r);
