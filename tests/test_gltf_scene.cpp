@@ -18,6 +18,7 @@
 
 #include "gltf_codec.h"
 #include "hdmc.h"
+#include "test_glb.h"
 #include "test_util.h"
 
 using nlohmann::json;
@@ -29,59 +30,25 @@ std::string scene_path(const std::string& name) {
     return test_temp_dir("scene") + "/" + name;
 }
 
-void write_file(const std::string& path, const std::vector<uint8_t>& b) {
-    std::ofstream out(path, std::ios::binary);
-    out.write(reinterpret_cast<const char*>(b.data()), std::streamsize(b.size()));
-}
-
-std::vector<uint8_t> read_file(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    return std::vector<uint8_t>(std::istreambuf_iterator<char>(in), {});
-}
-
-template <typename T> size_t append(std::vector<uint8_t>& bin, const std::vector<T>& v) {
-    while (bin.size() % 4)
-        bin.push_back(0);
-    size_t at = bin.size();
-    bin.resize(at + v.size() * sizeof(T));
-    std::memcpy(&bin[at], v.data(), v.size() * sizeof(T));
-    return at;
-}
-
 struct Glb {
     json j;
     std::vector<uint8_t> bin;
 };
 
 Glb parse_glb(const std::vector<uint8_t>& b) {
-    uint32_t n = 0;
-    std::memcpy(&n, &b[12], 4);
     Glb g;
-    g.j = json::parse(std::string(b.begin() + 20, b.begin() + 20 + n));
-    if (b.size() > 28 + n) g.bin.assign(b.begin() + 28 + n, b.end());
+    g.j = glb_json(b, &g.bin);
     return g;
 }
 
-std::vector<uint8_t> write_glb(const json& j, std::vector<uint8_t> bin) {
-    std::string text = j.dump();
-    while (text.size() % 4)
-        text += ' ';
-    while (bin.size() % 4)
-        bin.push_back(0);
-    std::vector<uint8_t> out(12);
-    auto put = [&](uint32_t x) {
-        for (int i = 0; i < 4; ++i)
-            out.push_back(uint8_t(x >> (8 * i)));
-    };
-    put(uint32_t(text.size()));
-    put(0x4E4F534A);
-    out.insert(out.end(), text.begin(), text.end());
-    put(uint32_t(bin.size()));
-    put(0x004E4942);
-    out.insert(out.end(), bin.begin(), bin.end());
-    uint32_t header[3] = {0x46546C67, 2, uint32_t(out.size())};
-    std::memcpy(out.data(), header, 12);
-    return out;
+// What decoding a file refuses it with (empty: accepted).
+std::string decode_error(const std::string& path) {
+    try {
+        gltf::decode_file(path, true);
+    } catch (const gltf::Error& e) {
+        return e.what();
+    }
+    return "";
 }
 
 // A plain (decoded) accessor as doubles, normalized integers scaled as glTF says.
@@ -230,7 +197,7 @@ struct Scene {
             {"accessors", accessors},
             {"bufferViews", views},
             {"buffers", {{{"byteLength", bin.size()}}}}};
-        glb = write_glb(j, bin);
+        glb = make_glb(j, bin);
     }
 };
 
@@ -282,10 +249,10 @@ TEST_CASE("glTF: static and skinned meshes, skins and animations are coded with 
     Scene s;
     std::string in = scene_path("scene.glb"), out = scene_path("scene.hdmc.glb"),
                 plain = scene_path("scene.plain.glb");
-    write_file(in, s.glb);
+    write_bytes(in, s.glb);
     gltf::EncodeOptions o;
     gltf::Output enc = gltf::encode_file(in, true, o);
-    write_file(out, enc.bytes);
+    write_bytes(out, enc.bytes);
     Glb e = parse_glb(enc.bytes);
 
     // Every accessor is on a meshopt view but where coding would not pay (a few hundred bytes
@@ -401,7 +368,7 @@ TEST_CASE("glTF: static and skinned meshes, skins and animations are coded with 
 TEST_CASE("glTF: --morph-only and --no-meshopt leave the rest of the scene plain") {
     Scene s;
     std::string in = scene_path("plain-rest.glb");
-    write_file(in, s.glb);
+    write_bytes(in, s.glb);
     for (int variant = 0; variant < 2; ++variant) {
         gltf::EncodeOptions o;
         (variant ? o.meshopt_attributes : o.scene) = false;
@@ -418,11 +385,11 @@ TEST_CASE("glTF: a real character keeps its structure through the whole-scene en
         MESSAGE("skipped: " << in << " is absent (needs ../shared)");
         return;
     }
-    std::vector<uint8_t> original = read_file(in);
+    std::vector<uint8_t> original = read_bytes(in);
     Glb a = parse_glb(original);
     gltf::Output enc = gltf::encode_file(in, true, gltf::EncodeOptions());
     std::string out = scene_path("robot.glb");
-    write_file(out, enc.bytes);
+    write_bytes(out, enc.bytes);
     Glb b = parse_glb(gltf::decode_file(out, true).bytes);
     MESSAGE("RobotExpressive: " << original.size() << " -> " << enc.bytes.size() << " bytes");
     CHECK(enc.bytes.size() * 2 < original.size());
@@ -445,7 +412,7 @@ TEST_CASE("glTF: an empty EXT_meshopt_compression fallback buffer (as glTF Trans
           "when it compressed nothing) is read; another empty buffer is refused") {
     Scene s;
     std::string in = scene_path("empty-fallback.in.glb");
-    write_file(in, s.glb);
+    write_bytes(in, s.glb);
     Glb g = parse_glb(s.glb);
     for (int fallback = 0; fallback < 2; ++fallback) {
         CAPTURE(fallback);
@@ -455,13 +422,8 @@ TEST_CASE("glTF: an empty EXT_meshopt_compression fallback buffer (as glTF Trans
         j["buffers"].push_back(b);
         j["extensionsUsed"] = {"EXT_meshopt_compression"};
         std::string path = scene_path(fallback ? "empty-fallback.glb" : "empty-buffer.glb");
-        write_file(path, write_glb(j, g.bin));
-        std::string error;
-        try {
-            gltf::decode_file(path, true);
-        } catch (const gltf::Error& e) {
-            error = e.what();
-        }
+        write_bytes(path, make_glb(j, g.bin));
+        std::string error = decode_error(path);
         if (fallback)
             CHECK(error.empty());
         else
@@ -479,7 +441,7 @@ TEST_CASE("glTF: a blend-shape base is no coarser than the scene's position grid
     gltf::Output plain = gltf::build_mesh_cache(frames.data(), V, F, indices.data(),
                                                 indices.size() / 3, 30, {}, true, nullptr);
     std::string in = scene_path("shapes.glb");
-    write_file(in, plain.bytes);
+    write_bytes(in, plain.bytes);
     double extent = 0;
     for (int c = 0; c < 3; ++c) {
         double lo = INFINITY, hi = -INFINITY;
@@ -496,7 +458,7 @@ TEST_CASE("glTF: a blend-shape base is no coarser than the scene's position grid
         REQUIRE(enc.report.primitives.size() == 1);
         CHECK(enc.report.primitives[0].stream_base == !fine);
         std::string out = scene_path(fine ? "shapes.fine.glb" : "shapes.coarse.glb");
-        write_file(out, enc.bytes);
+        write_bytes(out, enc.bytes);
         gltf::MorphDocument doc = gltf::load_morph_document(out);
         REQUIRE(doc.primitives.size() == 1);
         const gltf::MorphPrimitive& p = doc.primitives[0];
@@ -557,13 +519,8 @@ TEST_CASE("glTF: a blend-shape base is no coarser than the scene's position grid
         json j = g.j;
         j["meshes"][0]["primitives"][0]["extensions"]["EXT_hdmc_morph_compression"].update(bad);
         std::string path = scene_path("bad-delta.glb");
-        write_file(path, write_glb(j, g.bin));
-        std::string error;
-        try {
-            gltf::decode_file(path, true);
-        } catch (const gltf::Error& e) {
-            error = e.what();
-        }
+        write_bytes(path, make_glb(j, g.bin));
+        std::string error = decode_error(path);
         CAPTURE(error);
         CHECK((error.find("delta: not a boolean") != std::string::npos ||
                error.find("base and delta are exclusive") != std::string::npos));
