@@ -93,11 +93,14 @@ export interface HDMCDecoderAPI {
 	/**
 	 * Decodes one EXT_hdmc_morph_compression stream into morph targets: frameCount - 1 arrays,
 	 * target i = decoded frame i + 1 - base (float32), i.e. three.js relative targets.
-	 * @param base the primitive's POSITION (or NORMAL), vertexCount * 3 values
+	 * @param base the primitive's POSITION (or NORMAL), vertexCount * 3 values; null for a delta
+	 * stream ("delta": true), whose targets are relative to its own decoded frame 0
 	 * @param targetCount the primitive's target count; a stream of another frame count, or of
 	 * another vertex count than base, throws
 	 */
-	decodeMorphTargets(stream: HDMCBytes, base: Float32Array | ArrayLike<number>, targetCount?: number): Float32Array[];
+	decodeMorphTargets(stream: HDMCBytes, base: Float32Array | ArrayLike<number> | null, targetCount?: number): Float32Array[];
+	/** Frame 0 of a stream, vertexCount * 3 values: what a delta stream's targets are relative to. */
+	decodeFirstFrame(stream: HDMCBytes): Float32Array;
 	/** The base a stream supplies ("base": true): frame 0 and the stream's triangles. */
 	decodeBase(stream: HDMCBytes): { positions: Float32Array; indices: Uint32Array };
 	/** Decodes every frame of a stream, and its connectivity. */

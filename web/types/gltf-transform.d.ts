@@ -39,6 +39,8 @@ export interface HDMCSource {
 	readonly attributes: { NORMAL?: Uint8Array; TANGENT?: Uint8Array };
 	/** the stream supplied the base ("base": true) */
 	readonly base: boolean;
+	/** its targets are relative to its own frame 0 ("delta": true) */
+	readonly delta: boolean;
 	/** the settings read from the streams, as hdmc() options */
 	readonly options: HDMCTransformOptions;
 	/** of the base, indices, NORMAL / TANGENT and targets the streams decoded to */

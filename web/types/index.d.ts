@@ -79,6 +79,8 @@ export interface HDMCMeshCacheOptions {
 	normalStream?: HDMCBytes;
 	/** the glTF base the targets are relative to (default: the geometry's position attribute) */
 	base?: ArrayLike<number>;
+	/** what the POSITION stream's targets are decoded against when not base (a delta stream's frame 0) */
+	reference?: ArrayLike<number>;
 	baseNormal?: ArrayLike<number>;
 	/** initial influences when the mesh has none of the right length */
 	influences?: ArrayLike<number>;
