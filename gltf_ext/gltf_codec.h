@@ -150,10 +150,10 @@ enum class TargetAttributes {
 // Precisions of what EXT_meshopt_compression codes (EncodeOptions::scene_precision): the rest
 // of the scene and the attributes besides POSITION of stream-base primitives. Each errs no more
 // than gltfpack's default for the same data (-vp 14, -vn 8, -vt 12, -vc 8, -ar 12, -at 16,
-// -as 16). Only filters whose decoding is exact are used (none, exponential): meshoptimizer's
-// octahedral and quaternion decoders round differently from one build and version to another,
-// so what a player shows would not be what `hdmc decode` writes (docs/RESULTS.md measures what
-// they would save).
+// -as 16), but for rotations with a component of exactly +-1 (below). Only filters whose decoding
+// is exact are used (none, exponential): meshoptimizer's octahedral and quaternion decoders round
+// differently from one build and version to another, so what a player shows would not be what `hdmc
+// decode` writes (docs/RESULTS.md measures what they would save).
 struct ScenePrecision {
     // Grid bits: positions on one grid over the largest extent of every coded mesh (floats
     // through the exponential filter, so the node hierarchy and skins stay as they are);
@@ -161,8 +161,10 @@ struct ScenePrecision {
     // when in [0, 1], else the exponential filter).
     int position_bits = 14, texcoord_bits = 12, color_bits = 8;
     int normal_bits = 8;        // NORMAL and TANGENT: 8-bit normalized (KHR_mesh_quantization)
-    int rotation_bits = 13;     // exponential-filter mantissa of animated rotations: errs
-                                // 2^-12 at most, gltfpack's 12-bit quaternions 2^-11.5
+    // Exponential-filter mantissa of animated rotations: a component errs by half a step,
+    // 2^-13 while the largest is below 1 in magnitude, 2^-12 when one is exactly +-1 (then the
+    // others are near 0); gltfpack's 12-bit quaternions err by half of 2^-11.5, 2^-12.5.
+    int rotation_bits = 13;
     int vector_bits = 16;       // the same for translations and scales
     int morph_weight_bits = 16; // and animated morph weights
     // Skin weights are 8-bit normalized (summing to 255 exactly); joints, indices, inverse bind

@@ -358,8 +358,8 @@ TEST_CASE("glTF: static and skinned meshes, skins and animations are coded with 
     }
     MESSAGE("rotation error " << worst_rot << " per component, translation error " << worst_trn
                               << " steps of the exponential filter");
-    // Components below 1 in magnitude, in mantissa steps of 2^(1 - bits + 1): no coarser than
-    // gltfpack's 12-bit quaternions, whose three smaller components are in +-1/sqrt(2).
+    // Within 2^(1 - bits), the half step when a component is exactly +-1, and within one step
+    // of gltfpack's 12-bit quaternions (three components in +-1/sqrt(2) on a signed 12-bit grid).
     CHECK(worst_rot <= std::ldexp(1.0, 1 - p.rotation_bits));
     CHECK(worst_rot <= std::sqrt(0.5) / std::ldexp(1.0, 11));
     CHECK(worst_trn <= 0.5);
